@@ -1,0 +1,1 @@
+//! One fluidic artificial muscle. In progress.

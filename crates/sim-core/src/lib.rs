@@ -1,0 +1,31 @@
+//! Shared vocabulary of the famsim workspace.
+//!
+//! Every domain crate (`fam-model`, `hydraulics`, `dc-motor`, `linkage-kinematics`,
+//! `recruitment`) depends on this crate and on nothing else of ours, so the pieces they have in
+//! common live here and only here:
+//!
+//! - [`Subsystem`]: the object-safe trait of a dynamic block, `ẋ = f(t, x, u)`, `y = g(t, x, u)`,
+//!   speaking `f64` slices only, so domain crates do not care which linear algebra the
+//!   integrator uses (style guide P6). [`JacobianSink`] receives its partial derivatives.
+//! - [`EnergyAccounting`]: the optional capability of a block that stores or converts energy;
+//!   [`PowerFlows`] splits its instantaneous power into input, output and named losses.
+//! - [`Signal`]: the name and ASCII unit of one state, input or output.
+//! - [`ParamError`] (construction time, fatal) and [`EvalError`] (evaluation time, possibly
+//!   recoverable by a smaller step), with the validators in [`validate`] that produce them.
+//! - [`units`]: the only place where non-SI numbers (degrees, kPa, psi, rpm, mm, cm³) are
+//!   converted to SI.
+//! - `testing` (feature `testing`): finite-difference and power-balance checks used by the
+//!   property tests of every crate.
+//!
+//! Units: SI everywhere, unprefixed (Pa, m, m³, N, s, A, V, rad).
+#![warn(rustdoc::broken_intra_doc_links)]
+
+mod error;
+mod subsystem;
+#[cfg(feature = "testing")]
+pub mod testing;
+pub mod units;
+pub mod validate;
+
+pub use error::{Bound, EvalError, ParamError, Range};
+pub use subsystem::{EnergyAccounting, JacobianSink, PowerFlows, Signal, Subsystem};

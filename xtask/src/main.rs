@@ -1,0 +1,3 @@
+//! Project automation for famsim. Work in progress under the foundation issue.
+
+fn main() {}
