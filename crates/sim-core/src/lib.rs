@@ -12,6 +12,7 @@
 //! - [`Signal`]: the name and ASCII unit of one state, input or output.
 //! - [`ParamError`] (construction time, fatal) and [`EvalError`] (evaluation time, possibly
 //!   recoverable by a smaller step), with the validators in [`validate`] that produce them.
+//! - [`ParamFile`]: the one layout of every file in `data/params/`, `{"source": …, "params": …}`.
 //! - [`units`]: the only place where non-SI numbers (degrees, kPa, psi, rpm, mm, cm³) are
 //!   converted to SI.
 //! - `testing` (feature `testing`): finite-difference and power-balance checks used by the
@@ -21,6 +22,7 @@
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod error;
+mod param_file;
 mod subsystem;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -28,4 +30,5 @@ pub mod units;
 pub mod validate;
 
 pub use error::{Bound, EvalError, ParamError, Range};
+pub use param_file::ParamFile;
 pub use subsystem::{EnergyAccounting, JacobianSink, PowerFlows, Signal, Subsystem};
