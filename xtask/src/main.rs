@@ -1,3 +1,81 @@
-//! Project automation for famsim. Work in progress under the foundation issue.
+//! Project automation for famsim: `cargo xtask figures` and `cargo xtask tidy`.
+//!
+//! `cargo xtask` is an alias (`.cargo/config.toml`) for `cargo run --release --package xtask --`,
+//! so these commands need nothing but the Rust toolchain.
+//!
+//! - `cargo xtask figures [--only ID]... [--quick] [--check]` regenerates the dissertation's
+//!   figures as data: `data/figures/<id>/<table>.csv`, an SVG plot next to each CSV, and
+//!   `data/figures/manifest.json`. See [`figures`] for the output contract and for what
+//!   `--only`, `--quick` and `--check` do, and `docs/FIGURES.md` for the user-facing summary.
+//! - `cargo xtask tidy` checks the crate layering table (style guide P2) and that every `.rs`
+//!   file starts with a `//!` doc line (P12). The same checks run as `#[test]`s in
+//!   `cargo test --workspace`.
+//!
+//! Argument parsing is std-only on purpose: every xtask build pays for its dependencies.
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
-fn main() {}
+mod error;
+mod figures;
+mod tidy;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+pub(crate) use error::XtaskError;
+
+/// Usage text, printed with every usage error.
+pub(crate) const USAGE: &str = "\
+cargo xtask figures [--only ID]... [--quick] [--check]
+    Regenerate the dissertation figures as data (CSV + SVG + manifest.json).
+    --only ID   only this figure (repeatable; ID is figNN, e.g. fig08)
+    --quick     cheap resolution, written to target/figures-quick/ (never to data/)
+    --check     regenerate into target/figures-check/ and compare with data/figures/
+cargo xtask tidy
+    Check the crate layering table and the `//!` first line of every .rs file.";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<(), XtaskError> {
+    let root = workspace_root();
+    match args.split_first() {
+        Some((cmd, rest)) if cmd == "figures" => {
+            let cli = figures::Cli::parse(rest)?;
+            figures::main(figures::ALL, &cli.into_options(&root, &target_dir(&root)))
+        }
+        Some((cmd, rest)) if cmd == "tidy" => {
+            if let Some(extra) = rest.first() {
+                return Err(XtaskError::Usage(format!("unexpected argument `{extra}`")));
+            }
+            tidy::main(&root)
+        }
+        Some((cmd, _)) if cmd == "--help" || cmd == "-h" || cmd == "help" => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        Some((cmd, _)) => Err(XtaskError::Usage(format!("unknown command `{cmd}`"))),
+        None => Err(XtaskError::Usage("missing command".to_owned())),
+    }
+}
+
+/// The workspace root (the parent of `xtask/`).
+pub(crate) fn workspace_root() -> PathBuf {
+    let xtask_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    xtask_dir.parent().unwrap_or(xtask_dir).to_path_buf()
+}
+
+/// Cargo's target directory: `$CARGO_TARGET_DIR` if set (relative to the root), else `target/`.
+fn target_dir(root: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) if !dir.is_empty() => root.join(dir),
+        _ => root.join("target"),
+    }
+}

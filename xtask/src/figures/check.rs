@@ -1,0 +1,299 @@
+//! `--check`: compares freshly generated figures with the committed `data/figures/`.
+//!
+//! The rules (which comparisons apply at which resolution) are documented in the parent
+//! module and in `docs/FIGURES.md`. Every difference is one line starting with the figure id.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use super::manifest::{self, FigureEntry, Manifest, Resolution, TableEntry};
+
+/// Relative tolerance of the full-resolution comparison.
+pub(crate) const RTOL: f64 = 1e-9;
+
+/// Differing cells reported per table before the rest are only counted.
+const MAX_CELLS_REPORTED: usize = 5;
+
+/// What to compare.
+pub(crate) struct Compare<'a> {
+    /// Figures that were regenerated.
+    pub(crate) ids: &'a [&'a str],
+    /// All registered figures were regenerated (no `--only`): unregistered committed figures
+    /// are then reported too.
+    pub(crate) all: bool,
+    /// Regenerated at quick resolution: structure only, no numbers.
+    pub(crate) quick: bool,
+    /// The regenerated manifest.
+    pub(crate) fresh: &'a Manifest,
+    /// Where the regenerated files are.
+    pub(crate) fresh_dir: &'a Path,
+    /// The committed manifest.
+    pub(crate) committed: &'a Manifest,
+    /// Where the committed files are (`data/figures/`).
+    pub(crate) committed_dir: &'a Path,
+}
+
+/// Every difference found, one line each (empty if all match).
+pub(crate) fn compare(c: &Compare<'_>) -> Vec<String> {
+    let mut out = Vec::new();
+    if c.all {
+        for id in c.committed.figures.keys() {
+            if !c.ids.contains(&id.as_str()) {
+                out.push(format!(
+                    "{id}: in data/figures/manifest.json but not registered; run `cargo xtask figures`"
+                ));
+            }
+        }
+    }
+    for &id in c.ids {
+        let Some(fresh) = c.fresh.figures.get(id) else {
+            out.push(format!("{id}: was not regenerated"));
+            continue;
+        };
+        let Some(committed) = c.committed.figures.get(id) else {
+            out.push(format!(
+                "{id}: not in data/figures/manifest.json; run `cargo xtask figures --only {id}` \
+                 and commit data/figures"
+            ));
+            continue;
+        };
+        compare_figure(c, id, fresh, committed, &mut out);
+    }
+    out
+}
+
+fn compare_figure(
+    c: &Compare<'_>,
+    id: &str,
+    fresh: &FigureEntry,
+    committed: &FigureEntry,
+    out: &mut Vec<String>,
+) {
+    if committed.resolution != Resolution::Full {
+        out.push(format!(
+            "{id}: committed data is not full resolution; regenerate without --quick"
+        ));
+    }
+    if fresh.caption != committed.caption {
+        out.push(format!(
+            "{id}: caption `{}` != committed `{}`",
+            fresh.caption, committed.caption
+        ));
+    }
+    same_keys(id, "inputs", &fresh.inputs, &committed.inputs, out);
+    same_keys(id, "stats", &fresh.stats, &committed.stats, out);
+    same_keys(id, "values", &fresh.values, &committed.values, out);
+    same_keys(id, "tables", &fresh.tables, &committed.tables, out);
+    for (name, value) in &fresh.values {
+        if let Some(old) = committed.values.get(name) {
+            if value.unit != old.unit {
+                out.push(format!(
+                    "{id}: value `{name}` unit `{}` != committed `{}`",
+                    value.unit, old.unit
+                ));
+            } else if !c.quick && !close(value.value, old.value, 0.0) {
+                out.push(format!(
+                    "{id}: value `{name}` = {:e} != committed {:e}",
+                    value.value, old.value
+                ));
+            }
+        }
+    }
+    for (name, table) in &fresh.tables {
+        if let Some(old) = committed.tables.get(name) {
+            compare_table(c, id, name, table, old, out);
+        }
+    }
+    check_no_extra_csv(c.committed_dir, id, committed, out);
+    if !c.quick {
+        for (kind, new, old) in [
+            ("inputs", &fresh.inputs, &committed.inputs),
+            ("stats", &fresh.stats, &committed.stats),
+        ] {
+            for (name, value) in new {
+                if let Some(path) = old.get(name).and_then(|old| json_difference(value, old)) {
+                    out.push(format!(
+                        "{id}: {kind}.{name}{path} differs from the committed value"
+                    ));
+                }
+            }
+        }
+        if fresh.notes != committed.notes {
+            out.push(format!("{id}: notes differ from the committed ones"));
+        }
+    }
+}
+
+fn same_keys<T>(
+    id: &str,
+    kind: &str,
+    fresh: &BTreeMap<String, T>,
+    committed: &BTreeMap<String, T>,
+    out: &mut Vec<String>,
+) {
+    let new: BTreeSet<&String> = fresh.keys().collect();
+    let old: BTreeSet<&String> = committed.keys().collect();
+    for name in new.difference(&old) {
+        out.push(format!(
+            "{id}: {kind} `{name}` is new (not in the committed manifest)"
+        ));
+    }
+    for name in old.difference(&new) {
+        out.push(format!(
+            "{id}: {kind} `{name}` is committed but no longer produced"
+        ));
+    }
+}
+
+fn compare_table(
+    c: &Compare<'_>,
+    id: &str,
+    name: &str,
+    fresh: &TableEntry,
+    committed: &TableEntry,
+    out: &mut Vec<String>,
+) {
+    let headers = |t: &TableEntry| t.columns.iter().map(|col| col.header()).collect::<Vec<_>>();
+    if fresh.columns != committed.columns {
+        out.push(format!(
+            "{id}: table `{name}` columns {:?} != committed {:?}",
+            headers(fresh),
+            headers(committed)
+        ));
+        return;
+    }
+    if fresh.file != committed.file || fresh.plot != committed.plot {
+        out.push(format!(
+            "{id}: table `{name}` file names differ from the committed manifest"
+        ));
+    }
+    // The committed CSV must be what the committed manifest says.
+    let old = match manifest::read_csv(&c.committed_dir.join(&committed.file)) {
+        Ok(t) => t,
+        Err(e) => {
+            out.push(format!("{id}: committed table `{name}`: {e}"));
+            return;
+        }
+    };
+    if old.header != headers(committed) {
+        out.push(format!(
+            "{id}: committed {} header {:?} != manifest columns",
+            committed.file, old.header
+        ));
+        return;
+    }
+    if old.rows.len() != committed.n_rows {
+        out.push(format!(
+            "{id}: committed {} has {} rows, manifest says {}",
+            committed.file,
+            old.rows.len(),
+            committed.n_rows
+        ));
+        return;
+    }
+    if c.quick {
+        return;
+    }
+    if fresh.n_rows != committed.n_rows {
+        out.push(format!(
+            "{id}: table `{name}` has {} rows, committed {}",
+            fresh.n_rows, committed.n_rows
+        ));
+        return;
+    }
+    let new = match manifest::read_csv(&c.fresh_dir.join(&fresh.file)) {
+        Ok(t) => t,
+        Err(e) => {
+            out.push(format!("{id}: regenerated table `{name}`: {e}"));
+            return;
+        }
+    };
+    let scales: Vec<f64> = (0..old.header.len())
+        .map(|j| old.rows.iter().map(|r| r[j].abs()).fold(0.0, f64::max))
+        .collect();
+    let mut n_bad = 0;
+    for (i, (a_row, b_row)) in new.rows.iter().zip(&old.rows).enumerate() {
+        for (j, (&a, &b)) in a_row.iter().zip(b_row).enumerate() {
+            if !close(a, b, scales[j]) {
+                n_bad += 1;
+                if n_bad <= MAX_CELLS_REPORTED {
+                    out.push(format!(
+                        "{id}: {} row {i} column `{}`: {a:e} != committed {b:e}",
+                        fresh.file, old.header[j]
+                    ));
+                }
+            }
+        }
+    }
+    if n_bad > MAX_CELLS_REPORTED {
+        out.push(format!(
+            "{id}: {}: {} more differing cells",
+            fresh.file,
+            n_bad - MAX_CELLS_REPORTED
+        ));
+    }
+}
+
+/// Reports CSV files in the committed figure directory that its manifest entry does not list.
+fn check_no_extra_csv(
+    committed_dir: &Path,
+    id: &str,
+    committed: &FigureEntry,
+    out: &mut Vec<String>,
+) {
+    let dir = committed_dir.join(id);
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        out.push(format!(
+            "{id}: committed directory data/figures/{id}/ is missing"
+        ));
+        return;
+    };
+    let listed: BTreeSet<&str> = committed.tables.values().map(|t| t.file.as_str()).collect();
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if file.ends_with(".csv") && !listed.contains(format!("{id}/{file}").as_str()) {
+            out.push(format!(
+                "{id}: data/figures/{id}/{file} is not listed in the manifest"
+            ));
+        }
+    }
+}
+
+/// `a` and `b` agree within [`RTOL`], relative to their own magnitude or to `scale`.
+pub(crate) fn close(a: f64, b: f64, scale: f64) -> bool {
+    let diff = (a - b).abs();
+    a == b || diff <= RTOL * a.abs().max(b.abs()) || diff <= RTOL * scale
+}
+
+/// `None` if equal (numbers within [`RTOL`], everything else exactly), else the JSON path of
+/// the first difference (`".pressure_pa"`, `"[3]"`, or `""` for the root).
+pub(crate) fn json_difference(a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    match (a, b) {
+        // Integers (counts, sizes) exactly; floating-point numbers within RTOL.
+        (Value::Number(x), Value::Number(y)) => match (x.as_f64(), y.as_f64()) {
+            _ if x == y => None,
+            (Some(xf), Some(yf)) if (x.is_f64() || y.is_f64()) && close(xf, yf, 0.0) => None,
+            _ => Some(String::new()),
+        },
+        (Value::Array(xs), Value::Array(ys)) => {
+            if xs.len() != ys.len() {
+                return Some(String::new());
+            }
+            xs.iter()
+                .zip(ys)
+                .enumerate()
+                .find_map(|(i, (x, y))| json_difference(x, y).map(|p| format!("[{i}]{p}")))
+        }
+        (Value::Object(xs), Value::Object(ys)) => {
+            if xs.len() != ys.len() || xs.keys().zip(ys.keys()).any(|(k, l)| k != l) {
+                return Some(String::new());
+            }
+            xs.iter()
+                .zip(ys.values())
+                .find_map(|((k, x), y)| json_difference(x, y).map(|p| format!(".{k}{p}")))
+        }
+        _ if a == b => None,
+        _ => Some(String::new()),
+    }
+}

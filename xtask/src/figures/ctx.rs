@@ -1,0 +1,269 @@
+//! [`FigureCtx`]: what a figure function writes its results through.
+//!
+//! A figure function receives `&mut FigureCtx`, reads [`FigureCtx::quick`] to pick its
+//! resolution, and records everything it produces:
+//!
+//! | call | goes to |
+//! |---|---|
+//! | [`FigureCtx::input`]`(name, &params)` | manifest `inputs.<name>` (parameter sets, scenario, solver settings) |
+//! | [`FigureCtx::table`]`(name, &columns, &rows)` | `<id>/<name>.csv`, `<id>/<name>.svg`, manifest `tables.<name>` |
+//! | [`FigureCtx::value`]`(name, unit, x)` | manifest `values.<name>` (scalar validation values) |
+//! | [`FigureCtx::stats`]`(name, &stats)` | manifest `stats.<name>` (solver statistics) |
+//! | [`FigureCtx::note`]`(text)` | manifest `notes` |
+//!
+//! Names (tables, columns, inputs, values) are snake case (`[a-z][a-z0-9_]*`), units are ASCII
+//! without spaces, commas or brackets (`"-"`, `"N"`, `"m^3/s"`, style guide P11), and every
+//! number must be finite: a figure that would write NaN or infinity fails with its id, table,
+//! row and column instead. Each name may be used once per figure.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::Serialize;
+use sim_core::Signal;
+
+use super::manifest::{self, ColumnEntry, FigureEntry, Resolution, TableEntry, ValueEntry};
+use super::plot;
+use crate::XtaskError;
+
+/// The output side of one figure run. See the module doc for the API at a glance.
+///
+/// ```ignore
+/// /// Fig. 8: blocked force vs. contraction at three pressures.
+/// pub(crate) fn fig08(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+///     let params: FamParams = load_params("data/params/fam_a.json")?;
+///     ctx.input("fam", &params)?;
+///     let n_points = ctx.resolution(11, 201);
+///     let rows: Vec<[f64; 2]> = (0..n_points).map(|i| { /* public API call */ }).collect();
+///     ctx.table("force", &[Signal::new("contraction", "-"), Signal::new("force", "N")], &rows)?;
+///     ctx.value("max_force", "N", rows[0][1])
+/// }
+/// ```
+#[derive(Debug)]
+pub(crate) struct FigureCtx {
+    /// Cheap resolution requested (`--quick`): use fewer points, coarser tolerances.
+    ///
+    /// The committed data is always full resolution; quick output never lands in `data/`.
+    pub(crate) quick: bool,
+    id: &'static str,
+    /// Directory of this figure's files, `<out>/<id>/`.
+    dir: PathBuf,
+    entry: FigureEntry,
+    n_rows_total: usize,
+}
+
+impl FigureCtx {
+    /// A context writing into `dir` (which must exist) for figure `id`.
+    pub(super) fn new(id: &'static str, caption: &str, dir: PathBuf, quick: bool) -> FigureCtx {
+        FigureCtx {
+            quick,
+            id,
+            dir,
+            entry: FigureEntry {
+                caption: caption.to_owned(),
+                resolution: if quick {
+                    Resolution::Quick
+                } else {
+                    Resolution::Full
+                },
+                inputs: BTreeMap::new(),
+                stats: BTreeMap::new(),
+                tables: BTreeMap::new(),
+                values: BTreeMap::new(),
+                notes: Vec::new(),
+            },
+            n_rows_total: 0,
+        }
+    }
+
+    /// The figure id (`"fig08"`).
+    pub(crate) fn id(&self) -> &'static str {
+        self.id
+    }
+
+    /// `quick` in quick mode, else `full`: `let n_points = ctx.resolution(11, 201);`.
+    pub(crate) fn resolution<T>(&self, quick: T, full: T) -> T {
+        if self.quick { quick } else { full }
+    }
+
+    /// Records an input (parameter set, scenario, solver settings) in the manifest under `name`.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for a bad or repeated name, [`XtaskError::Json`] if `value`
+    /// does not serialize.
+    pub(crate) fn input(&mut self, name: &str, value: &impl Serialize) -> Result<(), XtaskError> {
+        let json = to_json(name, value)?;
+        insert_once(&mut self.entry.inputs, "input", name, json)
+    }
+
+    /// Records solver statistics (step counts, Jacobian evaluations, ...) under `name`.
+    ///
+    /// Unlike inputs they are outputs of the run; `--check` compares them like table numbers.
+    ///
+    /// # Errors
+    /// As [`FigureCtx::input`].
+    pub(crate) fn stats(&mut self, name: &str, value: &impl Serialize) -> Result<(), XtaskError> {
+        let json = to_json(name, value)?;
+        insert_once(&mut self.entry.stats, "stats", name, json)
+    }
+
+    /// Writes table `name`: `<id>/<name>.csv` with header cells `column[unit]`, its SVG plot
+    /// `<id>/<name>.svg` (first column on x, the others as y series), and its manifest entry.
+    ///
+    /// `rows` may be `&[Vec<f64>]` or `&[[f64; N]]`; every row has one number per column.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for a bad or repeated name, no columns, a repeated column, a
+    /// row of the wrong length, or a non-finite number (naming row and column);
+    /// [`XtaskError::Io`] or [`XtaskError::Plot`] if a file cannot be written.
+    pub(crate) fn table<R: AsRef<[f64]>>(
+        &mut self,
+        name: &str,
+        columns: &[Signal],
+        rows: &[R],
+    ) -> Result<(), XtaskError> {
+        check_name("table", name)?;
+        if self.entry.tables.contains_key(name) {
+            return Err(XtaskError::Invalid(format!("table `{name}` written twice")));
+        }
+        if columns.is_empty() {
+            return Err(XtaskError::Invalid(format!(
+                "table `{name}` has no columns"
+            )));
+        }
+        for (j, column) in columns.iter().enumerate() {
+            check_name("column", column.name)?;
+            check_unit(column.unit)?;
+            if columns[..j].iter().any(|c| c.name == column.name) {
+                return Err(XtaskError::Invalid(format!(
+                    "table `{name}`: column `{}` appears twice",
+                    column.name
+                )));
+            }
+        }
+        for (i, row) in rows.iter().enumerate() {
+            let row = row.as_ref();
+            if row.len() != columns.len() {
+                return Err(XtaskError::Invalid(format!(
+                    "table `{name}` row {i}: {} numbers for {} columns",
+                    row.len(),
+                    columns.len()
+                )));
+            }
+            if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+                return Err(XtaskError::Invalid(format!(
+                    "table `{name}` row {i} column `{}`: non-finite value {}",
+                    columns[j].name, row[j]
+                )));
+            }
+        }
+        let column_entries: Vec<ColumnEntry> = columns
+            .iter()
+            .map(|c| ColumnEntry {
+                name: c.name.to_owned(),
+                unit: c.unit.to_owned(),
+            })
+            .collect();
+        let csv = self.dir.join(format!("{name}.csv"));
+        manifest::write_csv(&csv, &column_entries, rows)?;
+        let svg = self.dir.join(format!("{name}.svg"));
+        plot::render(&svg, &format!("{} {name}", self.id), &column_entries, rows)?;
+        self.n_rows_total += rows.len();
+        self.entry.tables.insert(
+            name.to_owned(),
+            TableEntry {
+                file: format!("{}/{name}.csv", self.id),
+                plot: format!("{}/{name}.svg", self.id),
+                columns: column_entries,
+                n_rows: rows.len(),
+            },
+        );
+        Ok(())
+    }
+
+    /// Records a scalar validation value (a peak force, an efficiency, an error norm, ...).
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for a bad or repeated name, a bad unit or a non-finite value.
+    pub(crate) fn value(&mut self, name: &str, unit: &str, value: f64) -> Result<(), XtaskError> {
+        check_unit(unit)?;
+        if !value.is_finite() {
+            return Err(XtaskError::Invalid(format!("value `{name}` is {value}")));
+        }
+        let entry = ValueEntry {
+            unit: unit.to_owned(),
+            value,
+        };
+        insert_once(&mut self.entry.values, "value", name, entry)
+    }
+
+    /// Appends a free-text note (an assumption, a deviation from the dissertation, ...).
+    pub(crate) fn note(&mut self, text: impl Into<String>) {
+        self.entry.notes.push(text.into());
+    }
+
+    /// Ends the run: the manifest entry and the total number of rows written.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] if the figure wrote no table.
+    pub(super) fn finish(self) -> Result<(FigureEntry, usize), XtaskError> {
+        if self.entry.tables.is_empty() {
+            return Err(XtaskError::Invalid("the figure wrote no table".to_owned()));
+        }
+        Ok((self.entry, self.n_rows_total))
+    }
+}
+
+fn to_json(name: &str, value: &impl Serialize) -> Result<serde_json::Value, XtaskError> {
+    serde_json::to_value(value).map_err(|source| XtaskError::Json {
+        what: name.to_owned(),
+        source,
+    })
+}
+
+fn insert_once<T>(
+    map: &mut BTreeMap<String, T>,
+    kind: &str,
+    name: &str,
+    value: T,
+) -> Result<(), XtaskError> {
+    check_name(kind, name)?;
+    if map.contains_key(name) {
+        return Err(XtaskError::Invalid(format!(
+            "{kind} `{name}` recorded twice"
+        )));
+    }
+    map.insert(name.to_owned(), value);
+    Ok(())
+}
+
+/// Snake case: `[a-z][a-z0-9_]*`.
+pub(crate) fn is_snake_case(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_lowercase())
+        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+}
+
+fn check_name(kind: &str, name: &str) -> Result<(), XtaskError> {
+    if is_snake_case(name) {
+        Ok(())
+    } else {
+        Err(XtaskError::Invalid(format!(
+            "{kind} name `{name}` is not snake case [a-z][a-z0-9_]*"
+        )))
+    }
+}
+
+fn check_unit(unit: &str) -> Result<(), XtaskError> {
+    let ok = !unit.is_empty()
+        && unit
+            .chars()
+            .all(|c| c.is_ascii_graphic() && !matches!(c, ',' | '[' | ']' | '"'));
+    if ok {
+        Ok(())
+    } else {
+        Err(XtaskError::Invalid(format!(
+            "unit `{unit}` must be non-empty ASCII without spaces, commas, brackets or quotes"
+        )))
+    }
+}

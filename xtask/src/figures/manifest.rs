@@ -1,0 +1,210 @@
+//! `data/figures/manifest.json` and the CSV format: types, reading and writing.
+//!
+//! Everything here is deterministic by construction: maps are `BTreeMap`s (sorted keys), JSON is
+//! pretty-printed with a trailing newline, numbers in CSV files are written with Rust's `{:e}`
+//! (shortest representation that round-trips, e.g. `1.5e0`, `-2.5e-3`, `0e0`), and no file
+//! contains a timestamp, hostname or absolute path.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::XtaskError;
+
+/// Value of [`Manifest::format`]; bump it when the layout changes.
+pub(crate) const FORMAT: &str = "famsim-figures/1";
+
+/// The manifest: one entry per figure, keyed (and therefore sorted) by id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Manifest {
+    /// Layout version, [`FORMAT`].
+    pub(crate) format: String,
+    /// Figure id (`"fig08"`) → entry.
+    pub(crate) figures: BTreeMap<String, FigureEntry>,
+}
+
+impl Default for Manifest {
+    fn default() -> Manifest {
+        Manifest {
+            format: FORMAT.to_owned(),
+            figures: BTreeMap::new(),
+        }
+    }
+}
+
+/// Resolution a figure was generated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum Resolution {
+    /// `cargo xtask figures` (the committed data).
+    Full,
+    /// `cargo xtask figures --quick`.
+    Quick,
+}
+
+/// What one figure produced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FigureEntry {
+    /// The dissertation's caption (from the registry).
+    pub(crate) caption: String,
+    /// Full or quick.
+    pub(crate) resolution: Resolution,
+    /// Parameter sets, scenarios and solver settings, as recorded by `FigureCtx::input`.
+    pub(crate) inputs: BTreeMap<String, serde_json::Value>,
+    /// Solver statistics and similar by-products, as recorded by `FigureCtx::stats`.
+    pub(crate) stats: BTreeMap<String, serde_json::Value>,
+    /// Table name → table description.
+    pub(crate) tables: BTreeMap<String, TableEntry>,
+    /// Scalar validation values, as recorded by `FigureCtx::value`.
+    pub(crate) values: BTreeMap<String, ValueEntry>,
+    /// Free-text notes, in the order they were added.
+    pub(crate) notes: Vec<String>,
+}
+
+/// One CSV table (and its SVG plot).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TableEntry {
+    /// CSV path relative to `data/figures/` (`"fig08/force.csv"`).
+    pub(crate) file: String,
+    /// SVG path relative to `data/figures/` (`"fig08/force.svg"`).
+    pub(crate) plot: String,
+    /// Columns in file order.
+    pub(crate) columns: Vec<ColumnEntry>,
+    /// Number of data rows (without the header).
+    pub(crate) n_rows: usize,
+}
+
+/// One column: name and ASCII unit, as in the CSV header `name[unit]`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ColumnEntry {
+    /// Snake-case name without unit suffix (`"contraction"`).
+    pub(crate) name: String,
+    /// ASCII unit (`"-"`, `"N"`, `"m^3/s"`).
+    pub(crate) unit: String,
+}
+
+impl ColumnEntry {
+    /// The CSV header cell, `name[unit]`.
+    pub(crate) fn header(&self) -> String {
+        format!("{}[{}]", self.name, self.unit)
+    }
+}
+
+/// A scalar validation value with its unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ValueEntry {
+    /// ASCII unit.
+    pub(crate) unit: String,
+    /// The value (finite).
+    pub(crate) value: f64,
+}
+
+/// Reads a manifest; a missing file is an empty manifest (no figures committed yet).
+pub(crate) fn read_manifest(path: &Path) -> Result<Manifest, XtaskError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Manifest::default()),
+        Err(e) => return Err(XtaskError::io(path)(e)),
+    };
+    let manifest: Manifest = serde_json::from_str(&text).map_err(|source| XtaskError::Json {
+        what: path.display().to_string(),
+        source,
+    })?;
+    if manifest.format != FORMAT {
+        return Err(XtaskError::Invalid(format!(
+            "{}: format `{}`, expected `{FORMAT}`",
+            path.display(),
+            manifest.format
+        )));
+    }
+    Ok(manifest)
+}
+
+/// Writes a manifest: pretty JSON, sorted keys, trailing newline.
+pub(crate) fn write_manifest(path: &Path, manifest: &Manifest) -> Result<(), XtaskError> {
+    let mut text = serde_json::to_string_pretty(manifest).map_err(|source| XtaskError::Json {
+        what: path.display().to_string(),
+        source,
+    })?;
+    text.push('\n');
+    std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+/// Formats one CSV number: `{:e}`, the shortest representation that parses back exactly.
+pub(crate) fn format_number(x: f64) -> String {
+    format!("{x:e}")
+}
+
+/// Writes a CSV table: header `name[unit],...`, then one line per row, `\n` line ends.
+pub(crate) fn write_csv<R: AsRef<[f64]>>(
+    path: &Path,
+    columns: &[ColumnEntry],
+    rows: &[R],
+) -> Result<(), XtaskError> {
+    let mut text = columns
+        .iter()
+        .map(ColumnEntry::header)
+        .collect::<Vec<_>>()
+        .join(",");
+    text.push('\n');
+    for row in rows {
+        let cells: Vec<String> = row.as_ref().iter().map(|&x| format_number(x)).collect();
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+/// A CSV table read back: header cells and rows of numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CsvTable {
+    /// Header cells (`name[unit]`).
+    pub(crate) header: Vec<String>,
+    /// Data rows, each as long as the header.
+    pub(crate) rows: Vec<Vec<f64>>,
+}
+
+/// Reads a CSV table written by [`write_csv`], checking that it is rectangular and finite.
+pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
+    let text = std::fs::read_to_string(path).map_err(XtaskError::io(path))?;
+    let mut lines = text.lines();
+    let header: Vec<String> = match lines.next() {
+        Some(line) => line.split(',').map(str::to_owned).collect(),
+        None => {
+            return Err(XtaskError::Invalid(format!(
+                "{}: empty file",
+                path.display()
+            )));
+        }
+    };
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let line_no = i + 2;
+        let row = line
+            .split(',')
+            .map(|cell| match cell.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(x),
+                _ => Err(XtaskError::Invalid(format!(
+                    "{}:{line_no}: `{cell}` is not a finite number",
+                    path.display()
+                ))),
+            })
+            .collect::<Result<Vec<f64>, XtaskError>>()?;
+        if row.len() != header.len() {
+            return Err(XtaskError::Invalid(format!(
+                "{}:{line_no}: {} cells, header has {}",
+                path.display(),
+                row.len(),
+                header.len()
+            )));
+        }
+        rows.push(row);
+    }
+    Ok(CsvTable { header, rows })
+}

@@ -1,0 +1,362 @@
+//! `cargo xtask figures`: the registry of dissertation figures and the pipeline that runs them.
+//!
+//! # Adding a figure
+//!
+//! One `fn` in `ch<N>.rs` (declare the module below once per chapter) plus one line in [`ALL`]:
+//!
+//! ```ignore
+//! Figure { id: "fig08", caption: "Blocked force vs. contraction", run: ch2::fig08 },
+//! ```
+//!
+//! The function receives a [`FigureCtx`] (see its docs), calls only public APIs of the library
+//! crates, and records its inputs, tables and validation values through the context.
+//!
+//! # Output contract
+//!
+//! - `data/figures/<id>/<table>.csv`: header cells `name[unit]`, numbers in Rust's `{:e}`
+//!   format (shortest round-trip), all finite, `\n` line ends.
+//! - `data/figures/<id>/<table>.svg`: a line plot of the table (x = first column).
+//! - `data/figures/manifest.json`: `{"format", "figures": {id: {caption, resolution, inputs,
+//!   stats, tables: {name: {file, plot, columns: [{name, unit}], n_rows}}, values: {name:
+//!   {unit, value}}, notes}}}`. Sorted keys, pretty-printed, trailing newline, no timestamps,
+//!   hostnames or absolute paths: re-running gives identical bytes.
+//!
+//! # Modes
+//!
+//! - `figures`: runs all figures (in parallel, with rayon) into `data/figures/`, rewrites the
+//!   manifest from scratch and deletes `figNN/` directories of figures no longer registered.
+//! - `--only ID` (repeatable): runs only those figures; each one's directory is cleared and
+//!   rewritten, and only their manifest entries are replaced (all others are kept).
+//! - `--quick`: every figure function sees `ctx.quick == true` and picks a cheap resolution.
+//!   Output goes to `target/figures-quick/` (same layout), never to `data/`, so the committed
+//!   data is always full resolution (`"resolution": "full"` in every entry).
+//! - `--check`: regenerates the selected figures into a fresh `target/figures-check/` at the
+//!   requested resolution and compares them with `data/figures/`:
+//!   - always (both resolutions): every selected figure has a committed entry with the same
+//!     caption, the same tables with the same columns and units, the same input, stats and
+//!     value names (values with the same units); the committed CSVs exist, have exactly
+//!     these headers and `n_rows` rows of finite numbers, and no unlisted CSV lies next to
+//!     them; without `--only`, the committed manifest lists no unregistered figure;
+//!   - full resolution (`--check` alone): additionally the manifest entries are equal, with
+//!     floating-point numbers (inputs, stats, values) compared within a relative tolerance of
+//!     [`check::RTOL`] = 1e-9 and everything else (strings, integers, `n_rows`, notes)
+//!     exactly, and every CSV number is within 1e-9 relative to itself or to the largest
+//!     magnitude in its committed column (so values that should be 0 may be 1e-20);
+//!   - quick resolution (`--quick --check`, what CI runs): numbers are not compared, because
+//!     quick data is coarser by design. This verifies that every figure runs and still
+//!     produces what the committed manifest promises.
+//!
+//!   Bit-exact comparison is avoided on purpose: libm and FMA differences between platforms
+//!   move the last bits (rapier's `mul_add` deny-list is the cautionary tale).
+//!
+//! Every error message starts with the figure id; the exit status is non-zero. A one-line
+//! summary per figure (tables, rows, wall time) goes to stderr.
+
+mod check;
+// While `ALL` is empty, the non-test build uses no figure-facing API; remove these two
+// attributes once the first figure is registered.
+#[cfg_attr(not(test), allow(dead_code, reason = "used by figure functions"))]
+mod ctx;
+mod manifest;
+#[cfg_attr(not(test), allow(dead_code, reason = "used by figure functions"))]
+mod plot;
+// Chapters, declared as their first figure lands: `mod ch2;` ... (one file per chapter).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+pub(crate) use ctx::FigureCtx;
+use manifest::{FigureEntry, Manifest};
+
+use crate::XtaskError;
+
+/// One dissertation figure: its data directory name, caption and generating function.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Figure {
+    /// `figNN`, the dissertation's figure number with two digits (`"fig08"`); also the name
+    /// of its directory under `data/figures/`.
+    pub(crate) id: &'static str,
+    /// The dissertation's caption (shortened if long).
+    pub(crate) caption: &'static str,
+    /// Generates the figure's data through the context.
+    pub(crate) run: fn(&mut FigureCtx) -> Result<(), XtaskError>,
+}
+
+/// Every figure, in dissertation order (ids strictly increasing; checked by
+/// [`validate_registry`] and a test). Adding a figure is one line here plus one `fn`.
+pub(crate) const ALL: &[Figure] = &[];
+
+/// Highest figure number in the dissertation.
+pub(crate) const LAST_FIGURE: u32 = 52;
+
+/// Parsed `cargo xtask figures` arguments.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub(crate) struct Cli {
+    /// `--only ID`, in the order given.
+    pub(crate) only: Vec<String>,
+    /// `--quick`.
+    pub(crate) quick: bool,
+    /// `--check`.
+    pub(crate) check: bool,
+}
+
+impl Cli {
+    /// Parses the arguments after `figures` (std only; accepts `--only ID` and `--only=ID`).
+    ///
+    /// # Errors
+    /// [`XtaskError::Usage`] for unknown flags, a missing id or a malformed id.
+    pub(crate) fn parse(args: &[String]) -> Result<Cli, XtaskError> {
+        let mut cli = Cli::default();
+        let mut args = args.iter();
+        while let Some(arg) = args.next() {
+            match arg.as_str() {
+                "--quick" => cli.quick = true,
+                "--check" => cli.check = true,
+                "--only" => match args.next() {
+                    Some(id) => cli.only.push(id.clone()),
+                    None => return Err(XtaskError::Usage("`--only` needs a figure id".into())),
+                },
+                other => match other.strip_prefix("--only=") {
+                    Some(id) => cli.only.push(id.to_owned()),
+                    None => return Err(XtaskError::Usage(format!("unknown argument `{other}`"))),
+                },
+            }
+        }
+        for id in &cli.only {
+            if let Err(why) = check_id(id) {
+                return Err(XtaskError::Usage(format!("--only {id}: {why}")));
+            }
+        }
+        Ok(cli)
+    }
+
+    /// The run options for a workspace at `root` whose cargo target directory is `target`.
+    pub(crate) fn into_options(self, root: &Path, target: &Path) -> Options {
+        Options {
+            only: self.only,
+            quick: self.quick,
+            check: self.check,
+            data_dir: root.join("data").join("figures"),
+            quick_dir: target.join("figures-quick"),
+            check_dir: target.join("figures-check"),
+        }
+    }
+}
+
+/// Everything [`main`] needs: the mode and the three directories.
+#[derive(Debug, Clone)]
+pub(crate) struct Options {
+    /// Figures to run; empty means all.
+    pub(crate) only: Vec<String>,
+    /// Cheap resolution.
+    pub(crate) quick: bool,
+    /// Regenerate into `check_dir` and compare with `data_dir`.
+    pub(crate) check: bool,
+    /// The committed data, `data/figures/`.
+    pub(crate) data_dir: PathBuf,
+    /// Output of `--quick`, `target/figures-quick/`.
+    pub(crate) quick_dir: PathBuf,
+    /// Scratch output of `--check`, `target/figures-check/`.
+    pub(crate) check_dir: PathBuf,
+}
+
+/// Runs `cargo xtask figures` with the figures of `registry` (normally [`ALL`]).
+///
+/// # Errors
+/// [`XtaskError::Registry`] for a malformed registry, [`XtaskError::Usage`] for an unknown
+/// `--only` id, [`XtaskError::Figures`] listing every failed figure, [`XtaskError::Check`]
+/// listing every difference found by `--check`, or an I/O error.
+pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError> {
+    validate_registry(registry)?;
+    let selected: Vec<&Figure> = if opts.only.is_empty() {
+        registry.iter().collect()
+    } else {
+        let mut selected = Vec::new();
+        for id in &opts.only {
+            match registry.iter().find(|f| f.id == id) {
+                Some(f) if !selected.iter().any(|s: &&Figure| s.id == f.id) => selected.push(f),
+                Some(_) => {}
+                None => {
+                    return Err(XtaskError::Usage(format!(
+                        "--only {id}: no such figure registered"
+                    )));
+                }
+            }
+        }
+        selected.sort_by_key(|f| f.id);
+        selected
+    };
+
+    let out_dir = if opts.check {
+        &opts.check_dir
+    } else if opts.quick {
+        &opts.quick_dir
+    } else {
+        &opts.data_dir
+    };
+    if opts.check && out_dir.exists() {
+        std::fs::remove_dir_all(out_dir).map_err(XtaskError::io(out_dir))?;
+    }
+    std::fs::create_dir_all(out_dir).map_err(XtaskError::io(out_dir))?;
+
+    let results: Vec<Result<(FigureEntry, usize, f64), XtaskError>> = selected
+        .par_iter()
+        .map(|fig| run_one(fig, out_dir, opts.quick))
+        .collect();
+
+    let manifest_path = out_dir.join("manifest.json");
+    let mut manifest = if opts.only.is_empty() || opts.check {
+        Manifest::default()
+    } else {
+        manifest::read_manifest(&manifest_path)?
+    };
+    let mut failures = Vec::new();
+    for (fig, result) in selected.iter().zip(results) {
+        match result {
+            Ok((entry, n_rows, seconds)) => {
+                eprintln!(
+                    "{}  {} table(s)  {n_rows} rows  {seconds:.2} s",
+                    fig.id,
+                    entry.tables.len()
+                );
+                manifest.figures.insert(fig.id.to_owned(), entry);
+            }
+            Err(e) => failures.push(e.to_string()),
+        }
+    }
+    if !failures.is_empty() {
+        return Err(XtaskError::Figures(failures));
+    }
+    if opts.only.is_empty() && !opts.check {
+        remove_stale_dirs(out_dir, registry)?;
+    }
+    manifest::write_manifest(&manifest_path, &manifest)?;
+    eprintln!(
+        "{} figure(s) written to {}",
+        selected.len(),
+        out_dir.display()
+    );
+
+    if opts.check {
+        let committed = manifest::read_manifest(&opts.data_dir.join("manifest.json"))?;
+        let ids: Vec<&str> = selected.iter().map(|f| f.id).collect();
+        let differences = check::compare(&check::Compare {
+            ids: &ids,
+            all: opts.only.is_empty(),
+            quick: opts.quick,
+            fresh: &manifest,
+            fresh_dir: out_dir,
+            committed: &committed,
+            committed_dir: &opts.data_dir,
+        });
+        if !differences.is_empty() {
+            return Err(XtaskError::Check(differences));
+        }
+        eprintln!("check passed: {} figure(s) match data/figures", ids.len());
+    }
+    Ok(())
+}
+
+/// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.
+fn run_one(
+    fig: &Figure,
+    out_dir: &Path,
+    quick: bool,
+) -> Result<(FigureEntry, usize, f64), XtaskError> {
+    let wrap = |e: XtaskError| XtaskError::Figure {
+        id: fig.id,
+        source: Box::new(e),
+    };
+    let start = Instant::now();
+    let dir = out_dir.join(fig.id);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir)
+            .map_err(XtaskError::io(&dir))
+            .map_err(wrap)?;
+    }
+    std::fs::create_dir_all(&dir)
+        .map_err(XtaskError::io(&dir))
+        .map_err(wrap)?;
+    let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick);
+    (fig.run)(&mut ctx).map_err(wrap)?;
+    let (entry, n_rows) = ctx.finish().map_err(wrap)?;
+    Ok((entry, n_rows, start.elapsed().as_secs_f64()))
+}
+
+/// Deletes `figNN/` directories in `out_dir` whose figure is not in `registry`.
+fn remove_stale_dirs(out_dir: &Path, registry: &[Figure]) -> Result<(), XtaskError> {
+    let entries = std::fs::read_dir(out_dir).map_err(XtaskError::io(out_dir))?;
+    for entry in entries {
+        let entry = entry.map_err(XtaskError::io(out_dir))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        if path.is_dir() && check_id(&name).is_ok() && !registry.iter().any(|f| f.id == name) {
+            std::fs::remove_dir_all(&path).map_err(XtaskError::io(&path))?;
+            eprintln!("{name}: removed (no longer registered)");
+        }
+    }
+    Ok(())
+}
+
+/// `Ok` if `id` is `figNN` with `01 <= NN <= LAST_FIGURE`, else the reason.
+pub(crate) fn check_id(id: &str) -> Result<u32, String> {
+    let digits = id
+        .strip_prefix("fig")
+        .filter(|d| d.len() == 2 && d.bytes().all(|b| b.is_ascii_digit()));
+    match digits.and_then(|d| d.parse::<u32>().ok()) {
+        Some(n) if (1..=LAST_FIGURE).contains(&n) => Ok(n),
+        Some(n) => Err(format!("figure number {n} outside 01..={LAST_FIGURE}")),
+        None => Err("ids are `figNN` with two digits, e.g. `fig08`".to_owned()),
+    }
+}
+
+/// Checks a registry: ids well formed, unique and in dissertation (increasing) order,
+/// captions non-empty.
+///
+/// # Errors
+/// [`XtaskError::Registry`] listing every problem.
+pub(crate) fn validate_registry(registry: &[Figure]) -> Result<(), XtaskError> {
+    let mut problems = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    let mut previous: Option<(&str, u32)> = None;
+    for fig in registry {
+        match check_id(fig.id) {
+            Ok(n) => {
+                if !seen.insert(fig.id) {
+                    problems.push(format!("{}: registered twice", fig.id));
+                } else if let Some((prev, m)) = previous.filter(|&(_, m)| m > n) {
+                    problems.push(format!(
+                        "{}: listed after {prev} (fig{m:02}); keep dissertation order",
+                        fig.id
+                    ));
+                }
+                previous = Some((fig.id, n));
+            }
+            Err(why) => problems.push(format!("{}: {why}", fig.id)),
+        }
+        if fig.caption.trim().is_empty() {
+            problems.push(format!("{}: empty caption", fig.id));
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(XtaskError::Registry(problems))
+    }
+}
+
+/// A fresh, empty scratch directory for a test, unique per process and `name`.
+#[cfg(test)]
+pub(crate) fn test_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("famsim-xtask-{}-{name}", std::process::id()));
+    if dir.exists() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let _ = std::fs::create_dir_all(&dir);
+    dir
+}
+
+#[cfg(test)]
+mod tests;

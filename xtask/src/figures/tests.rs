@@ -1,0 +1,504 @@
+//! Tests of the figure pipeline: the real registry in quick mode, and synthetic figures for
+//! the registry checker, the output contract, `--only` and `--check`.
+
+use super::*;
+use sim_core::Signal;
+
+fn options(root: &Path, only: &[&str], quick: bool, check: bool) -> Options {
+    Cli {
+        only: only.iter().map(|s| (*s).to_owned()).collect(),
+        quick,
+        check,
+    }
+    .into_options(root, &root.join("target"))
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap()
+}
+
+fn noop(_: &mut FigureCtx) -> Result<(), XtaskError> {
+    Ok(())
+}
+
+/// A synthetic figure: a sine sweep, an input, a value, a note and stats.
+fn sine(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    #[derive(serde::Serialize)]
+    struct Settings {
+        n_points: usize,
+        amplitude_m: f64,
+    }
+    let n_points = ctx.resolution(5, 41);
+    ctx.input(
+        "settings",
+        &Settings {
+            n_points,
+            amplitude_m: 0.1,
+        },
+    )?;
+    let rows: Vec<[f64; 3]> = (0..n_points)
+        .map(|i| {
+            let t = i as f64 / (n_points - 1) as f64;
+            [t, 0.1 * (6.0 * t).sin(), 0.1 * (6.0 * t).cos()]
+        })
+        .collect();
+    ctx.table(
+        "motion",
+        &[
+            Signal::new("time", "s"),
+            Signal::new("position", "m"),
+            Signal::new("velocity", "m"),
+        ],
+        &rows,
+    )?;
+    ctx.table(
+        "single",
+        &[Signal::new("x", "-"), Signal::new("y", "N")],
+        &[vec![1.0, 2.0]],
+    )?;
+    ctx.value("peak_position", "m", 0.1)?;
+    ctx.stats("solver", &serde_json::json!({ "n_steps": n_points * 3 }))?;
+    ctx.note("synthetic");
+    Ok(())
+}
+
+/// Like [`sine`] but with a renamed column: `--check` must notice.
+fn sine_renamed(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let rows = vec![vec![0.0, 1.0, 2.0]];
+    ctx.input(
+        "settings",
+        &serde_json::json!({ "amplitude_m": 0.1, "n_points": 41 }),
+    )?;
+    ctx.table(
+        "motion",
+        &[
+            Signal::new("time", "s"),
+            Signal::new("pos", "m"),
+            Signal::new("velocity", "m"),
+        ],
+        &rows,
+    )?;
+    ctx.table(
+        "single",
+        &[Signal::new("x", "-"), Signal::new("y", "N")],
+        &[vec![1.0, 2.0]],
+    )?;
+    ctx.value("peak_position", "m", 0.1)?;
+    ctx.stats("solver", &serde_json::json!({ "n_steps": 3 }))?;
+    Ok(())
+}
+
+fn line(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let n = ctx.resolution(3, 10);
+    let rows: Vec<Vec<f64>> = (0..n).map(|i| vec![i as f64, 2.0 * i as f64]).collect();
+    ctx.table(
+        "line",
+        &[Signal::new("x", "m"), Signal::new("y", "N")],
+        &rows,
+    )
+}
+
+fn non_finite(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    ctx.table(
+        "bad",
+        &[Signal::new("x", "-"), Signal::new("y", "-")],
+        &[[0.0, f64::NAN]],
+    )
+}
+
+const SYNTHETIC: &[Figure] = &[
+    Figure {
+        id: "fig04",
+        caption: "Sine",
+        run: sine,
+    },
+    Figure {
+        id: "fig12",
+        caption: "Line",
+        run: line,
+    },
+];
+
+#[test]
+fn all_registered_figures_run_in_quick_mode() {
+    validate_registry(ALL).unwrap();
+    let root = test_dir("all-quick");
+    main(ALL, &options(&root, &[], true, false)).unwrap();
+    let manifest =
+        manifest::read_manifest(&root.join("target/figures-quick/manifest.json")).unwrap();
+    let ids: Vec<&str> = manifest.figures.keys().map(String::as_str).collect();
+    let registered: Vec<&str> = ALL.iter().map(|f| f.id).collect();
+    assert_eq!(ids, registered);
+    for entry in manifest.figures.values() {
+        assert!(!entry.tables.is_empty());
+        assert_eq!(entry.resolution, manifest::Resolution::Quick);
+    }
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn registry_checker_accepts_ordered_unique_ids() {
+    validate_registry(SYNTHETIC).unwrap();
+    validate_registry(&[]).unwrap();
+}
+
+#[test]
+fn registry_checker_rejects_bad_ids() {
+    let bad = [
+        Figure {
+            id: "fig12",
+            caption: "a",
+            run: noop,
+        },
+        Figure {
+            id: "fig12",
+            caption: "b",
+            run: noop,
+        },
+        Figure {
+            id: "fig08",
+            caption: "c",
+            run: noop,
+        },
+        Figure {
+            id: "fig8",
+            caption: "d",
+            run: noop,
+        },
+        Figure {
+            id: "figure-3-1",
+            caption: "e",
+            run: noop,
+        },
+        Figure {
+            id: "fig00",
+            caption: "f",
+            run: noop,
+        },
+        Figure {
+            id: "fig53",
+            caption: "g",
+            run: noop,
+        },
+        Figure {
+            id: "fig50",
+            caption: " ",
+            run: noop,
+        },
+    ];
+    let Err(XtaskError::Registry(problems)) = validate_registry(&bad) else {
+        panic!("registry accepted");
+    };
+    let expected = [
+        "fig12: registered twice",
+        "fig08: listed after fig12",
+        "fig8: ids are `figNN`",
+        "figure-3-1: ids are",
+        "fig00: figure number 0",
+        "fig53: figure number 53",
+        "fig50: empty caption",
+    ];
+    assert_eq!(problems.len(), expected.len(), "{problems:?}");
+    for (problem, start) in problems.iter().zip(expected) {
+        assert!(
+            problem.starts_with(start),
+            "{problem} should start with {start}"
+        );
+    }
+}
+
+#[test]
+fn cli_parsing() {
+    let args = |s: &str| s.split_whitespace().map(str::to_owned).collect::<Vec<_>>();
+    let cli = Cli::parse(&args("--only fig08 --quick --only=fig12 --check")).unwrap();
+    assert_eq!(
+        cli,
+        Cli {
+            only: vec!["fig08".into(), "fig12".into()],
+            quick: true,
+            check: true
+        }
+    );
+    assert_eq!(Cli::parse(&[]).unwrap(), Cli::default());
+    assert!(matches!(
+        Cli::parse(&args("--only")),
+        Err(XtaskError::Usage(_))
+    ));
+    assert!(matches!(
+        Cli::parse(&args("--only fig8")),
+        Err(XtaskError::Usage(_))
+    ));
+    assert!(matches!(
+        Cli::parse(&args("--fast")),
+        Err(XtaskError::Usage(_))
+    ));
+}
+
+#[test]
+fn full_run_writes_the_output_contract_deterministically() {
+    let root = test_dir("contract");
+    let opts = options(&root, &[], false, false);
+    main(SYNTHETIC, &opts).unwrap();
+    let data = root.join("data/figures");
+    let csv = read(&data.join("fig04/single.csv"));
+    assert_eq!(csv, "x[-],y[N]\n1e0,2e0\n");
+    let motion = read(&data.join("fig04/motion.csv"));
+    assert!(
+        motion.starts_with("time[s],position[m],velocity[m]\n0e0,0e0,1e-1\n"),
+        "{motion}"
+    );
+    assert_eq!(motion.lines().count(), 42);
+    let svg = read(&data.join("fig04/motion.svg"));
+    assert!(svg.starts_with("<svg") && svg.contains("time [s]") && svg.contains("position"));
+    let manifest_text = read(&data.join("manifest.json"));
+    assert!(manifest_text.ends_with("}\n"));
+    assert!(
+        !manifest_text.contains(root.to_string_lossy().as_ref()),
+        "absolute path in manifest"
+    );
+    let manifest = manifest::read_manifest(&data.join("manifest.json")).unwrap();
+    let entry = &manifest.figures["fig04"];
+    assert_eq!(entry.caption, "Sine");
+    assert_eq!(entry.resolution, manifest::Resolution::Full);
+    assert_eq!(entry.tables["motion"].n_rows, 41);
+    assert_eq!(entry.tables["motion"].file, "fig04/motion.csv");
+    assert_eq!(entry.tables["motion"].columns[1].header(), "position[m]");
+    assert_eq!(entry.inputs["settings"]["n_points"], 41);
+    assert_eq!(entry.values["peak_position"].unit, "m");
+    assert_eq!(entry.notes, vec!["synthetic".to_owned()]);
+
+    // Same bytes on a second run.
+    let svg_before = read(&data.join("fig12/line.svg"));
+    main(SYNTHETIC, &opts).unwrap();
+    assert_eq!(read(&data.join("manifest.json")), manifest_text);
+    assert_eq!(read(&data.join("fig04/motion.csv")), motion);
+    assert_eq!(read(&data.join("fig12/line.svg")), svg_before);
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn only_updates_only_its_entries_and_full_runs_drop_stale_figures() {
+    let root = test_dir("only");
+    let data = root.join("data/figures");
+    main(SYNTHETIC, &options(&root, &[], false, false)).unwrap();
+    // fig12 is re-registered with a different function; --only fig04 must leave it alone.
+    let changed = [
+        Figure {
+            id: "fig04",
+            caption: "Sine v2",
+            run: sine,
+        },
+        Figure {
+            id: "fig12",
+            caption: "Line",
+            run: sine,
+        },
+    ];
+    main(&changed, &options(&root, &["fig04"], false, false)).unwrap();
+    let manifest = manifest::read_manifest(&data.join("manifest.json")).unwrap();
+    assert_eq!(manifest.figures["fig04"].caption, "Sine v2");
+    assert!(manifest.figures["fig12"].tables.contains_key("line"));
+    assert!(data.join("fig12/line.csv").exists());
+
+    // A full run with fig12 unregistered removes its entry and directory.
+    main(&changed[..1], &options(&root, &[], false, false)).unwrap();
+    let manifest = manifest::read_manifest(&data.join("manifest.json")).unwrap();
+    assert_eq!(manifest.figures.keys().collect::<Vec<_>>(), vec!["fig04"]);
+    assert!(!data.join("fig12").exists());
+
+    let err = main(SYNTHETIC, &options(&root, &["fig05"], false, false)).unwrap_err();
+    assert!(err.to_string().contains("fig05"));
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn quick_output_never_touches_the_committed_data() {
+    let root = test_dir("quick");
+    main(SYNTHETIC, &options(&root, &[], true, false)).unwrap();
+    assert!(!root.join("data").exists());
+    let quick = root.join("target/figures-quick");
+    assert_eq!(read(&quick.join("fig12/line.csv")).lines().count(), 4);
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn check_passes_on_unchanged_data_in_both_resolutions() {
+    let root = test_dir("check-ok");
+    main(SYNTHETIC, &options(&root, &[], false, false)).unwrap();
+    main(SYNTHETIC, &options(&root, &[], false, true)).unwrap();
+    main(SYNTHETIC, &options(&root, &[], true, true)).unwrap();
+    main(SYNTHETIC, &options(&root, &["fig12"], true, true)).unwrap();
+    // A number within rtol of the committed one still passes the full check.
+    let path = root.join("data/figures/fig12/line.csv");
+    let csv = read(&path).replace("\n9e0,", "\n9.000000000001e0,");
+    std::fs::write(&path, csv).unwrap();
+    main(SYNTHETIC, &options(&root, &[], false, true)).unwrap();
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn full_check_finds_changed_numbers() {
+    let root = test_dir("check-numbers");
+    main(SYNTHETIC, &options(&root, &[], false, false)).unwrap();
+    let path = root.join("data/figures/fig12/line.csv");
+    let csv = read(&path).replace("\n3e0,6e0\n", "\n3e0,6.00001e0\n");
+    std::fs::write(&path, csv).unwrap();
+    let Err(XtaskError::Check(diffs)) = main(SYNTHETIC, &options(&root, &[], false, true)) else {
+        panic!("check passed");
+    };
+    assert_eq!(diffs.len(), 1, "{diffs:?}");
+    assert!(
+        diffs[0].starts_with("fig12: fig12/line.csv row 3 column `y[N]`"),
+        "{diffs:?}"
+    );
+    // Quick check compares structure only, so it still passes.
+    main(SYNTHETIC, &options(&root, &[], true, true)).unwrap();
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn quick_check_finds_structural_changes() {
+    let root = test_dir("check-structure");
+    main(SYNTHETIC, &options(&root, &[], false, false)).unwrap();
+    let renamed = [
+        Figure {
+            id: "fig04",
+            caption: "Sine",
+            run: sine_renamed,
+        },
+        Figure {
+            id: "fig12",
+            caption: "Line",
+            run: line,
+        },
+        Figure {
+            id: "fig20",
+            caption: "New",
+            run: line,
+        },
+    ];
+    let Err(XtaskError::Check(diffs)) = main(&renamed, &options(&root, &[], true, true)) else {
+        panic!("check passed");
+    };
+    assert_eq!(diffs.len(), 2, "{diffs:?}");
+    assert!(
+        diffs[0].starts_with("fig04: table `motion` columns"),
+        "{diffs:?}"
+    );
+    assert!(
+        diffs[1].starts_with("fig20: not in data/figures/manifest.json"),
+        "{diffs:?}"
+    );
+
+    // Unregistered committed figures are reported by a check of all figures.
+    let Err(XtaskError::Check(diffs)) = main(&SYNTHETIC[..1], &options(&root, &[], true, true))
+    else {
+        panic!("check passed");
+    };
+    assert!(diffs[0].starts_with("fig12: in data/figures/manifest.json but not registered"));
+
+    // A committed CSV that disagrees with the committed manifest is reported.
+    std::fs::write(
+        root.join("data/figures/fig12/line.csv"),
+        "x[m],y[N]\n0e0,0e0\n",
+    )
+    .unwrap();
+    std::fs::write(root.join("data/figures/fig12/extra.csv"), "x[m]\n").unwrap();
+    let Err(XtaskError::Check(diffs)) = main(SYNTHETIC, &options(&root, &[], true, true)) else {
+        panic!("check passed");
+    };
+    assert_eq!(diffs.len(), 2, "{diffs:?}");
+    assert!(
+        diffs[0].contains("has 1 rows, manifest says 10"),
+        "{diffs:?}"
+    );
+    assert!(diffs[1].contains("extra.csv is not listed"), "{diffs:?}");
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn figure_errors_name_the_figure() {
+    let root = test_dir("errors");
+    let figs = [
+        Figure {
+            id: "fig04",
+            caption: "Sine",
+            run: sine,
+        },
+        Figure {
+            id: "fig07",
+            caption: "Empty",
+            run: noop,
+        },
+        Figure {
+            id: "fig09",
+            caption: "NaN",
+            run: non_finite,
+        },
+    ];
+    let Err(XtaskError::Figures(failures)) = main(&figs, &options(&root, &[], true, false)) else {
+        panic!("no failure");
+    };
+    assert_eq!(failures.len(), 2, "{failures:?}");
+    assert_eq!(failures[0], "fig07: the figure wrote no table");
+    assert!(failures[1].starts_with("fig09: table `bad` row 0 column `y`: non-finite"));
+    // Nothing is written to the manifest when a figure fails.
+    assert!(!root.join("target/figures-quick/manifest.json").exists());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn ctx_rejects_bad_names_and_shapes() {
+    let root = test_dir("ctx");
+    let mut ctx = FigureCtx::new("fig04", "c", root.clone(), true);
+    let cols = [Signal::new("x", "m"), Signal::new("y", "N")];
+    assert!(ctx.table("Bad Name", &cols, &[[0.0, 1.0]]).is_err());
+    assert!(ctx.table("t", &cols, &[vec![0.0]]).is_err());
+    assert!(
+        ctx.table(
+            "t",
+            &[Signal::new("x", "m"), Signal::new("x", "m")],
+            &[[0.0, 1.0]]
+        )
+        .is_err()
+    );
+    assert!(
+        ctx.table("t", &[Signal::new("x", "m s")], &[[0.0]])
+            .is_err()
+    );
+    assert!(ctx.table("t", &cols, &[[0.0, f64::INFINITY]]).is_err());
+    ctx.table("t", &cols, &[[0.0, 1.0]]).unwrap();
+    assert!(ctx.table("t", &cols, &[[0.0, 1.0]]).is_err());
+    ctx.input("p", &1.5).unwrap();
+    assert!(ctx.input("p", &2.5).is_err());
+    assert!(ctx.value("v", "N", f64::NAN).is_err());
+    assert!(ctx.value("v", "", 1.0).is_err());
+    assert_eq!(ctx.resolution(1, 2), 1);
+    assert_eq!(ctx.id(), "fig04");
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn json_comparison_tolerates_only_float_noise() {
+    use serde_json::json;
+    assert_eq!(
+        check::json_difference(&json!({"a": [1.0, 2]}), &json!({"a": [1.0, 2]})),
+        None
+    );
+    assert_eq!(
+        check::json_difference(&json!({"a": 0.1}), &json!({"a": 0.1 + 1e-17})),
+        None
+    );
+    assert_eq!(
+        check::json_difference(&json!({"a": [1, 2]}), &json!({"a": [1, 3]})),
+        Some(".a[1]".into())
+    );
+    assert_eq!(
+        check::json_difference(&json!({"a": 1.0}), &json!({"a": 1.001})),
+        Some(".a".into())
+    );
+    assert_eq!(
+        check::json_difference(&json!({"a": "x"}), &json!({"b": "x"})),
+        Some(String::new())
+    );
+}
