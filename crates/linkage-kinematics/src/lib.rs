@@ -1,4 +1,38 @@
-//! Kinematics of the climbing robot's Hoeken-linkage leg (dissertation eqs. 23-25).
+//! Kinematics of the climbing robot's Hoeken-linkage leg (dissertation eqs. 23–25, and
+//! `shared/docs/model-reconstruction.md` §1.8).
 //!
-//! This crate will own the four-bar position analysis, the body rise and its derivatives and
-//! the muscle moment arm. It holds no model yet: the work is tracked by the climbing-robot issue.
+//! Each leg is a four-bar linkage on the robot body: the crank `r3` is pinned at body pin A and
+//! driven by the muscle through the moment arm `r5`; the coupler `r2` joins the crank tip C to
+//! the rocker joint D; the rocker `r1` is pinned at body pin B, with `r4 = |AB|` the body
+//! (ground) link. The claw W is the coupler point `W = C + λ (D − C)`, pinned to the wall while
+//! the leg is active, so the body moves relative to the claw.
+//!
+//! Frame (body-fixed): A = (0, 0), B = (0, r4); the crank angle θ3 is measured from the
+//! horizontal and θ3 ≥ 0 turns the crank away from B:
+//!
+//! ```text
+//! C(θ3) = r3 (cos θ3, −sin θ3)
+//! D     = C + a u ∓ h n,   d = |B − C|,  a = (r2² − r1² + d²)/(2d),  h = sqrt(r2² − a²),
+//!         u = (B − C)/d,   n = (−u_y, u_x)                    (closed-form circle intersection)
+//! W     = C + λ (D − C)
+//! x(θ3) = r5 sin θ3                                          (muscle contraction, eq. 23)
+//! Δy(θ3) = W_y(0) − W_y(θ3)                                  (body rise relative to the claw)
+//! ```
+//!
+//! The sign in front of `h` selects the assembly branch ([`AssemblyBranch`]). The derivatives of
+//! D follow from differentiating the two circle constraints, `(D − C)·(D' − C') = 0` and
+//! `(D − B)·D' = 0` (and once more for D''), a 2 × 2 linear solve, so `Δy'` and `Δy''` are exact.
+//!
+//! Chapman's loop-closure equation (eq. 25),
+//! `r1² = r2² + r3² + r4² − 2 r2 r3 cos(θ2 + θ3) − 2 r3 r4 sin θ3 − 2 r2 r4 sin θ2`,
+//! is written in a mirrored frame; with his angles `θ3,C = −θ3` and `θ2 = π − φ` (φ the
+//! coupler's direction C → D in this frame) it holds identically
+//! ([`LegPose::loop_closure_residual_m2`]).
+//!
+//! Standard Hoeken proportions ([`HoekenParams::standard`]): crank L, ground 2L, coupler and
+//! rocker 2.5L, claw at twice the crank-tip-to-rocker distance (λ = 2); the claw then moves on a
+//! nearly straight line (lateral drift below 1 % of L over 90° of crank).
+
+mod leg;
+
+pub use leg::{AssemblyBranch, HoekenLeg, HoekenParams, LegPose};

@@ -1,0 +1,168 @@
+//! Integration tests of the Hoeken leg: published kinematics, loop closure, derivatives,
+//! inverse maps and validation.
+#![allow(clippy::unwrap_used)]
+
+use linkage_kinematics::{AssemblyBranch, HoekenLeg, HoekenParams};
+use proptest::prelude::*;
+use sim_core::ParamError;
+use sim_core::testing::{central_difference, close};
+use std::f64::consts::FRAC_PI_2;
+
+const L: f64 = 0.02;
+
+fn standard() -> HoekenLeg {
+    HoekenLeg::new(HoekenParams::standard(L, 0.03, FRAC_PI_2)).unwrap()
+}
+
+/// Standard Hoeken kinematics tabulated in model-reconstruction.md §1.8 (an independent
+/// prototype, printed to 3 decimals of L: tolerance half a unit, 5e-4 L, plus 1e-4 L).
+///
+/// One printed number is not met: the slope at θ3 = 0 is printed as 1.04 L/rad, but by hand
+/// (C' = (0, −L); (D − B)·D' = 0 with D − B = (2.5L, 0) gives D'_x = 0; (D − C)·D' = (D − C)·C'
+/// with D − C = (1.5L, 2L) gives D'_y = −L; W' = −C' + 2D' = (0, −L)) it is exactly 1 L/rad. The
+/// printed rise at 15° agrees with 1.0: its secant slope 0.288/0.2618 = 1.10 is the mean of 1.0
+/// and 1.18. So 1.04 looks like a one-sided difference, and the test uses the exact value.
+#[test]
+fn standard_leg_matches_the_tabulated_rise_and_slope() {
+    let leg = standard();
+    let rise = [0.0, 0.288, 0.611, 0.953, 1.301, 1.651, 2.000];
+    let slope = [1.00, 1.18, 1.28, 1.32, 1.34, 1.34, 1.33];
+    for (k, (dy, dy_rate)) in rise.iter().zip(slope).enumerate() {
+        let angle = (15.0 * k as f64).to_radians();
+        let [y, y1, _] = leg.body_rise(angle).unwrap();
+        assert!((y / L - dy).abs() < 6e-4, "{angle}: {}", y / L);
+        // Slopes are printed to 2 decimals; at 75° the exact 1.3349 sits on the rounding
+        // boundary and was printed as 1.34, so the bound is 6e-3 rather than 5e-3.
+        assert!((y1 / L - dy_rate).abs() < 6e-3, "{angle}: {}", y1 / L);
+    }
+}
+
+/// At θ3 = 0 the closed form gives D = (2.5L, 2L) and W = C + 2(D − C) = (4L, 4L).
+#[test]
+fn rest_pose_is_the_textbook_hoeken_position() {
+    let pose = standard().pose(0.0).unwrap();
+    let expect = |got: [f64; 2], want: [f64; 2]| {
+        assert!(
+            (got[0] - want[0]).abs() < 1e-15 && (got[1] - want[1]).abs() < 1e-15,
+            "{got:?}"
+        );
+    };
+    expect(pose.crank_tip_m, [L, 0.0]);
+    expect(pose.rocker_joint_m, [2.5 * L, 2.0 * L]);
+    expect(pose.claw_m, [4.0 * L, 4.0 * L]);
+}
+
+/// Hoeken's claw runs on a nearly straight line: drift below 1 % of L over 90° of crank.
+#[test]
+fn claw_path_is_straight_to_one_percent_of_the_crank() {
+    let drift = standard().straight_line_deviation_m(360).unwrap();
+    assert!(drift < 0.01 * L, "{}", drift / L);
+}
+
+#[test]
+fn inverse_maps_round_trip() {
+    let leg = standard();
+    for angle in [0.0, 0.1, 0.7, 1.2, FRAC_PI_2] {
+        let [x, _] = leg.contraction(angle).unwrap();
+        assert!((leg.crank_angle_from_contraction(x).unwrap() - angle).abs() < 1e-7);
+        let [y, _, _] = leg.body_rise(angle).unwrap();
+        assert!((leg.crank_angle_from_rise(y).unwrap() - angle).abs() < 1e-12);
+    }
+    assert!(leg.crank_angle_from_contraction(0.031).is_err());
+    assert!(leg.crank_angle_from_rise(-1e-3).is_err());
+    assert!(leg.pose(-0.01).is_err() && leg.pose(f64::NAN).is_err());
+}
+
+#[test]
+fn a_leg_that_cannot_assemble_names_the_angle() {
+    // A rocker of 1.2L cannot reach the coupler once the crank tip is far from B.
+    let mut params = HoekenParams::standard(L, 0.03, 1.2);
+    params.rocker_m = 1.2 * L;
+    params.coupler_m = 1.2 * L;
+    let err = HoekenLeg::new(params).unwrap_err();
+    let ParamError::Inconsistent { name, reason, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!(*name, "max_crank_angle_rad");
+    assert!(reason.contains("crank angle"), "{reason}");
+    params = HoekenParams::standard(-L, 0.03, 1.2);
+    assert!(matches!(
+        HoekenLeg::new(params).unwrap_err(),
+        ParamError::OutOfRange {
+            name: "crank_m",
+            ..
+        }
+    ));
+    params = HoekenParams::standard(L, 0.03, 2.0);
+    assert!(matches!(
+        HoekenLeg::new(params).unwrap_err(),
+        ParamError::OutOfRange {
+            name: "max_crank_angle_rad",
+            ..
+        }
+    ));
+}
+
+#[test]
+fn parameters_round_trip_and_reject_unknown_fields() {
+    let params = HoekenParams::standard(L, 0.03, 1.3);
+    let json = serde_json::to_string(&params).unwrap();
+    let back: HoekenParams = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, params);
+    let typo = json.replace("crank_m", "crank_mm");
+    assert!(
+        serde_json::from_str::<HoekenParams>(&typo)
+            .unwrap_err()
+            .to_string()
+            .contains("crank_mm")
+    );
+}
+
+/// Hoeken-like legs: proportions within ±10 % of the standard ones, either branch checked
+/// only where it assembles.
+fn legs() -> impl Strategy<Value = HoekenLeg> {
+    (
+        5e-3..0.05_f64,
+        0.9..1.1_f64,
+        0.9..1.1_f64,
+        0.9..1.1_f64,
+        1.5..2.5_f64,
+    )
+        .prop_filter_map("assembles", |(l, k2, k1, k4, lambda)| {
+            let mut p = HoekenParams::standard(l, 1.5 * l, 1.3);
+            p.coupler_m *= k2;
+            p.rocker_m *= k1;
+            p.ground_m *= k4;
+            p.claw_ratio = lambda;
+            p.branch = AssemblyBranch::Clockwise;
+            HoekenLeg::new(p).ok()
+        })
+}
+
+proptest! {
+    /// Chapman's eq. 25 holds at every pose, to rounding (1e-12 of r²).
+    #[test]
+    fn loop_closure_residual_vanishes(leg in legs(), fraction in 0.0..1.0_f64) {
+        let pose = leg.pose(fraction * leg.params().max_crank_angle_rad).unwrap();
+        let scale = leg.params().coupler_m.powi(2);
+        prop_assert!(pose.loop_closure_residual_m2().abs() < 1e-12 * scale);
+        // Both circle constraints hold.
+        let [dx, dy] = pose.rocker_joint_m;
+        let [cx, cy] = pose.crank_tip_m;
+        let p = leg.params();
+        prop_assert!(((dx - cx).hypot(dy - cy) - p.coupler_m).abs() < 1e-12 * p.coupler_m);
+        prop_assert!((dx.hypot(dy - p.ground_m) - p.rocker_m).abs() < 1e-12 * p.rocker_m);
+    }
+
+    /// dΔy/dθ3 and d²Δy/dθ3² match central differences of Δy and dΔy/dθ3.
+    #[test]
+    fn rise_derivatives_match_finite_differences(leg in legs(), fraction in 0.01..0.99_f64) {
+        let angle = fraction * leg.params().max_crank_angle_rad;
+        let [_, d1, d2] = leg.body_rise(angle).unwrap();
+        let fd1 = central_difference(|t| leg.body_rise(t).unwrap()[0], angle, 1.0, 1e-6);
+        let fd2 = central_difference(|t| leg.body_rise(t).unwrap()[1], angle, 1.0, 1e-6);
+        let scale = leg.params().crank_m;
+        prop_assert!(close(d1, fd1, 1e-7, 1e-7 * scale), "{d1} vs {fd1}");
+        prop_assert!(close(d2, fd2, 1e-6, 1e-6 * scale), "{d2} vs {fd2}");
+    }
+}
