@@ -1,4 +1,181 @@
-//! Stiff hybrid ODE integration (guards, resets, time events) for famsim.
+//! Stiff hybrid ODE integration for famsim: diffsol's BDF (and ESDIRK34) behind our own trait,
+//! with an event layer we own.
 //!
-//! This crate will hold the integrator trait that `coupled-sim` programs against and its diffsol
-//! backend. It knows no physics. Work in progress under the integrator issue.
+//! The coupled models are stiff (an electrical time constant of about 0.25 ms against strokes of
+//! a second) and piecewise: valves open and close, legs hit stops, the relief valve cracks,
+//! friction changes sign, the pump switches. This crate integrates such systems. It knows no
+//! physics.
+//!
+//! # The system trait
+//!
+//! A model implements [`HybridSystem`]: the state size, the right-hand side
+//! $\dot x = f(t, x, q)$ with a discrete mode $q$ (a vector of `i32`), optionally an analytic
+//! Jacobian $\partial f/\partial x$ (otherwise a directional finite difference is used), guard
+//! functions $g_k(t, x, q)$ with a crossing direction ([`Crossing`]), scheduled time events
+//! ([`TimeEvent`]), and a reset map applied when an event fires (new mode, possibly new state).
+//! The trait speaks `f64`/`i32` slices and [`sim_core::EvalError`] only: no diffsol or nalgebra
+//! type crosses it, so a backend can be swapped without touching a model. It is object safe.
+//!
+//! A run is `integrate(&system, &start, t_end_s, &output_times_s, &config)` (or the
+//! [`Integrator`] trait, for code that should not care which backend it gets). It returns a
+//! [`Trajectory`]: samples at the requested times, every event (time, which guard or time
+//! event, old and new mode, state before and after), and [`Stats`].
+//!
+//! # Event semantics
+//!
+//! - **Location.** diffsol locates a sign change of any guard within an accepted step on the
+//!   method's dense output (CVODE's Illinois-modified secant), to about
+//!   $100\,\varepsilon_{mach}(|t| + h)$ in time.
+//! - **Direction filter.** A crossing counts only if [`HybridSystem::guard_direction`] allows
+//!   it: [`Crossing::Rising`] needs the guard negative at the start of the step,
+//!   [`Crossing::Falling`] positive, [`Crossing::Either`] nonzero. A guard that starts a step at
+//!   exactly zero and leaves it is not a crossing. Ignored crossings are counted in
+//!   [`Stats::n_crossings_filtered`].
+//! - **Reset.** For an accepted crossing at $t^*$ the state is interpolated to $t^*$ (the left
+//!   limit), [`HybridSystem::reset`] may change the mode and the state, `dy` is recomputed as
+//!   $f(t^*, x^+, q^+)$ in the new mode, and the backend restarts from $(t^*, x^+)$ **at order 1**
+//!   (BDF rebuilds its history from `dy`; ESDIRK34 is one-step anyway) with its root finder
+//!   re-initialised. The step size is kept.
+//! - **Re-detection rule.** After a reset a guard can sit within rounding of zero and fire again
+//!   at the same instant. A detection of the *same guard* as the previous event, within
+//!   [`IntegratorConfig::redetection_window_s`] (default 10 ns) of it, whose reset would change
+//!   *neither the mode nor the state*, is dropped ([`Stats::n_redetections_dropped`]).
+//! - **Time events** are first-class: [`HybridSystem::next_time_event`] is asked after every
+//!   event, and the backend stops exactly at that time (`set_stop_time`), where the reset is
+//!   applied as for a guard. Time events at or after `t_end_s` are not applied.
+//! - **Zeno rule.** More than [`ZenoGuard::max_events`] events (default 100) within any window
+//!   of [`ZenoGuard::window_s`] (default 1 ns) stop the run with [`IntegrationError::Zeno`],
+//!   instead of letting it grind (a ball with restitution < 1 bounces infinitely often before
+//!   its accumulation time).
+//! - A sample requested at exactly an event time holds the state before the event.
+//!
+//! # Backends
+//!
+//! [`Diffsol`] (the default behind [`integrate`]) uses diffsol 0.19.0 with nalgebra dense LU:
+//! [`Method::Bdf`], variable order 1–5 (the default), or [`Method::Esdirk34`], SDIRK with the
+//! ESDIRK34 tableau. The accepted-step budget is set from [`IntegratorConfig::max_steps`] (it is
+//! cumulative over the whole run; diffsol's default of 5000 is far too small). A CVODE backend
+//! is planned behind a feature; it would implement [`Integrator`].
+//!
+//! # Errors
+//!
+//! Every failure is an [`IntegrationError`] naming the time and the state: step size too
+//! small, Newton convergence failures, error-test failures, step budget, a model error that
+//! persists ([`EvalError::OutOfDomain`](sim_core::EvalError::OutOfDomain) and non-finite
+//! derivatives are first retried with smaller steps), a non-finite derivative
+//! ([`IntegrationError::NonFiniteDerivative`]), Zeno. NaN is never passed on silently.
+//!
+//! # Units
+//!
+//! Time is in seconds; states and tolerances are in whatever SI units the model uses, with one
+//! absolute tolerance per state.
+//!
+//! # Example
+//!
+//! Exponential decay $\dot x = -x$ with a guard that halves the state each time it falls
+//! through 0.5, and a time event at 1 s that sets the mode to 1:
+//!
+//! ```
+//! use hybrid_ode::{
+//!     integrate, Crossing, EventAction, EventKind, HybridSystem, InitialState,
+//!     IntegratorConfig, TimeEvent,
+//! };
+//! use sim_core::EvalError;
+//!
+//! struct Decay;
+//!
+//! impl HybridSystem for Decay {
+//!     fn n_states(&self) -> usize { 1 }
+//!     fn rhs(&self, _t_s: f64, x: &[f64], _mode: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError> {
+//!         dxdt[0] = -x[0];
+//!         Ok(())
+//!     }
+//!     fn n_guards(&self) -> usize { 1 }
+//!     fn guards(&self, _t_s: f64, x: &[f64], _mode: &[i32], g: &mut [f64]) -> Result<(), EvalError> {
+//!         g[0] = x[0] - 0.5;
+//!         Ok(())
+//!     }
+//!     fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing { Crossing::Falling }
+//!     fn next_time_event(&self, t_s: f64, _mode: &[i32]) -> Option<TimeEvent> {
+//!         (t_s < 1.0).then_some(TimeEvent { t_s: 1.0, id: 7 })
+//!     }
+//!     fn reset(&self, event: EventKind, _t_s: f64, x: &mut [f64], mode: &mut [i32])
+//!         -> Result<EventAction, EvalError> {
+//!         match event {
+//!             EventKind::Guard(_) => x[0] *= 0.5,
+//!             EventKind::Time(_) => mode[0] = 1,
+//!         }
+//!         Ok(EventAction::Continue)
+//!     }
+//! }
+//!
+//! let start = InitialState { t_s: 0.0, x: vec![1.0], mode: vec![0] };
+//! let config = IntegratorConfig::new(1e-8, vec![1e-10]);
+//! let run = integrate(&Decay, &start, 2.0, &[0.5, 2.0], &config).unwrap();
+//!
+//! // The guard fires at ln 2 (x = 0.5, halved to 0.25); the time event at 1 s.
+//! assert_eq!(run.events.len(), 2);
+//! assert!((run.events[0].t_s - std::f64::consts::LN_2).abs() < 1e-6);
+//! assert_eq!(run.events[1].event, EventKind::Time(7));
+//! assert_eq!(run.final_mode, vec![1]);
+//! // x(2) = 0.25 e^{-(2 - ln 2)}
+//! let expected = 0.25 * (-(2.0 - std::f64::consts::LN_2)).exp();
+//! assert!((run.final_x[0] - expected).abs() < 1e-6);
+//! ```
+#![warn(rustdoc::broken_intra_doc_links)]
+
+mod config;
+mod driver;
+mod error;
+mod system;
+mod trajectory;
+
+/// Where a run starts.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct InitialState {
+    /// Initial time [s].
+    pub t_s: f64,
+    /// Initial continuous state (length [`HybridSystem::n_states`]).
+    pub x: Vec<f64>,
+    /// Initial discrete mode (any length; the integrator keeps it).
+    pub mode: Vec<i32>,
+}
+
+/// An integration backend. Implemented by [`Diffsol`]; a CVODE backend would implement it too.
+pub trait Integrator {
+    /// Integrates `system` from `start` to `t_end_s` [s], sampling the state at
+    /// `output_times_s` (non-decreasing, within `[start.t_s, t_end_s]`).
+    ///
+    /// # Errors
+    ///
+    /// See [`IntegrationError`]; invalid settings are reported before any step.
+    fn integrate(
+        &self,
+        system: &dyn HybridSystem,
+        start: &InitialState,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<Trajectory, IntegrationError>;
+}
+
+/// Integrates with the default backend, [`Diffsol`]. See [`Integrator::integrate`].
+///
+/// # Errors
+///
+/// See [`IntegrationError`].
+pub fn integrate(
+    system: &dyn HybridSystem,
+    start: &InitialState,
+    t_end_s: f64,
+    output_times_s: &[f64],
+    config: &IntegratorConfig,
+) -> Result<Trajectory, IntegrationError> {
+    Diffsol.integrate(system, start, t_end_s, output_times_s, config)
+}
+
+pub use config::{IntegratorConfig, Method, ZenoGuard};
+pub use driver::Diffsol;
+pub use error::{BackendFailure, IntegrationError};
+pub use system::{Crossing, EventAction, EventKind, HybridSystem, Jacobian, TimeEvent};
+pub use trajectory::{EventRecord, Sample, Stats, Trajectory};

@@ -1,0 +1,931 @@
+//! The diffsol backend and the event layer that drives it.
+//!
+//! diffsol's closures are infallible `Fn`s, so the model's errors travel through [`Shared`]: a
+//! failing evaluation writes NaN (which makes diffsol's Newton iteration fail, so the step is
+//! retried smaller) and records what happened; after every `step()` the driver looks at the
+//! record. The mode lives in a `RefCell` that the closures read and only the driver writes,
+//! between steps.
+
+use std::cell::{Cell, RefCell};
+use std::collections::VecDeque;
+
+use diffsol::error::OdeSolverError;
+use diffsol::{
+    DiffsolError, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
+    OdeSolverStopReason, Vector, VectorCommon,
+};
+use sim_core::EvalError;
+
+use crate::config::{IntegratorConfig, Method};
+use crate::error::{BackendFailure, IntegrationError};
+use crate::system::{EventAction, EventKind, HybridSystem, Jacobian};
+use crate::trajectory::{EventRecord, Sample, Stats, Trajectory};
+use crate::{InitialState, Integrator};
+
+type Mat = NalgebraMat<f64>;
+type Vec64 = NalgebraVec<f64>;
+type Lu = NalgebraLU<f64>;
+
+/// The default backend: diffsol 0.19 (BDF or ESDIRK34, nalgebra dense LU).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Diffsol;
+
+impl Integrator for Diffsol {
+    fn integrate(
+        &self,
+        system: &dyn HybridSystem,
+        start: &InitialState,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<Trajectory, IntegrationError> {
+        run(system, start, t_end_s, output_times_s, config)
+    }
+}
+
+/// What went wrong inside a closure, kept until the driver can report it.
+#[derive(Debug, Clone)]
+enum Pending {
+    Eval {
+        t_s: f64,
+        state: Vec<f64>,
+        source: EvalError,
+    },
+    NonFinite {
+        t_s: f64,
+        state: Vec<f64>,
+        component: usize,
+        value: f64,
+    },
+    Guard {
+        t_s: f64,
+        state: Vec<f64>,
+        source: EvalError,
+    },
+}
+
+impl Pending {
+    /// Fatal records stop the run even if the backend recovered.
+    fn is_fatal(&self) -> bool {
+        match self {
+            Pending::Eval { source, .. } => !matches!(source, EvalError::OutOfDomain { .. }),
+            Pending::NonFinite { .. } => false,
+            Pending::Guard { .. } => true,
+        }
+    }
+
+    fn into_error(self) -> IntegrationError {
+        match self {
+            Pending::Eval { t_s, state, source } => IntegrationError::Rhs { t_s, state, source },
+            Pending::NonFinite {
+                t_s,
+                state,
+                component,
+                value,
+            } => IntegrationError::NonFiniteDerivative {
+                t_s,
+                component,
+                value,
+                state,
+            },
+            Pending::Guard { t_s, state, source } => {
+                IntegrationError::Guard { t_s, state, source }
+            }
+        }
+    }
+}
+
+/// The Jacobian (analytic) or the base point of the finite difference, for one `(t, x, mode)`.
+struct JacCache {
+    valid: bool,
+    t_s: f64,
+    generation: u64,
+    x: Vec<f64>,
+    /// Row-major `∂f/∂x` (analytic) or unused.
+    jac: Vec<f64>,
+    /// `f(t, x)` at the base point (finite differences).
+    f0: Vec<f64>,
+    /// Scratch for the perturbed point and its derivative.
+    x_pert: Vec<f64>,
+    f_pert: Vec<f64>,
+}
+
+/// Everything the diffsol closures share with the driver.
+struct Shared<'s> {
+    system: &'s dyn HybridSystem,
+    n_states: usize,
+    n_guards: usize,
+    analytic: bool,
+    mode: RefCell<Vec<i32>>,
+    /// Bumped at every event, so the Jacobian cache never outlives a mode.
+    generation: Cell<u64>,
+    pending: RefCell<Option<Pending>>,
+    jac: RefCell<JacCache>,
+    n_rhs_evals: Cell<usize>,
+    n_jacobian_evals: Cell<usize>,
+}
+
+fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
+    values
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|(_, value)| !value.is_finite())
+}
+
+impl Shared<'_> {
+    fn record(&self, record: Pending) {
+        let mut pending = self.pending.borrow_mut();
+        // A fatal record is kept; otherwise the latest wins (it is closest to the failure).
+        if pending.as_ref().is_some_and(Pending::is_fatal) {
+            return;
+        }
+        *pending = Some(record);
+    }
+
+    /// `f(t, x)` into `dxdt`, counting; NaN-filled and recorded on failure. Returns success.
+    fn eval_rhs(&self, t_s: f64, x: &[f64], dxdt: &mut [f64], count: bool) -> bool {
+        if count {
+            self.n_rhs_evals.set(self.n_rhs_evals.get() + 1);
+        }
+        let mode = self.mode.borrow();
+        match self.system.rhs(t_s, x, &mode, dxdt) {
+            Ok(()) => match first_non_finite(dxdt) {
+                None => true,
+                Some((component, value)) => {
+                    self.record(Pending::NonFinite {
+                        t_s,
+                        state: x.to_vec(),
+                        component,
+                        value,
+                    });
+                    dxdt.fill(f64::NAN);
+                    false
+                }
+            },
+            Err(source) => {
+                self.record(Pending::Eval {
+                    t_s,
+                    state: x.to_vec(),
+                    source,
+                });
+                dxdt.fill(f64::NAN);
+                false
+            }
+        }
+    }
+
+    /// `J(t, x) v` into `out`, from the cached analytic Jacobian or a directional difference.
+    fn jac_mul(&self, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let mut cache = self.jac.borrow_mut();
+        let cache = &mut *cache;
+        let generation = self.generation.get();
+        let hit = cache.valid
+            && cache.t_s.to_bits() == t_s.to_bits()
+            && cache.generation == generation
+            && cache.x.as_slice() == x;
+        if !hit {
+            cache.valid = false;
+            self.n_jacobian_evals.set(self.n_jacobian_evals.get() + 1);
+            let ok = if self.analytic {
+                cache.jac.fill(0.0);
+                let mode = self.mode.borrow();
+                match self.system.jacobian(t_s, x, &mode, &mut cache.jac) {
+                    Ok(_) => match first_non_finite(&cache.jac) {
+                        None => true,
+                        Some((component, value)) => {
+                            self.record(Pending::NonFinite {
+                                t_s,
+                                state: x.to_vec(),
+                                component,
+                                value,
+                            });
+                            false
+                        }
+                    },
+                    Err(source) => {
+                        self.record(Pending::Eval {
+                            t_s,
+                            state: x.to_vec(),
+                            source,
+                        });
+                        false
+                    }
+                }
+            } else {
+                self.eval_rhs(t_s, x, &mut cache.f0, false)
+            };
+            if !ok {
+                out.fill(f64::NAN);
+                return;
+            }
+            cache.valid = true;
+            cache.t_s = t_s;
+            cache.generation = generation;
+            cache.x.copy_from_slice(x);
+        }
+        let n = self.n_states;
+        if self.analytic {
+            for (row, out_row) in out.iter_mut().enumerate() {
+                let jac_row = &cache.jac[row * n..(row + 1) * n];
+                *out_row = jac_row.iter().zip(v).map(|(a, b)| a * b).sum();
+            }
+            return;
+        }
+        let v_norm = v.iter().fold(0.0_f64, |m, value| m.max(value.abs()));
+        if v_norm == 0.0 {
+            out.fill(0.0);
+            return;
+        }
+        let x_norm = x.iter().fold(0.0_f64, |m, value| m.max(value.abs()));
+        let eps = f64::EPSILON.sqrt() * (1.0 + x_norm) / v_norm;
+        for ((xp, xi), vi) in cache.x_pert.iter_mut().zip(x).zip(v) {
+            *xp = xi + eps * vi;
+        }
+        if !self.eval_rhs(t_s, &cache.x_pert, &mut cache.f_pert, false) {
+            out.fill(f64::NAN);
+            return;
+        }
+        for ((o, fp), f0) in out.iter_mut().zip(&cache.f_pert).zip(&cache.f0) {
+            *o = (fp - f0) / eps;
+        }
+    }
+
+    /// Guards into `g` (one dummy constant when the system has none).
+    fn eval_guards(&self, t_s: f64, x: &[f64], g: &mut [f64]) {
+        if self.n_guards == 0 {
+            g.fill(1.0);
+            return;
+        }
+        let mode = self.mode.borrow();
+        if let Err(source) = self.system.guards(t_s, x, &mode, g) {
+            self.record(Pending::Guard {
+                t_s,
+                state: x.to_vec(),
+                source,
+            });
+            g.fill(f64::NAN);
+        }
+    }
+
+    fn take_pending(&self) -> Option<Pending> {
+        self.pending.borrow_mut().take()
+    }
+}
+
+fn invalid(
+    name: &'static str,
+    index: Option<usize>,
+    value: f64,
+    requirement: &'static str,
+) -> IntegrationError {
+    IntegrationError::InvalidSetting {
+        name,
+        index,
+        value,
+        requirement,
+    }
+}
+
+fn validate(
+    n_states: usize,
+    start: &InitialState,
+    t_end_s: f64,
+    output_times_s: &[f64],
+    config: &IntegratorConfig,
+) -> Result<(), IntegrationError> {
+    if start.x.len() != n_states {
+        return Err(IntegrationError::WrongLength {
+            name: "x0",
+            expected: n_states,
+            found: start.x.len(),
+        });
+    }
+    if config.atol.len() != n_states {
+        return Err(IntegrationError::WrongLength {
+            name: "atol",
+            expected: n_states,
+            found: config.atol.len(),
+        });
+    }
+    if n_states == 0 {
+        return Err(invalid("n_states", None, 0.0, "at least 1"));
+    }
+    if let Some((idx, value)) = first_non_finite(&start.x) {
+        return Err(invalid("x0", Some(idx), value, "finite"));
+    }
+    if !(config.rtol.is_finite() && config.rtol > 0.0 && config.rtol < 1.0) {
+        return Err(invalid("rtol", None, config.rtol, "finite and in (0, 1)"));
+    }
+    for (idx, &atol) in config.atol.iter().enumerate() {
+        if !(atol.is_finite() && atol > 0.0) {
+            return Err(invalid("atol", Some(idx), atol, "finite and positive"));
+        }
+    }
+    if !(config.min_step_s.is_finite() && config.min_step_s > 0.0) {
+        return Err(invalid("min_step_s", None, config.min_step_s, "finite and positive"));
+    }
+    if let Some(h) = config.initial_step_s {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(invalid("initial_step_s", None, h, "finite and positive"));
+        }
+    }
+    if !(config.redetection_window_s.is_finite() && config.redetection_window_s >= 0.0) {
+        return Err(invalid(
+            "redetection_window_s",
+            None,
+            config.redetection_window_s,
+            "finite and non-negative",
+        ));
+    }
+    if !(config.zeno.window_s.is_finite() && config.zeno.window_s >= 0.0) {
+        return Err(invalid(
+            "zeno.window_s",
+            None,
+            config.zeno.window_s,
+            "finite and non-negative",
+        ));
+    }
+    if !start.t_s.is_finite() {
+        return Err(invalid("t0_s", None, start.t_s, "finite"));
+    }
+    if !(t_end_s.is_finite() && t_end_s > start.t_s) {
+        return Err(invalid("t_end_s", None, t_end_s, "finite and after t0_s"));
+    }
+    let mut previous = start.t_s;
+    for (idx, &t) in output_times_s.iter().enumerate() {
+        if !(t.is_finite() && t >= previous && t <= t_end_s) {
+            return Err(invalid(
+                "output_times_s",
+                Some(idx),
+                t,
+                "non-decreasing and within [t0_s, t_end_s]",
+            ));
+        }
+        previous = t;
+    }
+    Ok(())
+}
+
+fn run(
+    system: &dyn HybridSystem,
+    start: &InitialState,
+    t_end_s: f64,
+    output_times_s: &[f64],
+    config: &IntegratorConfig,
+) -> Result<Trajectory, IntegrationError> {
+    let n_states = system.n_states();
+    validate(n_states, start, t_end_s, output_times_s, config)?;
+    let n_guards = system.n_guards();
+
+    // Ask once whether the Jacobian is analytic.
+    let mut probe = vec![0.0; n_states * n_states];
+    let analytic = match system.jacobian(start.t_s, &start.x, &start.mode, &mut probe) {
+        Ok(Jacobian::Analytic) => true,
+        Ok(Jacobian::NotProvided) => false,
+        Err(source) => {
+            return Err(IntegrationError::Rhs {
+                t_s: start.t_s,
+                state: start.x.clone(),
+                source,
+            });
+        }
+    };
+
+    let shared = Shared {
+        system,
+        n_states,
+        n_guards,
+        analytic,
+        mode: RefCell::new(start.mode.clone()),
+        generation: Cell::new(0),
+        pending: RefCell::new(None),
+        jac: RefCell::new(JacCache {
+            valid: false,
+            t_s: f64::NAN,
+            generation: 0,
+            x: vec![0.0; n_states],
+            jac: vec![0.0; n_states * n_states],
+            f0: vec![0.0; n_states],
+            x_pert: vec![0.0; n_states],
+            f_pert: vec![0.0; n_states],
+        }),
+        n_rhs_evals: Cell::new(0),
+        n_jacobian_evals: Cell::new(0),
+    };
+
+    let setup_error = |shared: &Shared<'_>, error: DiffsolError| match shared.take_pending() {
+        Some(pending) => pending.into_error(),
+        None => backend_error(start.t_s, start.x.clone(), &error),
+    };
+
+    let shared_ref = &shared;
+    let build = OdeBuilder::<Mat>::new()
+        .t0(start.t_s)
+        .rtol(config.rtol)
+        .atol(config.atol.iter().copied())
+        .rhs_implicit(
+            move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                shared_ref.eval_rhs(t, x, y, true);
+            },
+            move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                shared_ref.jac_mul(t, x, v, y);
+            },
+        )
+        .root(
+            move |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                shared_ref.eval_guards(t, x, g);
+            },
+            n_guards.max(1),
+        )
+        .init(
+            |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x),
+            n_states,
+        )
+        .build();
+    let mut problem = build.map_err(|e| setup_error(&shared, e))?;
+    problem.ode_options.max_number_timesteps = config.max_steps;
+    problem.ode_options.min_timestep = config.min_step_s;
+
+    let driver = Driver {
+        shared: &shared,
+        config,
+        t_end_s,
+        output_times_s,
+    };
+    match config.method {
+        Method::Bdf => {
+            let mut solver = problem
+                .bdf::<Lu>()
+                .map_err(|e| setup_error(&shared, e))?;
+            solver.config_mut().maximum_number_timesteps = config.max_steps;
+            solver.config_mut().minimum_timestep = config.min_step_s;
+            driver.drive(&mut solver)
+        }
+        Method::Esdirk34 => {
+            let mut solver = problem
+                .esdirk34::<Lu>()
+                .map_err(|e| setup_error(&shared, e))?;
+            solver.config_mut().maximum_number_timesteps = config.max_steps;
+            solver.config_mut().minimum_timestep = config.min_step_s;
+            driver.drive(&mut solver)
+        }
+    }
+}
+
+/// Maps a diffsol error with no pending model error onto ours.
+fn backend_error(t_s: f64, state: Vec<f64>, error: &DiffsolError) -> IntegrationError {
+    let failure = match error {
+        DiffsolError::OdeSolverError(ode) => match ode {
+            OdeSolverError::StepSizeTooSmall { time } => {
+                return IntegrationError::StepSizeTooSmall {
+                    t_s: *time,
+                    h_s: f64::NAN,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyNonlinearSolverFailures { time, num_failures } => {
+                return IntegrationError::ConvergenceFailure {
+                    t_s: *time,
+                    n_failures: *num_failures,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyErrorTestFailures { time, num_failures } => {
+                return IntegrationError::ErrorTestFailures {
+                    t_s: *time,
+                    n_failures: *num_failures,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyTimesteps { time, num_steps } => {
+                return IntegrationError::StepBudgetExhausted {
+                    t_s: *time,
+                    max_steps: *num_steps,
+                    state,
+                };
+            }
+            OdeSolverError::InterpolationTimeAfterCurrentTime
+            | OdeSolverError::InterpolationTimeOutsideCurrentStep
+            | OdeSolverError::InterpolationTimeGreaterThanCurrentTime
+            | OdeSolverError::InterpolationVectorWrongSize { .. } => BackendFailure::Interpolation,
+            OdeSolverError::BuilderError(_)
+            | OdeSolverError::StateProblemMismatch
+            | OdeSolverError::ProblemNotSet
+            | OdeSolverError::StateNotSet => BackendFailure::Setup,
+            _ => BackendFailure::Unclassified,
+        },
+        DiffsolError::LaError(_) => BackendFailure::LinearSolver,
+        DiffsolError::NonLinearSolverError(_) => BackendFailure::NonlinearSolver,
+        _ => BackendFailure::Unclassified,
+    };
+    IntegrationError::Backend {
+        t_s,
+        failure,
+        state,
+    }
+}
+
+struct Driver<'d, 's> {
+    shared: &'d Shared<'s>,
+    config: &'d IntegratorConfig,
+    t_end_s: f64,
+    output_times_s: &'d [f64],
+}
+
+/// Mutable bookkeeping of one run.
+struct RunState {
+    samples: Vec<Sample>,
+    events: Vec<EventRecord>,
+    next_output: usize,
+    /// Guard values at the start of the current step.
+    g_before: Vec<f64>,
+    /// Recent event times, for the Zeno guard.
+    recent_events: VecDeque<f64>,
+    /// The stop time currently set in the backend.
+    stop_set: Option<f64>,
+    /// The time event that `stop_set` stands for, if it is not the end time.
+    pending_time_event: Option<usize>,
+    n_time_events: usize,
+    n_crossings_filtered: usize,
+    n_redetections_dropped: usize,
+}
+
+impl Driver<'_, '_> {
+    fn state_vec<'a, Eqn, S>(solver: &S) -> Vec<f64>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        solver.state().y.inner().as_slice().to_vec()
+    }
+
+    fn fail<'a, Eqn, S>(&self, solver: &S, error: &DiffsolError) -> IntegrationError
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        if let Some(pending) = self.shared.take_pending() {
+            return pending.into_error();
+        }
+        let state = solver.state();
+        let mut mapped = backend_error(state.t, Self::state_vec(solver), error);
+        if let IntegrationError::StepSizeTooSmall { h_s, .. } = &mut mapped {
+            *h_s = state.h;
+        }
+        mapped
+    }
+
+    fn guards_at(&self, t_s: f64, x: &[f64], g: &mut [f64]) -> Result<(), IntegrationError> {
+        self.shared.eval_guards(t_s, x, g);
+        match self.shared.take_pending() {
+            Some(pending) => Err(pending.into_error()),
+            None => Ok(()),
+        }
+    }
+
+    /// Emits the samples with output time `<= t_limit` (strictly `<` if `!inclusive`).
+    fn emit_samples<'a, Eqn, S>(
+        &self,
+        solver: &S,
+        run: &mut RunState,
+        t_limit: f64,
+        inclusive: bool,
+    ) -> Result<(), IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        while let Some(&t) = self.output_times_s.get(run.next_output) {
+            if t > t_limit || (!inclusive && t == t_limit) {
+                break;
+            }
+            let x = solver
+                .interpolate(t)
+                .map_err(|e| self.fail(solver, &e))?
+                .inner()
+                .as_slice()
+                .to_vec();
+            run.samples.push(Sample {
+                t_s: t,
+                x,
+                mode: self.shared.mode.borrow().clone(),
+            });
+            run.next_output += 1;
+        }
+        Ok(())
+    }
+
+    /// Sets the backend's stop time to the next time event or the end time, if it changed.
+    fn schedule<'a, Eqn, S>(&self, solver: &mut S, run: &mut RunState) -> Result<(), IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let t_now = solver.state().t;
+        let next = {
+            let mode = self.shared.mode.borrow();
+            self.shared.system.next_time_event(t_now, &mode)
+        };
+        let (stop, event) = match next {
+            Some(event) if event.t_s < self.t_end_s => {
+                if !(event.t_s > t_now) {
+                    return Err(IntegrationError::TimeEventNotAhead {
+                        t_s: t_now,
+                        event_t_s: event.t_s,
+                        id: event.id,
+                    });
+                }
+                (event.t_s, Some(event.id))
+            }
+            _ => (self.t_end_s, None),
+        };
+        run.pending_time_event = event;
+        if run.stop_set != Some(stop) {
+            solver
+                .set_stop_time(stop)
+                .map_err(|e| self.fail(solver, &e))?;
+            run.stop_set = Some(stop);
+        }
+        Ok(())
+    }
+
+    /// Applies an accepted event at `t_s` with pre-event state `x_before`, reset result
+    /// `x_after` / `new_mode`: moves the backend there, restarts it, records, checks Zeno.
+    #[allow(clippy::too_many_arguments)]
+    fn apply_event<'a, Eqn, S>(
+        &self,
+        solver: &mut S,
+        run: &mut RunState,
+        event: EventKind,
+        t_s: f64,
+        x_before: Vec<f64>,
+        x_after: Vec<f64>,
+        new_mode: Vec<i32>,
+    ) -> Result<(), IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        if let Some((component, value)) = first_non_finite(&x_after) {
+            return Err(IntegrationError::NonFiniteState {
+                t_s,
+                component,
+                value,
+            });
+        }
+        if solver.state().t != t_s {
+            solver
+                .state_mut_back(t_s)
+                .map_err(|e| self.fail(solver, &e))?;
+        }
+        let old_mode = self.shared.mode.replace(new_mode.clone());
+        self.shared.generation.set(self.shared.generation.get() + 1);
+
+        // dy must be recomputed in the new mode: BDF rebuilds its order-1 history from it.
+        let mut dy = vec![0.0; self.shared.n_states];
+        if !self.shared.eval_rhs(t_s, &x_after, &mut dy, true) {
+            return Err(self
+                .shared
+                .take_pending()
+                .map(Pending::into_error)
+                .unwrap_or(IntegrationError::NonFiniteState {
+                    t_s,
+                    component: 0,
+                    value: f64::NAN,
+                }));
+        }
+        {
+            // Any state_mut() makes diffsol restart at order 1 and re-initialise the root finder.
+            let state = solver.state_mut();
+            state.y.inner_mut().as_mut_slice().copy_from_slice(&x_after);
+            state.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
+        }
+
+        // Zeno guard.
+        run.recent_events.push_back(t_s);
+        while run
+            .recent_events
+            .front()
+            .is_some_and(|&t0| t_s - t0 > self.config.zeno.window_s)
+        {
+            run.recent_events.pop_front();
+        }
+        if run.recent_events.len() > self.config.zeno.max_events {
+            return Err(IntegrationError::Zeno {
+                t_s,
+                n_events: run.recent_events.len(),
+                window_s: self.config.zeno.window_s,
+                event,
+                state: x_after,
+            });
+        }
+
+        self.guards_at(t_s, &x_after, &mut run.g_before)?;
+        run.events.push(EventRecord {
+            t_s,
+            event,
+            old_mode,
+            new_mode,
+            x_before,
+            x_after,
+        });
+        Ok(())
+    }
+
+    fn finish<'a, Eqn, S>(&self, solver: &S, mut run: RunState, stopped: bool) -> Trajectory
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let backend = solver.get_statistics();
+        let stats = Stats {
+            n_steps: backend.number_of_steps,
+            n_rejected_steps: backend.number_of_error_test_failures,
+            n_newton_iters: backend.number_of_nonlinear_solver_iterations,
+            n_newton_failures: backend.number_of_nonlinear_solver_fails,
+            n_jacobian_evals: self.shared.n_jacobian_evals.get(),
+            n_lu_factorizations: backend.number_of_linear_solver_setups,
+            n_rhs_evals: self.shared.n_rhs_evals.get(),
+            n_events: run.events.len(),
+            n_time_events: run.n_time_events,
+            n_crossings_filtered: run.n_crossings_filtered,
+            n_redetections_dropped: run.n_redetections_dropped,
+        };
+        let final_x = Self::state_vec(solver);
+        Trajectory {
+            samples: std::mem::take(&mut run.samples),
+            events: std::mem::take(&mut run.events),
+            final_t_s: solver.state().t,
+            final_x,
+            final_mode: self.shared.mode.borrow().clone(),
+            stopped_by_event: stopped,
+            stats,
+        }
+    }
+
+    fn drive<'a, Eqn, S>(&self, solver: &mut S) -> Result<Trajectory, IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        // Building the solver evaluated f at t0; a failure there is already an error.
+        if let Some(pending) = self.shared.take_pending() {
+            return Err(pending.into_error());
+        }
+        let n_roots = self.shared.n_guards.max(1);
+        let mut run = RunState {
+            samples: Vec::with_capacity(self.output_times_s.len()),
+            events: Vec::new(),
+            next_output: 0,
+            g_before: vec![0.0; n_roots],
+            recent_events: VecDeque::new(),
+            stop_set: None,
+            pending_time_event: None,
+            n_time_events: 0,
+            n_crossings_filtered: 0,
+            n_redetections_dropped: 0,
+        };
+        let t0 = solver.state().t;
+        let x0 = Self::state_vec(solver);
+        if let Some(h) = self.config.initial_step_s {
+            *solver.state_mut().h = h;
+        }
+        self.guards_at(t0, &x0, &mut run.g_before)?;
+        // Samples at t0 are the initial state.
+        while self.output_times_s.get(run.next_output) == Some(&t0) {
+            run.samples.push(Sample {
+                t_s: t0,
+                x: x0.clone(),
+                mode: self.shared.mode.borrow().clone(),
+            });
+            run.next_output += 1;
+        }
+        let mut g_end = vec![0.0; n_roots];
+
+        loop {
+            self.schedule(solver, &mut run)?;
+            let reason = solver.step();
+            let pending = self.shared.take_pending();
+            let reason = match reason {
+                Ok(reason) => {
+                    if let Some(pending) = pending.filter(Pending::is_fatal) {
+                        return Err(pending.into_error());
+                    }
+                    reason
+                }
+                Err(error) => {
+                    if let Some(pending) = pending {
+                        return Err(pending.into_error());
+                    }
+                    return Err(self.fail(solver, &error));
+                }
+            };
+            let t_new = solver.state().t;
+            let x_new = Self::state_vec(solver);
+            if let Some((component, value)) = first_non_finite(&x_new) {
+                return Err(IntegrationError::NonFiniteState {
+                    t_s: t_new,
+                    component,
+                    value,
+                });
+            }
+            match reason {
+                OdeSolverStopReason::InternalTimestep => {
+                    self.emit_samples(solver, &mut run, t_new, true)?;
+                    self.guards_at(t_new, &x_new, &mut run.g_before)?;
+                }
+                OdeSolverStopReason::TstopReached => {
+                    run.stop_set = None;
+                    self.emit_samples(solver, &mut run, t_new, true)?;
+                    match run.pending_time_event.take() {
+                        None => return Ok(self.finish(solver, run, false)),
+                        Some(id) => {
+                            let event = EventKind::Time(id);
+                            let mut x_after = x_new.clone();
+                            let mut new_mode = self.shared.mode.borrow().clone();
+                            let action = self
+                                .shared
+                                .system
+                                .reset(event, t_new, &mut x_after, &mut new_mode)
+                                .map_err(|source| IntegrationError::Reset {
+                                    t_s: t_new,
+                                    event,
+                                    state: x_new.clone(),
+                                    source,
+                                })?;
+                            run.n_time_events += 1;
+                            self.apply_event(
+                                solver, &mut run, event, t_new, x_new, x_after, new_mode,
+                            )?;
+                            if action == EventAction::Stop {
+                                return Ok(self.finish(solver, run, true));
+                            }
+                        }
+                    }
+                }
+                OdeSolverStopReason::RootFound(t_root, guard_idx) => {
+                    self.guards_at(t_new, &x_new, &mut g_end)?;
+                    let g_before = run.g_before.get(guard_idx).copied().unwrap_or(0.0);
+                    let direction = {
+                        let mode = self.shared.mode.borrow();
+                        self.shared.system.guard_direction(guard_idx, &mode)
+                    };
+                    let is_crossing = self.shared.n_guards > 0 && g_before != 0.0;
+                    let mut accepted = None;
+                    if is_crossing && direction.accepts(g_before) {
+                        let event = EventKind::Guard(guard_idx);
+                        let x_root = solver
+                            .interpolate(t_root)
+                            .map_err(|e| self.fail(solver, &e))?
+                            .inner()
+                            .as_slice()
+                            .to_vec();
+                        let old_mode = self.shared.mode.borrow().clone();
+                        let mut x_after = x_root.clone();
+                        let mut new_mode = old_mode.clone();
+                        let action = self
+                            .shared
+                            .system
+                            .reset(event, t_root, &mut x_after, &mut new_mode)
+                            .map_err(|source| IntegrationError::Reset {
+                                t_s: t_root,
+                                event,
+                                state: x_root.clone(),
+                                source,
+                            })?;
+                        let is_redetection = run.events.last().is_some_and(|last| {
+                            last.event == event
+                                && (t_root - last.t_s).abs() <= self.config.redetection_window_s
+                        });
+                        if is_redetection && new_mode == old_mode && x_after == x_root {
+                            run.n_redetections_dropped += 1;
+                        } else {
+                            accepted = Some((event, x_root, x_after, new_mode, action));
+                        }
+                    } else {
+                        run.n_crossings_filtered += 1;
+                    }
+                    match accepted {
+                        Some((event, x_root, x_after, new_mode, action)) => {
+                            self.emit_samples(solver, &mut run, t_root, true)?;
+                            self.apply_event(
+                                solver, &mut run, event, t_root, x_root, x_after, new_mode,
+                            )?;
+                            if action == EventAction::Stop {
+                                return Ok(self.finish(solver, run, true));
+                            }
+                        }
+                        None => {
+                            // Ignored: carry on from the end of the step. diffsol's root finder
+                            // keeps a stale bracket start after a root, so restart it here.
+                            self.emit_samples(solver, &mut run, t_new, true)?;
+                            let _ = solver.state_mut();
+                            run.g_before.copy_from_slice(&g_end);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
