@@ -46,6 +46,9 @@
 //!     quick data is coarser by design. This verifies that every figure runs and still
 //!     produces what the committed manifest promises.
 //!
+//!   A missing `data/figures/manifest.json` counts as an empty one (so every registered figure
+//!   is reported as missing). The scratch manifest stays in `target/figures-check/` for diffing.
+//!
 //!   Bit-exact comparison is avoided on purpose: libm and FMA differences between platforms
 //!   move the last bits (rapier's `mul_add` deny-list is the cautionary tale).
 //!
