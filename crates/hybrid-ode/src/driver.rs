@@ -11,8 +11,8 @@ use std::collections::VecDeque;
 
 use diffsol::error::OdeSolverError;
 use diffsol::{
-    DiffsolError, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
-    OdeSolverStopReason, Vector, VectorCommon,
+    DiffsolError, NalgebraContext, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations,
+    OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon,
 };
 use sim_core::EvalError;
 
@@ -88,9 +88,7 @@ impl Pending {
                 value,
                 state,
             },
-            Pending::Guard { t_s, state, source } => {
-                IntegrationError::Guard { t_s, state, source }
-            }
+            Pending::Guard { t_s, state, source } => IntegrationError::Guard { t_s, state, source },
         }
     }
 }
@@ -323,7 +321,12 @@ fn validate(
         }
     }
     if !(config.min_step_s.is_finite() && config.min_step_s > 0.0) {
-        return Err(invalid("min_step_s", None, config.min_step_s, "finite and positive"));
+        return Err(invalid(
+            "min_step_s",
+            None,
+            config.min_step_s,
+            "finite and positive",
+        ));
     }
     if let Some(h) = config.initial_step_s {
         if !(h.is_finite() && h > 0.0) {
@@ -455,9 +458,7 @@ fn run(
     };
     match config.method {
         Method::Bdf => {
-            let mut solver = problem
-                .bdf::<Lu>()
-                .map_err(|e| setup_error(&shared, e))?;
+            let mut solver = problem.bdf::<Lu>().map_err(|e| setup_error(&shared, e))?;
             solver.config_mut().maximum_number_timesteps = config.max_steps;
             solver.config_mut().minimum_timestep = config.min_step_s;
             driver.drive(&mut solver)
@@ -554,7 +555,7 @@ struct RunState {
 impl Driver<'_, '_> {
     fn state_vec<'a, Eqn, S>(solver: &S) -> Vec<f64>
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         solver.state().y.inner().as_slice().to_vec()
@@ -562,7 +563,7 @@ impl Driver<'_, '_> {
 
     fn fail<'a, Eqn, S>(&self, solver: &S, error: &DiffsolError) -> IntegrationError
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         if let Some(pending) = self.shared.take_pending() {
@@ -593,7 +594,7 @@ impl Driver<'_, '_> {
         inclusive: bool,
     ) -> Result<(), IntegrationError>
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         while let Some(&t) = self.output_times_s.get(run.next_output) {
@@ -617,9 +618,13 @@ impl Driver<'_, '_> {
     }
 
     /// Sets the backend's stop time to the next time event or the end time, if it changed.
-    fn schedule<'a, Eqn, S>(&self, solver: &mut S, run: &mut RunState) -> Result<(), IntegrationError>
+    fn schedule<'a, Eqn, S>(
+        &self,
+        solver: &mut S,
+        run: &mut RunState,
+    ) -> Result<(), IntegrationError>
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         let t_now = solver.state().t;
@@ -664,7 +669,7 @@ impl Driver<'_, '_> {
         new_mode: Vec<i32>,
     ) -> Result<(), IntegrationError>
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         if let Some((component, value)) = first_non_finite(&x_after) {
@@ -697,10 +702,31 @@ impl Driver<'_, '_> {
         }
         {
             // Any state_mut() makes diffsol restart at order 1 and re-initialise the root finder.
-            let state = solver.state_mut();
+            let problem = solver.problem();
+            let h_old = solver.state().h;
+            let order = match self.config.method {
+                Method::Bdf => 1,
+                Method::Esdirk34 => 3,
+            };
+            let mut state = solver.state_mut();
             state.y.inner_mut().as_mut_slice().copy_from_slice(&x_after);
             state.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
+            // Re-estimate the first step from the new derivative (Hairer–Nørsett–Wanner II.4,
+            // as CVODE does on CVodeReInit) and never restart with more than the old step. A
+            // kept step can be longer than the whole next phase (a ball's next flight, say):
+            // a guard that restarts at exactly zero would then be crossed twice in one step
+            // and the event missed.
+            state.set_step_size(1.0, &problem.atol, problem.rtol, &problem.eqn, order);
+            let h_new = *state.h;
+            *state.h = if h_new.is_finite() && h_new > 0.0 {
+                h_new.min(h_old)
+            } else {
+                h_old
+            };
         }
+        // The step estimate evaluated f once more; a failure there only means the estimate is
+        // not used (the old step was kept above), the step itself will evaluate f again.
+        let _ = self.shared.take_pending();
 
         // Zeno guard.
         run.recent_events.push_back(t_s);
@@ -735,7 +761,7 @@ impl Driver<'_, '_> {
 
     fn finish<'a, Eqn, S>(&self, solver: &S, mut run: RunState, stopped: bool) -> Trajectory
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         let backend = solver.get_statistics();
@@ -766,7 +792,7 @@ impl Driver<'_, '_> {
 
     fn drive<'a, Eqn, S>(&self, solver: &mut S) -> Result<Trajectory, IntegrationError>
     where
-        Eqn: OdeEquations<T = f64, V = Vec64> + 'a,
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
         S: OdeSolverMethod<'a, Eqn>,
     {
         // Building the solver evaluated f at t0; a failure there is already an error.

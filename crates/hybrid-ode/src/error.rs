@@ -43,7 +43,9 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// Newton's iteration failed to converge too many times within one step.
-    #[error("newton iteration failed {n_failures} times in one step at t = {t_s} s, state {state:?}")]
+    #[error(
+        "newton iteration failed {n_failures} times in one step at t = {t_s} s, state {state:?}"
+    )]
     ConvergenceFailure {
         /// Time of failure [s].
         t_s: f64,
