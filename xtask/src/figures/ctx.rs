@@ -76,11 +76,6 @@ impl FigureCtx {
         }
     }
 
-    /// The figure id (`"fig08"`).
-    pub(crate) fn id(&self) -> &'static str {
-        self.id
-    }
-
     /// `quick` in quick mode, else `full`: `let n_points = ctx.resolution(11, 201);`.
     pub(crate) fn resolution<T>(&self, quick: T, full: T) -> T {
         if self.quick { quick } else { full }
@@ -102,6 +97,13 @@ impl FigureCtx {
     ///
     /// # Errors
     /// As [`FigureCtx::input`].
+    #[cfg_attr(
+        not(test),
+        expect(
+            dead_code,
+            reason = "first caller: the simulation figures of the supply issue"
+        )
+    )]
     pub(crate) fn stats(&mut self, name: &str, value: &impl Serialize) -> Result<(), XtaskError> {
         let json = to_json(name, value)?;
         insert_once(&mut self.entry.stats, "stats", name, json)

@@ -55,15 +55,13 @@
 //! Every error message starts with the figure id; the exit status is non-zero. A one-line
 //! summary per figure (tables, rows, wall time) goes to stderr.
 
+mod ch2;
+mod ch3;
 mod check;
-// While `ALL` is empty, the non-test build uses no figure-facing API; remove these two
-// attributes once the first figure is registered.
-#[cfg_attr(not(test), allow(dead_code, reason = "used by figure functions"))]
 mod ctx;
+mod inputs;
 mod manifest;
-#[cfg_attr(not(test), allow(dead_code, reason = "used by figure functions"))]
 mod plot;
-// Chapters, declared as their first figure lands: `mod ch2;` ... (one file per chapter).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -89,7 +87,33 @@ pub(crate) struct Figure {
 
 /// Every figure, in dissertation order (ids strictly increasing; checked by
 /// [`validate_registry`] and a test). Adding a figure is one line here plus one `fn`.
-pub(crate) const ALL: &[Figure] = &[];
+pub(crate) const ALL: &[Figure] = &[
+    Figure {
+        id: "fig08",
+        caption: "Quasi-static actuator efficiency vs. contraction for initial braid angles of 5-40 deg: ideal and non-ideal FAM (Table 3 muscle, 689 kPa)",
+        run: ch2::fig08,
+    },
+    Figure {
+        id: "fig12",
+        caption: "Quasi-static actuator efficiency vs. contraction for braid radii of 1.5-6.5 mm: ideal and non-ideal FAM (Table 3 muscle, 689 kPa)",
+        run: ch2::fig12,
+    },
+    Figure {
+        id: "fig22",
+        caption: "Free strain vs. initial braid angle for bladder thicknesses of 0.5, 1, 2 and 3 mm in a 6 mm radius FAM at 250-500 kPa (elastic bladder model)",
+        run: ch3::fig22,
+    },
+    Figure {
+        id: "fig23",
+        caption: "Free strain vs. initial braid angle at 450 kPa, r0 = 6 mm: ideal FAM and elastic (non-ideal) FAM with 2 and 3 mm bladders",
+        run: ch3::fig23,
+    },
+    Figure {
+        id: "fig24",
+        caption: "Blocked force vs. initial braid angle at 450 kPa, r0 = 6 mm, for bladder thicknesses of 0.5-3 mm",
+        run: ch3::fig24,
+    },
+];
 
 /// Highest figure number in the dissertation.
 pub(crate) const LAST_FIGURE: u32 = 52;

@@ -474,7 +474,6 @@ fn ctx_rejects_bad_names_and_shapes() {
     assert!(ctx.value("v", "N", f64::NAN).is_err());
     assert!(ctx.value("v", "", 1.0).is_err());
     assert_eq!(ctx.resolution(1, 2), 1);
-    assert_eq!(ctx.id(), "fig04");
     std::fs::remove_dir_all(&root).unwrap();
 }
 
