@@ -30,7 +30,11 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.
 /// An allowed exception is one line here (and one row in docs/ARCHITECTURE.md).
-pub(crate) const EXCEPTIONS: &[(&str, &str)] = &[("hybrid-ode", "sim-core")];
+pub(crate) const EXCEPTIONS: &[(&str, &str)] = &[
+    ("hybrid-ode", "sim-core"),
+    // A bundle is made of muscles: recruitment sums fam-model's force laws (docs/ARCHITECTURE.md).
+    ("recruitment", "fam-model"),
+];
 
 /// Directories (relative to the root) whose `.rs` files must start with `//!`.
 const DOC_DIRS: &[&str] = &["crates", "xtask"];
