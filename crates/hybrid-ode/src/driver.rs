@@ -146,6 +146,20 @@ impl Shared<'_> {
         if count {
             self.n_rhs_evals.set(self.n_rhs_evals.get() + 1);
         }
+        if let Some((component, value)) = first_non_finite(x) {
+            // A trial point made non-finite by an earlier failure: do not call the model, and
+            // keep the record of the cause (only the first of these is recorded).
+            if self.pending.borrow().is_none() {
+                self.record(Pending::NonFinite {
+                    t_s,
+                    state: x.to_vec(),
+                    component,
+                    value,
+                });
+            }
+            dxdt.fill(f64::NAN);
+            return false;
+        }
         let mode = self.mode.borrow();
         match self.system.rhs(t_s, x, &mode, dxdt) {
             Ok(()) => match first_non_finite(dxdt) {
@@ -178,6 +192,10 @@ impl Shared<'_> {
         let mut cache = self.jac.borrow_mut();
         let cache = &mut *cache;
         let generation = self.generation.get();
+        if first_non_finite(x).is_some() {
+            out.fill(f64::NAN);
+            return;
+        }
         let hit = cache.valid
             && cache.t_s.to_bits() == t_s.to_bits()
             && cache.generation == generation
@@ -541,6 +559,10 @@ struct RunState {
     next_output: usize,
     /// Guard values at the start of the current step.
     g_before: Vec<f64>,
+    /// For guards exactly zero at the start of the step: the sign they leave zero with.
+    zero_start: Vec<f64>,
+    /// Start of the current step [s].
+    t_step_start: f64,
     /// Recent event times, for the Zeno guard.
     recent_events: VecDeque<f64>,
     /// The stop time currently set in the backend.
@@ -748,6 +770,7 @@ impl Driver<'_, '_> {
         }
 
         self.guards_at(t_s, &x_after, &mut run.g_before)?;
+        self.set_zero_start(run, t_s, &x_after, &dy)?;
         run.events.push(EventRecord {
             t_s,
             event,
@@ -790,6 +813,169 @@ impl Driver<'_, '_> {
         }
     }
 
+    /// Guard `guard_idx` at time `t_s` on the dense output of the last step.
+    fn guard_on_step<'a, Eqn, S>(
+        &self,
+        solver: &S,
+        guard_idx: usize,
+        t_s: f64,
+        g: &mut [f64],
+    ) -> Result<f64, IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let x = solver
+            .interpolate(t_s)
+            .map_err(|e| self.fail(solver, &e))?
+            .inner()
+            .as_slice()
+            .to_vec();
+        self.guards_at(t_s, &x, g)?;
+        Ok(g[guard_idx])
+    }
+
+    /// diffsol sees no crossing of a guard that starts a step at exactly zero (`g0 g1 < 0`
+    /// fails), so a guard reset to zero and crossed back within the first step (a ball whose
+    /// next flight is shorter than the step) would be missed. For such guards `run.zero_start`
+    /// holds the sign they leave zero with; if the guard has the opposite sign at `t_limit`,
+    /// locate the crossing on the dense output by bisection. Returns the earliest one.
+    fn missed_zero_start_crossing<'a, Eqn, S>(
+        &self,
+        solver: &S,
+        run: &RunState,
+        t_limit: f64,
+    ) -> Result<Option<(usize, f64)>, IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        if run.zero_start.iter().all(|&leave| leave == 0.0) {
+            return Ok(None);
+        }
+        let mut g = vec![0.0; run.zero_start.len()];
+        let g_limit = {
+            let x = solver
+                .interpolate(t_limit)
+                .map_err(|e| self.fail(solver, &e))?
+                .inner()
+                .as_slice()
+                .to_vec();
+            self.guards_at(t_limit, &x, &mut g)?;
+            g.clone()
+        };
+        let mut earliest: Option<(usize, f64)> = None;
+        for (guard_idx, &leave) in run.zero_start.iter().enumerate() {
+            if leave == 0.0 || leave * g_limit[guard_idx] >= 0.0 {
+                continue;
+            }
+            let (mut lo, mut hi) = (run.t_step_start, t_limit);
+            for _ in 0..200 {
+                let tol = 4.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(1.0);
+                if hi - lo <= tol {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                let g_mid = self.guard_on_step(solver, guard_idx, mid, &mut g)?;
+                if g_mid * leave > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            if earliest.is_none_or(|(_, t)| hi < t) {
+                earliest = Some((guard_idx, hi));
+            }
+        }
+        Ok(earliest)
+    }
+
+    /// Records, for every guard that is exactly zero at `t_s`, the sign it leaves zero with:
+    /// `g(t + δ, x + δ ẋ)` with `g(t, x) = 0`, so the first-order change along the flow.
+    fn set_zero_start(
+        &self,
+        run: &mut RunState,
+        t_s: f64,
+        x: &[f64],
+        dxdt: &[f64],
+    ) -> Result<(), IntegrationError> {
+        run.zero_start.fill(0.0);
+        run.t_step_start = t_s;
+        if self.shared.n_guards == 0 || run.g_before.iter().all(|&g| g != 0.0) {
+            return Ok(());
+        }
+        let delta = f64::EPSILON.sqrt() * t_s.abs().max(1.0);
+        let x_ahead: Vec<f64> = x.iter().zip(dxdt).map(|(xi, fi)| xi + delta * fi).collect();
+        let mut g_ahead = vec![0.0; run.g_before.len()];
+        self.guards_at(t_s + delta, &x_ahead, &mut g_ahead)?;
+        for ((leave, &g0), &ga) in run.zero_start.iter_mut().zip(&run.g_before).zip(&g_ahead) {
+            if g0 == 0.0 {
+                *leave = ga;
+            }
+        }
+        Ok(())
+    }
+
+    /// Handles a crossing of guard `guard_idx` at `t_root` whose guard value before the crossing
+    /// was `g_before`: the direction filter, the reset, the re-detection rule, then the event.
+    /// Returns `None` when the crossing is ignored (filtered or a dropped re-detection).
+    fn guard_crossing<'a, Eqn, S>(
+        &self,
+        solver: &mut S,
+        run: &mut RunState,
+        guard_idx: usize,
+        t_root: f64,
+        g_before: f64,
+    ) -> Result<Option<EventAction>, IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let direction = {
+            let mode = self.shared.mode.borrow();
+            self.shared.system.guard_direction(guard_idx, &mode)
+        };
+        let is_crossing = self.shared.n_guards > 0 && g_before != 0.0;
+        if !(is_crossing && direction.accepts(g_before)) {
+            run.n_crossings_filtered += 1;
+            return Ok(None);
+        }
+        let event = EventKind::Guard(guard_idx);
+        let x_root = solver
+            .interpolate(t_root)
+            .map_err(|e| self.fail(solver, &e))?
+            .inner()
+            .as_slice()
+            .to_vec();
+        let old_mode = self.shared.mode.borrow().clone();
+        let mut x_after = x_root.clone();
+        let mut new_mode = old_mode.clone();
+        let action = self
+            .shared
+            .system
+            .reset(event, t_root, &mut x_after, &mut new_mode)
+            .map_err(|source| IntegrationError::Reset {
+                t_s: t_root,
+                event,
+                state: x_root.clone(),
+                source,
+            })?;
+        if is_redundant_redetection(
+            run.events.last(),
+            event,
+            t_root,
+            self.config.redetection_window_s,
+            (&old_mode, &new_mode),
+            (&x_root, &x_after),
+        ) {
+            run.n_redetections_dropped += 1;
+            return Ok(None);
+        }
+        self.emit_samples(solver, run, t_root, true)?;
+        self.apply_event(solver, run, event, t_root, x_root, x_after, new_mode)?;
+        Ok(Some(action))
+    }
+
     fn drive<'a, Eqn, S>(&self, solver: &mut S) -> Result<Trajectory, IntegrationError>
     where
         Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
@@ -805,6 +991,8 @@ impl Driver<'_, '_> {
             events: Vec::new(),
             next_output: 0,
             g_before: vec![0.0; n_roots],
+            zero_start: vec![0.0; n_roots],
+            t_step_start: solver.state().t,
             recent_events: VecDeque::new(),
             stop_set: None,
             pending_time_event: None,
@@ -814,10 +1002,12 @@ impl Driver<'_, '_> {
         };
         let t0 = solver.state().t;
         let x0 = Self::state_vec(solver);
+        let dy0 = solver.state().dy.inner().as_slice().to_vec();
         if let Some(h) = self.config.initial_step_s {
             *solver.state_mut().h = h;
         }
         self.guards_at(t0, &x0, &mut run.g_before)?;
+        self.set_zero_start(&mut run, t0, &x0, &dy0)?;
         // Samples at t0 are the initial state.
         while self.output_times_s.get(run.next_output) == Some(&t0) {
             run.samples.push(Sample {
@@ -856,13 +1046,38 @@ impl Driver<'_, '_> {
                     value,
                 });
             }
+            if reason == OdeSolverStopReason::TstopReached {
+                // diffsol has unset its stop time; `schedule` sets the next one.
+                run.stop_set = None;
+            }
+
+            // First, a crossing diffsol cannot see (a guard that started the step at zero).
+            let t_limit = match reason {
+                OdeSolverStopReason::RootFound(t_root, _) => t_root,
+                _ => t_new,
+            };
+            if let Some((guard_idx, t_missed)) =
+                self.missed_zero_start_crossing(solver, &run, t_limit)?
+            {
+                let g_before = run.zero_start[guard_idx];
+                if let Some(action) =
+                    self.guard_crossing(solver, &mut run, guard_idx, t_missed, g_before)?
+                {
+                    if action == EventAction::Stop {
+                        return Ok(self.finish(solver, run, true));
+                    }
+                    continue;
+                }
+            }
+            run.zero_start.fill(0.0);
+            run.t_step_start = t_new;
+
             match reason {
                 OdeSolverStopReason::InternalTimestep => {
                     self.emit_samples(solver, &mut run, t_new, true)?;
                     self.guards_at(t_new, &x_new, &mut run.g_before)?;
                 }
                 OdeSolverStopReason::TstopReached => {
-                    run.stop_set = None;
                     self.emit_samples(solver, &mut run, t_new, true)?;
                     match run.pending_time_event.take() {
                         None => return Ok(self.finish(solver, run, false)),
@@ -893,55 +1108,9 @@ impl Driver<'_, '_> {
                 OdeSolverStopReason::RootFound(t_root, guard_idx) => {
                     self.guards_at(t_new, &x_new, &mut g_end)?;
                     let g_before = run.g_before.get(guard_idx).copied().unwrap_or(0.0);
-                    let direction = {
-                        let mode = self.shared.mode.borrow();
-                        self.shared.system.guard_direction(guard_idx, &mode)
-                    };
-                    let is_crossing = self.shared.n_guards > 0 && g_before != 0.0;
-                    let mut accepted = None;
-                    if is_crossing && direction.accepts(g_before) {
-                        let event = EventKind::Guard(guard_idx);
-                        let x_root = solver
-                            .interpolate(t_root)
-                            .map_err(|e| self.fail(solver, &e))?
-                            .inner()
-                            .as_slice()
-                            .to_vec();
-                        let old_mode = self.shared.mode.borrow().clone();
-                        let mut x_after = x_root.clone();
-                        let mut new_mode = old_mode.clone();
-                        let action = self
-                            .shared
-                            .system
-                            .reset(event, t_root, &mut x_after, &mut new_mode)
-                            .map_err(|source| IntegrationError::Reset {
-                                t_s: t_root,
-                                event,
-                                state: x_root.clone(),
-                                source,
-                            })?;
-                        let is_redetection = run.events.last().is_some_and(|last| {
-                            last.event == event
-                                && (t_root - last.t_s).abs() <= self.config.redetection_window_s
-                        });
-                        if is_redetection && new_mode == old_mode && x_after == x_root {
-                            run.n_redetections_dropped += 1;
-                        } else {
-                            accepted = Some((event, x_root, x_after, new_mode, action));
-                        }
-                    } else {
-                        run.n_crossings_filtered += 1;
-                    }
-                    match accepted {
-                        Some((event, x_root, x_after, new_mode, action)) => {
-                            self.emit_samples(solver, &mut run, t_root, true)?;
-                            self.apply_event(
-                                solver, &mut run, event, t_root, x_root, x_after, new_mode,
-                            )?;
-                            if action == EventAction::Stop {
-                                return Ok(self.finish(solver, run, true));
-                            }
-                        }
+                    match self.guard_crossing(solver, &mut run, guard_idx, t_root, g_before)? {
+                        Some(EventAction::Stop) => return Ok(self.finish(solver, run, true)),
+                        Some(EventAction::Continue) => {}
                         None => {
                             // Ignored: carry on from the end of the step. diffsol's root finder
                             // keeps a stale bracket start after a root, so restart it here.
@@ -955,3 +1124,21 @@ impl Driver<'_, '_> {
         }
     }
 }
+
+/// The re-detection rule: a detection of the same guard as the previous event, within
+/// `window_s` of it, whose reset changes neither the mode nor the state, is dropped.
+pub(crate) fn is_redundant_redetection(
+    last: Option<&EventRecord>,
+    event: EventKind,
+    t_s: f64,
+    window_s: f64,
+    (old_mode, new_mode): (&[i32], &[i32]),
+    (x_root, x_after): (&[f64], &[f64]),
+) -> bool {
+    last.is_some_and(|last| last.event == event && (t_s - last.t_s).abs() <= window_s)
+        && old_mode == new_mode
+        && x_root == x_after
+}
+
+#[cfg(test)]
+mod tests;

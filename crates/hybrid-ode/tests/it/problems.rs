@@ -106,7 +106,7 @@ impl HybridSystem for VanDerPol {
 pub const G_M_PER_S2: f64 = 9.81;
 
 /// A ball dropped from `h0_m` at rest onto a floor, restitution `e`: state (h, v), guard h
-/// (falling), reset v ← −e v, h ← 0. Impacts: t₁ = √(2h₀/g), then t_{k+1} − t_k = 2 eᵏ v₁/g
+/// (falling), reset v ← e |v|, h ← 0. Impacts: t₁ = √(2h₀/g), then t_{k+1} − t_k = 2 eᵏ v₁/g
 /// with v₁ = √(2 g h₀). With e < 1 the impacts accumulate at t₁ + 2v₁/(g(1 − e)) (Zeno).
 pub struct BouncingBall {
     /// Coefficient of restitution [-].
@@ -165,8 +165,10 @@ impl HybridSystem for BouncingBall {
         x: &mut [f64],
         mode: &mut [i32],
     ) -> Result<EventAction, EvalError> {
+        // Upwards after the impact whatever the sign noise in the located state: near the
+        // accumulation point v is ~1e-14 m/s and the dense output can give either sign.
         x[0] = 0.0;
-        x[1] = -self.e * x[1];
+        x[1] = self.e * x[1].abs();
         mode[0] += 1; // number of impacts
         Ok(EventAction::Continue)
     }
