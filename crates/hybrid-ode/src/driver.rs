@@ -121,6 +121,8 @@ struct Shared<'s> {
     jac: RefCell<JacCache>,
     n_rhs_evals: Cell<usize>,
     n_jacobian_evals: Cell<usize>,
+    /// `atol_j / rtol`: the smallest size of state j the finite difference assumes.
+    typical_scale: Vec<f64>,
 }
 
 fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
@@ -248,13 +250,21 @@ impl Shared<'_> {
             }
             return;
         }
-        let v_norm = v.iter().fold(0.0_f64, |m, value| m.max(value.abs()));
-        if v_norm == 0.0 {
+        // Scale the step per component: no component moves by more than √ε_mach times its
+        // typical size max(|x_j|, atol_j / rtol), so badly scaled states (Robertson's y2 ~ 1e-10
+        // next to y1 ~ 1) are differenced accurately.
+        let v_scaled = v
+            .iter()
+            .zip(x)
+            .zip(&self.typical_scale)
+            .fold(0.0_f64, |m, ((vj, xj), floor)| {
+                m.max(vj.abs() / xj.abs().max(*floor))
+            });
+        if v_scaled == 0.0 {
             out.fill(0.0);
             return;
         }
-        let x_norm = x.iter().fold(0.0_f64, |m, value| m.max(value.abs()));
-        let eps = f64::EPSILON.sqrt() * (1.0 + x_norm) / v_norm;
+        let eps = f64::EPSILON.sqrt() / v_scaled;
         for ((xp, xi), vi) in cache.x_pert.iter_mut().zip(x).zip(v) {
             *xp = xi + eps * vi;
         }
@@ -433,6 +443,7 @@ fn run(
         }),
         n_rhs_evals: Cell::new(0),
         n_jacobian_evals: Cell::new(0),
+        typical_scale: config.atol.iter().map(|atol| atol / config.rtol).collect(),
     };
 
     let setup_error = |shared: &Shared<'_>, error: DiffsolError| match shared.take_pending() {
@@ -623,12 +634,17 @@ impl Driver<'_, '_> {
             if t > t_limit || (!inclusive && t == t_limit) {
                 break;
             }
-            let x = solver
-                .interpolate(t)
-                .map_err(|e| self.fail(solver, &e))?
-                .inner()
-                .as_slice()
-                .to_vec();
+            // At the current time the state itself, exactly; elsewhere the dense output.
+            let x = if t == solver.state().t {
+                Self::state_vec(solver)
+            } else {
+                solver
+                    .interpolate(t)
+                    .map_err(|e| self.fail(solver, &e))?
+                    .inner()
+                    .as_slice()
+                    .to_vec()
+            };
             run.samples.push(Sample {
                 t_s: t,
                 x,

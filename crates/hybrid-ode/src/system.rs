@@ -39,7 +39,9 @@ pub trait HybridSystem {
     ///
     /// Return [`Jacobian::Analytic`] after writing it. The default returns
     /// [`Jacobian::NotProvided`] and writes nothing; the integrator then uses the directional
-    /// finite difference `J v ≈ (f(x + εv) − f(x)) / ε` with `ε = √ε_mach (1 + ‖x‖∞) / ‖v‖∞`.
+    /// finite difference `J v ≈ (f(x + εv) − f(x)) / ε` with
+    /// `ε = √ε_mach / max_j(|v_j| / max(|x_j|, atol_j / rtol))`, so no component moves by more
+    /// than √ε_mach of its typical size.
     /// The answer is asked once per run, at the initial point, and must not change.
     ///
     /// # Errors
