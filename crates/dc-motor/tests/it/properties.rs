@@ -5,10 +5,14 @@ use dc_motor::{
     DcMotor, DcMotorParams, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad,
 };
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use sim_core::ParamFile;
 use sim_core::testing::{central_difference, check_jacobian_fd, check_power_balance, close};
 
 /// Log-uniform in `[lo, hi]`.
+/// Seed of every property test in this file.
+const SEED: u64 = 0x00f4_2018;
+
 fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (lo.ln()..hi.ln()).prop_map(f64::exp)
 }
@@ -20,55 +24,94 @@ fn signed(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (log_uniform(lo, hi), any::<bool>()).prop_map(|(m, neg)| if neg { -m } else { m })
 }
 
-/// Valid motors spanning small hobby motors to ~100 W machines (every decade log-uniform).
-fn params() -> impl Strategy<Value = DcMotorParams> {
+/// Supply voltage that sets the scale of every random case [V].
+const V_MAX: f64 = 48.0;
+
+/// A random valid motor and a state and input on its own scales.
+///
+/// R and k are log-uniform over small hobby motors to ~100 W machines, L and J follow from the
+/// time constants τ_el = L/R ∈ [10 µs, 10 ms] and τ_mech = J R/k² = (0.5…1e4)·τ_el (real
+/// motors: τ_mech/τ_el of about 1–100; unbounded inertia would give a 567 s mechanical time
+/// constant next to a 16 µs electrical one, beyond what the power-balance check can resolve in
+/// `f64`, see `power_balance_holds`). The frictions are
+/// fractions of the motor's own scales (viscous up to the electrical damping k²/R, Coulomb up to
+/// half the stall torque at `V_MAX`), and the state and input are fractions of the stall
+/// current `V_MAX/R`, the no-load speed `V_MAX/k` and the stall torque. Scaling them so matters
+/// for the finite-difference checks: `check_jacobian_fd` steps each variable by 1e-6 of
+/// itself, so a current of 1 mA next to a back-EMF of 500 V would drown the step in round-off
+/// (measured: a 3e-5 relative mismatch); here every term of each equation is within a factor
+/// of ~100 of the others.
+fn case() -> impl Strategy<Value = (DcMotorParams, [f64; 2], [f64; 2])> {
     (
-        log_uniform(0.05, 50.0),
-        log_uniform(1e-5, 1e-2),
-        log_uniform(1e-3, 0.5),
-        log_uniform(1e-7, 1e-3),
-        prop_oneof![Just(0.0), log_uniform(1e-8, 1e-3)],
-        prop_oneof![Just(0.0), log_uniform(1e-4, 0.1)],
-        log_uniform(0.1, 10.0),
+        (
+            log_uniform(0.05, 50.0),
+            log_uniform(1e-5, 1e-2),
+            log_uniform(1e-3, 0.5),
+            log_uniform(0.5, 1e4),
+            prop_oneof![Just(0.0), 0.001..1.0f64],
+            prop_oneof![Just(0.0), 0.001..0.5f64],
+            log_uniform(0.1, 10.0),
+        ),
+        (
+            signed(0.05, 1.5),
+            signed(0.05, 1.5),
+            -1.0..1.0f64,
+            -1.5..1.5f64,
+        ),
     )
-        .prop_map(|(r, l, k, j, b, tc, ws)| DcMotorParams {
-            armature_resistance_ohm: r,
-            armature_inductance_h: l,
-            torque_constant_n_m_per_a: k,
-            back_emf_constant_v_s_per_rad: k,
-            rotor_inertia_kg_m2: j,
-            viscous_friction_n_m_s_per_rad: b,
-            coulomb_friction_torque_n_m: tc,
-            friction_regularisation_speed_rad_per_s: ws,
+        .prop_map(|((r, tau_el, k, ratio, b, tc, ws), (ia, wa, va, ta))| {
+            let stall_torque = k * V_MAX / r;
+            let l = tau_el * r;
+            let j = ratio * tau_el * k * k / r;
+            let p = DcMotorParams {
+                armature_resistance_ohm: r,
+                armature_inductance_h: l,
+                torque_constant_n_m_per_a: k,
+                back_emf_constant_v_s_per_rad: k,
+                rotor_inertia_kg_m2: j,
+                viscous_friction_n_m_s_per_rad: b * k * k / r,
+                coulomb_friction_torque_n_m: tc * stall_torque,
+                friction_regularisation_speed_rad_per_s: ws,
+            };
+            let x = [ia * V_MAX / r, wa * V_MAX / k];
+            let u = [va * V_MAX, ta * stall_torque];
+            (p, x, u)
         })
 }
 
+/// Valid motor parameters alone.
+fn params() -> impl Strategy<Value = DcMotorParams> {
+    case().prop_map(|(p, _, _)| p)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // Seeded (style guide P13), so CI sees the same 64 cases every run; widen locally with
+    // PROPTEST_CASES=… and a different seed when hunting.
+    #![proptest_config(ProptestConfig {
+        rng_seed: RngSeed::Fixed(SEED),
+        ..ProptestConfig::with_cases(64)
+    })]
 
     /// Tolerance 1e-5: central differences with a 1e-6 relative step have truncation and
     /// round-off errors near 1e-9 relative to the block's largest entry; 1e-5 leaves margin
     /// yet catches any wrong coefficient (the smallest structural entry, B/J, is compared on the
     /// block's scale, see `check_jacobian_fd`).
     #[test]
-    fn jacobian_matches_finite_differences(
-        p in params(), i in signed(1e-3, 20.0), w in signed(1e-2, 1000.0),
-        v in -48.0..48.0f64, tau in -1.0..1.0f64,
-    ) {
+    fn jacobian_matches_finite_differences((p, x, u) in case()) {
         let motor = DcMotor::new(p).unwrap();
-        let res = check_jacobian_fd(&motor, 0.0, &[i, w], &[v, tau], 1e-5);
+        let res = check_jacobian_fd(&motor, 0.0, &x, &u, 1e-5);
         prop_assert!(res.is_ok(), "{}", res.unwrap_err());
     }
 
-    /// Tolerance 1e-6 of the largest power flow: the stored energy is quadratic, so the central
-    /// difference along ẋ is exact up to round-off (~1e-12 relative).
+    /// Tolerance 1e-5 of the largest power flow. The stored energy is quadratic, so the central
+    /// difference along ẋ has no truncation error; its round-off is ε·E/s, where the check's
+    /// step s = 1e-3 / (fastest relative rate) is set by the electrical state while E is
+    /// dominated by the rotor. That gives ≈ ε·1e3·(τ_mech/τ_el)/(state fraction) ≲ 1e-7 of
+    /// the power for τ_mech/τ_el ≤ 1e4 and state fractions ≥ 0.05.
     #[test]
-    fn power_balance_holds(
-        p in params(), i in signed(1e-3, 20.0), w in signed(1e-2, 1000.0),
-        v in -48.0..48.0f64, tau in -1.0..1.0f64,
-    ) {
+    fn power_balance_holds((p, x, u) in case()) {
         let motor = DcMotor::new(p).unwrap();
-        let res = check_power_balance(&motor, 0.0, &[i, w], &[v, tau], 1e-6);
+        let res = check_power_balance(&motor, 0.0, &x, &u, 1e-5);
         prop_assert!(res.is_ok(), "{}", res.unwrap_err());
     }
 

@@ -8,8 +8,12 @@ use hydraulics::{
     regularised_sqrt_slope,
 };
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use sim_core::ParamFile;
 use sim_core::testing::{central_difference, check_jacobian_fd, check_power_balance, close};
+
+/// Seed of every property test in this file.
+const SEED: u64 = 0x00f4_2018;
 
 fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (lo.ln()..hi.ln()).prop_map(f64::exp)
@@ -103,7 +107,12 @@ fn orifice() -> impl Strategy<Value = OrificeParams> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // Seeded (style guide P13), so CI sees the same 64 cases every run; widen locally with
+    // PROPTEST_CASES=… and a different seed when hunting.
+    #![proptest_config(ProptestConfig {
+        rng_seed: RngSeed::Fixed(SEED),
+        ..ProptestConfig::with_cases(64)
+    })]
 
     /// Tolerance 1e-5 for all Jacobian checks: the FD step is 1e-6 relative, so truncation and
     /// round-off are ~1e-9 of the block scale; a wrong coefficient or sign is off by O(1).
@@ -129,11 +138,15 @@ proptest! {
         prop_assert!(res.is_ok(), "{}", res.unwrap_err());
     }
 
-    /// Pumps in all four quadrants, with and without efficiency losses.
+    /// Pumps in all four quadrants, with and without efficiency losses. The pressure is drawn
+    /// as Δp = c·ω with |c| ≤ 1e4 Pa·s/rad: `check_jacobian_fd` steps ω by 1e-6 of itself, and
+    /// the torque's round-off ε·|Δp D/2π| divided by that step must stay below the tolerance
+    /// (a 1 rad/s shaft against 3 MPa gave a 1e-3 mismatch in ∂τ/∂ω from round-off alone).
     #[test]
     fn pump_jacobian_and_power_balance(
-        p in pump(), w in signed(1e-2, 2000.0), dp in signed(1.0, 2e7),
+        p in pump(), w in signed(1e-2, 2000.0), c in signed(1e-2, 1e4),
     ) {
+        let dp = c * w.abs();
         let pump = Pump::new(p).unwrap();
         let res = check_jacobian_fd(&pump, 0.0, &[], &[w, dp], 1e-5);
         prop_assert!(res.is_ok(), "{}", res.unwrap_err());
