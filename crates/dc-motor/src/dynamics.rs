@@ -169,7 +169,7 @@ impl Subsystem for DcMotor {
 }
 
 impl EnergyAccounting for DcMotor {
-    /// Magnetic plus kinetic energy $\tfrac12 L I^2 + \tfrac12 J \omega^2$ [J].
+    /// Magnetic plus kinetic energy $\tfrac12 L I^2 + \tfrac12 J \omega^2$ \[J\].
     fn stored_energy_j(&self, x: &[f64]) -> f64 {
         let p = &self.params;
         0.5 * p.armature_inductance_h * x[0] * x[0] + 0.5 * p.rotor_inertia_kg_m2 * x[1] * x[1]

@@ -10,9 +10,9 @@ use sim_core::{ParamError, ParamFile, validate};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DcMotorParams {
-    /// Armature resistance $R$ [Ω].
+    /// Armature resistance $R$ \[Ω\].
     pub armature_resistance_ohm: f64,
-    /// Armature inductance $L$ [H].
+    /// Armature inductance $L$ \[H\].
     pub armature_inductance_h: f64,
     /// Torque constant $k_t$ [N·m/A] (the dissertation's "k_e").
     pub torque_constant_n_m_per_a: f64,
@@ -161,12 +161,12 @@ impl DcMotor {
         &self.params
     }
 
-    /// Electrical time constant $\tau_{el} = L/R$ [s] (locked rotor).
+    /// Electrical time constant $\tau_{el} = L/R$ \[s\] (locked rotor).
     pub fn electrical_time_constant_s(&self) -> f64 {
         self.params.armature_inductance_h / self.params.armature_resistance_ohm
     }
 
-    /// Mechanical time constant $\tau_{mech} = J R / (k_t k_b)$ [s] (inductance and friction
+    /// Mechanical time constant $\tau_{mech} = J R / (k_t k_b)$ \[s\] (inductance and friction
     /// neglected).
     pub fn mechanical_time_constant_s(&self) -> f64 {
         let p = &self.params;

@@ -32,19 +32,19 @@ pub fn coulomb_friction_slope_n_m_s_per_rad(
     coulomb_torque_n_m / regularisation_speed_rad_per_s * (1.0 - th * th)
 }
 
-/// The motor's losses by name [W]; each is `≥ 0`.
+/// The motor's losses by name \[W\]; each is `≥ 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MotorLosses {
-    /// Copper (Joule) loss $I^2 R$ [W].
+    /// Copper (Joule) loss $I^2 R$ \[W\].
     pub copper_w: f64,
-    /// Viscous friction loss $B_m \omega^2$ [W].
+    /// Viscous friction loss $B_m \omega^2$ \[W\].
     pub viscous_w: f64,
-    /// Coulomb friction loss $\tau_c(\omega)\,\omega$ [W].
+    /// Coulomb friction loss $\tau_c(\omega)\,\omega$ \[W\].
     pub coulomb_w: f64,
 }
 
 impl MotorLosses {
-    /// Sum of the losses [W].
+    /// Sum of the losses \[W\].
     pub fn total_w(&self) -> f64 {
         self.copper_w + self.viscous_w + self.coulomb_w
     }

@@ -15,7 +15,7 @@ pub enum SteadyStateError {
          >= stall torque {stall_torque_n_m} N·m"
     )]
     Stalled {
-        /// Applied voltage [V].
+        /// Applied voltage \[V\].
         voltage_v: f64,
         /// Stall torque $k_t |V| / R$ [N·m].
         stall_torque_n_m: f64,
@@ -32,11 +32,11 @@ pub enum SteadyStateError {
 pub struct SteadyState {
     /// Shaft speed $\omega$ [rad/s].
     pub shaft_speed_rad_per_s: f64,
-    /// Armature current $I$ [A].
+    /// Armature current $I$ \[A\].
     pub armature_current_a: f64,
-    /// Electrical input power $V I$ [W].
+    /// Electrical input power $V I$ \[W\].
     pub electrical_power_w: f64,
-    /// Shaft power delivered to the load $\tau_{load}\,\omega$ [W].
+    /// Shaft power delivered to the load $\tau_{load}\,\omega$ \[W\].
     pub shaft_power_w: f64,
     /// The losses; `electrical_power_w = shaft_power_w + losses.total_w()`.
     pub losses: MotorLosses,

@@ -25,29 +25,29 @@ fn standard_atmosphere() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AccumulatorParams {
-    /// Total internal volume $V_{acc}$ (gas + liquid) [m³].
+    /// Total internal volume $V_{acc}$ (gas + liquid) \[m³\].
     pub total_volume_m3: f64,
-    /// Gas volume at the charge point $V_{g,i}$ [m³] in (min gas volume, total volume]; also
+    /// Gas volume at the charge point $V_{g,i}$ \[m³\] in (min gas volume, total volume]; also
     /// the initial state (Table 3: 50 % of the total volume). With
     /// `precharge_gas_volume_m3 = total_volume_m3` this is Simscape's "precharge pressure".
     pub precharge_gas_volume_m3: f64,
-    /// Gauge gas pressure at the charge point $P_{acc,i}$ [Pa] (Table 3: the 689 kPa operating
+    /// Gauge gas pressure at the charge point $P_{acc,i}$ \[Pa\] (Table 3: the 689 kPa operating
     /// pressure).
     pub precharge_gauge_pressure_pa: f64,
-    /// Smallest gas volume $V_{g,min}$ [m³], the hard stop when the accumulator is full of
+    /// Smallest gas volume $V_{g,min}$ \[m³\], the hard stop when the accumulator is full of
     /// liquid (an ideal gas cannot be compressed to zero volume).
     pub min_gas_volume_m3: f64,
     /// Polytropic exponent $n$ [-] in [1, 1.7] of $p_{abs} V_g^n = $ const (default: 1,
     /// isothermal as in the dissertation; 1.4 is adiabatic nitrogen or air).
     #[serde(default = "isothermal")]
     pub polytropic_exponent: f64,
-    /// Ambient (tank) absolute pressure $p_{atm}$ [Pa] (default: 101 325; 0 gives the literal
+    /// Ambient (tank) absolute pressure $p_{atm}$ \[Pa\] (default: 101 325; 0 gives the literal
     /// gauge form of eq. 17).
     #[serde(default = "standard_atmosphere")]
     pub atmospheric_pressure_pa: f64,
 }
 
-/// Absolute gas pressure of a polytropic ideal gas (eq. 17 for $n = 1$) [Pa]:
+/// Absolute gas pressure of a polytropic ideal gas (eq. 17 for $n = 1$) \[Pa\]:
 /// $$p(V) = p_i \left(\frac{V_i}{V}\right)^n$$
 /// `reference_absolute_pressure_pa` $p_i > 0$ at `reference_volume_m3` $V_i > 0$;
 /// `gas_volume_m3` $V > 0$.
@@ -77,7 +77,7 @@ pub fn polytropic_pressure_slope_pa_per_m3(
         / gas_volume_m3
 }
 
-/// Work done **on** the gas compressing it from `from_volume_m3` to `to_volume_m3` [J]:
+/// Work done **on** the gas compressing it from `from_volume_m3` to `to_volume_m3` \[J\]:
 /// $$W = -\int_{V_a}^{V_b} p\,dV = \begin{cases} p_i V_i \ln(V_a/V_b) & n = 1 \\
 ///   \dfrac{p_i V_i^n}{n-1}\left(V_b^{1-n} - V_a^{1-n}\right) & n \ne 1 \end{cases}$$
 /// (the $n \ne 1$ branch is evaluated with `exp_m1` so it stays accurate as $n \to 1$).
@@ -185,7 +185,7 @@ impl Accumulator {
         non_negative(NAME, "gas_volume_m3", gas_volume_m3)
     }
 
-    /// Absolute gas pressure at gas volume `gas_volume_m3` (clamped to the limits) [Pa].
+    /// Absolute gas pressure at gas volume `gas_volume_m3` (clamped to the limits) \[Pa\].
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a negative or non-finite gas volume.
@@ -199,7 +199,7 @@ impl Accumulator {
         ))
     }
 
-    /// Gauge pressure $P_{acc}$ at gas volume `gas_volume_m3` (clamped to the limits) [Pa].
+    /// Gauge pressure $P_{acc}$ at gas volume `gas_volume_m3` (clamped to the limits) \[Pa\].
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a negative or non-finite gas volume.
@@ -224,7 +224,7 @@ impl Accumulator {
         ))
     }
 
-    /// Gas volume at which the gauge pressure equals `gauge_pressure_pa` [m³] (the inverse of
+    /// Gas volume at which the gauge pressure equals `gauge_pressure_pa` \[m³\] (the inverse of
     /// [`Accumulator::gauge_pressure_pa`] inside the limits, not clamped).
     ///
     /// # Errors
@@ -247,17 +247,17 @@ impl Accumulator {
             * (self.p_abs_i / p_abs).powf(1.0 / self.params.polytropic_exponent))
     }
 
-    /// Liquid volume $V_{acc} - V_g$ [m³] (negative past the empty limit).
+    /// Liquid volume $V_{acc} - V_g$ \[m³\] (negative past the empty limit).
     pub fn liquid_volume_m3(&self, gas_volume_m3: f64) -> f64 {
         self.params.total_volume_m3 - gas_volume_m3
     }
 
-    /// Guard of the empty limit, $V_{acc} - V_g$ [m³]: zero when no liquid is left.
+    /// Guard of the empty limit, $V_{acc} - V_g$ \[m³\]: zero when no liquid is left.
     pub fn empty_guard_m3(&self, gas_volume_m3: f64) -> f64 {
         self.params.total_volume_m3 - gas_volume_m3
     }
 
-    /// Guard of the full limit, $V_g - V_{g,min}$ [m³]: zero when the gas is at its minimum.
+    /// Guard of the full limit, $V_g - V_{g,min}$ \[m³\]: zero when the gas is at its minimum.
     pub fn full_guard_m3(&self, gas_volume_m3: f64) -> f64 {
         gas_volume_m3 - self.params.min_gas_volume_m3
     }
@@ -293,7 +293,7 @@ impl Accumulator {
         Ok(if blocked { 0.0 } else { q })
     }
 
-    /// Energy stored [J]: the gauge-pressure work done by the liquid since the accumulator was
+    /// Energy stored \[J\]: the gauge-pressure work done by the liquid since the accumulator was
     /// empty of liquid, $E(V_g) = \int_{V_g}^{V_{acc}} (p_{abs} - p_{atm})\,dV$, i.e. the
     /// polytropic compression work of the gas ([`polytropic_compression_work_j`]) minus the work
     /// done against the atmosphere. Outside the limits it continues linearly with the clamped

@@ -12,9 +12,9 @@ const NAME: &str = "supply_line";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SupplyLineParams {
-    /// Accumulator cross-section $A_{acc}$ [m²] (assumed: π·(12.5 mm)² = 4.9e-4 m²).
+    /// Accumulator cross-section $A_{acc}$ \[m²\] (assumed: π·(12.5 mm)² = 4.9e-4 m²).
     pub accumulator_area_m2: f64,
-    /// Muscle inlet cross-section $A_{m,inlet}$ [m²] (the FAM's initial section π r0²; Table 3:
+    /// Muscle inlet cross-section $A_{m,inlet}$ \[m²\] (the FAM's initial section π r0²; Table 3:
     /// 3.267e-5 m²).
     pub inlet_area_m2: f64,
     /// Lumped loss coefficient of fittings and piping $k_{fl}$ [-] (assumed: 10).
@@ -24,11 +24,11 @@ pub struct SupplyLineParams {
 /// Inlet pressure and its partial derivatives at one operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinePoint {
-    /// Gauge pressure at the muscle inlet $P_{app}$ [Pa].
+    /// Gauge pressure at the muscle inlet $P_{app}$ \[Pa\].
     pub inlet_gauge_pressure_pa: f64,
-    /// Pressure lost to friction $\rho g h_l$ [Pa] (same sign as the muscle flow).
+    /// Pressure lost to friction $\rho g h_l$ \[Pa\] (same sign as the muscle flow).
     pub loss_pressure_pa: f64,
-    /// Power dissipated in the line $\rho g h_l\,Q_m \ge 0$ [W].
+    /// Power dissipated in the line $\rho g h_l\,Q_m \ge 0$ \[W\].
     pub loss_power_w: f64,
     /// $\partial P_{app}/\partial P_{acc}$ [-] (1).
     pub d_accumulator_pressure: f64,
@@ -38,7 +38,7 @@ pub struct LinePoint {
     pub d_muscle_flow: f64,
 }
 
-/// Pipe-loss pressure (eq. 19, $\rho g h_l$ with $h_l = k_{fl} v^2/2g$) [Pa]:
+/// Pipe-loss pressure (eq. 19, $\rho g h_l$ with $h_l = k_{fl} v^2/2g$) \[Pa\]:
 /// $$\Delta p_l = k_{fl}\,\frac{\rho}{2}\,v\,|v|,\qquad v = Q_m / A_{m,inlet}$$
 /// written with $v|v|$ so the loss opposes the flow in both directions. Slope
 /// $\partial\Delta p_l/\partial Q_m = k_{fl}\,\rho\,|v| / A_{m,inlet}$.
@@ -52,7 +52,7 @@ pub fn line_loss_pressure_pa(
     loss_coefficient * 0.5 * density_kg_per_m3 * v * v.abs()
 }
 
-/// Inlet gauge pressure (eqs. 18–19) [Pa]:
+/// Inlet gauge pressure (eqs. 18–19) \[Pa\]:
 /// $$P_{app} = P_{acc} + \frac{\rho}{2}\left[\left(\frac{Q_p - Q_m}{A_{acc}}\right)^2 -
 ///   \left(\frac{Q_m}{A_{m,inlet}}\right)^2\right] - k_{fl}\frac{\rho}{2} v|v|$$
 /// `accumulator_gauge_pressure_pa` $P_{acc}$, `pump_flow_m3_per_s` $Q_p$ (into the
@@ -143,7 +143,7 @@ impl SupplyLine {
         })
     }
 
-    /// Line loss power $\rho g h_l\,Q_m$ [W] at muscle flow $Q_m$ (for the energy ledger).
+    /// Line loss power $\rho g h_l\,Q_m$ \[W\] at muscle flow $Q_m$ (for the energy ledger).
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a non-finite flow.

@@ -58,9 +58,9 @@ pub fn orifice_flow_m3_per_s(
 pub struct OrificeParams {
     /// Discharge coefficient $C_d$ [-] in (0, 1] (sharp-edged orifice: about 0.6–0.7).
     pub discharge_coefficient: f64,
-    /// Fully open flow area $A_{max}$ [m²].
+    /// Fully open flow area $A_{max}$ \[m²\].
     pub max_area_m2: f64,
-    /// Transition pressure $\Delta p_t$ of the regularised square root [Pa] (numerical setting;
+    /// Transition pressure $\Delta p_t$ of the regularised square root \[Pa\] (numerical setting;
     /// keep it well below the working pressure drops, e.g. 1e3 Pa against 1e5 Pa).
     pub transition_pressure_pa: f64,
 }
@@ -115,7 +115,7 @@ impl Orifice {
         Ok((dp, opening))
     }
 
-    /// Flow $Q$ [m³/s] at pressure drop $\Delta p$ [Pa] and opening $u$ [-].
+    /// Flow $Q$ [m³/s] at pressure drop $\Delta p$ \[Pa\] and opening $u$ [-].
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a non-finite drop or an opening outside [0, 1].
@@ -144,7 +144,7 @@ impl Orifice {
         ))
     }
 
-    /// Power dissipated in the throttle $Q\,\Delta p \ge 0$ [W].
+    /// Power dissipated in the throttle $Q\,\Delta p \ge 0$ \[W\].
     ///
     /// # Errors
     /// As [`Orifice::flow_m3_per_s`].

@@ -34,7 +34,7 @@ pub struct PumpParams {
     /// Speed scale $\omega_s$ of the smooth quadrant switch of the losses [rad/s] (default: 1).
     #[serde(default = "default_speed_scale")]
     pub efficiency_regularisation_speed_rad_per_s: f64,
-    /// Pressure scale $p_s$ of the smooth quadrant switch of the losses [Pa] (default: 1e3).
+    /// Pressure scale $p_s$ of the smooth quadrant switch of the losses \[Pa\] (default: 1e3).
     #[serde(default = "default_pressure_scale")]
     pub efficiency_regularisation_pressure_pa: f64,
 }
@@ -46,7 +46,7 @@ pub fn ideal_pump_flow_m3_per_s(displacement_m3_per_rev: f64, shaft_speed_rad_pe
 }
 
 /// Ideal pump torque (eq. 22) $\tau_p = \Delta p\,D / 2\pi$ [N·m], `pressure_rise_pa`
-/// $\Delta p$ = outlet − inlet [Pa]. $\partial\tau_p/\partial\Delta p = D/2\pi$.
+/// $\Delta p$ = outlet − inlet \[Pa\]. $\partial\tau_p/\partial\Delta p = D/2\pi$.
 pub fn ideal_pump_torque_n_m(displacement_m3_per_rev: f64, pressure_rise_pa: f64) -> f64 {
     displacement_m3_per_rev * pressure_rise_pa / TAU
 }
@@ -68,17 +68,17 @@ pub struct PumpPoint {
     pub dtorque_dpressure: f64,
 }
 
-/// The pump's losses by name [W]; each is `≥ 0`.
+/// The pump's losses by name \[W\]; each is `≥ 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PumpLosses {
-    /// Leakage loss $\Delta p\,Q_{leak}$ [W].
+    /// Leakage loss $\Delta p\,Q_{leak}$ \[W\].
     pub volumetric_w: f64,
-    /// Torque (friction) loss $\tau_{loss}\,\omega$ [W].
+    /// Torque (friction) loss $\tau_{loss}\,\omega$ \[W\].
     pub mechanical_w: f64,
 }
 
 impl PumpLosses {
-    /// Sum of the losses [W].
+    /// Sum of the losses \[W\].
     pub fn total_w(&self) -> f64 {
         self.volumetric_w + self.mechanical_w
     }

@@ -16,19 +16,19 @@ const NAME: &str = "relief_valve";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReliefValveParams {
-    /// Set (cracking) gauge pressure $p_{set}$ [Pa] (Table 3 supply: the 689 kPa operating
+    /// Set (cracking) gauge pressure $p_{set}$ \[Pa\] (Table 3 supply: the 689 kPa operating
     /// pressure).
     pub set_gauge_pressure_pa: f64,
-    /// Regulation range $\Delta p_{reg}$ [Pa]: the valve is fully open at
+    /// Regulation range $\Delta p_{reg}$ \[Pa\]: the valve is fully open at
     /// $p_{set} + \Delta p_{reg}$.
     pub regulation_range_pa: f64,
-    /// Fully open flow area $A_{max}$ [m²].
+    /// Fully open flow area $A_{max}$ \[m²\].
     pub max_area_m2: f64,
-    /// Leakage area when closed $A_{leak}$ [m²] in [0, $A_{max}$) (0: tight).
+    /// Leakage area when closed $A_{leak}$ \[m²\] in [0, $A_{max}$) (0: tight).
     pub leakage_area_m2: f64,
     /// Discharge coefficient $C_d$ [-] in (0, 1].
     pub discharge_coefficient: f64,
-    /// Transition pressure of the regularised square root [Pa] (numerical setting, see
+    /// Transition pressure of the regularised square root \[Pa\] (numerical setting, see
     /// [`regularised_sqrt`]).
     pub transition_pressure_pa: f64,
 }
@@ -177,7 +177,7 @@ impl ReliefValve {
         }
     }
 
-    /// Ideal-mode power thrown away by the bypass $p_{set}\,Q_{bypass}$ [W].
+    /// Ideal-mode power thrown away by the bypass $p_{set}\,Q_{bypass}$ \[W\].
     pub fn ideal_bypass_power_w(&self, state: ReliefState, surplus_inflow_m3_per_s: f64) -> f64 {
         self.params.set_gauge_pressure_pa
             * self.ideal_bypass_flow_m3_per_s(state, surplus_inflow_m3_per_s)

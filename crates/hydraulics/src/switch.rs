@@ -8,9 +8,9 @@ use sim_core::{ParamError, validate};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PressureSwitchParams {
-    /// Switch-on gauge pressure $P_{low}$ [Pa] (assumed: 0.9 $P_{source}$).
+    /// Switch-on gauge pressure $P_{low}$ \[Pa\] (assumed: 0.9 $P_{source}$).
     pub low_gauge_pressure_pa: f64,
-    /// Switch-off gauge pressure $P_{high}$ [Pa] (assumed: $P_{source}$).
+    /// Switch-off gauge pressure $P_{high}$ \[Pa\] (assumed: $P_{source}$).
     pub high_gauge_pressure_pa: f64,
 }
 
@@ -67,7 +67,7 @@ impl PressureSwitch {
         }
     }
 
-    /// Guard [Pa]: $P_{high} - p$ while on, $p - P_{low}$ while off; the mode changes where it
+    /// Guard \[Pa\]: $P_{high} - p$ while on, $p - P_{low}$ while off; the mode changes where it
     /// reaches zero from above.
     pub fn guard_pa(&self, state: MotorSwitch, gauge_pressure_pa: f64) -> f64 {
         match state {
@@ -90,7 +90,7 @@ impl PressureSwitch {
         }
     }
 
-    /// Voltage applied to the motor: `supply_voltage_v` when on, 0 when off [V].
+    /// Voltage applied to the motor: `supply_voltage_v` when on, 0 when off \[V\].
     pub fn motor_voltage_v(&self, state: MotorSwitch, supply_voltage_v: f64) -> f64 {
         match state {
             MotorSwitch::On => supply_voltage_v,

@@ -25,7 +25,7 @@ pub struct ValveFlows {
     pub to_tank_m3_per_s: f64,
 }
 
-/// Gauge pressure the valve imposes on the muscle [Pa]: the supply pressure when connected,
+/// Gauge pressure the valve imposes on the muscle \[Pa\]: the supply pressure when connected,
 /// 0 (tank) when venting, `None` when closed (then the muscle's own state sets its pressure).
 pub fn muscle_gauge_pressure_pa(
     position: ValvePosition,
