@@ -111,6 +111,28 @@ pub enum AccumulatorLimit {
     Full,
 }
 
+impl AccumulatorLimit {
+    /// Integer code of the mode for an event layer that carries modes as `i32` (`hybrid-ode`):
+    /// Normal = 0, Empty = 1, Full = 2.
+    pub const fn code(self) -> i32 {
+        match self {
+            AccumulatorLimit::Normal => 0,
+            AccumulatorLimit::Empty => 1,
+            AccumulatorLimit::Full => 2,
+        }
+    }
+
+    /// The mode with integer code `code` (see [`AccumulatorLimit::code`]), `None` for an unknown code.
+    pub const fn from_code(code: i32) -> Option<AccumulatorLimit> {
+        match code {
+            0 => Some(AccumulatorLimit::Normal),
+            1 => Some(AccumulatorLimit::Empty),
+            2 => Some(AccumulatorLimit::Full),
+            _ => None,
+        }
+    }
+}
+
 /// A validated gas-charged accumulator. Build it with [`Accumulator::new`].
 ///
 /// State: the gas volume $V_g$. Input: the net liquid inflow $Q_{in}$ (pump in, minus muscles and

@@ -36,6 +36,12 @@
 //! - [`PressureSwitch`], intermittent pumping: motor on at $p \le P_{low}$, off at
 //!   $p \ge P_{high}$, as a [`MotorSwitch`] mode plus guard functions.
 //!
+//! **Events.** Every guard function of this crate (accumulator empty/full, ideal relief,
+//! pressure switch) is positive while its mode is valid and falls through zero at the event (a
+//! falling crossing); the modes ([`MotorSwitch`], [`ReliefState`], [`ValvePosition`],
+//! [`AccumulatorLimit`]) convert to and from `i32` codes (`code`, `from_code`) for an event
+//! layer that carries the mode as integers.
+//!
 //! Static relations are free functions with their derivatives next to them
 //! ([`ideal_pump_flow_m3_per_s`], [`polytropic_pressure_pa`] /
 //! [`polytropic_pressure_slope_pa_per_m3`], [`regularised_sqrt`] / [`regularised_sqrt_slope`],

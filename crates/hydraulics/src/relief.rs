@@ -54,6 +54,26 @@ pub enum ReliefState {
     Bypassing,
 }
 
+impl ReliefState {
+    /// Integer code of the mode for an event layer that carries modes as `i32` (`hybrid-ode`):
+    /// Closed = 0, Bypassing = 1.
+    pub const fn code(self) -> i32 {
+        match self {
+            ReliefState::Closed => 0,
+            ReliefState::Bypassing => 1,
+        }
+    }
+
+    /// The mode with integer code `code` (see [`ReliefState::code`]), `None` for an unknown code.
+    pub const fn from_code(code: i32) -> Option<ReliefState> {
+        match code {
+            0 => Some(ReliefState::Closed),
+            1 => Some(ReliefState::Bypassing),
+            _ => None,
+        }
+    }
+}
+
 /// A validated relief valve. Build it with [`ReliefValve::new`].
 ///
 /// **Continuous mode** (use with a stiff integrator; the regulation range sets the stiffness):

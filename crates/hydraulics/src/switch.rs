@@ -23,6 +23,26 @@ pub enum MotorSwitch {
     Off,
 }
 
+impl MotorSwitch {
+    /// Integer code of the mode for an event layer that carries modes as `i32` (`hybrid-ode`):
+    /// Off = 0, On = 1.
+    pub const fn code(self) -> i32 {
+        match self {
+            MotorSwitch::Off => 0,
+            MotorSwitch::On => 1,
+        }
+    }
+
+    /// The mode with integer code `code` (see [`MotorSwitch::code`]), `None` for an unknown code.
+    pub const fn from_code(code: i32) -> Option<MotorSwitch> {
+        match code {
+            0 => Some(MotorSwitch::Off),
+            1 => Some(MotorSwitch::On),
+            _ => None,
+        }
+    }
+}
+
 /// A validated hysteresis switch. Build it with [`PressureSwitch::new`].
 ///
 /// Event-layer use: carry a [`MotorSwitch`] mode; monitor [`PressureSwitch::guard_pa`] (positive

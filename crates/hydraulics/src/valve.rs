@@ -16,6 +16,28 @@ pub enum ValvePosition {
     Vent,
 }
 
+impl ValvePosition {
+    /// Integer code of the mode for an event layer that carries modes as `i32` (`hybrid-ode`):
+    /// Closed = 0, Supply = 1, Vent = 2.
+    pub const fn code(self) -> i32 {
+        match self {
+            ValvePosition::Closed => 0,
+            ValvePosition::Supply => 1,
+            ValvePosition::Vent => 2,
+        }
+    }
+
+    /// The mode with integer code `code` (see [`ValvePosition::code`]), `None` for an unknown code.
+    pub const fn from_code(code: i32) -> Option<ValvePosition> {
+        match code {
+            0 => Some(ValvePosition::Closed),
+            1 => Some(ValvePosition::Supply),
+            2 => Some(ValvePosition::Vent),
+            _ => None,
+        }
+    }
+}
+
 /// Where the muscle's flow goes, for one valve position [m³/s].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ValveFlows {

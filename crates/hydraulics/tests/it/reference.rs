@@ -373,3 +373,32 @@ fn on_off_valve_routes_and_sets_pressure() {
     let f = route_muscle_flow(ValvePosition::Closed, 1e-6);
     assert_eq!((f.from_supply_m3_per_s, f.to_tank_m3_per_s), (0.0, 0.0));
 }
+
+#[test]
+fn modes_round_trip_through_their_integer_codes() {
+    for m in [MotorSwitch::On, MotorSwitch::Off] {
+        assert_eq!(MotorSwitch::from_code(m.code()), Some(m));
+    }
+    for m in [ReliefState::Closed, ReliefState::Bypassing] {
+        assert_eq!(ReliefState::from_code(m.code()), Some(m));
+    }
+    for m in [
+        ValvePosition::Closed,
+        ValvePosition::Supply,
+        ValvePosition::Vent,
+    ] {
+        assert_eq!(ValvePosition::from_code(m.code()), Some(m));
+    }
+    for m in [
+        AccumulatorLimit::Normal,
+        AccumulatorLimit::Empty,
+        AccumulatorLimit::Full,
+    ] {
+        assert_eq!(AccumulatorLimit::from_code(m.code()), Some(m));
+    }
+    assert_eq!(MotorSwitch::from_code(2), None);
+    assert_eq!(ValvePosition::from_code(-1), None);
+    // Distinct codes within each mode type.
+    assert_ne!(MotorSwitch::On.code(), MotorSwitch::Off.code());
+    assert_ne!(ValvePosition::Supply.code(), ValvePosition::Vent.code());
+}
