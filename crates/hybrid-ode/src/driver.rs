@@ -356,10 +356,10 @@ fn validate(
             "finite and positive",
         ));
     }
-    if let Some(h) = config.initial_step_s {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(invalid("initial_step_s", None, h, "finite and positive"));
-        }
+    if let Some(h) = config.initial_step_s
+        && !(h.is_finite() && h > 0.0)
+    {
+        return Err(invalid("initial_step_s", None, h, "finite and positive"));
     }
     if !(config.redetection_window_s.is_finite() && config.redetection_window_s >= 0.0) {
         return Err(invalid(
@@ -672,7 +672,7 @@ impl Driver<'_, '_> {
         };
         let (stop, event) = match next {
             Some(event) if event.t_s < self.t_end_s => {
-                if !(event.t_s > t_now) {
+                if event.t_s.is_nan() || event.t_s <= t_now {
                     return Err(IntegrationError::TimeEventNotAhead {
                         t_s: t_now,
                         event_t_s: event.t_s,

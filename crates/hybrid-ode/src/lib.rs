@@ -123,6 +123,9 @@
 //! assert!((run.final_x[0] - expected).abs() < 1e-6);
 //! ```
 #![warn(rustdoc::broken_intra_doc_links)]
+// An `IntegrationError` ends a run, once: its size (it carries the state and the model's error)
+// costs nothing on the hot path, and boxing would make matching on it clumsier for callers.
+#![allow(clippy::result_large_err)]
 
 mod config;
 mod driver;

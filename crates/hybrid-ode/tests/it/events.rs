@@ -309,7 +309,7 @@ fn direction_filter_keeps_only_the_requested_crossings() {
                 3 - expected.len(),
                 "{method:?} {direction:?}"
             );
-            assert_eq!(run.stats.n_jacobian_evals > 0, true);
+            assert!(run.stats.n_jacobian_evals > 0);
         }
     }
 }

@@ -18,9 +18,9 @@ mod reference;
 use hybrid_ode::{IntegratorConfig, Method};
 
 /// Both methods, for tests that must hold for each.
-pub const METHODS: [Method; 2] = [Method::Bdf, Method::Esdirk34];
+pub(crate) const METHODS: [Method; 2] = [Method::Bdf, Method::Esdirk34];
 
 /// A configuration with a scalar absolute tolerance for `n` states.
-pub fn config(method: Method, rtol: f64, atol: f64, n: usize) -> IntegratorConfig {
+pub(crate) fn config(method: Method, rtol: f64, atol: f64, n: usize) -> IntegratorConfig {
     IntegratorConfig::new(rtol, vec![atol; n]).with_method(method)
 }

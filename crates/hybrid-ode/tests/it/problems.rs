@@ -2,6 +2,8 @@
 //! a bouncing ball, a relay with hysteresis, and a mass-spring with Coulomb friction and stiction.
 //! Each carries its closed form or published reference next to it.
 #![allow(dead_code)]
+// Reference values are quoted with the digits they were published with.
+#![allow(clippy::excessive_precision)]
 
 use hybrid_ode::{Crossing, EventAction, EventKind, HybridSystem, Jacobian};
 use sim_core::EvalError;
@@ -9,23 +11,23 @@ use sim_core::EvalError;
 /// Robertson's chemical kinetics (Bari test set ROBER; CVODE's cvRoberts_dns):
 /// y1' = -0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 - 1e4 y2 y3 - 3e7 y2², y3' = 3e7 y2²,
 /// y(0) = (1, 0, 0). Guards as in cvRoberts_dns: g0 = y1 - 1e-4, g1 = y3 - 0.01 (no reset).
-pub struct Robertson {
+pub(crate) struct Robertson {
     /// Provide the analytic Jacobian (otherwise the finite-difference fallback is used).
-    pub analytic: bool,
+    pub(crate) analytic: bool,
     /// Expose the two cvRoberts_dns root functions.
-    pub with_roots: bool,
+    pub(crate) with_roots: bool,
 }
 
 /// Bari test-set reference at t = 1e11 (quad-precision RADAU5; `rober.f` `solut`).
-pub const ROBERTSON_REF_1E11: [f64; 3] = [
+pub(crate) const ROBERTSON_REF_1E11: [f64; 3] = [
     0.2083340149701255e-7,
     0.8333360770334713e-13,
     0.9999999791665050,
 ];
 /// CVODE's published root times (cvRoberts_dns.out): y3 = 0.01 and y1 = 1e-4.
-pub const ROBERTSON_CVODE_ROOT_Y3_S: f64 = 0.26391;
+pub(crate) const ROBERTSON_CVODE_ROOT_Y3_S: f64 = 0.26391;
 /// See [`ROBERTSON_CVODE_ROOT_Y3_S`].
-pub const ROBERTSON_CVODE_ROOT_Y1_S: f64 = 2.0813e7;
+pub(crate) const ROBERTSON_CVODE_ROOT_Y1_S: f64 = 2.0813e7;
 
 impl HybridSystem for Robertson {
     fn n_states(&self) -> usize {
@@ -70,13 +72,13 @@ impl HybridSystem for Robertson {
 
 /// Scaled Van der Pol (Bari VDPOL): y1' = y2, y2' = ((1 - y1²) y2 - y1) / ε, ε = 1e-6,
 /// y(0) = (2, 0), on [0, 2].
-pub struct VanDerPol {
+pub(crate) struct VanDerPol {
     /// ε [s].
-    pub eps: f64,
+    pub(crate) eps: f64,
 }
 
 /// Bari test-set reference at t = 2 (`vdpol.f` `solut`).
-pub const VDPOL_REF_2: [f64; 2] = [1.706167732170483, -0.8928097010247975];
+pub(crate) const VDPOL_REF_2: [f64; 2] = [1.706167732170483, -0.8928097010247975];
 
 impl HybridSystem for VanDerPol {
     fn n_states(&self) -> usize {
@@ -103,19 +105,19 @@ impl HybridSystem for VanDerPol {
 }
 
 /// Standard gravity [m/s²].
-pub const G_M_PER_S2: f64 = 9.81;
+pub(crate) const G_M_PER_S2: f64 = 9.81;
 
 /// A ball dropped from `h0_m` at rest onto a floor, restitution `e`: state (h, v), guard h
 /// (falling), reset v ← e |v|, h ← 0. Impacts: t₁ = √(2h₀/g), then t_{k+1} − t_k = 2 eᵏ v₁/g
 /// with v₁ = √(2 g h₀). With e < 1 the impacts accumulate at t₁ + 2v₁/(g(1 − e)) (Zeno).
-pub struct BouncingBall {
+pub(crate) struct BouncingBall {
     /// Coefficient of restitution [-].
-    pub e: f64,
+    pub(crate) e: f64,
 }
 
 impl BouncingBall {
     /// Closed-form impact times before `t_end_s`, from rest at height `h0_m`.
-    pub fn impact_times(&self, h0_m: f64, t_end_s: f64) -> Vec<f64> {
+    pub(crate) fn impact_times(&self, h0_m: f64, t_end_s: f64) -> Vec<f64> {
         let v1 = (2.0 * G_M_PER_S2 * h0_m).sqrt();
         let mut t = (2.0 * h0_m / G_M_PER_S2).sqrt();
         let mut speed = v1;
@@ -178,19 +180,19 @@ impl HybridSystem for BouncingBall {
 /// 0 when off (mode 0). Switches off when y rises through `y_hi`, on when y falls through `y_lo`.
 /// Guards g0 = y − y_hi (rising), g1 = y − y_lo (falling), the same in both modes, so the
 /// direction filter is what keeps the wrong crossings out.
-pub struct Relay {
+pub(crate) struct Relay {
     /// Plant time constant τ [s].
-    pub tau_s: f64,
+    pub(crate) tau_s: f64,
     /// Lower threshold [-].
-    pub y_lo: f64,
+    pub(crate) y_lo: f64,
     /// Upper threshold [-].
-    pub y_hi: f64,
+    pub(crate) y_hi: f64,
 }
 
 impl Relay {
     /// Closed-form switching times before `t_end_s`, from y = 0 with the relay on:
     /// on → off after τ ln((1 − y_start)/(1 − y_hi)), off → on after τ ln(y_hi / y_lo).
-    pub fn switch_times(&self, t_end_s: f64) -> Vec<f64> {
+    pub(crate) fn switch_times(&self, t_end_s: f64) -> Vec<f64> {
         let mut times = Vec::new();
         let mut t = self.tau_s * (1.0 / (1.0 - self.y_hi)).ln();
         let mut is_on = true;
@@ -260,25 +262,25 @@ impl HybridSystem for Relay {
 /// direction s = sign(v) (mode s ∈ {−1, +1}); stuck (mode 0) when v = 0 and |k x| ≤ F_s.
 /// Guard: v (a velocity reversal). From rest at x₀ > F_s/k each half cycle lasts π/ω, ω = √(k/m),
 /// and |x| at the reversals falls by 2F_c/k (4F_c/k per cycle) until |x| ≤ F_s/k, where it sticks.
-pub struct CoulombOscillator {
+pub(crate) struct CoulombOscillator {
     /// Mass m [kg].
-    pub mass_kg: f64,
+    pub(crate) mass_kg: f64,
     /// Spring stiffness k [N/m].
-    pub stiffness_n_per_m: f64,
+    pub(crate) stiffness_n_per_m: f64,
     /// Coulomb (sliding) friction force F_c [N].
-    pub coulomb_n: f64,
+    pub(crate) coulomb_n: f64,
     /// Static friction (breakaway) force F_s [N].
-    pub static_n: f64,
+    pub(crate) static_n: f64,
 }
 
 impl CoulombOscillator {
     /// ω = √(k/m) [rad/s].
-    pub fn omega_rad_per_s(&self) -> f64 {
+    pub(crate) fn omega_rad_per_s(&self) -> f64 {
         (self.stiffness_n_per_m / self.mass_kg).sqrt()
     }
 
     /// Closed-form reversals from rest at `x0_m`: (time, position) pairs, the last one sticking.
-    pub fn reversals(&self, x0_m: f64) -> Vec<(f64, f64)> {
+    pub(crate) fn reversals(&self, x0_m: f64) -> Vec<(f64, f64)> {
         let half_period_s = std::f64::consts::PI / self.omega_rad_per_s();
         let drop_m = 2.0 * self.coulomb_n / self.stiffness_n_per_m;
         let stick_m = self.static_n / self.stiffness_n_per_m;
