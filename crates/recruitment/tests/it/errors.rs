@@ -1,0 +1,172 @@
+//! Errors name the offending field or explain why no solution exists.
+
+use crate::{SOURCE_PA, bundle_of, ch3_bundle, ch3_muscle, muscle};
+use fam_model::{FamParams, ForceLawParams, GeometryParams};
+use recruitment::{
+    Bundle, BundleParams, LagModel, RecruitmentError, ResistiveParams, UnitParams, size_semu,
+};
+use sim_core::{EvalError, ParamError};
+
+fn unit(name: &str, count: u32, muscle: FamParams) -> UnitParams {
+    UnitParams {
+        name: name.into(),
+        muscle_count: count,
+        muscle,
+    }
+}
+
+#[test]
+fn invalid_bundles_are_rejected_by_name() {
+    let empty = Bundle::new(BundleParams {
+        units: vec![],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        empty,
+        Err(ParamError::Inconsistent { name: "units", .. })
+    ));
+
+    let twice = Bundle::new(BundleParams {
+        units: vec![
+            unit("a", 1, ch3_muscle(5e-4)),
+            unit("a", 1, ch3_muscle(3e-3)),
+        ],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        twice,
+        Err(ParamError::Inconsistent { name: "name", .. })
+    ));
+
+    let zero = Bundle::new(BundleParams {
+        units: vec![unit("a", 0, ch3_muscle(5e-4))],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        zero,
+        Err(ParamError::OutOfRange {
+            name: "muscle_count",
+            ..
+        })
+    ));
+
+    let ideal = FamParams {
+        geometry: GeometryParams {
+            initial_length_m: 0.1,
+            initial_braid_radius_m: 0.006,
+            initial_braid_angle_rad: 0.4,
+        },
+        force_law: ForceLawParams::Ideal,
+        friction: None,
+    };
+    let not_elastic = Bundle::new(BundleParams {
+        units: vec![unit("a", 1, ideal)],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        not_elastic,
+        Err(ParamError::Inconsistent {
+            name: "force_law",
+            ..
+        })
+    ));
+
+    let lengths = Bundle::new(BundleParams {
+        units: vec![
+            unit("a", 1, ch3_muscle(5e-4)),
+            unit("b", 1, muscle(0.12, 0.006, 25.0, 3e-3, 1.5e6, 0.15)),
+        ],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        lengths,
+        Err(ParamError::Inconsistent {
+            name: "initial_length_m",
+            ..
+        })
+    ));
+
+    let resistive = Bundle::new(BundleParams {
+        units: vec![unit("a", 1, ch3_muscle(5e-4))],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: Some(ResistiveParams {
+            stiffness_n: -1.0,
+            buckling_force_n: 1.0,
+        }),
+    });
+    assert!(matches!(
+        resistive,
+        Err(ParamError::OutOfRange {
+            name: "stiffness_n",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn unknown_fields_in_a_bundle_file_are_rejected() {
+    let json = r#"{"source": "t", "params": {"units": [], "lag_model": "slack_braid", "lag": 1}}"#;
+    let err = Bundle::from_json(json).unwrap_err();
+    assert!(err.to_string().contains("lag"), "{err}");
+}
+
+#[test]
+fn out_of_domain_evaluations_are_errors_not_nan() {
+    let b = ch3_bundle();
+    assert!(matches!(
+        b.evaluate_pvr(-0.01, 1e5),
+        Err(EvalError::OutOfDomain { .. })
+    ));
+    assert!(matches!(
+        b.evaluate_pvr(0.1, -1.0),
+        Err(EvalError::OutOfDomain { .. })
+    ));
+    assert!(matches!(
+        b.evaluate_pvr(0.1, f64::NAN),
+        Err(EvalError::OutOfDomain { .. })
+    ));
+}
+
+#[test]
+fn impossible_solves_report_no_solution() {
+    let b = ch3_bundle();
+    let all = b.all_recruited();
+    // Below every threshold the bundle does not contract.
+    assert!(matches!(
+        b.free_strain(&all, 10e3),
+        Err(EvalError::NoSolution { .. })
+    ));
+    // A load above the blocked force at the source pressure cannot be held.
+    let f_bl = b.blocked_force_n(&all, SOURCE_PA).unwrap();
+    let err = b.required_pressure_pa(0.0, 1.01 * f_bl, &all, SOURCE_PA);
+    assert!(matches!(err, Err(EvalError::NoSolution { .. })), "{err:?}");
+    assert!(matches!(
+        b.required_pressure_pa(0.0, -1.0, &all, SOURCE_PA),
+        Err(EvalError::NoSolution { .. })
+    ));
+}
+
+#[test]
+fn semu_sizing_fails_with_a_reason_when_no_muscle_matches() {
+    // A bundle of thin-walled muscles at a low braid angle has a large free strain; a SEMU
+    // forced to carry a bladder almost as thick as the braid radius cannot reach it.
+    let thin = bundle_of(
+        vec![("a", 1, muscle(0.1, 0.006, 12.0, 2e-4, 1.5e6, 0.15))],
+        LagModel::SlackBraid,
+    );
+    let thick_template = muscle(0.1, 0.006, 12.0, 5.5e-3, 1.5e6, 0.15);
+    let err = size_semu(&thin, &thick_template, SOURCE_PA).unwrap_err();
+    let RecruitmentError::NoEquivalentMuscle { reason, .. } = &err else {
+        panic!("wrong error {err:?}");
+    };
+    assert!(!reason.is_empty());
+    assert!(
+        err.to_string().contains("no single equivalent motor unit"),
+        "{err}"
+    );
+}

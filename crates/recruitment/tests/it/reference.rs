@@ -1,0 +1,253 @@
+//! The Chapter III bundle against closed forms, fam-model's single-muscle results and the
+//! issue's required behaviours (SEMU match, no fluid below threshold, continuity).
+
+use crate::{SOURCE_PA, bundle_of, ch3_bundle, ch3_muscle, muscle};
+use fam_model::{Fam, QuasiStaticRegime};
+use recruitment::{Cycle, LagModel, MissionSettings, OperatingPoint, UnitRegime};
+
+/// Relative tolerance of the SEMU match required by the issue.
+const SEMU_RTOL: f64 = 1e-9;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn semu_matches_blocked_force_and_free_stroke_to_1e9() {
+    let two_muscle_htpmu = bundle_of(
+        vec![
+            ("ltpmu", 1, ch3_muscle(1e-3)),
+            ("htpmu", 2, ch3_muscle(2e-3)),
+        ],
+        LagModel::SlackBraid,
+    );
+    for bundle in [ch3_bundle(), two_muscle_htpmu] {
+        let all = bundle.all_recruited();
+        let semu = bundle.single_equivalent(SOURCE_PA).unwrap();
+        // Recompute both sides through the public API rather than trusting the sizing report.
+        let f_bundle = bundle.blocked_force_n(&all, SOURCE_PA).unwrap();
+        let x_bundle = bundle.free_strain(&all, SOURCE_PA).unwrap();
+        let single = Fam::new(semu.muscle.clone()).unwrap();
+        let qs = single.quasi_static(QuasiStaticRegime::Static);
+        let f_semu = qs.blocked_force_n(SOURCE_PA).unwrap();
+        let x_semu = qs.free_strain(SOURCE_PA).unwrap();
+        assert!(rel(f_semu, f_bundle) < SEMU_RTOL, "{f_semu} vs {f_bundle}");
+        assert!(rel(x_semu, x_bundle) < SEMU_RTOL, "{x_semu} vs {x_bundle}");
+        // Same bladder as the lowest-threshold unit, a larger braid.
+        let low = &bundle.units()[bundle.lowest_threshold_unit()];
+        assert!(
+            semu.muscle.geometry.initial_braid_radius_m > low.geometry().initial_braid_radius_m()
+        );
+        assert_eq!(
+            semu.muscle.force_law,
+            low.muscle().params().force_law,
+            "SEMU keeps the LTPMU bladder"
+        );
+    }
+}
+
+#[test]
+fn blocked_force_follows_the_closed_form_sum_over_recruited_units() {
+    // Reconstruction §1.5: F_bl = (P − P_th) π r0² (2 cot² α0 − 1) above threshold, 0 below.
+    let b = ch3_bundle();
+    let all = b.all_recruited();
+    let r0: f64 = 0.006;
+    let cot2 = 1.0 / 25.0_f64.to_radians().tan().powi(2);
+    let area = std::f64::consts::PI * r0 * r0 * (2.0 * cot2 - 1.0);
+    for p in [10e3, 100e3, 200e3, 300e3, SOURCE_PA] {
+        let expected: f64 = b
+            .threshold_pressures_pa()
+            .iter()
+            .map(|&p_th| (p - p_th).max(0.0) * area)
+            .sum();
+        let got = b.blocked_force_n(&all, p).unwrap();
+        assert!(
+            (got - expected).abs() <= 1e-9 * expected.max(1.0),
+            "{p}: {got} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn high_threshold_unit_draws_no_fluid_below_its_threshold() {
+    let b = ch3_bundle();
+    let p_th_high = b.threshold_pressures_pa()[1];
+    for i in 0..=20 {
+        let eps = 0.3 * i as f64 / 20.0;
+        for j in 0..20 {
+            let p = p_th_high * j as f64 / 20.0;
+            let e = b.evaluate_pvr(eps, p).unwrap();
+            assert_eq!(e.units[1].regime, UnitRegime::BelowThreshold);
+            assert_eq!(e.units[1].volume_m3, 0.0);
+            assert_eq!(e.units[1].force_n, 0.0);
+        }
+    }
+}
+
+#[test]
+fn lag_unit_makes_no_force_and_inflates_to_its_own_free_strain() {
+    let b = ch3_bundle();
+    let htpmu = Fam::new(ch3_muscle(3e-3)).unwrap();
+    let eps = 0.1;
+    let p_lag = b.engagement_pressures_pa(eps).unwrap()[1];
+    let p = 0.5 * (b.threshold_pressures_pa()[1] + p_lag);
+    let e = b.evaluate_pvr(eps, p).unwrap();
+    assert_eq!(e.units[1].regime, UnitRegime::Lag);
+    assert_eq!(e.units[1].force_n, 0.0);
+    // fam-model's own free strain of the 3 mm muscle at this pressure.
+    let own = htpmu
+        .quasi_static(QuasiStaticRegime::Static)
+        .free_strain(p)
+        .unwrap();
+    assert!(
+        (e.units[1].bladder_strain - own).abs() < 1e-12,
+        "{} vs {own}",
+        e.units[1].bladder_strain
+    );
+    let g = htpmu.geometry();
+    let drawn = g.volume(own).unwrap().volume_m3 - g.volume(0.0).unwrap().volume_m3;
+    assert!(rel(e.units[1].volume_m3, drawn) < 1e-9);
+    assert!(e.units[1].volume_m3 > 0.0);
+}
+
+#[test]
+fn pvr_free_stroke_is_the_low_threshold_units_free_stroke() {
+    // With a slack braid the HTPMU stops pulling at its own free strain, so the unloaded
+    // bundle contracts as far as the LTPMU alone.
+    let b = ch3_bundle();
+    let ltpmu = Fam::new(ch3_muscle(5e-4)).unwrap();
+    let own = ltpmu
+        .quasi_static(QuasiStaticRegime::Static)
+        .free_strain(SOURCE_PA)
+        .unwrap();
+    let bundle = b.free_strain(&b.all_recruited(), SOURCE_PA).unwrap();
+    assert!((bundle - own).abs() < 1e-12);
+}
+
+#[test]
+fn slack_braid_is_continuous_where_contact_at_threshold_jumps() {
+    // The reason for the lag-model decision: at ε = 0.05 fam-model's rule jumps at P_th.
+    let eps = 0.05;
+    let units = || {
+        vec![
+            ("ltpmu", 1, ch3_muscle(5e-4)),
+            ("htpmu", 1, ch3_muscle(3e-3)),
+        ]
+    };
+    let contact = bundle_of(units(), LagModel::ContactAtThreshold);
+    let slack = bundle_of(units(), LagModel::SlackBraid);
+    let p_th = slack.threshold_pressures_pa()[1];
+    let (below, above) = (p_th * (1.0 - 1e-12), p_th * (1.0 + 1e-12));
+    let jump = |b: &recruitment::Bundle| {
+        b.evaluate_pvr(eps, above).unwrap().force_n - b.evaluate_pvr(eps, below).unwrap().force_n
+    };
+    assert!(
+        jump(&contact) < -1.0,
+        "contact rule jumps by {} N",
+        jump(&contact)
+    );
+    assert!(
+        jump(&slack).abs() < 1e-6,
+        "slack braid jumps by {} N",
+        jump(&slack)
+    );
+}
+
+#[test]
+fn units_with_equal_thresholds_recruit_together() {
+    // P_th ∝ t/r0 at fixed angle and material, so (t, r0) and (2t, 2r0) share a threshold.
+    let b = bundle_of(
+        vec![
+            ("small", 1, muscle(0.1, 0.005, 28.0, 1e-3, 1.5e6, 0.15)),
+            ("large", 2, muscle(0.1, 0.010, 28.0, 2e-3, 1.5e6, 0.15)),
+        ],
+        LagModel::SlackBraid,
+    );
+    let th = b.threshold_pressures_pa();
+    assert!(rel(th[0], th[1]) < 1e-12, "{th:?}");
+    let p = th[0].max(th[1]);
+    let before = b.evaluate_pvr(0.0, p * (1.0 - 1e-9)).unwrap();
+    let after = b.evaluate_pvr(0.0, p * (1.0 + 1e-9)).unwrap();
+    assert!(
+        before
+            .units
+            .iter()
+            .all(|u| u.regime == UnitRegime::BelowThreshold)
+    );
+    assert!(after.units.iter().all(|u| u.regime == UnitRegime::Engaged));
+    assert!(after.units.iter().all(|u| u.force_n > 0.0));
+}
+
+#[test]
+fn hydraulic_work_of_an_operating_point_matches_a_stieltjes_sum_along_the_path() {
+    let b = ch3_bundle();
+    let all = b.all_recruited();
+    let point = OperatingPoint {
+        force_n: 60.0,
+        stroke_m: 0.012,
+    };
+    let op = b.operating_efficiency(&all, point, SOURCE_PA).unwrap();
+    // Independent path integral: constant load, strain from 0 to x/l0, trapezoid Σ P̄ ΔV with
+    // 4000 steps (second order; the kinks at regime changes cost O(h²) each, ≈ 1e-7 relative).
+    let n = 4000;
+    let (mut work, mut prev) = (0.0, (0.0, 0.0));
+    for k in 0..=n {
+        let eps = 0.12 * k as f64 / n as f64;
+        let p = b
+            .required_pressure_pa(eps, point.force_n, &all, SOURCE_PA)
+            .unwrap();
+        let v = b.evaluate_pvr(eps, p).unwrap().volume_m3;
+        if k > 0 {
+            work += 0.5 * (p + prev.0) * (v - prev.1);
+        }
+        prev = (p, v);
+    }
+    assert!(
+        rel(op.hydraulic_work_j, work) < 1e-5,
+        "{} vs {work}",
+        op.hydraulic_work_j
+    );
+    assert!(op.integral_efficiency > op.throttled_efficiency);
+    assert!(op.required_pressure_pa <= SOURCE_PA);
+    let direct = point.force_n * point.stroke_m / (SOURCE_PA * op.volume_m3);
+    assert!(rel(op.throttled_efficiency, direct) < 1e-14);
+}
+
+#[test]
+fn inverse_dynamics_draws_the_peak_volume_each_cycle() {
+    let b = ch3_bundle();
+    let all = b.all_recruited();
+    let cycles = [
+        Cycle {
+            load_n: 50.0,
+            stroke_m: 0.005,
+        },
+        Cycle {
+            load_n: 50.0,
+            stroke_m: 0.015,
+        },
+        Cycle {
+            load_n: 150.0,
+            stroke_m: 0.003,
+        },
+    ];
+    let settings = MissionSettings {
+        source_pressure_pa: SOURCE_PA,
+        cycle_period_s: 2.0,
+        samples_per_cycle: 40,
+    };
+    let m = b.inverse_dynamics(&all, &cycles, &settings).unwrap();
+    assert_eq!(m.history.len(), 3 * 40 + 1);
+    assert_eq!(m.history.last().unwrap().time_s, 6.0);
+    let total: f64 = m.cycles.iter().map(|c| c.volume_m3).sum();
+    assert!(rel(m.history.last().unwrap().consumed_volume_m3, total) < 1e-12);
+    for (k, c) in m.cycles.iter().enumerate() {
+        // Peak of the raised cosine is mid-cycle.
+        let mid = m.history[k * 40 + 20];
+        assert!((mid.stroke_m - c.cycle.stroke_m).abs() < 1e-15);
+        assert!(rel(mid.volume_m3, c.volume_m3) < 1e-12);
+        assert!(rel(mid.pressure_pa, c.peak_pressure_pa) < 1e-12);
+    }
+    let work: f64 = cycles.iter().map(|c| c.load_n * c.stroke_m).sum();
+    assert!(rel(m.throttled_efficiency, work / (SOURCE_PA * total)) < 1e-12);
+}
