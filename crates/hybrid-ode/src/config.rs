@@ -31,13 +31,13 @@ pub struct IntegratorConfig {
     /// (5000) is cumulative too and far too small for a multi-second event-dense run, so it is
     /// always set from this field.
     pub max_steps: usize,
-    /// Initial step size [s], or `None` for diffsol's automatic choice (default: `None`).
+    /// Initial step size \[s\], or `None` for diffsol's automatic choice (default: `None`).
     pub initial_step_s: Option<f64>,
-    /// Smallest step size [s] before the run fails with
+    /// Smallest step size \[s\] before the run fails with
     /// [`IntegrationError::StepSizeTooSmall`](crate::IntegrationError::StepSizeTooSmall)
     /// (default: 1e-14).
     pub min_step_s: f64,
-    /// Two detections of the same guard less than this far apart [s] are the same instant; the
+    /// Two detections of the same guard less than this far apart \[s\] are the same instant; the
     /// second is dropped when its reset changes neither the mode nor the state (default: 1e-8).
     pub redetection_window_s: f64,
     /// The Zeno guard: more than `max_events` events within any window of `window_s` stops the
@@ -50,7 +50,7 @@ pub struct IntegratorConfig {
 pub struct ZenoGuard {
     /// Number of events allowed within one window (default: 100).
     pub max_events: usize,
-    /// Window length [s] (default: 1e-9).
+    /// Window length \[s\] (default: 1e-9).
     pub window_s: f64,
 }
 

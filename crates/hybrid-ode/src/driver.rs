@@ -572,7 +572,7 @@ struct RunState {
     g_before: Vec<f64>,
     /// For guards exactly zero at the start of the step: the sign they leave zero with.
     zero_start: Vec<f64>,
-    /// Start of the current step [s].
+    /// Start of the current step \[s\].
     t_step_start: f64,
     /// Recent event times, for the Zeno guard.
     recent_events: VecDeque<f64>,

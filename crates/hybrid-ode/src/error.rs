@@ -6,7 +6,7 @@ use crate::system::EventKind;
 
 /// Why an integration run failed.
 ///
-/// Every failure during time stepping names the time `t_s` [s] and the continuous state `state`
+/// Every failure during time stepping names the time `t_s` \[s\] and the continuous state `state`
 /// where it happened (for right-hand-side failures, the point at which the model was evaluated).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
@@ -35,9 +35,9 @@ pub enum IntegrationError {
     /// The step size fell below [`IntegratorConfig::min_step_s`](crate::IntegratorConfig).
     #[error("step size too small at t = {t_s} s (h = {h_s:e} s), state {state:?}")]
     StepSizeTooSmall {
-        /// Time of failure [s].
+        /// Time of failure \[s\].
         t_s: f64,
-        /// Last step size tried [s].
+        /// Last step size tried \[s\].
         h_s: f64,
         /// State at `t_s`.
         state: Vec<f64>,
@@ -47,7 +47,7 @@ pub enum IntegrationError {
         "newton iteration failed {n_failures} times in one step at t = {t_s} s, state {state:?}"
     )]
     ConvergenceFailure {
-        /// Time of failure [s].
+        /// Time of failure \[s\].
         t_s: f64,
         /// Convergence failures within the step.
         n_failures: usize,
@@ -57,7 +57,7 @@ pub enum IntegrationError {
     /// The local error test failed too many times within one step.
     #[error("local error test failed {n_failures} times at t = {t_s} s, state {state:?}")]
     ErrorTestFailures {
-        /// Time of failure [s].
+        /// Time of failure \[s\].
         t_s: f64,
         /// Error-test failures counted by the backend.
         n_failures: usize,
@@ -67,7 +67,7 @@ pub enum IntegrationError {
     /// The step budget [`IntegratorConfig::max_steps`](crate::IntegratorConfig) is used up.
     #[error("step budget of {max_steps} steps exhausted at t = {t_s} s, state {state:?}")]
     StepBudgetExhausted {
-        /// Time reached [s].
+        /// Time reached \[s\].
         t_s: f64,
         /// The budget.
         max_steps: usize,
@@ -77,7 +77,7 @@ pub enum IntegrationError {
     /// The right-hand side (or its Jacobian) returned an error the integrator could not get past.
     #[error("right-hand side failed at t = {t_s} s, state {state:?}: {source}")]
     Rhs {
-        /// Time of the failing evaluation [s].
+        /// Time of the failing evaluation \[s\].
         t_s: f64,
         /// State of the failing evaluation.
         state: Vec<f64>,
@@ -89,7 +89,7 @@ pub enum IntegrationError {
         "non-finite derivative at t = {t_s} s: component {component} = {value}, state {state:?}"
     )]
     NonFiniteDerivative {
-        /// Time of the evaluation [s].
+        /// Time of the evaluation \[s\].
         t_s: f64,
         /// Index of the first non-finite component (row-major index for a Jacobian entry).
         component: usize,
@@ -101,7 +101,7 @@ pub enum IntegrationError {
     /// The state itself became non-finite.
     #[error("non-finite state at t = {t_s} s: component {component} = {value}")]
     NonFiniteState {
-        /// Time [s].
+        /// Time \[s\].
         t_s: f64,
         /// Index of the first non-finite component.
         component: usize,
@@ -111,7 +111,7 @@ pub enum IntegrationError {
     /// A guard function returned an error.
     #[error("guard evaluation failed at t = {t_s} s, state {state:?}: {source}")]
     Guard {
-        /// Time [s].
+        /// Time \[s\].
         t_s: f64,
         /// State.
         state: Vec<f64>,
@@ -121,7 +121,7 @@ pub enum IntegrationError {
     /// A reset map returned an error.
     #[error("reset for {event:?} failed at t = {t_s} s, state {state:?}: {source}")]
     Reset {
-        /// Time of the event [s].
+        /// Time of the event \[s\].
         t_s: f64,
         /// Which event.
         event: EventKind,
@@ -134,9 +134,9 @@ pub enum IntegrationError {
     /// that is not strictly after the current time.
     #[error("time event {id} scheduled at t = {event_t_s} s, not after the current t = {t_s} s")]
     TimeEventNotAhead {
-        /// Current time [s].
+        /// Current time \[s\].
         t_s: f64,
-        /// The scheduled time [s].
+        /// The scheduled time \[s\].
         event_t_s: f64,
         /// The event's id.
         id: usize,
@@ -146,11 +146,11 @@ pub enum IntegrationError {
         "zeno guard: {n_events} events within {window_s:e} s, the last ({event:?}) at t = {t_s} s, state {state:?}"
     )]
     Zeno {
-        /// Time of the last event [s].
+        /// Time of the last event \[s\].
         t_s: f64,
         /// Events counted within the window.
         n_events: usize,
-        /// The window [s].
+        /// The window \[s\].
         window_s: f64,
         /// The last event.
         event: EventKind,
@@ -160,7 +160,7 @@ pub enum IntegrationError {
     /// The backend failed in a way none of the variants above describes.
     #[error("integrator backend failed ({failure:?}) at t = {t_s} s, state {state:?}")]
     Backend {
-        /// Time [s].
+        /// Time \[s\].
         t_s: f64,
         /// What kind of failure.
         failure: BackendFailure,

@@ -35,7 +35,14 @@
 //!   limit), [`HybridSystem::reset`] may change the mode and the state, `dy` is recomputed as
 //!   $f(t^*, x^+, q^+)$ in the new mode, and the backend restarts from $(t^*, x^+)$ **at order 1**
 //!   (BDF rebuilds its history from `dy`; ESDIRK34 is one-step anyway) with its root finder
-//!   re-initialised. The step size is kept.
+//!   re-initialised. The first step is re-estimated from the new derivative (Hairer–Nørsett–
+//!   Wanner's initial-step rule, as CVODE does on `CVodeReInit`) and capped by the step in use
+//!   before the event: a kept step can be longer than the whole next phase of motion.
+//! - **Guards that restart at zero.** diffsol sees a crossing only as a strict sign change
+//!   between step ends, so a guard reset to exactly zero (a ball on the floor) and crossed back
+//!   within the first step would be missed. The event layer records the sign such a guard
+//!   leaves zero with (its change along `x + δẋ`) and, if the guard has the opposite sign at
+//!   the end of the step, locates that crossing by bisection on the dense output.
 //! - **Re-detection rule.** After a reset a guard can sit within rounding of zero and fire again
 //!   at the same instant. A detection of the *same guard* as the previous event, within
 //!   [`IntegratorConfig::redetection_window_s`] (default 10 ns) of it, whose reset would change
@@ -48,6 +55,13 @@
 //!   instead of letting it grind (a ball with restitution < 1 bounces infinitely often before
 //!   its accumulation time).
 //! - A sample requested at exactly an event time holds the state before the event.
+//! - **Limitation.** As in every integrator that tests guards at step ends, a guard that
+//!   crosses zero an even number of times within one step (and did not start it at zero) is not
+//!   seen. Guards should change sign once per physical event, and the model should not make
+//!   steps so long that a whole excursion fits inside one; there is no maximum step setting.
+//! - **Resets must tolerate noise.** The state handed to a reset is the located root to within
+//!   the tolerance, so a reset should depend on signs robustly (a bouncing ball should set
+//!   `v = e |v|`, not `v = -e v`).
 //!
 //! # Backends
 //!
@@ -136,7 +150,7 @@ mod trajectory;
 /// Where a run starts.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InitialState {
-    /// Initial time [s].
+    /// Initial time \[s\].
     pub t_s: f64,
     /// Initial continuous state (length [`HybridSystem::n_states`]).
     pub x: Vec<f64>,
@@ -146,7 +160,7 @@ pub struct InitialState {
 
 /// An integration backend. Implemented by [`Diffsol`]; a CVODE backend would implement it too.
 pub trait Integrator {
-    /// Integrates `system` from `start` to `t_end_s` [s], sampling the state at
+    /// Integrates `system` from `start` to `t_end_s` \[s\], sampling the state at
     /// `output_times_s` (non-decreasing, within `[start.t_s, t_end_s]`).
     ///
     /// # Errors

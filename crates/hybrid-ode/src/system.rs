@@ -9,7 +9,7 @@ use sim_core::EvalError;
 /// only, so no linear-algebra or backend type leaks into model crates, and it is object safe, so
 /// `coupled-sim` can pass `&dyn HybridSystem`.
 ///
-/// - `t_s` is time [s]; `x` is the continuous state (length [`HybridSystem::n_states`]); `mode`
+/// - `t_s` is time \[s\]; `x` is the continuous state (length [`HybridSystem::n_states`]); `mode`
 ///   is the discrete mode `q`, a vector of integers whose length the caller fixes with the
 ///   initial mode (one entry per switching subsystem, say). The integrator never interprets the
 ///   mode: it passes it in, and records it before and after every event.
@@ -159,7 +159,7 @@ pub enum EventKind {
 /// A scheduled event: the integrator stops exactly at `t_s`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TimeEvent {
-    /// When [s].
+    /// When \[s\].
     pub t_s: f64,
     /// The system's own identifier, handed back in [`EventKind::Time`].
     pub id: usize,

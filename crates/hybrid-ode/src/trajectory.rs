@@ -12,7 +12,7 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
     /// Every event that was applied, in order.
     pub events: Vec<EventRecord>,
-    /// Where the run ended [s]: the end time, or an event that returned
+    /// Where the run ended \[s\]: the end time, or an event that returned
     /// [`EventAction::Stop`](crate::EventAction::Stop).
     pub final_t_s: f64,
     /// The state at `final_t_s`.
@@ -28,7 +28,7 @@ pub struct Trajectory {
 /// The state at one requested output time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
     /// Continuous state (dense output of the method).
     pub x: Vec<f64>,
@@ -39,7 +39,7 @@ pub struct Sample {
 /// One applied event.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EventRecord {
-    /// When [s] (the located root, or the scheduled time).
+    /// When \[s\] (the located root, or the scheduled time).
     pub t_s: f64,
     /// Which guard or time event.
     pub event: EventKind,
