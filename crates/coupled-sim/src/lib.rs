@@ -1,5 +1,18 @@
-//! Assembly of subsystems into one stiff hybrid ODE, and the dissertation's scenarios.
+//! Assembly of famsim subsystems into one stiff hybrid ODE, and the dissertation's scenarios.
 //!
-//! This crate will wire `sim-core` subsystems together and hand the result to the hybrid
-//! integrator. It holds no scenario yet: the work is tracked by the supply and climbing-robot
-//! issues.
+//! - [`assembly`](AssemblyBuilder): blocks implementing [`sim_core::EnergyAccounting`] wired
+//!   output → input by signal name, with unit checks, feedthrough ordering, algebraic-loop
+//!   detection and an exact chain-rule Jacobian ([`Assembly`]).
+//! - [`Scenario`] and [`Coupled`]: the discrete logic (modes, external inputs, guards, time
+//!   events, resets) over an assembly, plus a per-block energy ledger integrated with the
+//!   state; [`Coupled`] is the [`hybrid_ode::HybridSystem`] the integrator sees, and
+//!   [`simulate`] runs it.
+//!
+//! Subsystems never see each other; wires do (style guide P8).
+#![warn(rustdoc::broken_intra_doc_links)]
+
+mod assembly;
+mod hybrid;
+
+pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};
+pub use hybrid::{Coupled, LEDGER_STATES_PER_BLOCK, LedgerEntry, Scenario, SimError, simulate};

@@ -1,0 +1,725 @@
+//! Composition as data: blocks (subsystems) and the wires between their ports (style guide P8).
+//!
+//! An [`Assembly`] holds `Box<dyn EnergyAccounting>` blocks that never see each other. A wire
+//! connects one block's output to another block's input, matched by signal name and checked
+//! for equal units; several wires into one input are summed (flows into a node); an input can
+//! instead be *external*, driven by the scenario (a supply voltage, a valve command). Every
+//! input is driven exactly one way.
+//!
+//! Evaluation order: outputs may depend on the block's own inputs (feedthrough). The structural
+//! pattern of `∂g/∂u`, read once from each block's Jacobian at build time, gives a dependency
+//! graph between output *ports*; it is sorted topologically, and a cycle is an algebraic loop
+//! ([`BuildError::AlgebraicLoop`]). A port-level (not block-level) order lets a motor feed a pump
+//! whose torque feeds the motor back, because the motor's speed output depends on its state only.
+//!
+//! The assembly's Jacobian is exact: each block's `∂f/∂x` on the diagonal, plus, through every
+//! wire, `∂f_i/∂u_k · dy/dx`, where the total output sensitivities `dy/dx` are propagated through
+//! feedthrough in the same topological order.
+
+use std::cell::RefCell;
+
+use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal};
+
+/// Index of a block in its assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BlockId(pub usize);
+
+/// Index of an external input of an assembly (the order of [`AssemblyBuilder::external`] calls).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ExternalId(pub usize);
+
+/// Why an assembly cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// A port name the block does not have.
+    #[error("block `{block}` has no {kind} named `{signal}`")]
+    UnknownSignal {
+        /// Block instance name.
+        block: String,
+        /// `"input"` or `"output"`.
+        kind: &'static str,
+        /// The name asked for.
+        signal: String,
+    },
+    /// A wire between signals of different units.
+    #[error("wire `{from}` -> `{to}` joins unit `{from_unit}` to `{to_unit}`")]
+    UnitMismatch {
+        /// Source port `block.output`.
+        from: String,
+        /// Target port `block.input`.
+        to: String,
+        /// Unit of the source.
+        from_unit: &'static str,
+        /// Unit of the target.
+        to_unit: &'static str,
+    },
+    /// An input with no wire and no external driver.
+    #[error("input `{port}` is not driven")]
+    Undriven {
+        /// The port `block.input`.
+        port: String,
+    },
+    /// An input driven both by wires and externally.
+    #[error("input `{port}` is driven both by wires and externally")]
+    DrivenTwice {
+        /// The port `block.input`.
+        port: String,
+    },
+    /// Two blocks with the same instance name.
+    #[error("two blocks are named `{name}`")]
+    DuplicateName {
+        /// The instance name.
+        name: String,
+    },
+    /// Outputs that depend on each other through feedthrough.
+    #[error("algebraic loop through {}", cycle.join(" -> "))]
+    AlgebraicLoop {
+        /// The output ports `block.output` on the cycle.
+        cycle: Vec<String>,
+    },
+    /// A block's Jacobian could not be evaluated at its initial state (to read its pattern).
+    #[error("block `{block}`: {source}")]
+    Eval {
+        /// Block instance name.
+        block: String,
+        /// The evaluation error.
+        source: EvalError,
+    },
+}
+
+/// How one global input is driven.
+#[derive(Debug, Clone)]
+enum Driver {
+    /// Sum of these global outputs.
+    Wires(Vec<usize>),
+    /// The external input with this index.
+    External(usize),
+}
+
+struct Block {
+    name: String,
+    model: Box<dyn EnergyAccounting>,
+    state_offset: usize,
+    input_offset: usize,
+    output_offset: usize,
+}
+
+/// Collects blocks, wires and external inputs, then checks them once in [`AssemblyBuilder::build`].
+#[derive(Default)]
+pub struct AssemblyBuilder {
+    blocks: Vec<(String, Box<dyn EnergyAccounting>)>,
+    wires: Vec<(BlockId, usize, BlockId, usize)>,
+    externals: Vec<(BlockId, usize)>,
+    errors: Vec<BuildError>,
+}
+
+impl AssemblyBuilder {
+    /// An empty builder.
+    pub fn new() -> AssemblyBuilder {
+        AssemblyBuilder::default()
+    }
+
+    /// Adds a block under an instance name (unique in the assembly, used in errors and ledgers).
+    pub fn add(&mut self, name: &str, block: impl EnergyAccounting + 'static) -> BlockId {
+        self.blocks.push((name.to_owned(), Box::new(block)));
+        BlockId(self.blocks.len() - 1)
+    }
+
+    /// Wires output `output` of block `from` to input `input` of block `to`.
+    ///
+    /// Errors (unknown names, unit mismatch) are collected and reported by
+    /// [`AssemblyBuilder::build`], so wiring code reads as a plain list.
+    pub fn connect(&mut self, from: BlockId, output: &str, to: BlockId, input: &str) {
+        let (Some(out), Some(inp)) = (self.port(from, output, false), self.port(to, input, true))
+        else {
+            return;
+        };
+        let (src, dst) = (self.signal(from, out, false), self.signal(to, inp, true));
+        if src.unit != dst.unit {
+            self.errors.push(BuildError::UnitMismatch {
+                from: format!("{}.{output}", self.blocks[from.0].0),
+                to: format!("{}.{input}", self.blocks[to.0].0),
+                from_unit: src.unit,
+                to_unit: dst.unit,
+            });
+            return;
+        }
+        self.wires.push((from, out, to, inp));
+    }
+
+    /// Declares input `input` of block `to` as driven by the scenario; returns its index in the
+    /// external-input vector passed to [`Assembly::rhs`] and friends.
+    pub fn external(&mut self, to: BlockId, input: &str) -> ExternalId {
+        if let Some(inp) = self.port(to, input, true) {
+            self.externals.push((to, inp));
+        }
+        ExternalId(self.externals.len().saturating_sub(1))
+    }
+
+    fn signal(&self, block: BlockId, index: usize, input: bool) -> Signal {
+        let model = &self.blocks[block.0].1;
+        if input {
+            model.inputs()[index]
+        } else {
+            model.outputs()[index]
+        }
+    }
+
+    fn port(&mut self, block: BlockId, name: &str, input: bool) -> Option<usize> {
+        let (block_name, model) = &self.blocks[block.0];
+        let signals = if input {
+            model.inputs()
+        } else {
+            model.outputs()
+        };
+        let found = signals.iter().position(|s| s.name == name);
+        if found.is_none() {
+            let err = BuildError::UnknownSignal {
+                block: block_name.clone(),
+                kind: if input { "input" } else { "output" },
+                signal: name.to_owned(),
+            };
+            self.errors.push(err);
+        }
+        found
+    }
+
+    /// Validates everything once and returns the assembly.
+    ///
+    /// # Errors
+    /// The first [`BuildError`] found: a bad port name or unit, a duplicate block name, an input
+    /// driven neither or both ways, an algebraic loop, or a block whose Jacobian fails at its
+    /// initial state.
+    pub fn build(mut self) -> Result<Assembly, BuildError> {
+        if let Some(err) = self.errors.drain(..).next() {
+            return Err(err);
+        }
+        let mut blocks = Vec::with_capacity(self.blocks.len());
+        let (mut n_x, mut n_u, mut n_y) = (0, 0, 0);
+        for (name, model) in self.blocks {
+            if blocks.iter().any(|b: &Block| b.name == name) {
+                return Err(BuildError::DuplicateName { name });
+            }
+            let (sx, su, sy) = (
+                model.states().len(),
+                model.inputs().len(),
+                model.outputs().len(),
+            );
+            blocks.push(Block {
+                name,
+                model,
+                state_offset: n_x,
+                input_offset: n_u,
+                output_offset: n_y,
+            });
+            n_x += sx;
+            n_u += su;
+            n_y += sy;
+        }
+        let input_port = |b: &Block, k: usize| format!("{}.{}", b.name, b.model.inputs()[k].name);
+        let mut wired: Vec<Vec<usize>> = vec![Vec::new(); n_u];
+        for (from, out, to, inp) in &self.wires {
+            wired[blocks[to.0].input_offset + inp].push(blocks[from.0].output_offset + out);
+        }
+        let mut external_of = vec![None; n_u];
+        for (e, (to, inp)) in self.externals.iter().enumerate() {
+            let g = blocks[to.0].input_offset + inp;
+            if external_of[g].is_some() || !wired[g].is_empty() {
+                return Err(BuildError::DrivenTwice {
+                    port: input_port(&blocks[to.0], *inp),
+                });
+            }
+            external_of[g] = Some(e);
+        }
+        let mut drivers = Vec::with_capacity(n_u);
+        for (g, wires) in wired.into_iter().enumerate() {
+            let driver = match external_of[g] {
+                Some(e) => Driver::External(e),
+                None if !wires.is_empty() => Driver::Wires(wires),
+                None => {
+                    let b = blocks
+                        .iter()
+                        .rposition(|b| b.input_offset <= g)
+                        .unwrap_or(0);
+                    return Err(BuildError::Undriven {
+                        port: input_port(&blocks[b], g - blocks[b].input_offset),
+                    });
+                }
+            };
+            drivers.push(driver);
+        }
+        let pattern = feedthrough_pattern(&blocks)?;
+        let order = output_order(&blocks, &drivers, &pattern, n_y)?;
+        let scratch = Scratch {
+            y: vec![0.0; n_y],
+            u: vec![0.0; n_u],
+            local_y: vec![
+                0.0;
+                blocks
+                    .iter()
+                    .map(|b| b.model.outputs().len())
+                    .max()
+                    .unwrap_or(0)
+            ],
+            sens_y: vec![0.0; n_y * n_x],
+            sens_u: vec![0.0; n_u * n_x],
+            local: Vec::new(),
+        };
+        Ok(Assembly {
+            blocks,
+            drivers,
+            order,
+            n_states: n_x,
+            n_external: self.externals.len(),
+            scratch: RefCell::new(scratch),
+        })
+    }
+}
+
+/// For every block, which local inputs each local output depends on (structural `∂g/∂u`).
+fn feedthrough_pattern(blocks: &[Block]) -> Result<Vec<Vec<Vec<usize>>>, BuildError> {
+    let mut pattern = Vec::with_capacity(blocks.len());
+    for b in blocks {
+        let m = &b.model;
+        let mut x0 = vec![0.0; m.states().len()];
+        m.initial_state(&mut x0);
+        let u0 = vec![0.0; m.inputs().len()];
+        let mut sink = LocalJacobian::new(m.states().len(), m.inputs().len(), m.outputs().len());
+        m.jacobian(0.0, &x0, &u0, &mut sink)
+            .map_err(|source| BuildError::Eval {
+                block: b.name.clone(),
+                source,
+            })?;
+        let mut deps = vec![Vec::new(); m.outputs().len()];
+        for &(row, col) in &sink.g_u_pattern {
+            if !deps[row].contains(&col) {
+                deps[row].push(col);
+            }
+        }
+        pattern.push(deps);
+    }
+    Ok(pattern)
+}
+
+/// Topological order of all global outputs (Kahn's algorithm), or the cycle of an algebraic loop.
+fn output_order(
+    blocks: &[Block],
+    drivers: &[Driver],
+    pattern: &[Vec<Vec<usize>>],
+    n_y: usize,
+) -> Result<Vec<(usize, usize)>, BuildError> {
+    // prerequisites[o] = global outputs that output o needs before it can be evaluated.
+    let mut prerequisites: Vec<Vec<usize>> = vec![Vec::new(); n_y];
+    let mut owner = vec![(0, 0); n_y];
+    for (bi, b) in blocks.iter().enumerate() {
+        for (m, deps) in pattern[bi].iter().enumerate() {
+            let o = b.output_offset + m;
+            owner[o] = (bi, m);
+            for &k in deps {
+                if let Driver::Wires(sources) = &drivers[b.input_offset + k] {
+                    prerequisites[o].extend(sources);
+                }
+            }
+        }
+    }
+    let mut remaining: Vec<usize> = prerequisites.iter().map(Vec::len).collect();
+    let mut dependents: Vec<Vec<usize>> = vec![Vec::new(); n_y];
+    for (o, pre) in prerequisites.iter().enumerate() {
+        for &p in pre {
+            dependents[p].push(o);
+        }
+    }
+    let mut ready: Vec<usize> = (0..n_y).rev().filter(|&o| remaining[o] == 0).collect();
+    let mut order = Vec::with_capacity(n_y);
+    while let Some(o) = ready.pop() {
+        order.push(owner[o]);
+        for &d in &dependents[o] {
+            remaining[d] -= 1;
+            if remaining[d] == 0 {
+                ready.push(d);
+            }
+        }
+    }
+    if order.len() < n_y {
+        let name = |o: usize| {
+            let (bi, m) = owner[o];
+            format!("{}.{}", blocks[bi].name, blocks[bi].model.outputs()[m].name)
+        };
+        let cycle = (0..n_y).filter(|&o| remaining[o] > 0).map(name).collect();
+        return Err(BuildError::AlgebraicLoop { cycle });
+    }
+    Ok(order)
+}
+
+/// Dense local Jacobian blocks of one subsystem, plus the pattern of `∂g/∂u`.
+struct LocalJacobian {
+    n_x: usize,
+    n_u: usize,
+    f_x: Vec<f64>,
+    f_u: Vec<f64>,
+    g_x: Vec<f64>,
+    g_u: Vec<f64>,
+    g_u_pattern: Vec<(usize, usize)>,
+}
+
+impl LocalJacobian {
+    fn new(n_x: usize, n_u: usize, n_y: usize) -> LocalJacobian {
+        LocalJacobian {
+            n_x,
+            n_u,
+            f_x: vec![0.0; n_x * n_x],
+            f_u: vec![0.0; n_x * n_u],
+            g_x: vec![0.0; n_y * n_x],
+            g_u: vec![0.0; n_y * n_u],
+            g_u_pattern: Vec::new(),
+        }
+    }
+
+    fn clear(&mut self) {
+        for v in [&mut self.f_x, &mut self.f_u, &mut self.g_x, &mut self.g_u] {
+            v.fill(0.0);
+        }
+    }
+}
+
+impl JacobianSink for LocalJacobian {
+    fn df_dx(&mut self, row: usize, col: usize, value: f64) {
+        self.f_x[row * self.n_x + col] += value;
+    }
+    fn df_du(&mut self, row: usize, col: usize, value: f64) {
+        self.f_u[row * self.n_u + col] += value;
+    }
+    fn dg_dx(&mut self, row: usize, col: usize, value: f64) {
+        self.g_x[row * self.n_x + col] += value;
+    }
+    fn dg_du(&mut self, row: usize, col: usize, value: f64) {
+        self.g_u[row * self.n_u + col] += value;
+        self.g_u_pattern.push((row, col));
+    }
+}
+
+/// Buffers reused by every evaluation, so the hot path allocates nothing after the first
+/// Jacobian.
+struct Scratch {
+    y: Vec<f64>,
+    u: Vec<f64>,
+    local_y: Vec<f64>,
+    sens_y: Vec<f64>,
+    sens_u: Vec<f64>,
+    local: Vec<LocalJacobian>,
+}
+
+/// A validated composition of blocks: the continuous part of a coupled model.
+///
+/// `x` is the concatenation of the blocks' states in the order they were added; `external`
+/// holds the external inputs in the order they were declared.
+pub struct Assembly {
+    blocks: Vec<Block>,
+    drivers: Vec<Driver>,
+    order: Vec<(usize, usize)>,
+    n_states: usize,
+    n_external: usize,
+    scratch: RefCell<Scratch>,
+}
+
+impl Assembly {
+    /// Number of continuous states.
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Number of external inputs.
+    pub fn n_external(&self) -> usize {
+        self.n_external
+    }
+
+    /// Number of blocks.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Instance name of a block.
+    pub fn block_name(&self, block: BlockId) -> &str {
+        &self.blocks[block.0].name
+    }
+
+    /// Global index of local state `state` of `block`.
+    pub fn state_index(&self, block: BlockId, state: usize) -> usize {
+        self.blocks[block.0].state_offset + state
+    }
+
+    /// `(block name, signal)` of every state, in state-vector order.
+    pub fn state_signals(&self) -> Vec<(String, Signal)> {
+        let mut out = Vec::with_capacity(self.n_states);
+        for b in &self.blocks {
+            out.extend(b.model.states().iter().map(|s| (b.name.clone(), *s)));
+        }
+        out
+    }
+
+    /// Writes every block's initial state.
+    pub fn initial_state(&self, x0: &mut [f64]) {
+        debug_assert_eq!(x0.len(), self.n_states);
+        for b in &self.blocks {
+            let n = b.model.states().len();
+            b.model
+                .initial_state(&mut x0[b.state_offset..b.state_offset + n]);
+        }
+    }
+
+    /// Evaluates every output in dependency order into the scratch buffer.
+    fn eval_outputs(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+        s: &mut Scratch,
+    ) -> Result<(), EvalError> {
+        for &(bi, m) in &self.order {
+            let b = &self.blocks[bi];
+            self.gather_inputs(b, external, s);
+            let (nx, nu, ny) = (
+                b.model.states().len(),
+                b.model.inputs().len(),
+                b.model.outputs().len(),
+            );
+            b.model.eval_outputs(
+                t_s,
+                &x[b.state_offset..b.state_offset + nx],
+                &s.u[b.input_offset..b.input_offset + nu],
+                &mut s.local_y[..ny],
+            )?;
+            s.y[b.output_offset + m] = s.local_y[m];
+        }
+        Ok(())
+    }
+
+    fn gather_inputs(&self, b: &Block, external: &[f64], s: &mut Scratch) {
+        for k in 0..b.model.inputs().len() {
+            let g = b.input_offset + k;
+            s.u[g] = match &self.drivers[g] {
+                Driver::External(e) => external[*e],
+                Driver::Wires(sources) => sources.iter().map(|&o| s.y[o]).sum(),
+            };
+        }
+    }
+
+    /// Right-hand side of the assembled model.
+    ///
+    /// # Errors
+    /// The first block's [`EvalError`].
+    pub fn rhs(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+        dxdt: &mut [f64],
+    ) -> Result<(), EvalError> {
+        debug_assert_eq!(x.len(), self.n_states);
+        debug_assert_eq!(external.len(), self.n_external);
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        for b in &self.blocks {
+            self.gather_inputs(b, external, s);
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let range = b.state_offset..b.state_offset + nx;
+            b.model.eval_derivatives(
+                t_s,
+                &x[range.clone()],
+                &s.u[b.input_offset..b.input_offset + nu],
+                &mut dxdt[range],
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Every input and output of every block at `(t, x, external)`, for recording and ledgers:
+    /// `(inputs, outputs)` in global port order (blocks in order, each block's ports in its
+    /// signal-table order).
+    ///
+    /// # Errors
+    /// The first block's [`EvalError`].
+    pub fn ports(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        for b in &self.blocks {
+            self.gather_inputs(b, external, s);
+        }
+        Ok((s.u.clone(), s.y.clone()))
+    }
+
+    /// Value of output `output` of `block` at `(t, x, external)`.
+    ///
+    /// # Errors
+    /// [`EvalError`] from any block, or [`EvalError::OutOfDomain`] naming `output_index` if the
+    /// index is out of range.
+    pub fn output(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+        block: BlockId,
+        output: usize,
+    ) -> Result<f64, EvalError> {
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        let b = &self.blocks[block.0];
+        sim_core::validate::domain(
+            "assembly",
+            "output_index",
+            output as f64,
+            0.0,
+            b.model.outputs().len() as f64 - 1.0,
+        )?;
+        Ok(s.y[b.output_offset + output])
+    }
+
+    /// Stored energy of each block at `x` [J], in block order.
+    pub fn stored_energy_j(&self, x: &[f64]) -> Vec<f64> {
+        self.blocks
+            .iter()
+            .map(|b| {
+                let n = b.model.states().len();
+                b.model
+                    .stored_energy_j(&x[b.state_offset..b.state_offset + n])
+            })
+            .collect()
+    }
+
+    /// Power flows of each block at `(t, x, external)`, in block order.
+    ///
+    /// # Errors
+    /// The first block's [`EvalError`].
+    pub fn power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+    ) -> Result<Vec<PowerFlows>, EvalError> {
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        let mut flows = Vec::with_capacity(self.blocks.len());
+        for b in &self.blocks {
+            self.gather_inputs(b, external, s);
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            flows.push(b.model.power_flows(
+                t_s,
+                &x[b.state_offset..b.state_offset + nx],
+                &s.u[b.input_offset..b.input_offset + nu],
+            )?);
+        }
+        Ok(flows)
+    }
+
+    /// Exact Jacobian `∂f/∂x` of the assembled model, row-major (`jac[row * n + col]`), with the
+    /// external inputs held fixed.
+    ///
+    /// # Errors
+    /// The first block's [`EvalError`].
+    pub fn jacobian(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+        jac: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let n = self.n_states;
+        debug_assert_eq!(jac.len(), n * n);
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        if s.local.is_empty() {
+            s.local = self
+                .blocks
+                .iter()
+                .map(|b| {
+                    LocalJacobian::new(
+                        b.model.states().len(),
+                        b.model.inputs().len(),
+                        b.model.outputs().len(),
+                    )
+                })
+                .collect();
+        }
+        for (bi, b) in self.blocks.iter().enumerate() {
+            self.gather_inputs(b, external, s);
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let local = &mut s.local[bi];
+            local.clear();
+            local.g_u_pattern.clear();
+            b.model.jacobian(
+                t_s,
+                &x[b.state_offset..b.state_offset + nx],
+                &s.u[b.input_offset..b.input_offset + nu],
+                local,
+            )?;
+        }
+        // Total output sensitivities dy/dx, in dependency order.
+        s.sens_y.fill(0.0);
+        s.sens_u.fill(0.0);
+        for &(bi, m) in &self.order {
+            let b = &self.blocks[bi];
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let o = b.output_offset + m;
+            for k in 0..nu {
+                let g = b.input_offset + k;
+                input_sensitivity(&self.drivers[g], g, n, &s.sens_y, &mut s.sens_u);
+            }
+            let local = &s.local[bi];
+            for c in 0..nx {
+                s.sens_y[o * n + b.state_offset + c] += local.g_x[m * nx + c];
+            }
+            for k in 0..nu {
+                let w = local.g_u[m * nu + k];
+                if w != 0.0 {
+                    let g = b.input_offset + k;
+                    for col in 0..n {
+                        s.sens_y[o * n + col] += w * s.sens_u[g * n + col];
+                    }
+                }
+            }
+        }
+        jac.fill(0.0);
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            for k in 0..nu {
+                let g = b.input_offset + k;
+                input_sensitivity(&self.drivers[g], g, n, &s.sens_y, &mut s.sens_u);
+            }
+            let local = &s.local[bi];
+            for r in 0..nx {
+                let row = b.state_offset + r;
+                for c in 0..nx {
+                    jac[row * n + b.state_offset + c] += local.f_x[r * nx + c];
+                }
+                for k in 0..nu {
+                    let w = local.f_u[r * nu + k];
+                    if w != 0.0 {
+                        let g = b.input_offset + k;
+                        for col in 0..n {
+                            jac[row * n + col] += w * s.sens_u[g * n + col];
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `du_g/dx` = sum of the sensitivities of the outputs wired into input `g` (0 if external).
+fn input_sensitivity(driver: &Driver, g: usize, n: usize, sens_y: &[f64], sens_u: &mut [f64]) {
+    let row = &mut sens_u[g * n..(g + 1) * n];
+    row.fill(0.0);
+    if let Driver::Wires(sources) = driver {
+        for &o in sources {
+            for (col, v) in row.iter_mut().enumerate() {
+                *v += sens_y[o * n + col];
+            }
+        }
+    }
+}

@@ -1,0 +1,329 @@
+//! The generic assembly on toy blocks whose composition has a closed form: a mass, a spring and
+//! a damper make the damped oscillator `m q̈ = −k q − c q̇ + F`.
+
+use coupled_sim::{AssemblyBuilder, BuildError};
+use sim_core::testing::{central_difference, close};
+use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
+
+/// A point mass: states position and velocity; input force; outputs position and velocity.
+struct Mass(f64);
+/// A spring to ground: input position, output force `−k q` (feedthrough).
+struct Spring(f64);
+/// A damper to ground: input velocity, output force `−c v` (feedthrough).
+struct Damper(f64, &'static [Signal], &'static [Signal]);
+
+const MASS_STATES: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+const FORCE_IN: &[Signal] = &[Signal::new("force", "N")];
+const MASS_OUT: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+const POSITION_IN: &[Signal] = &[Signal::new("position", "m")];
+const VELOCITY_IN: &[Signal] = &[Signal::new("velocity", "m/s")];
+const FORCE_OUT: &[Signal] = &[Signal::new("force", "N")];
+const FORCE_AS_VELOCITY_OUT: &[Signal] = &[Signal::new("force", "m/s")];
+
+impl Subsystem for Mass {
+    fn name(&self) -> &'static str {
+        "mass"
+    }
+    fn states(&self) -> &'static [Signal] {
+        MASS_STATES
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        FORCE_IN
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        MASS_OUT
+    }
+    fn initial_state(&self, x0: &mut [f64]) {
+        x0.copy_from_slice(&[0.1, 0.0]);
+    }
+    fn eval_outputs(&self, _: f64, x: &[f64], _: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        y.copy_from_slice(x);
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _: f64,
+        x: &[f64],
+        u: &[f64],
+        d: &mut [f64],
+    ) -> Result<(), EvalError> {
+        d[0] = x[1];
+        d[1] = u[0] / self.0;
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        j.df_dx(0, 1, 1.0);
+        j.df_du(1, 0, 1.0 / self.0);
+        j.dg_dx(0, 0, 1.0);
+        j.dg_dx(1, 1, 1.0);
+        Ok(())
+    }
+}
+impl EnergyAccounting for Mass {
+    fn stored_energy_j(&self, x: &[f64]) -> f64 {
+        0.5 * self.0 * x[1] * x[1]
+    }
+    fn power_flows(&self, _: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+        Ok(PowerFlows {
+            input_w: u[0] * x[1],
+            output_w: 0.0,
+            dissipated_w: 0.0,
+        })
+    }
+}
+
+impl Subsystem for Spring {
+    fn name(&self) -> &'static str {
+        "spring"
+    }
+    fn states(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        POSITION_IN
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        FORCE_OUT
+    }
+    fn initial_state(&self, _: &mut [f64]) {}
+    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        y[0] = -self.0 * u[0];
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> Result<(), EvalError> {
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        j.dg_du(0, 0, -self.0);
+        Ok(())
+    }
+}
+impl EnergyAccounting for Spring {
+    // The spring's energy lives in its input; this toy only checks wiring, not ledgers.
+    fn stored_energy_j(&self, _: &[f64]) -> f64 {
+        0.0
+    }
+    fn power_flows(&self, _: f64, _: &[f64], _: &[f64]) -> Result<PowerFlows, EvalError> {
+        Ok(PowerFlows::default())
+    }
+}
+
+impl Subsystem for Damper {
+    fn name(&self) -> &'static str {
+        "damper"
+    }
+    fn states(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        self.1
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        self.2
+    }
+    fn initial_state(&self, _: &mut [f64]) {}
+    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        y[0] = -self.0 * u[0];
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> Result<(), EvalError> {
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        j.dg_du(0, 0, -self.0);
+        Ok(())
+    }
+}
+impl EnergyAccounting for Damper {
+    fn stored_energy_j(&self, _: &[f64]) -> f64 {
+        0.0
+    }
+    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+        Ok(PowerFlows {
+            input_w: self.0 * u[0] * u[0],
+            output_w: 0.0,
+            dissipated_w: self.0 * u[0] * u[0],
+        })
+    }
+}
+
+fn damper(c: f64) -> Damper {
+    Damper(c, VELOCITY_IN, FORCE_OUT)
+}
+
+/// Mass, spring and damper wired by name; the spring and damper forces sum into the mass.
+fn oscillator(m: f64, k: f64, c: f64) -> coupled_sim::Assembly {
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(m));
+    let spring = b.add("spring", Spring(k));
+    let damp = b.add("damper", damper(c));
+    b.connect(mass, "position", spring, "position");
+    b.connect(mass, "velocity", damp, "velocity");
+    b.connect(spring, "force", mass, "force");
+    b.connect(damp, "force", mass, "force");
+    b.build().unwrap()
+}
+
+#[test]
+fn wired_blocks_give_the_damped_oscillator() {
+    let (m, k, c) = (2.0, 50.0, 0.3);
+    let sys = oscillator(m, k, c);
+    assert_eq!(sys.n_states(), 2);
+    let mut x0 = [0.0; 2];
+    sys.initial_state(&mut x0);
+    assert_eq!(x0, [0.1, 0.0]);
+    let x = [0.1, -0.4];
+    let mut dx = [0.0; 2];
+    sys.rhs(0.0, &x, &[], &mut dx).unwrap();
+    assert_eq!(dx[0], -0.4);
+    assert!((dx[1] - (-k * 0.1 - c * -0.4) / m).abs() < 1e-15);
+    // The closed-form Jacobian of m q̈ = −k q − c q̇.
+    let mut jac = [0.0; 4];
+    sys.jacobian(0.0, &x, &[], &mut jac).unwrap();
+    let expected = [0.0, 1.0, -k / m, -c / m];
+    for (a, b) in jac.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-15, "{jac:?}");
+    }
+}
+
+/// The chain-rule Jacobian matches central differences of the assembled right-hand side, also
+/// through two levels of feedthrough (velocity → damper → a second damper used as a gain).
+#[test]
+fn jacobian_through_feedthrough_chains_matches_finite_differences() {
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(1.5));
+    let spring = b.add("spring", Spring(20.0));
+    let first = b.add("first", Damper(0.7, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    let second = b.add("second", damper(3.0));
+    b.connect(mass, "position", spring, "position");
+    b.connect(mass, "velocity", first, "velocity");
+    b.connect(first, "force", second, "velocity");
+    b.connect(spring, "force", mass, "force");
+    b.connect(second, "force", mass, "force");
+    let sys = b.build().unwrap();
+    let x = [0.3, 0.9];
+    let mut jac = [0.0; 4];
+    sys.jacobian(0.0, &x, &[], &mut jac).unwrap();
+    for col in 0..2 {
+        for row in 0..2 {
+            let fd = central_difference(
+                |v| {
+                    let mut xp = x;
+                    xp[col] = v;
+                    let mut d = [0.0; 2];
+                    sys.rhs(0.0, &xp, &[], &mut d).unwrap();
+                    d[row]
+                },
+                x[col],
+                1.0,
+                1e-6,
+            );
+            assert!(close(jac[row * 2 + col], fd, 1e-8, 1e-10), "{row},{col}");
+        }
+    }
+    // f = q̇, (−20 q + 3·0.7 q̇)/1.5: the damper pair is a negative damping of −2.1.
+    assert!((jac[3] - 2.1 / 1.5).abs() < 1e-14);
+}
+
+#[test]
+fn external_inputs_drive_ports_and_ledgers_see_them() {
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(2.0));
+    let push = b.external(mass, "force");
+    assert_eq!(push.0, 0);
+    let sys = b.build().unwrap();
+    let mut dx = [0.0; 2];
+    sys.rhs(0.0, &[0.0, 1.5], &[4.0], &mut dx).unwrap();
+    assert_eq!(dx, [1.5, 2.0]);
+    let flows = sys.power_flows(0.0, &[0.0, 1.5], &[4.0]).unwrap();
+    assert_eq!(flows[0].input_w, 6.0);
+    assert_eq!(sys.stored_energy_j(&[0.0, 1.5]), vec![2.25]);
+}
+
+#[test]
+fn wiring_errors_are_named() {
+    // A velocity into a force input.
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(1.0));
+    b.connect(mass, "velocity", mass, "force");
+    assert!(matches!(
+        b.build(),
+        Err(BuildError::UnitMismatch {
+            from_unit: "m/s",
+            to_unit: "N",
+            ..
+        })
+    ));
+    // Unknown port name.
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(1.0));
+    b.connect(mass, "speed", mass, "force");
+    let err = b.build().err().unwrap();
+    assert_eq!(err.to_string(), "block `mass` has no output named `speed`");
+    // Nothing drives the force.
+    let mut b = AssemblyBuilder::new();
+    b.add("mass", Mass(1.0));
+    assert_eq!(
+        b.build().err().unwrap().to_string(),
+        "input `mass.force` is not driven"
+    );
+    // Wired and external at once.
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("mass", Mass(1.0));
+    let d = b.add("damper", damper(1.0));
+    b.connect(mass, "velocity", d, "velocity");
+    b.connect(d, "force", mass, "force");
+    b.external(mass, "force");
+    assert!(matches!(b.build(), Err(BuildError::DrivenTwice { .. })));
+    // Same instance name twice.
+    let mut b = AssemblyBuilder::new();
+    b.add("m", Mass(1.0));
+    b.add("m", Mass(1.0));
+    assert!(matches!(b.build(), Err(BuildError::DuplicateName { .. })));
+}
+
+#[test]
+fn feedthrough_cycles_are_algebraic_loops() {
+    let mut b = AssemblyBuilder::new();
+    let one = b.add("one", Damper(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    let two = b.add("two", Damper(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    b.connect(one, "force", two, "velocity");
+    b.connect(two, "force", one, "velocity");
+    let err = b.build().err().unwrap();
+    let BuildError::AlgebraicLoop { cycle } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(cycle, &["one.force".to_owned(), "two.force".to_owned()]);
+    // A loop through a state is not algebraic: the oscillator builds.
+    let _ = oscillator(1.0, 1.0, 1.0);
+}

@@ -1,0 +1,5 @@
+//! Integration tests of coupled-sim.
+#![allow(clippy::unwrap_used)]
+
+mod assembly;
+mod hybrid;
