@@ -297,3 +297,82 @@ pub(crate) fn json_difference(a: &serde_json::Value, b: &serde_json::Value) -> O
         _ => Some(String::new()),
     }
 }
+
+/// Differences between the regenerated claims of figures `ids` and the committed
+/// `data/reproduction.json` (see the parent module for which fields are compared when).
+pub(crate) fn compare_claims(
+    ids: &[&str],
+    all: bool,
+    quick: bool,
+    fresh: &manifest::Reproduction,
+    committed: &manifest::Reproduction,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let selected = |figure: &str| ids.contains(&figure);
+    for old in &committed.claims {
+        if !selected(&old.figure) {
+            if all {
+                out.push(format!(
+                    "{}: claim {} in data/reproduction.json but the figure is not registered",
+                    old.figure, old.id
+                ));
+            }
+            continue;
+        }
+        if !fresh.claims.iter().any(|c| c.id == old.id) {
+            out.push(format!(
+                "{}: claim {} is committed but no longer produced",
+                old.figure, old.id
+            ));
+        }
+    }
+    for new in &fresh.claims {
+        let Some(old) = committed.claims.iter().find(|c| c.id == new.id) else {
+            out.push(format!(
+                "{}: claim {} is not in data/reproduction.json; regenerate and commit it",
+                new.figure, new.id
+            ));
+            continue;
+        };
+        let mut differs = Vec::new();
+        if new.figure != old.figure {
+            differs.push("figure");
+        }
+        if new.text != old.text {
+            differs.push("text");
+        }
+        if new.unit != old.unit {
+            differs.push("unit");
+        }
+        if !quick {
+            if new.criterion != old.criterion {
+                differs.push("criterion");
+            }
+            if new.verdict != old.verdict {
+                differs.push("verdict");
+            }
+            if new.calibrated != old.calibrated || new.basis != old.basis {
+                differs.push("calibrated/basis");
+            }
+            let same = |a: Option<f64>, b: Option<f64>| match (a, b) {
+                (Some(x), Some(y)) => close(x, y, 0.0),
+                (None, None) => true,
+                _ => false,
+            };
+            if !same(new.dissertation_value, old.dissertation_value)
+                || !same(new.model_value, old.model_value)
+            {
+                differs.push("values");
+            }
+        }
+        if !differs.is_empty() {
+            out.push(format!(
+                "{}: claim {} differs from data/reproduction.json in {}",
+                new.figure,
+                new.id,
+                differs.join(", ")
+            ));
+        }
+    }
+    out
+}

@@ -10,6 +10,7 @@
 //! | [`FigureCtx::value`]`(name, unit, x)` | manifest `values.<name>` (scalar validation values) |
 //! | [`FigureCtx::stats`]`(name, &stats)` | manifest `stats.<name>` (solver statistics) |
 //! | [`FigureCtx::note`]`(text)` | manifest `notes` |
+//! | [`FigureCtx::claim`]`(Claim { .. })` | `data/reproduction.json` (one entry per dissertation claim `T<n>`) |
 //!
 //! Names (tables, columns, inputs, values) are snake case (`[a-z][a-z0-9_]*`), units are ASCII
 //! without spaces, commas or brackets (`"-"`, `"N"`, `"m^3/s"`, style guide P11), and every
@@ -22,7 +23,9 @@ use std::path::PathBuf;
 use serde::Serialize;
 use sim_core::Signal;
 
-use super::manifest::{self, ColumnEntry, FigureEntry, Resolution, TableEntry, ValueEntry};
+use super::manifest::{
+    self, ClaimEntry, ColumnEntry, FigureEntry, Resolution, TableEntry, ValueEntry, Verdict,
+};
 use super::plot;
 use crate::XtaskError;
 
@@ -50,6 +53,33 @@ pub(crate) struct FigureCtx {
     dir: PathBuf,
     entry: FigureEntry,
     n_rows_total: usize,
+    claims: Vec<ClaimEntry>,
+}
+
+/// A dissertation claim checked by a figure, for [`FigureCtx::claim`].
+///
+/// Never adjust a model to make a claim hold: report a miss as [`Verdict::DoesNotHold`] with
+/// the reason in `criterion`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Claim<'a> {
+    /// `T<n>`, the id of reconstruction §3.
+    pub(crate) id: &'a str,
+    /// The claim, paraphrased.
+    pub(crate) text: &'a str,
+    /// The dissertation's number, if any.
+    pub(crate) dissertation_value: Option<f64>,
+    /// The model's number for the same quantity, if any.
+    pub(crate) model_value: Option<f64>,
+    /// ASCII unit of both numbers.
+    pub(crate) unit: &'a str,
+    /// The test applied (and its tolerance), with the numbers behind the verdict.
+    pub(crate) criterion: String,
+    /// Verdict.
+    pub(crate) verdict: Verdict,
+    /// Whether a model parameter was calibrated to this claim.
+    pub(crate) calibrated: bool,
+    /// Where the parameters come from.
+    pub(crate) basis: &'a str,
 }
 
 impl FigureCtx {
@@ -73,6 +103,7 @@ impl FigureCtx {
                 notes: Vec::new(),
             },
             n_rows_total: 0,
+            claims: Vec::new(),
         }
     }
 
@@ -204,15 +235,67 @@ impl FigureCtx {
         self.entry.notes.push(text.into());
     }
 
-    /// Ends the run: the manifest entry and the total number of rows written.
+    /// Records the verdict on dissertation claim `claim.id` for `data/reproduction.json`.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for an id that is not `T<n>`, a claim recorded twice, a bad
+    /// unit, a non-finite number or an empty text or criterion.
+    pub(crate) fn claim(&mut self, claim: Claim<'_>) -> Result<(), XtaskError> {
+        let digits = claim.id.strip_prefix('T').unwrap_or("");
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(XtaskError::Invalid(format!(
+                "claim id `{}` is not T<n>",
+                claim.id
+            )));
+        }
+        if self.claims.iter().any(|c| c.id == claim.id) {
+            return Err(XtaskError::Invalid(format!(
+                "claim `{}` recorded twice",
+                claim.id
+            )));
+        }
+        check_unit(claim.unit)?;
+        for value in [claim.dissertation_value, claim.model_value]
+            .into_iter()
+            .flatten()
+        {
+            if !value.is_finite() {
+                return Err(XtaskError::Invalid(format!(
+                    "claim `{}`: value {value}",
+                    claim.id
+                )));
+            }
+        }
+        if claim.text.trim().is_empty() || claim.criterion.trim().is_empty() {
+            return Err(XtaskError::Invalid(format!(
+                "claim `{}` needs a text and a criterion",
+                claim.id
+            )));
+        }
+        self.claims.push(ClaimEntry {
+            id: claim.id.to_owned(),
+            figure: self.id.to_owned(),
+            text: claim.text.to_owned(),
+            dissertation_value: claim.dissertation_value,
+            model_value: claim.model_value,
+            unit: claim.unit.to_owned(),
+            criterion: claim.criterion,
+            verdict: claim.verdict,
+            calibrated: claim.calibrated,
+            basis: claim.basis.to_owned(),
+        });
+        Ok(())
+    }
+
+    /// Ends the run: the manifest entry, the total number of rows written and the claims.
     ///
     /// # Errors
     /// [`XtaskError::Invalid`] if the figure wrote no table.
-    pub(super) fn finish(self) -> Result<(FigureEntry, usize), XtaskError> {
+    pub(super) fn finish(self) -> Result<(FigureEntry, usize, Vec<ClaimEntry>), XtaskError> {
         if self.entry.tables.is_empty() {
             return Err(XtaskError::Invalid("the figure wrote no table".to_owned()));
         }
-        Ok((self.entry, self.n_rows_total))
+        Ok((self.entry, self.n_rows_total, self.claims))
     }
 }
 

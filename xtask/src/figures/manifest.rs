@@ -208,3 +208,106 @@ pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
     }
     Ok(CsvTable { header, rows })
 }
+
+/// Value of [`Reproduction::format`]; bump it when the layout changes.
+pub(crate) const REPRODUCTION_FORMAT: &str = "famsim-reproduction/1";
+
+/// `data/reproduction.json`: the verdict on each quantitative claim of the dissertation
+/// (reconstruction §3, ids `T1`…), gathered from the figures that check them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Reproduction {
+    /// Layout version, [`REPRODUCTION_FORMAT`].
+    pub(crate) format: String,
+    /// Claims sorted by the number in their id (`T2` before `T10`).
+    pub(crate) claims: Vec<ClaimEntry>,
+}
+
+impl Default for Reproduction {
+    fn default() -> Reproduction {
+        Reproduction {
+            format: REPRODUCTION_FORMAT.to_owned(),
+            claims: Vec::new(),
+        }
+    }
+}
+
+/// Whether the model reproduces a claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum Verdict {
+    /// The model data satisfy the claim (by the criterion in `criterion`).
+    Holds,
+    /// They do not; `criterion` says by how much.
+    DoesNotHold,
+    /// The model cannot check it (missing data, experiment only).
+    NotCheckable,
+}
+
+/// One claim's verdict, as recorded by `FigureCtx::claim`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ClaimEntry {
+    /// Claim id, `T<n>` (reconstruction §3).
+    pub(crate) id: String,
+    /// Figure that checks it (`"fig27"`).
+    pub(crate) figure: String,
+    /// The claim, paraphrased from the dissertation.
+    pub(crate) text: String,
+    /// The dissertation's number, if it gives one.
+    pub(crate) dissertation_value: Option<f64>,
+    /// The model's number for the same quantity, if there is one.
+    pub(crate) model_value: Option<f64>,
+    /// ASCII unit of both numbers (`"-"` if dimensionless or none).
+    pub(crate) unit: String,
+    /// How the verdict was decided (the test applied and the tolerance).
+    pub(crate) criterion: String,
+    /// The verdict.
+    pub(crate) verdict: Verdict,
+    /// Whether any model parameter was calibrated to this claim (then it is not evidence).
+    pub(crate) calibrated: bool,
+    /// Where the model's parameters come from (dissertation table, or documented assumption).
+    pub(crate) basis: String,
+}
+
+/// Sort key of a claim id: the number after `T`, then the id.
+pub(crate) fn claim_order(id: &str) -> (u64, String) {
+    let n = id
+        .strip_prefix('T')
+        .and_then(|d| d.parse().ok())
+        .unwrap_or(u64::MAX);
+    (n, id.to_owned())
+}
+
+/// Reads `reproduction.json`; a missing file has no claims.
+pub(crate) fn read_reproduction(path: &Path) -> Result<Reproduction, XtaskError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Reproduction::default()),
+        Err(e) => return Err(XtaskError::io(path)(e)),
+    };
+    let file: Reproduction = serde_json::from_str(&text).map_err(|source| XtaskError::Json {
+        what: path.display().to_string(),
+        source,
+    })?;
+    if file.format != REPRODUCTION_FORMAT {
+        return Err(XtaskError::Invalid(format!(
+            "{}: format `{}`, expected `{REPRODUCTION_FORMAT}`",
+            path.display(),
+            file.format
+        )));
+    }
+    Ok(file)
+}
+
+/// Writes `reproduction.json` with the claims sorted by id: pretty JSON, trailing newline.
+pub(crate) fn write_reproduction(path: &Path, file: &Reproduction) -> Result<(), XtaskError> {
+    let mut sorted = file.clone();
+    sorted.claims.sort_by_key(|c| claim_order(&c.id));
+    let mut text = serde_json::to_string_pretty(&sorted).map_err(|source| XtaskError::Json {
+        what: path.display().to_string(),
+        source,
+    })?;
+    text.push('\n');
+    std::fs::write(path, text).map_err(XtaskError::io(path))
+}

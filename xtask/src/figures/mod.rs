@@ -52,6 +52,20 @@
 //!   Bit-exact comparison is avoided on purpose: libm and FMA differences between platforms
 //!   move the last bits (rapier's `mul_add` deny-list is the cautionary tale).
 //!
+//! # Claims: `data/reproduction.json`
+//!
+//! A figure that checks a quantitative claim of the dissertation (reconstruction §3, `T1`…)
+//! records it with [`FigureCtx::claim`]: id, paraphrased text, the dissertation's number and
+//! the model's (either may be absent), unit, the criterion applied, the verdict (`holds`,
+//! `does-not-hold`, `not-checkable`), whether anything was calibrated to it, and the parameter
+//! basis. The runner gathers every figure's claims into `data/reproduction.json`
+//! (`{"format", "claims": [...]}` sorted by the number in the id, deterministic; a claim id may
+//! be recorded by one figure only). `--only` replaces only the claims of the selected figures;
+//! quick runs write `target/figures-quick/reproduction.json`. `--check` compares the claims of
+//! the selected figures with the committed file: ids, figures, texts and units exactly; at full
+//! resolution also criteria, verdicts, flags and numbers (within [`check::RTOL`]); without
+//! `--only`, the committed file must hold no claim of an unregistered figure.
+//!
 //! Every error message starts with the figure id; the exit status is non-zero. A one-line
 //! summary per figure (tables, rows, wall time) goes to stderr.
 
@@ -68,8 +82,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-pub(crate) use ctx::FigureCtx;
-use manifest::{FigureEntry, Manifest};
+pub(crate) use ctx::{Claim, FigureCtx};
+pub(crate) use manifest::Verdict;
+use manifest::{ClaimEntry, FigureEntry, Manifest, Reproduction};
 
 use crate::XtaskError;
 
@@ -99,6 +114,11 @@ pub(crate) const ALL: &[Figure] = &[
         run: ch2::fig12,
     },
     Figure {
+        id: "fig21",
+        caption: "PVR bundle (LTPMU and HTPMU) at staged pressures: below threshold, HTPMU above threshold but below lag, at lag, above lag (model curves only)",
+        run: ch3::fig21,
+    },
+    Figure {
         id: "fig22",
         caption: "Free strain vs. initial braid angle for bladder thicknesses of 0.5, 1, 2 and 3 mm in a 6 mm radius FAM at 250-500 kPa (elastic bladder model)",
         run: ch3::fig22,
@@ -112,6 +132,51 @@ pub(crate) const ALL: &[Figure] = &[
         id: "fig24",
         caption: "Blocked force vs. initial braid angle at 450 kPa, r0 = 6 mm, for bladder thicknesses of 0.5-3 mm",
         run: ch3::fig24,
+    },
+    Figure {
+        id: "fig25",
+        caption: "PVR normalised force: (a) vs. strain at the source pressure, the HTPMU threshold and the lag pressure; (b) vs. normalised pressure, blocked; (c) vs. normalised pressure at 0.05 strain",
+        run: ch3::fig25,
+    },
+    Figure {
+        id: "fig26",
+        caption: "Actuator efficiency over force-stroke space: (a) 2-MU PVR bundle, (b) SEMU with the same blocked force and free stroke at 450 kPa",
+        run: ch3::fig26,
+    },
+    Figure {
+        id: "fig27",
+        caption: "PVR - SEMU efficiency difference over force-stroke space",
+        run: ch3::fig27,
+    },
+    Figure {
+        id: "fig28",
+        caption: "PVR bundle force vs. strain at the source pressure, the HTPMU threshold pressure and the lag pressure",
+        run: ch3::fig28,
+    },
+    Figure {
+        id: "fig29",
+        caption: "Constant-force actuation: applied pressure and volume consumed vs. displacement for PVR and SEMU at loads 1-3",
+        run: ch3::fig29,
+    },
+    Figure {
+        id: "fig30",
+        caption: "Five-cycle inverse dynamics at constant low load and varying displacement: PVR vs. SEMU",
+        run: ch3::fig30,
+    },
+    Figure {
+        id: "fig31",
+        caption: "Five-cycle inverse dynamics at constant low displacement and varying load: PVR vs. SEMU",
+        run: ch3::fig31,
+    },
+    Figure {
+        id: "fig32",
+        caption: "Case-study load and displacement selection points in the force-stroke plane",
+        run: ch3::fig32,
+    },
+    Figure {
+        id: "fig33",
+        caption: "Mission efficiency vs. percentage of cycles at higher load or displacement: PVR vs. SEMU",
+        run: ch3::fig33,
     },
 ];
 
@@ -228,7 +293,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     }
     std::fs::create_dir_all(out_dir).map_err(XtaskError::io(out_dir))?;
 
-    let results: Vec<Result<(FigureEntry, usize, f64), XtaskError>> = selected
+    let results: Vec<Result<FigureRun, XtaskError>> = selected
         .par_iter()
         .map(|fig| run_one(fig, out_dir, opts.quick))
         .collect();
@@ -240,9 +305,20 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
         manifest::read_manifest(&manifest_path)?
     };
     let mut failures = Vec::new();
+    let mut claims: Vec<ClaimEntry> = Vec::new();
     for (fig, result) in selected.iter().zip(results) {
         match result {
-            Ok((entry, n_rows, seconds)) => {
+            Ok((entry, n_rows, seconds, fig_claims)) => {
+                for claim in fig_claims {
+                    if let Some(other) = claims.iter().find(|c| c.id == claim.id) {
+                        failures.push(format!(
+                            "{}: claim {} is already recorded by {}",
+                            fig.id, claim.id, other.figure
+                        ));
+                    } else {
+                        claims.push(claim);
+                    }
+                }
                 eprintln!(
                     "{}  {} table(s)  {n_rows} rows  {seconds:.2} s",
                     fig.id,
@@ -260,6 +336,36 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
         remove_stale_dirs(out_dir, registry)?;
     }
     manifest::write_manifest(&manifest_path, &manifest)?;
+    let committed_reproduction_path = reproduction_path(&opts.data_dir);
+    let reproduction_out = if out_dir == &opts.data_dir {
+        committed_reproduction_path.clone()
+    } else {
+        out_dir.join("reproduction.json")
+    };
+    let mut reproduction = if opts.only.is_empty() || opts.check {
+        Reproduction::default()
+    } else {
+        let mut kept = manifest::read_reproduction(&reproduction_out)?;
+        kept.claims
+            .retain(|c| !selected.iter().any(|f| f.id == c.figure));
+        kept
+    };
+    reproduction.claims.extend(claims);
+    for claim in &reproduction.claims {
+        if reproduction
+            .claims
+            .iter()
+            .filter(|c| c.id == claim.id)
+            .count()
+            > 1
+        {
+            return Err(XtaskError::Invalid(format!(
+                "claim {} is recorded by more than one figure",
+                claim.id
+            )));
+        }
+    }
+    manifest::write_reproduction(&reproduction_out, &reproduction)?;
     eprintln!(
         "{} figure(s) written to {}",
         selected.len(),
@@ -269,7 +375,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     if opts.check {
         let committed = manifest::read_manifest(&opts.data_dir.join("manifest.json"))?;
         let ids: Vec<&str> = selected.iter().map(|f| f.id).collect();
-        let differences = check::compare(&check::Compare {
+        let mut differences = check::compare(&check::Compare {
             ids: &ids,
             all: opts.only.is_empty(),
             quick: opts.quick,
@@ -278,6 +384,14 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
             committed: &committed,
             committed_dir: &opts.data_dir,
         });
+        let committed_claims = manifest::read_reproduction(&committed_reproduction_path)?;
+        differences.extend(check::compare_claims(
+            &ids,
+            opts.only.is_empty(),
+            opts.quick,
+            &reproduction,
+            &committed_claims,
+        ));
         if !differences.is_empty() {
             return Err(XtaskError::Check(differences));
         }
@@ -286,12 +400,15 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     Ok(())
 }
 
+/// What one figure run produced: manifest entry, rows written, wall time [s] and claims.
+type FigureRun = (FigureEntry, usize, f64, Vec<ClaimEntry>);
+
 /// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.
 fn run_one(
     fig: &Figure,
     out_dir: &Path,
     quick: bool,
-) -> Result<(FigureEntry, usize, f64), XtaskError> {
+) -> Result<FigureRun, XtaskError> {
     let wrap = |e: XtaskError| XtaskError::Figure {
         id: fig.id,
         source: Box::new(e),
@@ -308,8 +425,16 @@ fn run_one(
         .map_err(wrap)?;
     let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick);
     (fig.run)(&mut ctx).map_err(wrap)?;
-    let (entry, n_rows) = ctx.finish().map_err(wrap)?;
-    Ok((entry, n_rows, start.elapsed().as_secs_f64()))
+    let (entry, n_rows, claims) = ctx.finish().map_err(wrap)?;
+    Ok((entry, n_rows, start.elapsed().as_secs_f64(), claims))
+}
+
+/// `data/reproduction.json`, next to the committed `data/figures/` directory.
+fn reproduction_path(data_dir: &Path) -> PathBuf {
+    data_dir
+        .parent()
+        .unwrap_or(data_dir)
+        .join("reproduction.json")
 }
 
 /// Deletes `figNN/` directories in `out_dir` whose figure is not in `registry`.

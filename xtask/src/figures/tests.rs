@@ -501,3 +501,93 @@ fn json_comparison_tolerates_only_float_noise() {
         Some(String::new())
     );
 }
+
+fn claims_t10_t2(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    line(ctx)?;
+    for id in ["T10", "T2"] {
+        ctx.claim(Claim {
+            id,
+            text: "synthetic claim",
+            dissertation_value: Some(1.0),
+            model_value: Some(if ctx.quick { 0.5 } else { 1.0 }),
+            unit: "-",
+            criterion: "equal".to_owned(),
+            verdict: Verdict::Holds,
+            calibrated: false,
+            basis: "none",
+        })?;
+    }
+    Ok(())
+}
+
+fn claim_t3(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    line(ctx)?;
+    ctx.claim(Claim {
+        id: "T3",
+        text: "another",
+        dissertation_value: None,
+        model_value: None,
+        unit: "-",
+        criterion: "not checkable here".to_owned(),
+        verdict: Verdict::NotCheckable,
+        calibrated: false,
+        basis: "none",
+    })
+}
+
+#[test]
+fn claims_are_gathered_sorted_merged_by_only_and_checked() {
+    let root = test_dir("claims");
+    let registry = [
+        Figure {
+            id: "fig04",
+            caption: "claims",
+            run: claims_t10_t2,
+        },
+        Figure {
+            id: "fig05",
+            caption: "claim",
+            run: claim_t3,
+        },
+    ];
+    main(&registry, &options(&root, &[], false, false)).unwrap();
+    let path = root.join("data/reproduction.json");
+    let file = manifest::read_reproduction(&path).unwrap();
+    let ids: Vec<&str> = file.claims.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids, ["T2", "T3", "T10"], "sorted by number");
+    assert_eq!(file.claims[1].figure, "fig05");
+    let text = read(&path);
+    assert!(text.contains("\"verdict\": \"not-checkable\""), "{text}");
+
+    // --only keeps the other figures' claims; the file is byte-identical after a rerun.
+    main(&registry, &options(&root, &["fig05"], false, false)).unwrap();
+    assert_eq!(read(&path), text);
+    // Quick runs never touch data/reproduction.json; quick checks ignore numbers.
+    main(&registry, &options(&root, &[], true, true)).unwrap();
+    main(&registry, &options(&root, &[], false, true)).unwrap();
+
+    // A changed verdict is a difference at full resolution.
+    std::fs::write(&path, text.replacen("\"holds\"", "\"does-not-hold\"", 1)).unwrap();
+    let err = main(&registry, &options(&root, &[], false, true)).unwrap_err();
+    assert!(err.to_string().contains("claim T2 differs"), "{err}");
+
+    // A claim recorded by two figures is an error naming both.
+    let twice = [
+        Figure {
+            id: "fig04",
+            caption: "claims",
+            run: claims_t10_t2,
+        },
+        Figure {
+            id: "fig06",
+            caption: "claims again",
+            run: claims_t10_t2,
+        },
+    ];
+    let err = main(&twice, &options(&root, &[], false, false)).unwrap_err();
+    assert!(
+        err.to_string().contains("already recorded by fig04"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}
