@@ -66,7 +66,21 @@
 //! |                          | input  | 1     | `opening`              | -     |
 //! |                          | output | 0     | `flow`                 | m^3/s |
 //!
-//! The pump, relief valve and orifice have no states (pure feedthrough). All four implement
+//! | [`FlowJunction`] (`flow_junction`) | input | 0 | `inflow`       | m^3/s |
+//! |                          | input  | 1     | `outflow`              | m^3/s |
+//! |                          | output | 0     | `net_inflow`           | m^3/s |
+//! | [`MuscleDemand`] (`muscle_demand`) | input | 0 | `accumulator_gauge_pressure` | Pa |
+//! |                          | input  | 1     | `pump_flow`            | m^3/s |
+//! |                          | input  | 2     | `demand_flow`          | m^3/s |
+//! |                          | output | 0     | `flow`                 | m^3/s |
+//! |                          | output | 1     | `inlet_gauge_pressure` | Pa    |
+//!
+//! Wires carry no sign, so flows leaving a node go through a [`FlowJunction`]
+//! (`net_inflow = inflow − outflow`); [`MuscleDemand`] is a prescribed muscle flow drawn through
+//! the [`SupplyLine`] (line loss dissipated, hydraulic work delivered as its output).
+//!
+//! The pump, relief valve, orifice, junction and demand have no states (pure feedthrough). All
+//! of them implement
 //! [`EnergyAccounting`](sim_core::EnergyAccounting): accumulator stored energy, pump shaft power
 //! in / hydraulic power out / [`PumpLosses`], relief and orifice throttling losses. Non-finite
 //! inputs (and negative gas volumes) give
@@ -127,6 +141,7 @@
 mod accumulator;
 mod check;
 mod fluid;
+mod junction;
 mod line;
 mod orifice;
 mod pump;
@@ -141,6 +156,9 @@ pub use accumulator::{
     polytropic_pressure_slope_pa_per_m3,
 };
 pub use fluid::{Fluid, FluidParams};
+pub use junction::{
+    DEMAND_INPUTS, DEMAND_OUTPUTS, FlowJunction, JUNCTION_INPUTS, JUNCTION_OUTPUTS, MuscleDemand,
+};
 pub use line::{
     LinePoint, SupplyLine, SupplyLineParams, inlet_gauge_pressure_pa, line_loss_pressure_pa,
 };
