@@ -251,3 +251,94 @@ fn inverse_dynamics_draws_the_peak_volume_each_cycle() {
     let work: f64 = cycles.iter().map(|c| c.load_n * c.stroke_m).sum();
     assert!(rel(m.throttled_efficiency, work / (SOURCE_PA * total)) < 1e-12);
 }
+
+#[test]
+fn active_states_pressurise_only_recruited_units() {
+    let b = ch3_bundle();
+    let only_high = recruitment::RecruitmentState::new(vec![false, true]);
+    assert_eq!(only_high.n_recruited(), 1);
+    let e = b.evaluate_state(0.0, &only_high, SOURCE_PA).unwrap();
+    assert_eq!(e.units[0].regime, UnitRegime::BelowThreshold);
+    assert_eq!(e.units[0].volume_m3, 0.0);
+    let alone = Fam::new(ch3_muscle(3e-3)).unwrap();
+    let expected = fam_model::ForceLaw::force_n(alone.force_law(), 0.0, SOURCE_PA).unwrap();
+    assert_eq!(e.force_n, expected);
+    // The all-recruited state is passive recruitment.
+    let all = b.all_recruited();
+    assert_eq!(
+        b.evaluate_state(0.03, &all, 2e5).unwrap(),
+        b.evaluate_pvr(0.03, 2e5).unwrap()
+    );
+}
+
+#[test]
+fn resistive_force_is_off_by_default_and_piecewise_linear_when_enabled() {
+    let b = ch3_bundle();
+    assert!(b.resistive_force().is_none());
+    let mut params = b.params().clone();
+    params.resistive_force = Some(recruitment::ResistiveParams {
+        stiffness_n: 200.0,
+        buckling_force_n: 5.0,
+    });
+    let r = recruitment::Bundle::new(params).unwrap();
+    let vented = recruitment::RecruitmentState::new(vec![true, false]);
+    // Vented HTPMU at 1 % strain: below the plateau, −k ε.
+    let with = r.evaluate_state(0.01, &vented, 2e5).unwrap();
+    let without = b.evaluate_state(0.01, &vented, 2e5).unwrap();
+    assert!((with.units[1].force_n - (-200.0 * 0.01)).abs() < 1e-12);
+    assert_eq!(with.units[1].dforce_dstrain_n, -200.0);
+    assert_eq!(with.units[0], without.units[0]);
+    // Past the buckling strain (5 N / 200 N = 2.5 %): the plateau.
+    let buckled = r.evaluate_state(0.1, &vented, 2e5).unwrap();
+    assert_eq!(buckled.units[1].force_n, -5.0);
+    assert_eq!(buckled.units[1].dforce_dstrain_n, 0.0);
+    // An engaged unit is unaffected.
+    let engaged = r.evaluate_pvr(0.01, SOURCE_PA).unwrap();
+    assert_eq!(engaged.units[1].regime, UnitRegime::Engaged);
+    assert_eq!(
+        engaged.units[1],
+        b.evaluate_pvr(0.01, SOURCE_PA).unwrap().units[1]
+    );
+    // Lag unit at 0.1 strain: resisted past its own free strain s, −min(k (ε − s), F_b).
+    let p = 0.5 * (b.threshold_pressures_pa()[1] + b.engagement_pressures_pa(0.1).unwrap()[1]);
+    let lag = r.evaluate_pvr(0.1, p).unwrap().units[1];
+    assert_eq!(lag.regime, UnitRegime::Lag);
+    let expected = -(200.0 * (0.1 - lag.bladder_strain)).min(5.0);
+    assert!((lag.force_n - expected).abs() < 1e-12);
+    // ∂F/∂P of the resisting lag unit (through s(P)) against a central difference (step
+    // 1e-6 relative: truncation ≈ 1e-12, so 1e-6 relative agreement is ample).
+    // A plateau high enough that the lag unit stays on the linear branch.
+    let mut soft = b.params().clone();
+    soft.resistive_force = Some(recruitment::ResistiveParams {
+        stiffness_n: 200.0,
+        buckling_force_n: 1e3,
+    });
+    let soft = recruitment::Bundle::new(soft).unwrap();
+    let at = soft.evaluate_pvr(0.1, p).unwrap().units[1];
+    let h = 1e-6 * p;
+    let fd = (soft.evaluate_pvr(0.1, p + h).unwrap().units[1].force_n
+        - soft.evaluate_pvr(0.1, p - h).unwrap().units[1].force_n)
+        / (2.0 * h);
+    assert!(
+        fd > 0.0,
+        "resistance falls as the bladder inflates further: {fd}"
+    );
+    assert!(
+        rel(at.dforce_dpressure_m2, fd) < 1e-6,
+        "{} vs {fd}",
+        at.dforce_dpressure_m2
+    );
+    // The efficiency then uses the path sum; it still reports a finite, smaller efficiency.
+    let point = OperatingPoint {
+        force_n: 40.0,
+        stroke_m: 0.008,
+    };
+    let a = b
+        .operating_efficiency(&b.all_recruited(), point, SOURCE_PA)
+        .unwrap();
+    let c = r
+        .operating_efficiency(&r.all_recruited(), point, SOURCE_PA)
+        .unwrap();
+    assert!(c.integral_efficiency.is_finite() && c.integral_efficiency > 0.0);
+    assert!(c.required_pressure_pa >= a.required_pressure_pa);
+}
