@@ -404,11 +404,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
 type FigureRun = (FigureEntry, usize, f64, Vec<ClaimEntry>);
 
 /// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.
-fn run_one(
-    fig: &Figure,
-    out_dir: &Path,
-    quick: bool,
-) -> Result<FigureRun, XtaskError> {
+fn run_one(fig: &Figure, out_dir: &Path, quick: bool) -> Result<FigureRun, XtaskError> {
     let wrap = |e: XtaskError| XtaskError::Figure {
         id: fig.id,
         source: Box::new(e),
