@@ -1,82 +1,20 @@
 //! The generic assembly on toy blocks whose composition has a closed form: a mass, a spring and
 //! a damper make the damped oscillator `m q̈ = −k q − c q̇ + F`.
 
+use crate::toys::Mass;
 use coupled_sim::{AssemblyBuilder, BuildError};
 use sim_core::testing::{central_difference, close};
 use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
 
-/// A point mass: states position and velocity; input force; outputs position and velocity.
-struct Mass(f64);
 /// A spring to ground: input position, output force `−k q` (feedthrough).
 struct Spring(f64);
 /// A damper to ground: input velocity, output force `−c v` (feedthrough).
 struct Damper(f64, &'static [Signal], &'static [Signal]);
 
-const MASS_STATES: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
-const FORCE_IN: &[Signal] = &[Signal::new("force", "N")];
-const MASS_OUT: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
 const POSITION_IN: &[Signal] = &[Signal::new("position", "m")];
 const VELOCITY_IN: &[Signal] = &[Signal::new("velocity", "m/s")];
 const FORCE_OUT: &[Signal] = &[Signal::new("force", "N")];
 const FORCE_AS_VELOCITY_OUT: &[Signal] = &[Signal::new("force", "m/s")];
-
-impl Subsystem for Mass {
-    fn name(&self) -> &'static str {
-        "mass"
-    }
-    fn states(&self) -> &'static [Signal] {
-        MASS_STATES
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        FORCE_IN
-    }
-    fn outputs(&self) -> &'static [Signal] {
-        MASS_OUT
-    }
-    fn initial_state(&self, x0: &mut [f64]) {
-        x0.copy_from_slice(&[0.1, 0.0]);
-    }
-    fn eval_outputs(&self, _: f64, x: &[f64], _: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y.copy_from_slice(x);
-        Ok(())
-    }
-    fn eval_derivatives(
-        &self,
-        _: f64,
-        x: &[f64],
-        u: &[f64],
-        d: &mut [f64],
-    ) -> Result<(), EvalError> {
-        d[0] = x[1];
-        d[1] = u[0] / self.0;
-        Ok(())
-    }
-    fn jacobian(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        j: &mut dyn JacobianSink,
-    ) -> Result<(), EvalError> {
-        j.df_dx(0, 1, 1.0);
-        j.df_du(1, 0, 1.0 / self.0);
-        j.dg_dx(0, 0, 1.0);
-        j.dg_dx(1, 1, 1.0);
-        Ok(())
-    }
-}
-impl EnergyAccounting for Mass {
-    fn stored_energy_j(&self, x: &[f64]) -> f64 {
-        0.5 * self.0 * x[1] * x[1]
-    }
-    fn power_flows(&self, _: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-        Ok(PowerFlows {
-            input_w: u[0] * x[1],
-            output_w: 0.0,
-            dissipated_w: 0.0,
-        })
-    }
-}
 
 impl Subsystem for Spring {
     fn name(&self) -> &'static str {
@@ -177,6 +115,14 @@ impl EnergyAccounting for Damper {
     }
 }
 
+/// The mass of these tests starts 0.1 m from rest position.
+fn test_mass(m: f64) -> Mass {
+    Mass {
+        mass_kg: m,
+        initial_position_m: 0.1,
+    }
+}
+
 fn damper(c: f64) -> Damper {
     Damper(c, VELOCITY_IN, FORCE_OUT)
 }
@@ -184,7 +130,7 @@ fn damper(c: f64) -> Damper {
 /// Mass, spring and damper wired by name; the spring and damper forces sum into the mass.
 fn oscillator(m: f64, k: f64, c: f64) -> coupled_sim::Assembly {
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(m));
+    let mass = b.add("mass", test_mass(m));
     let spring = b.add("spring", Spring(k));
     let damp = b.add("damper", damper(c));
     b.connect(mass, "position", spring, "position");
@@ -221,7 +167,7 @@ fn wired_blocks_give_the_damped_oscillator() {
 #[test]
 fn jacobian_through_feedthrough_chains_matches_finite_differences() {
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(1.5));
+    let mass = b.add("mass", test_mass(1.5));
     let spring = b.add("spring", Spring(20.0));
     let first = b.add("first", Damper(0.7, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
     let second = b.add("second", damper(3.0));
@@ -258,7 +204,7 @@ fn jacobian_through_feedthrough_chains_matches_finite_differences() {
 #[test]
 fn external_inputs_drive_ports_and_ledgers_see_them() {
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(2.0));
+    let mass = b.add("mass", test_mass(2.0));
     let push = b.external(mass, "force");
     assert_eq!(push.0, 0);
     let sys = b.build().unwrap();
@@ -274,7 +220,7 @@ fn external_inputs_drive_ports_and_ledgers_see_them() {
 fn wiring_errors_are_named() {
     // A velocity into a force input.
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(1.0));
+    let mass = b.add("mass", test_mass(1.0));
     b.connect(mass, "velocity", mass, "force");
     assert!(matches!(
         b.build(),
@@ -286,20 +232,20 @@ fn wiring_errors_are_named() {
     ));
     // Unknown port name.
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(1.0));
+    let mass = b.add("mass", test_mass(1.0));
     b.connect(mass, "speed", mass, "force");
     let err = b.build().err().unwrap();
     assert_eq!(err.to_string(), "block `mass` has no output named `speed`");
     // Nothing drives the force.
     let mut b = AssemblyBuilder::new();
-    b.add("mass", Mass(1.0));
+    b.add("mass", test_mass(1.0));
     assert_eq!(
         b.build().err().unwrap().to_string(),
         "input `mass.force` is not driven"
     );
     // Wired and external at once.
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(1.0));
+    let mass = b.add("mass", test_mass(1.0));
     let d = b.add("damper", damper(1.0));
     b.connect(mass, "velocity", d, "velocity");
     b.connect(d, "force", mass, "force");
@@ -307,8 +253,8 @@ fn wiring_errors_are_named() {
     assert!(matches!(b.build(), Err(BuildError::DrivenTwice { .. })));
     // Same instance name twice.
     let mut b = AssemblyBuilder::new();
-    b.add("m", Mass(1.0));
-    b.add("m", Mass(1.0));
+    b.add("m", test_mass(1.0));
+    b.add("m", test_mass(1.0));
     assert!(matches!(b.build(), Err(BuildError::DuplicateName { .. })));
 }
 

@@ -1,71 +1,10 @@
 //! The hybrid layer on a toy: a mass pushed by an external force that a time event switches
 //! on, stopped dead by a wall (a guard whose reset zeroes the velocity). The ledger must close.
 
+use crate::toys::Mass;
 use coupled_sim::{AssemblyBuilder, Coupled, Scenario, simulate};
 use hybrid_ode::{Crossing, EventAction, EventKind, IntegratorConfig, TimeEvent};
-use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
-
-struct Mass(f64);
-const STATES: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
-const INPUTS: &[Signal] = &[Signal::new("force", "N")];
-
-impl Subsystem for Mass {
-    fn name(&self) -> &'static str {
-        "mass"
-    }
-    fn states(&self) -> &'static [Signal] {
-        STATES
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        INPUTS
-    }
-    fn outputs(&self) -> &'static [Signal] {
-        STATES
-    }
-    fn initial_state(&self, x0: &mut [f64]) {
-        x0.fill(0.0);
-    }
-    fn eval_outputs(&self, _: f64, x: &[f64], _: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y.copy_from_slice(x);
-        Ok(())
-    }
-    fn eval_derivatives(
-        &self,
-        _: f64,
-        x: &[f64],
-        u: &[f64],
-        d: &mut [f64],
-    ) -> Result<(), EvalError> {
-        d[0] = x[1];
-        d[1] = u[0] / self.0;
-        Ok(())
-    }
-    fn jacobian(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        j: &mut dyn JacobianSink,
-    ) -> Result<(), EvalError> {
-        j.df_dx(0, 1, 1.0);
-        j.df_du(1, 0, 1.0 / self.0);
-        j.dg_dx(0, 0, 1.0);
-        j.dg_dx(1, 1, 1.0);
-        Ok(())
-    }
-}
-impl EnergyAccounting for Mass {
-    fn stored_energy_j(&self, x: &[f64]) -> f64 {
-        0.5 * self.0 * x[1] * x[1]
-    }
-    fn power_flows(&self, _: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-        Ok(PowerFlows {
-            input_w: u[0] * x[1],
-            output_w: 0.0,
-            dissipated_w: 0.0,
-        })
-    }
-}
+use sim_core::EvalError;
 
 /// Mode 0: force off; mode 1: force on (from t = 0.5 s); mode 2: stopped at the wall x = 1 m.
 struct PushToWall {
@@ -123,7 +62,13 @@ impl Scenario for PushToWall {
 fn time_event_guard_and_reset_give_the_closed_form_and_the_ledger_closes() {
     let (m, f) = (2.0, 4.0);
     let mut b = AssemblyBuilder::new();
-    let mass = b.add("mass", Mass(m));
+    let mass = b.add(
+        "mass",
+        Mass {
+            mass_kg: m,
+            initial_position_m: 0.0,
+        },
+    );
     b.external(mass, "force");
     let assembly = b.build().unwrap();
     let scenario = PushToWall { force_n: f };

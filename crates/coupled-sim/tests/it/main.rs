@@ -3,3 +3,4 @@
 
 mod assembly;
 mod hybrid;
+mod toys;
