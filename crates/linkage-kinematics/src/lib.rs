@@ -32,6 +32,21 @@
 //! Standard Hoeken proportions ([`HoekenParams::standard`]): crank L, ground 2L, coupler and
 //! rocker 2.5L, claw at twice the crank-tip-to-rocker distance (λ = 2); the claw then moves on a
 //! nearly straight line (lateral drift below 1 % of L over 90° of crank).
+//!
+//! # Example
+//!
+//! ```
+//! use linkage_kinematics::{HoekenLeg, HoekenParams};
+//!
+//! // Crank 20 mm, moment arm 30 mm, upper stop at 75°.
+//! let leg = HoekenLeg::new(HoekenParams::standard(0.02, 0.03, 75f64.to_radians()))?;
+//! let [rise_m, rise_per_rad_m, _] = leg.body_rise(75f64.to_radians())?;
+//! assert!((rise_m - 0.033).abs() < 1e-4); // 1.651 L of body rise per step
+//! let [x_m, _] = leg.contraction(75f64.to_radians())?;
+//! assert!((x_m - 0.03 * 75f64.to_radians().sin()).abs() < 1e-15);
+//! assert!(rise_per_rad_m > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod leg;
 

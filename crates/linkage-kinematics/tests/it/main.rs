@@ -166,3 +166,22 @@ proptest! {
         prop_assert!(close(d2, fd2, 1e-6, 1e-6 * scale), "{d2} vs {fd2}");
     }
 }
+
+/// The committed parameter file builds a leg that assembles over its 75° stroke, with a body
+/// rise per step of 1.651 L = 33 mm (the tabulated rise at 75°) and a mechanical advantage at
+/// the start of a step of dΔy/dx = L / r5 = 2/3 (dΔy/dθ3 = L at θ3 = 0, dx/dθ3 = r5).
+#[test]
+fn committed_leg_parameters_build_the_documented_leg() {
+    let path = format!(
+        "{}/../../data/params/hoeken_leg.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let file: sim_core::ParamFile<HoekenParams> = sim_core::ParamFile::from_json(&text).unwrap();
+    let leg = HoekenLeg::new(file.params).unwrap();
+    let [rise, _, _] = leg.body_rise(75f64.to_radians()).unwrap();
+    assert!((rise / L - 1.651).abs() < 6e-4, "{}", rise / L);
+    let [_, d_rise, _] = leg.body_rise(0.0).unwrap();
+    let [_, dx] = leg.contraction(0.0).unwrap();
+    assert!((d_rise / dx - 2.0 / 3.0).abs() < 1e-12);
+}
