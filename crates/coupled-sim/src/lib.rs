@@ -7,12 +7,15 @@
 //!   events, resets) over an assembly, plus a per-block energy ledger integrated with the
 //!   state; [`Coupled`] is the [`hybrid_ode::HybridSystem`] the integrator sees, and
 //!   [`simulate`] runs it.
+//! - [`supply`]: the electrohydraulic supply scenario (motor, pump, relief, accumulator, line)
+//!   with continuous or intermittent pumping and a named energy ledger ([`supply::SupplyModel`]).
 //!
 //! Subsystems never see each other; wires do (style guide P8).
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod assembly;
 mod hybrid;
+pub mod supply;
 
 pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};
 pub use hybrid::{Coupled, LEDGER_STATES_PER_BLOCK, LedgerEntry, Scenario, SimError, simulate};

@@ -3,4 +3,5 @@
 
 mod assembly;
 mod hybrid;
+mod supply;
 mod toys;

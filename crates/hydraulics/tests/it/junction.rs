@@ -43,7 +43,10 @@ fn table3_demand_loss_is_far_below_one_percent() {
     let m = MuscleDemand::new(d.line().clone());
     let u = [689e3, 1.66e-6, 14.8e-6];
     let f = m.power_flows(0.0, &[], &u).unwrap();
-    assert!(f.dissipated_w > 0.0 && f.dissipated_w < 1e-2 * f.input_w, "{f:?}");
+    assert!(
+        f.dissipated_w > 0.0 && f.dissipated_w < 1e-2 * f.input_w,
+        "{f:?}"
+    );
 }
 
 proptest! {

@@ -1,0 +1,903 @@
+//! The electrohydraulic supply scenario (issue 4): DC motor, pump, relief valve, gas-charged
+//! accumulator and supply line, started from rest into a prescribed muscle-flow demand, with
+//! continuous or intermittent (pressure-switch) pump operation and a named energy ledger.
+//!
+//! It is the smallest complete system of the dissertation (Ch. II §§"Hydraulic subsystem",
+//! "DC motor"; Ch. IV continuous/intermittent operation) and the template for the robot and the
+//! Ch. IV actuator.
+//!
+//! # Assembly
+//!
+//! Seven blocks wired by signal name ([`SupplyModel::new`]); the two external inputs are the
+//! motor voltage (index [`EXT_VOLTAGE`]) and the muscle demand (index [`EXT_DEMAND`]):
+//!
+//! ```text
+//! voltage ─► motor.voltage            motor.shaft_speed ─► pump.shaft_speed
+//! pump.shaft_torque ─► motor.load_torque
+//! accumulator.gauge_pressure ─► pump.pressure_rise, relief.inlet_gauge_pressure,
+//!                               demand.accumulator_gauge_pressure
+//! pump.flow ─► junction.inflow, demand.pump_flow
+//! relief.relief_flow ─► junction.outflow      demand.flow ─► junction.outflow
+//! junction.net_inflow ─► accumulator.net_inflow
+//! demand ─► demand.demand_flow
+//! motor.armature_current, motor.shaft_speed, demand.inlet_gauge_pressure, demand.flow ─► meter
+//! ```
+//!
+//! - **Sign of flows leaving the node.** Wires carry no sign, so the relief discharge and the
+//!   muscle draw go into the `outflow` of a [`hydraulics::FlowJunction`], whose
+//!   `net_inflow = inflow − outflow` feeds the accumulator.
+//! - **Demand.** A [`DemandProfile`] of rectangular steps of muscle flow $Q_m \ge 0$ (e.g. a
+//!   climbing step filling two muscles), drawn through the supply line by a
+//!   [`hydraulics::MuscleDemand`]: it dissipates the line loss (eq. 19) and outputs the inlet
+//!   pressure $P_{app}$ (eq. 18). The hydraulic work delivered is $\int P_{app} Q_m\,dt$; the
+//!   reversible Bernoulli part of eq. 18 (kinetic-energy flux of the jet) is a separate term.
+//!   The demand is piecewise constant; its step edges are time events and the active segment
+//!   is part of the mode, so the integrator never steps across a discontinuity.
+//! - **Meter.** A stateful `meter` block integrates the motor's copper, viscous and Coulomb
+//!   losses and $P_{app} Q_m$ separately, so that the ledger can name them (the generic
+//!   per-block ledger of [`Coupled`] only keeps each block's total loss). It stores and
+//!   converts no energy.
+//!
+//! # Modes (the mode vector)
+//!
+//! `mode[`[`MODE_MOTOR`]`]` is the [`MotorSwitch`] code, `mode[`[`MODE_DEMAND`]`]` the number of
+//! demand step edges passed, `mode[`[`MODE_LIMIT`]`]` the [`AccumulatorLimit`] code.
+//!
+//! - [`Operation::Continuous`]: the motor is always on at the supply voltage; the continuous
+//!   relief valve bypasses the surplus, so once charged the accumulator sits inside the relief's
+//!   regulation range $[p_{set}, p_{set} + \Delta p_{reg}]$ (the narrow band of
+//!   `table3_supply.json` rather than the ideal limit, for the stiff solver).
+//! - [`Operation::Intermittent`]: the [`PressureSwitch`] applies the supply voltage below
+//!   $P_{low}$ and 0 V above $P_{high}$ (guard [`GUARD_SWITCH`], falling crossings only, so the
+//!   hysteresis band cannot chatter; the reset toggles the switch, robust to the root's
+//!   rounding). 0 V means the switch shorts the armature (the voltage source reads 0), so the
+//!   back-EMF brakes the rotor; the ideal pump has no check valve, and the regularised Coulomb
+//!   friction lets the pressure back-drive it at a creep speed
+//!   $\omega_s\,\mathrm{artanh}(\tau_p/\tau_c)$ (about −0.4 rad/s, −1.5 mm³/s, for Table 3).
+//!   The switch starts on if the initial pressure is at or below $P_{low}$, else off.
+//! - **Accumulator limits.** Guards [`GUARD_EMPTY`] ($V_{acc} - V_g$) and [`GUARD_FULL`]
+//!   ($V_g - V_{g,min}$) stop the run (falling crossings) with the limit in the mode; the run
+//!   then ends with [`SupplyOutcome::AccumulatorEmpty`] or [`SupplyOutcome::AccumulatorFull`]
+//!   and a closed ledger up to the stop, never NaN (past a limit the accumulator would refuse
+//!   flow that the demand still draws, and the energy balance would no longer mean anything).
+//!
+//! # Pressures
+//!
+//! Gauge everywhere, the gas law in absolute pressure (`table3_supply.json`, the hydraulics
+//! crate's default reading of $P_{acc,i} = 689$ kPa as gauge). The literal eq. 17 on gauge
+//! numbers is `table3_supply_literal_eq17.json`; either file works here.
+//!
+//! # Energy ledger
+//!
+//! [`SupplyLedger`] over a run: electrical energy in $= $ copper $+$ viscous $+$ Coulomb losses
+//! $+$ pump losses $+$ relief (bypass) loss $+$ line loss $+$ line kinetic flux $+\,\Delta$
+//! (inductor, rotor, gas) stored energy $+$ hydraulic work delivered $+$ event losses
+//! $+$ residual, where the residual is integration error only.
+
+use dc_motor::{
+    DcMotor, DcMotorParams, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad,
+};
+use hybrid_ode::{
+    Crossing, EventAction, EventKind, InitialState, IntegratorConfig, TimeEvent, Trajectory,
+};
+use hydraulics::{
+    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, MuscleDemand, PressureSwitch, Supply,
+    SupplyParams,
+};
+use serde::{Deserialize, Serialize};
+use sim_core::{
+    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
+    Subsystem,
+};
+
+use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
+
+/// Supply voltage of the prototype robot (Table 3) \[V\].
+pub const TABLE3_VOLTAGE_V: f64 = 8.0;
+
+/// Index of the motor voltage in the external-input vector.
+pub const EXT_VOLTAGE: usize = 0;
+/// Index of the muscle demand flow in the external-input vector.
+pub const EXT_DEMAND: usize = 1;
+
+/// Mode entry: [`MotorSwitch`] code (1 on, 0 off).
+pub const MODE_MOTOR: usize = 0;
+/// Mode entry: number of demand step edges passed.
+pub const MODE_DEMAND: usize = 1;
+/// Mode entry: [`AccumulatorLimit`] code (0 normal, 1 empty, 2 full).
+pub const MODE_LIMIT: usize = 2;
+
+/// Guard: accumulator empty of liquid.
+pub const GUARD_EMPTY: usize = 0;
+/// Guard: accumulator full (gas at its minimum volume).
+pub const GUARD_FULL: usize = 1;
+/// Guard: pressure switch (intermittent operation; a constant 1 in continuous operation).
+pub const GUARD_SWITCH: usize = 2;
+
+/// How the pump is run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Operation {
+    /// Motor always on; the relief valve bypasses the surplus flow.
+    Continuous,
+    /// A pressure switch turns the motor on at $P_{low}$ and off at $P_{high}$.
+    Intermittent,
+}
+
+/// One rectangular step of muscle flow: `flow_m3_per_s` from `start_s` to `end_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemandStep {
+    /// Start \[s\], `≥ 0`.
+    pub start_s: f64,
+    /// End \[s\], `> start_s`.
+    pub end_s: f64,
+    /// Muscle flow drawn from the accumulator [m³/s], `≥ 0`.
+    pub flow_m3_per_s: f64,
+}
+
+/// A prescribed muscle-flow demand: non-overlapping steps in increasing time (0 elsewhere).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemandProfile {
+    /// The steps, sorted, not overlapping.
+    pub steps: Vec<DemandStep>,
+}
+
+impl DemandProfile {
+    /// No demand.
+    pub fn none() -> DemandProfile {
+        DemandProfile::default()
+    }
+
+    /// Volume `volume_m3` drawn at a constant flow over `[start_s, start_s + duration_s]`.
+    pub fn single(start_s: f64, duration_s: f64, volume_m3: f64) -> DemandProfile {
+        DemandProfile {
+            steps: vec![DemandStep {
+                start_s,
+                end_s: start_s + duration_s,
+                flow_m3_per_s: volume_m3 / duration_s,
+            }],
+        }
+    }
+
+    /// Total volume drawn [m³].
+    pub fn volume_m3(&self) -> f64 {
+        self.steps
+            .iter()
+            .map(|s| (s.end_s - s.start_s) * s.flow_m3_per_s)
+            .sum()
+    }
+
+    /// Demand at time `t_s` (steps are closed on the left) [m³/s].
+    pub fn flow_at_m3_per_s(&self, t_s: f64) -> f64 {
+        self.steps
+            .iter()
+            .find(|s| s.start_s <= t_s && t_s < s.end_s)
+            .map_or(0.0, |s| s.flow_m3_per_s)
+    }
+
+    /// Checks the steps.
+    ///
+    /// # Errors
+    /// [`ParamError::OutOfRange`] naming `start_s`, `end_s` or `flow_m3_per_s` for a negative
+    /// or non-finite number, an empty step or a step that starts before the previous one ends.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let mut previous_end = 0.0;
+        for s in &self.steps {
+            sim_core::validate::in_closed("start_s", s.start_s, previous_end, f64::MAX)?;
+            sim_core::validate::finite("end_s", s.end_s)?;
+            if s.end_s <= s.start_s {
+                return Err(ParamError::OutOfRange {
+                    name: "end_s",
+                    value: s.end_s,
+                    range: Range {
+                        min: Bound::Exclusive(s.start_s),
+                        max: Bound::Unbounded,
+                    },
+                });
+            }
+            sim_core::validate::non_negative("flow_m3_per_s", s.flow_m3_per_s)?;
+            previous_end = s.end_s;
+        }
+        Ok(())
+    }
+
+    /// Step edges `(time, flow from then on)`, in order.
+    fn edges(&self) -> Vec<(f64, f64)> {
+        let mut edges: Vec<(f64, f64)> = Vec::with_capacity(2 * self.steps.len());
+        for s in &self.steps {
+            match edges.last_mut() {
+                Some(last) if last.0 == s.start_s => last.1 = s.flow_m3_per_s,
+                _ => edges.push((s.start_s, s.flow_m3_per_s)),
+            }
+            edges.push((s.end_s, 0.0));
+        }
+        edges
+    }
+}
+
+/// Everything a supply run needs: the two parameter files' contents, the voltage, the operation
+/// and the demand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupplyScenarioParams {
+    /// Motor (`data/params/table3_motor.json`).
+    pub motor: DcMotorParams,
+    /// Pump, accumulator, relief, line and switch (`data/params/table3_supply.json`).
+    pub supply: SupplyParams,
+    /// Supply voltage applied while the motor is on \[V\] (Table 3: 8 V).
+    pub voltage_v: f64,
+    /// Continuous or intermittent pumping.
+    pub operation: Operation,
+    /// The muscle-flow demand.
+    pub demand: DemandProfile,
+    /// Accumulator gauge pressure at `t = 0` \[Pa\]; `None`: the charge point (Table 3:
+    /// 689 kPa at 50 % gas). The motor always starts from rest (`I = ω = 0`, Table 1).
+    pub initial_gauge_pressure_pa: Option<f64>,
+}
+
+impl SupplyScenarioParams {
+    /// Parameters from the contents of a motor and a supply parameter file, with no demand,
+    /// the charge point as initial state and continuous operation at `voltage_v`.
+    ///
+    /// # Errors
+    /// [`ParamError::Parse`] from either file.
+    pub fn from_json(
+        motor_json: &str,
+        supply_json: &str,
+        voltage_v: f64,
+    ) -> Result<SupplyScenarioParams, ParamError> {
+        Ok(SupplyScenarioParams {
+            motor: DcMotorParams::from_json(motor_json)?,
+            supply: SupplyParams::from_json(supply_json)?,
+            voltage_v,
+            operation: Operation::Continuous,
+            demand: DemandProfile::none(),
+            initial_gauge_pressure_pa: None,
+        })
+    }
+}
+
+/// The block ids of the supply assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SupplyBlocks {
+    /// DC motor (`"motor"`).
+    pub motor: BlockId,
+    /// Pump (`"pump"`).
+    pub pump: BlockId,
+    /// Accumulator (`"accumulator"`).
+    pub accumulator: BlockId,
+    /// Relief valve (`"relief"`).
+    pub relief: BlockId,
+    /// Flow junction at the accumulator node (`"junction"`).
+    pub junction: BlockId,
+    /// Muscle demand through the supply line (`"demand"`).
+    pub demand: BlockId,
+    /// Loss meter (`"meter"`).
+    pub meter: BlockId,
+}
+
+/// The discrete logic of a supply run (see the module docs).
+#[derive(Debug, Clone)]
+pub struct SupplyScenario {
+    operation: Operation,
+    voltage_v: f64,
+    edges: Vec<(f64, f64)>,
+    switch: PressureSwitch,
+    accumulator: Accumulator,
+    gas_index: usize,
+    initial_gauge_pressure_pa: f64,
+}
+
+impl SupplyScenario {
+    fn motor_state(mode: &[i32]) -> MotorSwitch {
+        MotorSwitch::from_code(mode[MODE_MOTOR]).unwrap_or(MotorSwitch::Off)
+    }
+
+    /// Demand in the mode's segment [m³/s].
+    pub fn demand_m3_per_s(&self, mode: &[i32]) -> f64 {
+        let passed = usize::try_from(mode[MODE_DEMAND]).unwrap_or(0);
+        passed
+            .checked_sub(1)
+            .and_then(|k| self.edges.get(k))
+            .map_or(0.0, |e| e.1)
+    }
+
+    /// Motor voltage in the mode \[V\].
+    pub fn voltage_v(&self, mode: &[i32]) -> f64 {
+        self.switch
+            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
+    }
+
+    /// The pump operation.
+    pub fn operation(&self) -> Operation {
+        self.operation
+    }
+}
+
+impl Scenario for SupplyScenario {
+    fn initial_mode(&self) -> Vec<i32> {
+        let motor = match self.operation {
+            Operation::Continuous => MotorSwitch::On,
+            Operation::Intermittent => self.switch.initial_state(self.initial_gauge_pressure_pa),
+        };
+        let passed = self.edges.iter().filter(|e| e.0 <= 0.0).count();
+        vec![
+            motor.code(),
+            i32::try_from(passed).unwrap_or(i32::MAX),
+            AccumulatorLimit::Normal.code(),
+        ]
+    }
+
+    fn external_inputs(&self, _t_s: f64, mode: &[i32], external: &mut [f64]) {
+        external[EXT_VOLTAGE] = self.voltage_v(mode);
+        external[EXT_DEMAND] = self.demand_m3_per_s(mode);
+    }
+
+    fn n_guards(&self) -> usize {
+        3
+    }
+
+    fn guards(
+        &self,
+        _assembly: &Assembly,
+        _t_s: f64,
+        x: &[f64],
+        mode: &[i32],
+        g: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let v_g = x[self.gas_index];
+        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
+        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
+        g[GUARD_SWITCH] = match self.operation {
+            Operation::Continuous => 1.0,
+            Operation::Intermittent => self.switch.guard_pa(
+                Self::motor_state(mode),
+                self.accumulator.gauge_pressure_pa(v_g)?,
+            ),
+        };
+        Ok(())
+    }
+
+    fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing {
+        Crossing::Falling
+    }
+
+    fn next_time_event(&self, t_s: f64, mode: &[i32]) -> Option<TimeEvent> {
+        let k = usize::try_from(mode[MODE_DEMAND]).ok()?;
+        let (t, _) = *self.edges.get(k)?;
+        (t > t_s).then_some(TimeEvent { t_s: t, id: k })
+    }
+
+    fn reset(
+        &self,
+        _assembly: &Assembly,
+        event: EventKind,
+        _t_s: f64,
+        _x: &mut [f64],
+        mode: &mut [i32],
+    ) -> Result<EventAction, EvalError> {
+        match event {
+            EventKind::Time(k) => {
+                mode[MODE_DEMAND] = i32::try_from(k + 1).unwrap_or(i32::MAX);
+                Ok(EventAction::Continue)
+            }
+            EventKind::Guard(GUARD_EMPTY) => {
+                mode[MODE_LIMIT] = AccumulatorLimit::Empty.code();
+                Ok(EventAction::Stop)
+            }
+            EventKind::Guard(GUARD_FULL) => {
+                mode[MODE_LIMIT] = AccumulatorLimit::Full.code();
+                Ok(EventAction::Stop)
+            }
+            EventKind::Guard(_) => {
+                // Toggle rather than re-test the pressure: the root is located only to the
+                // tolerance, so `next_state` could see a pressure a hair inside the band.
+                let next = match Self::motor_state(mode) {
+                    MotorSwitch::On => MotorSwitch::Off,
+                    MotorSwitch::Off => MotorSwitch::On,
+                };
+                mode[MODE_MOTOR] = next.code();
+                Ok(EventAction::Continue)
+            }
+        }
+    }
+}
+
+const METER_STATES: &[Signal] = &[
+    Signal::new("copper_loss", "J"),
+    Signal::new("viscous_loss", "J"),
+    Signal::new("coulomb_loss", "J"),
+    Signal::new("hydraulic_work", "J"),
+];
+const METER_INPUTS: &[Signal] = &[
+    Signal::new("armature_current", "A"),
+    Signal::new("shaft_speed", "rad/s"),
+    Signal::new("inlet_gauge_pressure", "Pa"),
+    Signal::new("muscle_flow", "m^3/s"),
+];
+
+/// Integrates the motor's named losses and the hydraulic work delivered at the muscle inlet
+/// (states in J). A measurement: it stores and converts no energy (its ledger entry is zero).
+#[derive(Debug, Clone)]
+struct SupplyMeter {
+    motor: DcMotor,
+}
+
+impl SupplyMeter {
+    fn check(u: &[f64]) -> Result<(), EvalError> {
+        for (k, v) in u.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(EvalError::OutOfDomain {
+                    subsystem: "supply_meter",
+                    quantity: METER_INPUTS[k].name,
+                    value: *v,
+                    range: Range {
+                        min: Bound::Unbounded,
+                        max: Bound::Unbounded,
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Subsystem for SupplyMeter {
+    fn name(&self) -> &'static str {
+        "supply_meter"
+    }
+    fn states(&self) -> &'static [Signal] {
+        METER_STATES
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        METER_INPUTS
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn initial_state(&self, x0: &mut [f64]) {
+        x0.fill(0.0);
+    }
+    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+        Self::check(u)
+    }
+    fn eval_derivatives(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        dxdt: &mut [f64],
+    ) -> Result<(), EvalError> {
+        Self::check(u)?;
+        let losses = self.motor.losses(u[0], u[1]);
+        dxdt[0] = losses.copper_w;
+        dxdt[1] = losses.viscous_w;
+        dxdt[2] = losses.coulomb_w;
+        dxdt[3] = u[2] * u[3];
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        jac: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        Self::check(u)?;
+        let p = self.motor.params();
+        let (tc, ws) = (
+            p.coulomb_friction_torque_n_m,
+            p.friction_regularisation_speed_rad_per_s,
+        );
+        let w = u[1];
+        jac.df_du(0, 0, 2.0 * u[0] * p.armature_resistance_ohm);
+        jac.df_du(1, 1, 2.0 * p.viscous_friction_n_m_s_per_rad * w);
+        jac.df_du(
+            2,
+            1,
+            coulomb_friction_n_m(tc, w, ws) + w * coulomb_friction_slope_n_m_s_per_rad(tc, w, ws),
+        );
+        jac.df_du(3, 2, u[3]);
+        jac.df_du(3, 3, u[2]);
+        Ok(())
+    }
+}
+
+impl EnergyAccounting for SupplyMeter {
+    fn stored_energy_j(&self, _x: &[f64]) -> f64 {
+        0.0
+    }
+    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+        Self::check(u)?;
+        Ok(PowerFlows::default())
+    }
+}
+
+/// Why a supply run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum SupplyOutcome {
+    /// The run reached its end time.
+    Completed,
+    /// The accumulator ran out of liquid at `t_s`; the run stopped there.
+    AccumulatorEmpty {
+        /// When \[s\].
+        t_s: f64,
+    },
+    /// The gas reached its minimum volume at `t_s`; the run stopped there.
+    AccumulatorFull {
+        /// When \[s\].
+        t_s: f64,
+    },
+}
+
+/// The supply's energy balance over a run, every term by name \[J\].
+///
+/// `electrical_input_j = copper + viscous + coulomb + pump + relief + line loss + line kinetic
+/// flux + inductor + rotor + gas stored change + hydraulic work delivered + event losses +
+/// residual_j`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SupplyLedger {
+    /// Electrical energy into the motor $\int V I\,dt$.
+    pub electrical_input_j: f64,
+    /// Copper loss $\int I^2 R\,dt$.
+    pub copper_loss_j: f64,
+    /// Viscous friction loss $\int B_m \omega^2 dt$.
+    pub viscous_loss_j: f64,
+    /// Coulomb friction loss $\int \tau_c(\omega)\,\omega\,dt$.
+    pub coulomb_loss_j: f64,
+    /// Pump losses (0 for the ideal pump).
+    pub pump_loss_j: f64,
+    /// Relief (bypass) loss $\int P_{acc} Q_r\,dt$.
+    pub relief_loss_j: f64,
+    /// Line loss $\int \rho g h_l Q_m\,dt$ (eq. 19).
+    pub line_loss_j: f64,
+    /// Kinetic-energy flux into the muscle (the Bernoulli terms of eq. 18).
+    pub line_kinetic_flux_j: f64,
+    /// Change of the inductor's energy $\tfrac12 L I^2$.
+    pub inductor_stored_change_j: f64,
+    /// Change of the rotor's kinetic energy $\tfrac12 J \omega^2$.
+    pub rotor_stored_change_j: f64,
+    /// Change of the accumulator's stored (gas) energy.
+    pub gas_stored_change_j: f64,
+    /// Hydraulic work delivered at the muscle inlet $\int P_{app} Q_m\,dt$.
+    pub hydraulic_work_delivered_j: f64,
+    /// Energy removed by resets (0 here: no reset changes the state).
+    pub event_loss_j: f64,
+    /// What the terms leave unexplained (integration error).
+    pub residual_j: f64,
+    /// The generic per-block ledger it was built from.
+    pub blocks: Vec<LedgerEntry>,
+}
+
+impl SupplyLedger {
+    /// `|residual| / electrical input` (0 when nothing flowed in).
+    pub fn relative_residual(&self) -> f64 {
+        if self.electrical_input_j == 0.0 {
+            0.0
+        } else {
+            (self.residual_j / self.electrical_input_j).abs()
+        }
+    }
+
+    /// The named terms on the right-hand side of the balance, in the order of the struct.
+    pub fn terms(&self) -> [(&'static str, f64); 13] {
+        [
+            ("copper_loss", self.copper_loss_j),
+            ("viscous_loss", self.viscous_loss_j),
+            ("coulomb_loss", self.coulomb_loss_j),
+            ("pump_loss", self.pump_loss_j),
+            ("relief_loss", self.relief_loss_j),
+            ("line_loss", self.line_loss_j),
+            ("line_kinetic_flux", self.line_kinetic_flux_j),
+            ("inductor_stored_change", self.inductor_stored_change_j),
+            ("rotor_stored_change", self.rotor_stored_change_j),
+            ("gas_stored_change", self.gas_stored_change_j),
+            ("hydraulic_work_delivered", self.hydraulic_work_delivered_j),
+            ("event_loss", self.event_loss_j),
+            ("residual", self.residual_j),
+        ]
+    }
+
+    /// A plain-text report: one `name = value J` line per term.
+    pub fn report(&self) -> String {
+        let mut s = format!("electrical_input = {:e} J\n", self.electrical_input_j);
+        for (name, v) in self.terms() {
+            s.push_str(&format!("  {name} = {v:e} J\n"));
+        }
+        s.push_str(&format!(
+            "relative residual = {:e}\n",
+            self.relative_residual()
+        ));
+        s
+    }
+}
+
+/// Signals of the supply at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SupplyPoint {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// Motor voltage \[V\].
+    pub voltage_v: f64,
+    /// Armature current \[A\].
+    pub armature_current_a: f64,
+    /// Shaft speed [rad/s].
+    pub shaft_speed_rad_per_s: f64,
+    /// Accumulator gauge pressure \[Pa\].
+    pub accumulator_gauge_pressure_pa: f64,
+    /// Accumulator gas volume [m³].
+    pub gas_volume_m3: f64,
+    /// Pump flow [m³/s].
+    pub pump_flow_m3_per_s: f64,
+    /// Relief flow to the tank [m³/s].
+    pub relief_flow_m3_per_s: f64,
+    /// Muscle demand [m³/s].
+    pub demand_flow_m3_per_s: f64,
+    /// Muscle inlet gauge pressure $P_{app}$ \[Pa\].
+    pub inlet_gauge_pressure_pa: f64,
+}
+
+/// A supply run: the trajectory, its ledger and how it ended.
+#[derive(Debug, Clone)]
+pub struct SupplyRun {
+    /// The coupled trajectory (states: the assembly's, then the ledger's).
+    pub trajectory: Trajectory,
+    /// The energy balance from the start to the end of the run.
+    pub ledger: SupplyLedger,
+    /// Why the run ended.
+    pub outcome: SupplyOutcome,
+}
+
+/// The assembled supply and its scenario. Build it with [`SupplyModel::new`].
+pub struct SupplyModel {
+    assembly: Assembly,
+    scenario: SupplyScenario,
+    blocks: SupplyBlocks,
+    motor: DcMotor,
+    supply: Supply,
+    initial_gas_volume_m3: f64,
+}
+
+impl SupplyModel {
+    /// Validates the parameters and assembles the supply (see the module docs for the wiring).
+    ///
+    /// # Errors
+    /// [`SimError::Param`] for invalid motor, supply or demand parameters, a non-positive or
+    /// non-finite voltage, or an initial pressure outside the accumulator's limits (named
+    /// `initial_gauge_pressure_pa`); [`SimError::Build`] if the wiring is rejected.
+    pub fn new(params: &SupplyScenarioParams) -> Result<SupplyModel, SimError> {
+        let motor = DcMotor::new(params.motor.clone())?;
+        let supply = Supply::new(params.supply.clone())?;
+        params.demand.validate()?;
+        sim_core::validate::positive("voltage_v", params.voltage_v)?;
+        let acc = supply.accumulator();
+        let initial_gas_volume_m3 = match params.initial_gauge_pressure_pa {
+            None => acc.params().precharge_gas_volume_m3,
+            Some(p) => {
+                let (lo, hi) = (
+                    acc.gauge_pressure_pa(acc.params().total_volume_m3)?,
+                    acc.gauge_pressure_pa(acc.params().min_gas_volume_m3)?,
+                );
+                sim_core::validate::in_open("initial_gauge_pressure_pa", p, lo, hi)?;
+                acc.gas_volume_at_m3(p)?
+            }
+        };
+        let initial_gauge_pressure_pa = acc.gauge_pressure_pa(initial_gas_volume_m3)?;
+
+        let mut b = AssemblyBuilder::new();
+        let blocks = SupplyBlocks {
+            motor: b.add("motor", motor.clone()),
+            pump: b.add("pump", supply.pump().clone()),
+            accumulator: b.add("accumulator", acc.clone()),
+            relief: b.add("relief", supply.relief().clone()),
+            junction: b.add("junction", FlowJunction),
+            demand: b.add("demand", MuscleDemand::new(supply.line().clone())),
+            meter: b.add(
+                "meter",
+                SupplyMeter {
+                    motor: motor.clone(),
+                },
+            ),
+        };
+        let SupplyBlocks {
+            motor: m,
+            pump,
+            accumulator: a,
+            relief,
+            junction: j,
+            demand: d,
+            meter,
+        } = blocks;
+        b.external(m, "voltage");
+        b.external(d, "demand_flow");
+        b.connect(m, "shaft_speed", pump, "shaft_speed");
+        b.connect(pump, "shaft_torque", m, "load_torque");
+        b.connect(a, "gauge_pressure", pump, "pressure_rise");
+        b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
+        b.connect(a, "gauge_pressure", d, "accumulator_gauge_pressure");
+        b.connect(pump, "flow", j, "inflow");
+        b.connect(pump, "flow", d, "pump_flow");
+        b.connect(relief, "relief_flow", j, "outflow");
+        b.connect(d, "flow", j, "outflow");
+        b.connect(j, "net_inflow", a, "net_inflow");
+        b.connect(m, "armature_current", meter, "armature_current");
+        b.connect(m, "shaft_speed", meter, "shaft_speed");
+        b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
+        b.connect(d, "flow", meter, "muscle_flow");
+        let assembly = b.build()?;
+
+        let scenario = SupplyScenario {
+            operation: params.operation,
+            voltage_v: params.voltage_v,
+            edges: params.demand.edges(),
+            switch: supply.pressure_switch().clone(),
+            accumulator: acc.clone(),
+            gas_index: assembly.state_index(blocks.accumulator, 0),
+            initial_gauge_pressure_pa,
+        };
+        Ok(SupplyModel {
+            assembly,
+            scenario,
+            blocks,
+            motor,
+            supply,
+            initial_gas_volume_m3,
+        })
+    }
+
+    /// The assembly (continuous part).
+    pub fn assembly(&self) -> &Assembly {
+        &self.assembly
+    }
+    /// The scenario (discrete part).
+    pub fn scenario(&self) -> &SupplyScenario {
+        &self.scenario
+    }
+    /// The block ids.
+    pub fn blocks(&self) -> SupplyBlocks {
+        self.blocks
+    }
+    /// The validated motor.
+    pub fn motor(&self) -> &DcMotor {
+        &self.motor
+    }
+    /// The validated supply components.
+    pub fn supply(&self) -> &Supply {
+        &self.supply
+    }
+
+    /// The hybrid system the integrator sees.
+    pub fn coupled(&self) -> Coupled<'_, SupplyScenario> {
+        Coupled::new(&self.assembly, &self.scenario)
+    }
+
+    /// Global index of the accumulator's gas volume in the state vector.
+    pub fn gas_volume_index(&self) -> usize {
+        self.assembly.state_index(self.blocks.accumulator, 0)
+    }
+
+    /// Global indices of the armature current and the shaft speed.
+    pub fn motor_indices(&self) -> (usize, usize) {
+        (
+            self.assembly.state_index(self.blocks.motor, 0),
+            self.assembly.state_index(self.blocks.motor, 1),
+        )
+    }
+
+    /// The start of a run: motor at rest, accumulator at the initial pressure, zero ledger.
+    pub fn initial_state(&self) -> InitialState {
+        let mut start = self.coupled().initial_state();
+        start.x[self.gas_volume_index()] = self.initial_gas_volume_m3;
+        start
+    }
+
+    /// BDF with relative tolerance `rtol` and absolute tolerances `rtol` times each state's
+    /// scale (1 A, 500 rad/s, the charge gas volume, 1 J for the meters and the ledger).
+    pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
+        let mut model = vec![rtol; self.assembly.n_states()];
+        let (i, w) = self.motor_indices();
+        model[i] = rtol;
+        model[w] = rtol * 500.0;
+        model[self.gas_volume_index()] =
+            rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
+        let coupled = self.coupled();
+        IntegratorConfig::new(rtol, coupled.atol(&model, rtol))
+    }
+
+    /// Integrates from [`SupplyModel::initial_state`] to `t_end_s`, sampling at
+    /// `output_times_s`, and builds the ledger of the run.
+    ///
+    /// # Errors
+    /// [`SimError::Integration`] if the integrator fails; an accumulator limit is not an error
+    /// (see [`SupplyOutcome`]).
+    pub fn run(
+        &self,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<SupplyRun, SimError> {
+        let start = self.initial_state();
+        let coupled = self.coupled();
+        let trajectory = hybrid_ode::integrate(&coupled, &start, t_end_s, output_times_s, config)
+            .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let ledger = self.ledger(&start.x, &trajectory.final_x);
+        let outcome = match AccumulatorLimit::from_code(trajectory.final_mode[MODE_LIMIT]) {
+            Some(AccumulatorLimit::Empty) => SupplyOutcome::AccumulatorEmpty {
+                t_s: trajectory.final_t_s,
+            },
+            Some(AccumulatorLimit::Full) => SupplyOutcome::AccumulatorFull {
+                t_s: trajectory.final_t_s,
+            },
+            _ => SupplyOutcome::Completed,
+        };
+        Ok(SupplyRun {
+            trajectory,
+            ledger,
+            outcome,
+        })
+    }
+
+    /// The named ledger between two full coupled states (assembly states, then ledger states).
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> SupplyLedger {
+        let blocks = self.coupled().ledger(x_start, x_end);
+        let b = &self.blocks;
+        let entry = |id: BlockId| &blocks[id.0];
+        let meter = |k: usize| {
+            let idx = self.assembly.state_index(b.meter, k);
+            x_end[idx] - x_start[idx]
+        };
+        let (i, w) = self.motor_indices();
+        let p = self.motor.params();
+        let half_l = 0.5 * p.armature_inductance_h;
+        let half_j = 0.5 * p.rotor_inertia_kg_m2;
+        let hydraulic_work = meter(3);
+        let mut ledger = SupplyLedger {
+            electrical_input_j: entry(b.motor).input_j,
+            copper_loss_j: meter(0),
+            viscous_loss_j: meter(1),
+            coulomb_loss_j: meter(2),
+            pump_loss_j: entry(b.pump).dissipated_j,
+            relief_loss_j: entry(b.relief).dissipated_j,
+            line_loss_j: entry(b.demand).dissipated_j,
+            line_kinetic_flux_j: entry(b.demand).output_j - hydraulic_work,
+            inductor_stored_change_j: half_l * (x_end[i] * x_end[i] - x_start[i] * x_start[i]),
+            rotor_stored_change_j: half_j * (x_end[w] * x_end[w] - x_start[w] * x_start[w]),
+            gas_stored_change_j: entry(b.accumulator).stored_change_j,
+            hydraulic_work_delivered_j: hydraulic_work,
+            event_loss_j: blocks.iter().map(|e| e.event_loss_j).sum(),
+            residual_j: 0.0,
+            blocks: Vec::new(),
+        };
+        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
+        ledger.residual_j = ledger.electrical_input_j - explained;
+        ledger.blocks = blocks;
+        ledger
+    }
+
+    /// The supply's signals at `(t_s, x, mode)` (`x` a full coupled state or the assembly's).
+    ///
+    /// # Errors
+    /// An [`EvalError`] from a block.
+    pub fn point(&self, t_s: f64, x: &[f64], mode: &[i32]) -> Result<SupplyPoint, EvalError> {
+        let n = self.assembly.n_states();
+        let x = &x[..n];
+        let mut ext = [0.0; 2];
+        self.scenario.external_inputs(t_s, mode, &mut ext);
+        let b = &self.blocks;
+        let out = |block: BlockId, k: usize| self.assembly.output(t_s, x, &ext, block, k);
+        let (i, w) = self.motor_indices();
+        Ok(SupplyPoint {
+            t_s,
+            voltage_v: ext[EXT_VOLTAGE],
+            armature_current_a: x[i],
+            shaft_speed_rad_per_s: x[w],
+            accumulator_gauge_pressure_pa: out(b.accumulator, 0)?,
+            gas_volume_m3: x[self.gas_volume_index()],
+            pump_flow_m3_per_s: out(b.pump, 0)?,
+            relief_flow_m3_per_s: out(b.relief, 0)?,
+            demand_flow_m3_per_s: ext[EXT_DEMAND],
+            inlet_gauge_pressure_pa: out(b.demand, 1)?,
+        })
+    }
+}
