@@ -579,7 +579,7 @@ impl Assembly {
         Ok(s.y[b.output_offset + output])
     }
 
-    /// Stored energy of each block at `x` [J], in block order.
+    /// Stored energy of each block at `x` \[J\], in block order.
     pub fn stored_energy_j(&self, x: &[f64]) -> Vec<f64> {
         self.blocks
             .iter()

@@ -151,7 +151,7 @@ impl<'a, S: Scenario> Coupled<'a, S> {
     }
 }
 
-/// Energy balance of one block over a run [J].
+/// Energy balance of one block over a run \[J\].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LedgerEntry {
     /// Block instance name.

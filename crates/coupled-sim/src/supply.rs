@@ -160,7 +160,7 @@ impl DemandProfile {
         }
     }
 
-    /// Total volume drawn [m³].
+    /// Total volume drawn \[m³\].
     pub fn volume_m3(&self) -> f64 {
         self.steps
             .iter()
@@ -626,7 +626,7 @@ pub struct SupplyPoint {
     pub shaft_speed_rad_per_s: f64,
     /// Accumulator gauge pressure \[Pa\].
     pub accumulator_gauge_pressure_pa: f64,
-    /// Accumulator gas volume [m³].
+    /// Accumulator gas volume \[m³\].
     pub gas_volume_m3: f64,
     /// Pump flow [m³/s].
     pub pump_flow_m3_per_s: f64,
