@@ -1,4 +1,5 @@
-//! Chapter II figures: the climbing robot's muscle (quasi-static actuator efficiency).
+//! Chapter II figures: the climbing robot's muscle (quasi-static actuator efficiency) and its
+//! electrohydraulic supply (motor start-up transient).
 
 use fam_model::{Fam, FamParams, ForceLawParams, QuasiStaticActuator, QuasiStaticRegime};
 use sim_core::{Signal, units};
@@ -166,5 +167,161 @@ fn efficiency_curves(
         free_strain_rises: rises(|s| s.1),
         peak_falls: falls(|s| s.2),
         peak_rises: rises(|s| s.2),
+    })
+}
+
+/// Fig. 5: motor current from switch-on (start-up spike, then steady) at 8 V against the
+/// charged accumulator: the coupled supply of `coupled_sim::supply` in continuous operation
+/// (Table 3 motor and supply), with speed and accumulator pressure alongside. Model trace only:
+/// the dissertation's measured curve is not in the seed.
+pub(crate) fn fig05(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    use coupled_sim::supply::{
+        DemandProfile, Operation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
+    };
+
+    let motor: dc_motor::DcMotorParams = load_params(ctx, "motor", "table3_motor.json")?;
+    let supply: hydraulics::SupplyParams = load_params(ctx, "supply", "table3_supply.json")?;
+    let params = SupplyScenarioParams {
+        motor,
+        supply,
+        voltage_v: TABLE3_VOLTAGE_V,
+        operation: Operation::Continuous,
+        demand: DemandProfile::none(),
+        initial_gauge_pressure_pa: None,
+    };
+    let t_end_s = 0.5;
+    ctx.input("scenario", &params)?;
+    ctx.input("t_end_s", &t_end_s)?;
+    let model = SupplyModel::new(&params).map_err(XtaskError::model)?;
+    let config = model.default_config(1e-8);
+    ctx.input("solver", &config)?;
+    // Dense near the spike (the electrical and mechanical time constants are 0.25 and
+    // 1.45 ms), coarser while the relief settles.
+    let (dt_spike, dt_mid, dt_tail): (f64, f64, f64) =
+        ctx.resolution((1e-4, 2e-3, 2.5e-2), (1e-5, 2.5e-4, 2.5e-3));
+    let mut times: Vec<f64> = Vec::new();
+    for (t0, t1, dt) in [
+        (0.0, 5e-3, dt_spike),
+        (5e-3, 5e-2, dt_mid),
+        (5e-2, t_end_s, dt_tail),
+    ] {
+        let n = ((t1 - t0) / dt).round() as usize;
+        times.extend((0..n).map(|k| t0 + (t1 - t0) * k as f64 / n as f64));
+    }
+    times.push(t_end_s);
+    let run = model
+        .run(t_end_s, &times, &config)
+        .map_err(XtaskError::model)?;
+    let trajectory = &run.trajectory;
+    ctx.stats("solver", &trajectory.stats)?;
+    let mut rows = Vec::with_capacity(trajectory.samples.len());
+    for s in &trajectory.samples {
+        let pt = model.point(s.t_s, &s.x, &s.mode)?;
+        rows.push([
+            s.t_s,
+            pt.armature_current_a,
+            pt.shaft_speed_rad_per_s,
+            pt.accumulator_gauge_pressure_pa,
+        ]);
+    }
+    ctx.table(
+        "startup",
+        &[
+            Signal::new("time", "s"),
+            Signal::new("current", "A"),
+            Signal::new("speed", "rad/s"),
+            Signal::new("accumulator_gauge_pressure", "Pa"),
+        ],
+        &rows,
+    )?;
+
+    let (peak_time, peak_current) =
+        rows.iter()
+            .map(|r| (r[0], r[1]))
+            .fold(
+                (0.0, f64::NEG_INFINITY),
+                |a, b| if b.1 > a.1 { b } else { a },
+            );
+    let last = rows.last().copied().unwrap_or_default();
+    let (settled_current, settled_speed, settled_pressure) = (last[1], last[2], last[3]);
+    // Settling: the last sample outside ±2 % of the final current.
+    let settling_time = rows
+        .iter()
+        .rev()
+        .find(|r| (r[1] - settled_current).abs() > 0.02 * settled_current.abs())
+        .map_or(0.0, |r| r[0]);
+    let m = model.motor();
+    let tau_pump =
+        params.supply.pump.displacement_m3_per_rev * settled_pressure / std::f64::consts::TAU;
+    let closed_form = m
+        .steady_state(TABLE3_VOLTAGE_V, tau_pump)
+        .map_err(XtaskError::model)?;
+    ctx.value("peak_current", "A", peak_current)?;
+    ctx.value("peak_current_time", "s", peak_time)?;
+    ctx.value("settled_current", "A", settled_current)?;
+    ctx.value("settled_speed", "rad/s", settled_speed)?;
+    ctx.value("settled_accumulator_gauge_pressure", "Pa", settled_pressure)?;
+    ctx.value("settling_time_current_2pct", "s", settling_time)?;
+    ctx.value(
+        "closed_form_current_at_settled_pressure",
+        "A",
+        closed_form.armature_current_a,
+    )?;
+    ctx.value(
+        "closed_form_speed_at_settled_pressure",
+        "rad/s",
+        closed_form.shaft_speed_rad_per_s,
+    )?;
+    ctx.value(
+        "stall_current",
+        "A",
+        TABLE3_VOLTAGE_V / m.params().armature_resistance_ohm,
+    )?;
+    let ledger = &run.ledger;
+    ctx.value("ledger_electrical_input", "J", ledger.electrical_input_j)?;
+    for (name, value) in ledger.terms() {
+        ctx.value(&format!("ledger_{name}"), "J", value)?;
+    }
+    ctx.value("ledger_relative_residual", "-", ledger.relative_residual())?;
+    ctx.note(
+        "model trace; the measured curve is not available in the seed (dissertation Fig. 5 \
+         compares it with an experiment)",
+    );
+    ctx.note(
+        "scenario: switch closes at t = 0 with I = 0, w = 0 (Table 1); 8 V; continuous \
+         operation, the relief valve (set 689 kPa, 6.89 kPa regulation range) bypasses the pump \
+         flow; accumulator at its charge point (689 kPa gauge, 50 % gas); no muscle demand (the \
+         valve timing of the experiment is not known, so the first climbing step is left out)",
+    );
+    ctx.note(
+        "pressures: data/params/table3_supply.json reads 689 kPa as gauge with the gas law in \
+         absolute pressure (p_atm = 101325 Pa); the literal eq. 17 on gauge numbers \
+         (table3_supply_literal_eq17.json) is not used here",
+    );
+    ctx.note(
+        "Coulomb friction 6.36e-3 N*m derived from the Table 3 no-load current (gap 7); ideal \
+         pump loaded by the accumulator pressure from the first instant (P D / 2 pi = 2.52e-3 \
+         N*m); the peak stays below the stall current V/R because the rotor accelerates within \
+         the electrical time constant",
+    );
+    ctx.claim(Claim {
+        id: "T3",
+        text: "the predicted motor current matches the measured start-up spike and the final \
+               steady-state current",
+        dissertation_value: None,
+        model_value: Some(peak_current),
+        unit: "A",
+        criterion: format!(
+            "the measured curve is not in the seed, so there is nothing to compare; the model's \
+             peak current (model_value) is {peak_current:.4} A at {:.3} ms and it settles to \
+             {settled_current:.4} A at {settled_speed:.2} rad/s (closed form at the settled \
+             pressure: {:.4} A)",
+            peak_time * 1e3,
+            closed_form.armature_current_a
+        ),
+        verdict: Verdict::NotCheckable,
+        calibrated: false,
+        basis: "Table 3 motor and supply (data/params/table3_motor.json, table3_supply.json); \
+                Coulomb friction and accumulator size assumed",
     })
 }

@@ -128,13 +128,6 @@ impl FigureCtx {
     ///
     /// # Errors
     /// As [`FigureCtx::input`].
-    #[cfg_attr(
-        not(test),
-        expect(
-            dead_code,
-            reason = "first caller: the simulation figures of the supply issue"
-        )
-    )]
     pub(crate) fn stats(&mut self, name: &str, value: &impl Serialize) -> Result<(), XtaskError> {
         let json = to_json(name, value)?;
         insert_once(&mut self.entry.stats, "stats", name, json)

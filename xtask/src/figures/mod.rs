@@ -104,6 +104,11 @@ pub(crate) struct Figure {
 /// [`validate_registry`] and a test). Adding a figure is one line here plus one `fn`.
 pub(crate) const ALL: &[Figure] = &[
     Figure {
+        id: "fig05",
+        caption: "Motor current, speed and accumulator pressure from switch-on at 8 V against the charged accumulator (start-up spike and settling; model trace; the measured curve is not available in the seed)",
+        run: ch2::fig05,
+    },
+    Figure {
         id: "fig08",
         caption: "Quasi-static actuator efficiency vs. contraction for initial braid angles of 5-40 deg: ideal and non-ideal FAM (Table 3 muscle, 689 kPa)",
         run: ch2::fig08,
