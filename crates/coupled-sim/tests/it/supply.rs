@@ -292,6 +292,27 @@ fn emptying_the_accumulator_stops_the_run_with_a_flag() {
 }
 
 #[test]
+fn literal_eq17_file_runs_and_keeps_gauge_p_v_constant() {
+    let literal = include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/params/table3_supply_literal_eq17.json"
+    ));
+    let mut params =
+        SupplyScenarioParams::from_json(MOTOR_JSON, literal, TABLE3_VOLTAGE_V).unwrap();
+    params.demand = DemandProfile::single(0.2, 0.3, 1e-6);
+    let (model, run) = run(&params, 0.6, 60);
+    assert_eq!(run.outcome, SupplyOutcome::Completed);
+    let acc = &params.supply.accumulator;
+    assert_eq!(acc.atmospheric_pressure_pa, 0.0);
+    let pv0 = acc.precharge_gauge_pressure_pa * acc.precharge_gas_volume_m3;
+    for s in &run.trajectory.samples {
+        let pv = gauge_pressure(&model, &s.x) * s.x[model.gas_volume_index()];
+        assert!((pv / pv0 - 1.0).abs() < 1e-12);
+    }
+    assert_ledger_closes(&run, 1e-6);
+}
+
+#[test]
 fn assembled_jacobian_matches_central_differences() {
     let params = table3_params();
     let model = SupplyModel::new(&params).unwrap();
@@ -354,7 +375,7 @@ proptest! {
     #[test]
     fn ledger_closes_over_random_valid_parameters(
         motor in proptest::collection::vec(around(), 7),
-        hydraulic in proptest::collection::vec(around(), 6),
+        hydraulic in proptest::collection::vec(around(), 7),
         demand_volume_m3 in 1e-6..4e-6f64,
         demand_start_s in 0.05..0.5f64,
         intermittent in any::<bool>(),
@@ -376,6 +397,13 @@ proptest! {
         s.relief.regulation_range_pa *= hydraulic[3];
         s.relief.max_area_m2 *= hydraulic[4];
         s.line.loss_coefficient *= hydraulic[5];
+        // Operating pressure: charge, relief set point and switch band scale together.
+        let p_op = s.accumulator.precharge_gauge_pressure_pa * hydraulic[6];
+        s.accumulator.precharge_gauge_pressure_pa = p_op;
+        s.relief.set_gauge_pressure_pa = p_op;
+        s.relief.regulation_range_pa *= hydraulic[6];
+        s.pressure_switch.low_gauge_pressure_pa = 0.9 * p_op;
+        s.pressure_switch.high_gauge_pressure_pa = p_op;
         // Valid: the relief's rated flow exceeds the pump flow at the no-load speed.
         let model = SupplyModel::new(&p).unwrap();
         let mp = &p.motor;
@@ -383,10 +411,10 @@ proptest! {
         let max_pump_flow = p.supply.pump.displacement_m3_per_rev * no_load_speed / TAU;
         prop_assume!(model.supply().relief().rated_flow_m3_per_s() > max_pump_flow);
         if intermittent {
-            // Off at the start; the draw crosses P_low (0.37 cm³ below 630 kPa per 25 cm³ of
-            // gas), so the motor starts during the run.
+            // Off at the start; the draw crosses P_low (at most 0.5 cm³ below 0.915 P_op),
+            // so the motor starts during the run.
             p.operation = Operation::Intermittent;
-            p.initial_gauge_pressure_pa = Some(630e3);
+            p.initial_gauge_pressure_pa = Some(0.915 * p_op);
         }
         p.demand = DemandProfile::single(demand_start_s, 0.4, demand_volume_m3);
         let (_, run) = run(&p, 1.0, 4);
