@@ -906,6 +906,56 @@ impl Driver<'_, '_> {
         Ok(earliest)
     }
 
+    /// After the crossing of guard `skip` at `t_root` was filtered out: the earliest crossing,
+    /// in `(t_root, t_end]` of the current step, of any other guard that changed sign over the
+    /// step and whose direction accepts it, located by bisection on the dense output.
+    /// Returns `(guard, time, guard value before the step)`.
+    fn later_crossing_in_step<'a, Eqn, S>(
+        &self,
+        solver: &S,
+        run: &RunState,
+        skip: usize,
+        t_root: f64,
+        g_end: &[f64],
+    ) -> Result<Option<(usize, f64, f64)>, IntegrationError>
+    where
+        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let t_end = solver.state().t;
+        let mut g = vec![0.0; g_end.len()];
+        let mut earliest: Option<(usize, f64, f64)> = None;
+        for (guard_idx, (&before, &after)) in run.g_before.iter().zip(g_end).enumerate() {
+            let accepts = {
+                let mode = self.shared.mode.borrow();
+                self.shared
+                    .system
+                    .guard_direction(guard_idx, &mode)
+                    .accepts(before)
+            };
+            if guard_idx == skip || before == 0.0 || before * after >= 0.0 || !accepts {
+                continue;
+            }
+            let (mut lo, mut hi) = (t_root, t_end);
+            for _ in 0..200 {
+                let tol = 4.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(1.0);
+                if hi - lo <= tol {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                if self.guard_on_step(solver, guard_idx, mid, &mut g)? * before > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            if earliest.is_none_or(|(_, t, _)| hi < t) {
+                earliest = Some((guard_idx, hi, before));
+            }
+        }
+        Ok(earliest)
+    }
+
     /// Records, for every guard that is exactly zero at `t_s`, the sign it leaves zero with:
     /// `g(t + δ, x + δ ẋ)` with `g(t, x) = 0`, so the first-order change along the flow.
     fn set_zero_start(
@@ -1128,7 +1178,23 @@ impl Driver<'_, '_> {
                         Some(EventAction::Stop) => return Ok(self.finish(solver, run, true)),
                         Some(EventAction::Continue) => {}
                         None => {
-                            // Ignored: carry on from the end of the step. diffsol's root finder
+                            // Ignored. diffsol reports only the earliest root of a step, so
+                            // another guard may have crossed later in the same step: find the
+                            // earliest such crossing whose direction counts, and apply it.
+                            if let Some((other, t_other, g_other)) = self
+                                .later_crossing_in_step(solver, &run, guard_idx, t_root, &g_end)?
+                            {
+                                match self
+                                    .guard_crossing(solver, &mut run, other, t_other, g_other)?
+                                {
+                                    Some(EventAction::Stop) => {
+                                        return Ok(self.finish(solver, run, true));
+                                    }
+                                    Some(EventAction::Continue) => continue,
+                                    None => {}
+                                }
+                            }
+                            // Otherwise carry on from the end of the step. diffsol's root finder
                             // keeps a stale bracket start after a root, so restart it here.
                             self.emit_samples(solver, &mut run, t_new, true)?;
                             let _ = solver.state_mut();

@@ -447,3 +447,74 @@ fn stop_action_ends_the_run_at_the_event() {
     );
     assert!(run.samples.is_empty());
 }
+
+/// `ẋ = −1` from 1 with two guards whose crossings fall in the same step: guard 0 (`x − 0.5`)
+/// counts only rising crossings, so its falling crossing at 0.5 s is filtered; guard 1
+/// (`x − 0.499`) counts falling ones and must still fire at 0.501 s. (A review reproduced the
+/// defect this pins: the filtered root used to hide every later root of the step.)
+struct TwoGuards;
+
+impl HybridSystem for TwoGuards {
+    fn n_states(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _: f64, _: &[f64], _: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError> {
+        dxdt[0] = -1.0;
+        Ok(())
+    }
+    fn n_guards(&self) -> usize {
+        2
+    }
+    fn guards(&self, _: f64, x: &[f64], _: &[i32], g: &mut [f64]) -> Result<(), EvalError> {
+        g[0] = x[0] - 0.5;
+        g[1] = x[0] - 0.499;
+        Ok(())
+    }
+    fn guard_direction(&self, guard_idx: usize, _: &[i32]) -> Crossing {
+        if guard_idx == 0 {
+            Crossing::Rising
+        } else {
+            Crossing::Falling
+        }
+    }
+    fn reset(
+        &self,
+        _: EventKind,
+        _: f64,
+        _: &mut [f64],
+        mode: &mut [i32],
+    ) -> Result<EventAction, EvalError> {
+        mode[0] += 1;
+        Ok(EventAction::Continue)
+    }
+}
+
+#[test]
+fn a_filtered_crossing_does_not_hide_a_later_one_in_the_same_step() {
+    for method in METHODS {
+        for rtol in [1e-6, 1e-8] {
+            let start = InitialState {
+                t_s: 0.0,
+                x: vec![1.0],
+                mode: vec![0],
+            };
+            let run = integrate(
+                &TwoGuards,
+                &start,
+                1.0,
+                &[],
+                &config(method, rtol, 1e-10, 1),
+            )
+            .unwrap();
+            assert_eq!(run.events.len(), 1, "{method:?} {rtol:e}: {:?}", run.events);
+            assert_eq!(run.events[0].event, EventKind::Guard(1));
+            // The state is linear in time, so the located time is exact up to the bisection.
+            assert!(
+                (run.events[0].t_s - 0.501).abs() < 1e-9,
+                "{}",
+                run.events[0].t_s
+            );
+            assert!(run.stats.n_crossings_filtered >= 1);
+        }
+    }
+}
