@@ -192,10 +192,11 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
         Ok(())
     }
 
-    /// The model block is exact ([`Assembly::jacobian`]); the ledger rows (which no state
-    /// depends on) are left to finite differences by not claiming them: the coupled Jacobian is
-    /// the assembly's padded with the ledger's rows, computed here by central differences of
-    /// the power flows.
+    /// The model block is the assembly's exact Jacobian ([`Assembly::jacobian`]). The ledger
+    /// rows are left zero on purpose: the ledger integrals are pure quadratures that no model
+    /// state depends on, so omitting `∂(power)/∂x` only makes Newton's iteration on those rows a
+    /// modified Newton (it converges once the model states have), and costs no power-flow
+    /// evaluations. The ledger's accuracy is set by the error test on its states, not by this.
     fn jacobian(
         &self,
         t_s: f64,
@@ -210,22 +211,6 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
         self.assembly.jacobian(t_s, &x[..n], &ext, &mut model)?;
         for r in 0..n {
             jac[r * total..r * total + n].copy_from_slice(&model[r * n..(r + 1) * n]);
-        }
-        // Ledger rows: d(power)/dx by central differences (the powers are smooth in x).
-        let mut xp = x[..n].to_vec();
-        for c in 0..n {
-            let h = 1e-7 * x[c].abs().max(1e-7);
-            xp[c] = x[c] + h;
-            let up = self.assembly.power_flows(t_s, &xp, &ext)?;
-            xp[c] = x[c] - h;
-            let down = self.assembly.power_flows(t_s, &xp, &ext)?;
-            xp[c] = x[c];
-            for (b, (p, m)) in up.iter().zip(&down).enumerate() {
-                let row = n + LEDGER_STATES_PER_BLOCK * b;
-                jac[row * total + c] = (p.input_w - m.input_w) / (2.0 * h);
-                jac[(row + 1) * total + c] = (p.output_w - m.output_w) / (2.0 * h);
-                jac[(row + 2) * total + c] = (p.dissipated_w - m.dissipated_w) / (2.0 * h);
-            }
         }
         Ok(Jacobian::Analytic)
     }
