@@ -84,7 +84,8 @@ impl Bundle {
     /// instant is the one that holds the load at the current stroke).
     ///
     /// # Errors
-    /// [`EvalError::OutOfDomain`] for settings out of range or a stroke that is not positive;
+    /// [`EvalError::OutOfDomain`] for settings out of range, an empty list of cycles or a stroke
+    /// that is not positive;
     /// [`EvalError::NoSolution`] when the source cannot hold a cycle's load at its stroke.
     pub fn inverse_dynamics(
         &self,
@@ -97,6 +98,14 @@ impl Bundle {
             "cycle_period_s",
             settings.cycle_period_s,
             f64::MIN_POSITIVE,
+            f64::MAX,
+        )?;
+        // An empty mission has no efficiency (0/0): refuse it rather than return NaN.
+        validate::domain(
+            "inverse_dynamics",
+            "number_of_cycles",
+            cycles.len() as f64,
+            1.0,
             f64::MAX,
         )?;
         let n = settings.samples_per_cycle.max(2);

@@ -32,7 +32,13 @@
 //! | lag | `P_th ≤ P < P_lag(ε)` | 0 | own free strain, `F_c(s, P) = 0`, `0 ≤ s < ε` |
 //! | engaged | `P ≥ max(P_th, P_lag(ε))` | `F_c(ε, P) ≥ 0` | `ε` |
 //!
-//! **Decision: why the lag regime is a slack braid (the sources are silent).** fam-model's rule
+//! **Decision: why the lag regime is a slack braid.** The dissertation's chapter text is missing;
+//! the reconstruction note (`model-reconstruction.md` §§1.5, 1.9) reads the lag regime as a
+//! muscle that *resists* (`F < 0` for `P_th ≤ P < P_lag(ε)`). This crate departs from that
+//! reading, for the reason below, and keeps the note's rule as
+//! [`LagModel::ContactAtThreshold`]. The choice decides claims T24 and T25 (see
+//! `data/reproduction.json`): with the slack braid the PVR's efficiency dip lies above
+//! `P_lag`, not between `P_th,HTPMU` and `P_lag`. fam-model's rule
 //! (`F = 0` below `P_th`, `F_c` at and above it) makes a unit held at `ε > 0` jump from 0 to
 //! `F_c(ε, P_th) < 0` at its threshold, because `P_lag(ε) > P_th`: the bundle force would be
 //! discontinuous in pressure, and a unit would push on its neighbours from the instant its
@@ -42,9 +48,12 @@
 //! that, a braid of inextensible fibres cannot pull the bladder outward, so the fibres go slack
 //! and the unit carries no force. Its bladder is still pressurised and inflates to the state of
 //! its own free contraction at that pressure, `F_c(s, P) = 0`, drawing fluid `V(s) − V(0)`
-//! without doing work. That is the lag Chapman describes: pressurised above threshold, held
-//! past its free strain by the bundle, using fluid without contributing, which lowers PVR
-//! efficiency between `P_th,HTPMU` and `P_lag` (Fig 26 caption).
+//! without doing work: pressurised above threshold, held past its free strain by the bundle,
+//! using fluid without contributing. (Whether this is the lag Chapman measured cannot be
+//! checked from the seed.) The free bladder's volume and energy are evaluated on the sleeve
+//! geometry at its own strain `s`, a lumped assumption: the real end caps stay `l0 (1 − ε)`
+//! apart, so the lag fluid volume is an estimate, and the end-cap force `P π r²` that a real
+//! slack unit still transmits is neglected.
 //!
 //! What this buys:
 //! - force, volume and stored energy are continuous in `P` and `ε` (at `P_lag(ε)`, `F_c = 0`

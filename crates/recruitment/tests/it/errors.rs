@@ -170,3 +170,24 @@ fn semu_sizing_fails_with_a_reason_when_no_muscle_matches() {
         "{err}"
     );
 }
+
+#[test]
+fn an_empty_mission_is_an_error_not_nan() {
+    let b = ch3_bundle();
+    let settings = recruitment::MissionSettings {
+        source_pressure_pa: SOURCE_PA,
+        cycle_period_s: 2.0,
+        samples_per_cycle: 40,
+    };
+    let err = b.inverse_dynamics(&b.all_recruited(), &[], &settings);
+    assert!(
+        matches!(
+            err,
+            Err(EvalError::OutOfDomain {
+                quantity: "number_of_cycles",
+                ..
+            })
+        ),
+        "{err:?}"
+    );
+}
