@@ -232,7 +232,9 @@ const LAG_STRAIN: f64 = 0.05;
 /// Parameter basis of every recruitment claim.
 const RECRUITMENT_BASIS: &str = "assumed parameters (Tables 4 and 5 are missing): \
     data/params/ch3_pvr_bundle.json, ch3_case_study.json; elastic-bladder model E1 with the \
-    slack-braid lag model of the recruitment crate; nothing calibrated";
+    slack-braid lag model of the recruitment crate, which departs from the reconstruction \
+    note's resisting (contact-at-threshold) lag and decides the T24/T25 verdicts; nothing \
+    calibrated";
 
 /// The Chapter III PVR bundle, recorded as input `bundle`.
 fn pvr_bundle(ctx: &mut FigureCtx) -> Result<Bundle, XtaskError> {
@@ -735,6 +737,7 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let (all, s_all) = (bundle.all_recruited(), sizing.bundle.all_recruited());
     let l0 = bundle.initial_length_m();
     let mut x_max = Vec::new();
+    let mut semu_less_at_light_large = false;
     let mut semu_less_at_high = true;
     let mut pvr_less_at_light_small = true;
     for (k, &load) in loads.iter().enumerate() {
@@ -768,6 +771,10 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 if k == 0 && x <= 0.02 * l0 {
                     pvr_less_at_light_small &= v_pvr < v_semu;
                 }
+                if k == 0 {
+                    // Ends at the largest displacement of the light load.
+                    semu_less_at_light_large = v_semu <= v_pvr;
+                }
             }
             rows.push([x, p_pvr, v_pvr, p_semu, v_semu]);
         }
@@ -785,7 +792,7 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ctx.value(&format!("load_{}", k + 1), "N", load)?;
     }
     let falls = x_max.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1);
-    let holds = falls && semu_less_at_high && pvr_less_at_light_small;
+    let holds = falls && semu_less_at_high && pvr_less_at_light_small && semu_less_at_light_large;
     ctx.claim(Claim {
         id: "T26",
         text: "maximum displacement falls as load rises; at high loads the SEMU always uses \
@@ -797,7 +804,9 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "max displacement falls with load for both ({falls}; PVR {:?} m, SEMU {:?} m; \
              model_value is the PVR's at the light load); SEMU volume <= PVR volume at every \
              displacement of the high load ({semu_less_at_high}); PVR volume < SEMU volume at \
-             the light load for displacements up to 2 % strain ({pvr_less_at_light_small})",
+             the light load for displacements up to 2 % strain ({pvr_less_at_light_small}); \
+             and, since the claim limits the PVR's advantage to small displacements, SEMU volume \
+             <= PVR volume at the light load's largest displacement ({semu_less_at_light_large})",
             x_max.iter().map(|x| x.0).collect::<Vec<_>>(),
             x_max.iter().map(|x| x.1).collect::<Vec<_>>()
         ),
@@ -1053,7 +1062,10 @@ pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.value("pvr_advantage_ends_high_load_percent", "%", cross_load)?;
     let pvr_better_at =
         |s: f64| mix(pairs[0], s) > mix(pairs[2], s) && mix(pairs[1], s) > mix(pairs[3], s);
-    let holds = pvr_better_at(0.0) && pvr_better_at(0.2);
+    // "Mostly low, occasionally high": the PVR must win with few high cycles and lose its
+    // advantage before high cycles are all there is, in each sweep.
+    let holds =
+        pvr_better_at(0.0) && pvr_better_at(0.2) && cross_disp < 100.0 && cross_load < 100.0;
     ctx.claim(Claim {
         id: "T27",
         text: "PVR is advantageous for systems mostly at low load and low stroke that \
@@ -1063,10 +1075,15 @@ pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         unit: "%",
         criterion: format!(
             "throttled mission efficiency: PVR above SEMU with 0 % and 20 % (one cycle in five) \
-             high cycles in both sweeps; the PVR advantage ends at {cross_disp} % high-displacement \
-             and {cross_load} % high-load cycles (model_value is the smaller; 100 = never)"
+             high cycles in both sweeps, and its advantage ends before 100 % in each; it ends at \
+             {cross_disp} % high-displacement and {cross_load} % high-load cycles (model_value \
+             is the smaller; 100 = never)"
         ),
-        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
+        verdict: if holds {
+            Verdict::Holds
+        } else {
+            Verdict::DoesNotHold
+        },
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
