@@ -12,6 +12,13 @@
 //! ([`BuildError::AlgebraicLoop`]). A port-level (not block-level) order lets a motor feed a pump
 //! whose torque feeds the motor back, because the motor's speed output depends on its state only.
 //!
+//! Contract for blocks (from this design): the `∂g/∂u` pattern written at the initial state
+//! must cover every feedthrough the block can ever have (write structural entries even when
+//! their value is 0, as `sim_core::JacobianSink` asks), and `eval_outputs` must not fail on
+//! inputs its outputs do not depend on: an output port is evaluated as soon as the inputs it
+//! depends on are known, so the block's other inputs may still hold values from an earlier
+//! evaluation (or 0 at the first one).
+//!
 //! The assembly's Jacobian is exact: each block's `∂f/∂x` on the diagonal, plus, through every
 //! wire, `∂f_i/∂u_k · dy/dx`, where the total output sensitivities `dy/dx` are propagated through
 //! feedthrough in the same topological order.
