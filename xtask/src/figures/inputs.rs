@@ -41,6 +41,17 @@ pub(crate) fn load_params<T: DeserializeOwned + Serialize>(
     Ok(parsed.params)
 }
 
+/// The parameter file name of an input recorded by [`load_params`] (an object with exactly
+/// the keys `file`, `source` and `params`, `file` a string), else `None`.
+pub(crate) fn param_file(input: &serde_json::Value) -> Option<&str> {
+    let object = input.as_object()?;
+    let recorded = ["file", "params", "source"];
+    if object.len() != recorded.len() || !recorded.iter().all(|k| object.contains_key(*k)) {
+        return None;
+    }
+    object.get("file")?.as_str()
+}
+
 /// `n` points evenly spaced from `start` to `end`, both included (`n ≥ 2`).
 pub(crate) fn linspace(start: f64, end: f64, n: usize) -> impl Iterator<Item = f64> {
     let n = n.max(2);

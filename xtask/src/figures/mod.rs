@@ -20,6 +20,13 @@
 //!   stats, tables: {name: {file, plot, columns: [{name, unit}], n_rows}}, values: {name:
 //!   {unit, value}}, notes}}}`. Sorted keys, pretty-printed, trailing newline, no timestamps,
 //!   hostnames or absolute paths: re-running gives identical bytes.
+//! - `data/figures/README.md`: the gallery (module `gallery`), rendered from the manifest and
+//!   `data/reproduction.json` only: in dissertation order each figure's id, caption, input
+//!   names (parameter files recorded by `inputs::load_params` linked as `../params/<file>`),
+//!   plots (`![..](figNN/table.svg)`) and CSV links, notes; then the reproduction table with
+//!   every miss marked `✗ does not hold`. Deterministic like the manifest. Quick runs write it
+//!   into the quick directory; `--only` renders it from the merged manifest, so it always
+//!   lists every figure.
 //!
 //! # Modes
 //!
@@ -45,6 +52,14 @@
 //!   - quick resolution (`--quick --check`, what CI runs): numbers are not compared, because
 //!     quick data is coarser by design. This verifies that every figure runs and still
 //!     produces what the committed manifest promises.
+//!
+//!   - the gallery: in every mode (also `--quick` and `--only`) the committed
+//!     `data/figures/README.md` must equal, byte for byte, the gallery rendered from the
+//!     committed manifest and `data/reproduction.json` (so it is never stale or hand-edited;
+//!     this needs no tolerance, because it depends only on committed files). At full
+//!     resolution without `--only`, the gallery regenerated from the fresh data must also equal
+//!     it byte for byte (its numbers have four significant digits, so noise within `RTOL` does
+//!     not show). In quick mode the fresh gallery is only produced, into the scratch directory.
 //!
 //!   A missing `data/figures/manifest.json` counts as an empty one (so every registered figure
 //!   is reported as missing). The scratch manifest stays in `target/figures-check/` for diffing.
@@ -73,6 +88,7 @@ mod ch2;
 mod ch3;
 mod check;
 mod ctx;
+mod gallery;
 mod inputs;
 mod manifest;
 mod plot;
@@ -371,6 +387,8 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
         }
     }
     manifest::write_reproduction(&reproduction_out, &reproduction)?;
+    // The gallery: from the merged manifest and claims, so `--only` still lists every figure.
+    gallery::write(out_dir, &manifest, &reproduction)?;
     eprintln!(
         "{} figure(s) written to {}",
         selected.len(),
@@ -397,6 +415,24 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
             &reproduction,
             &committed_claims,
         ));
+        // The committed gallery must be what the committed data renders to (any mode) and,
+        // at full resolution over all figures, what the fresh data renders to.
+        let committed_gallery = opts.data_dir.join(gallery::FILE);
+        let stale = gallery::compare(
+            "gallery",
+            &gallery::render(&committed, &committed_claims),
+            &committed_gallery,
+            "run `cargo xtask figures` (or `--only ID`) to regenerate it",
+        );
+        if stale.is_empty() && opts.only.is_empty() && !opts.quick {
+            differences.extend(gallery::compare(
+                "gallery (regenerated)",
+                &gallery::render(&manifest, &reproduction),
+                &committed_gallery,
+                "run `cargo xtask figures` and commit data/figures",
+            ));
+        }
+        differences.extend(stale);
         if !differences.is_empty() {
             return Err(XtaskError::Check(differences));
         }

@@ -591,3 +591,188 @@ fn claims_are_gathered_sorted_merged_by_only_and_checked() {
     );
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+/// A synthetic figure reading a real parameter file and recording one claim per verdict.
+fn gallery_claims(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let _: serde_json::Value = inputs::load_params(ctx, "muscle", "table3_fam.json")?;
+    ctx.input("pressure_pa", &689e3)?;
+    line(ctx)?;
+    for (id, verdict, model_value) in [
+        ("T1", Verdict::Holds, Some(1.0)),
+        ("T2", Verdict::DoesNotHold, Some(0.1157375944)),
+        ("T3", Verdict::NotCheckable, None),
+    ] {
+        ctx.claim(Claim {
+            id,
+            text: "claim | with a pipe",
+            dissertation_value: Some(0.0),
+            model_value,
+            unit: "-",
+            criterion: "synthetic".to_owned(),
+            verdict,
+            calibrated: id == "T1",
+            basis: "none",
+        })?;
+    }
+    Ok(())
+}
+
+const GALLERY: &[Figure] = &[
+    Figure {
+        id: "fig04",
+        caption: "Sine",
+        run: sine,
+    },
+    Figure {
+        id: "fig12",
+        caption: "Line with claims",
+        run: gallery_claims,
+    },
+];
+
+/// The gallery line of claim `id` in the reproduction table.
+fn claim_row<'a>(gallery: &'a str, id: &str) -> &'a str {
+    let start = format!("| {id} |");
+    let rows: Vec<&str> = gallery.lines().filter(|l| l.starts_with(&start)).collect();
+    assert_eq!(rows.len(), 1, "claim {id} rows: {rows:?}");
+    rows[0]
+}
+
+#[test]
+fn gallery_lists_every_figure_and_table_links_params_and_marks_misses() {
+    let root = test_dir("gallery");
+    main(GALLERY, &options(&root, &[], false, false)).unwrap();
+    let path = root.join("data/figures/README.md");
+    let gallery = read(&path);
+
+    // Every figure, in order, with its caption; every table's plot and CSV.
+    let fig04 = gallery.find("\n## fig04\n\nSine\n").expect("fig04 section");
+    let fig12 = gallery
+        .find("\n## fig12\n\nLine with claims\n")
+        .expect("fig12 section");
+    let claims = gallery
+        .find("## Reproduction")
+        .expect("reproduction section");
+    assert!(fig04 < fig12 && fig12 < claims, "order");
+    for (fig, table, n_rows) in [
+        ("fig04", "motion", 41),
+        ("fig04", "single", 1),
+        ("fig12", "line", 10),
+    ] {
+        let image = format!("![{fig} {table}]({fig}/{table}.svg)");
+        let csv = format!("[{table}.csv]({fig}/{table}.csv) ({n_rows} rows: ");
+        assert!(gallery.contains(&image), "{image} missing:\n{gallery}");
+        assert!(gallery.contains(&csv), "{csv} missing:\n{gallery}");
+    }
+    assert_eq!(gallery.matches("](fig").count(), 6, "3 plots + 3 CSVs");
+    assert!(gallery.contains("- [fig04](#fig04): Sine\n"));
+
+    // Parameter sets: every input name; parameter files as links to data/params.
+    assert!(gallery.contains("\n- `settings`\n"), "{gallery}");
+    assert!(gallery.contains("\n- `pressure_pa`\n"), "{gallery}");
+    assert!(
+        gallery.contains("\n- `muscle`: [table3_fam.json](../params/table3_fam.json)\n"),
+        "{gallery}"
+    );
+    assert_eq!(gallery.matches("../params/").count(), 1);
+
+    // The reproduction table: one row per claim, misses marked, pipes escaped.
+    assert!(gallery.contains("3 claim(s); 1 hold, 1 do not hold, 1 not checkable"));
+    let miss = claim_row(&gallery, "T2");
+    assert_eq!(
+        miss,
+        "| T2 | [fig12](#fig12) | claim \\| with a pipe | 0 | 0.1157 | - | \
+         **✗ does not hold** | no |"
+    );
+    let hit = claim_row(&gallery, "T1");
+    assert!(
+        hit.contains("| ✓ holds | **yes** |") && !hit.contains('✗'),
+        "{hit}"
+    );
+    let unknown = claim_row(&gallery, "T3");
+    assert!(
+        unknown.contains("| 0 | – | - | – not checkable | no |"),
+        "{unknown}"
+    );
+    assert_eq!(gallery.matches('✗').count(), 1);
+
+    // Deterministic, no absolute paths; `--only` still lists every figure; quick runs write
+    // their own gallery and leave the committed one alone.
+    assert!(!gallery.contains(root.to_string_lossy().as_ref()));
+    main(GALLERY, &options(&root, &[], false, false)).unwrap();
+    assert_eq!(read(&path), gallery);
+    main(GALLERY, &options(&root, &["fig04"], false, false)).unwrap();
+    assert_eq!(read(&path), gallery);
+    main(GALLERY, &options(&root, &["fig12"], true, false)).unwrap();
+    assert_eq!(read(&path), gallery);
+    let quick = read(&root.join("target/figures-quick/README.md"));
+    assert!(quick.contains("**Quick resolution**") && quick.contains("## fig12"));
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn check_compares_the_gallery() {
+    let root = test_dir("gallery-check");
+    let path = root.join("data/figures/README.md");
+    main(GALLERY, &options(&root, &[], false, false)).unwrap();
+    let gallery = read(&path);
+    main(GALLERY, &options(&root, &[], false, true)).unwrap();
+    main(GALLERY, &options(&root, &[], true, true)).unwrap();
+    main(GALLERY, &options(&root, &["fig04"], true, true)).unwrap();
+    assert!(read(&root.join("target/figures-check/README.md")).contains("## fig04"));
+
+    // A hand-edited gallery is stale in every mode.
+    std::fs::write(&path, gallery.replace("✗ does not hold", "✓ holds")).unwrap();
+    for (only, quick) in [(&[][..], false), (&[][..], true), (&["fig04"][..], true)] {
+        let Err(XtaskError::Check(diffs)) = main(GALLERY, &options(&root, only, quick, true))
+        else {
+            panic!("check passed with a stale gallery ({only:?}, quick {quick})");
+        };
+        assert_eq!(diffs.len(), 1, "{diffs:?}");
+        assert!(
+            diffs[0].starts_with("gallery: data/figures/README.md differs from the generated"),
+            "{diffs:?}"
+        );
+    }
+    std::fs::remove_file(&path).unwrap();
+    let err = main(GALLERY, &options(&root, &[], true, true)).unwrap_err();
+    assert!(err.to_string().contains("README.md is missing"), "{err}");
+    std::fs::write(&path, &gallery).unwrap();
+
+    // A claim whose verdict changes: the full check also compares the regenerated gallery.
+    let flipped = [
+        GALLERY[0],
+        Figure {
+            id: "fig12",
+            caption: "Line with claims",
+            run: claims_t10_t2,
+        },
+    ];
+    let Err(XtaskError::Check(diffs)) = main(&flipped, &options(&root, &[], false, true)) else {
+        panic!("check passed");
+    };
+    assert!(
+        diffs
+            .iter()
+            .any(|d| d.starts_with("gallery (regenerated): data/figures/README.md differs")),
+        "{diffs:?}"
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn gallery_numbers_and_parameter_file_inputs() {
+    use serde_json::json;
+    assert_eq!(gallery::number(None), "–");
+    assert_eq!(gallery::number(Some(0.0)), "0");
+    assert_eq!(gallery::number(Some(60.4)), "60.4");
+    assert_eq!(gallery::number(Some(13.976669216513653)), "13.98");
+    assert_eq!(gallery::number(Some(-0.0200786)), "-0.02008");
+    assert_eq!(gallery::number(Some(12345.6)), "12346");
+    assert_eq!(gallery::number(Some(2.5779378631796135e-13)), "2.578e-13");
+    assert_eq!(gallery::number(Some(6.89e5)), "6.890e5");
+    let recorded = json!({"file": "a.json", "source": "s", "params": {"x": 1}});
+    assert_eq!(inputs::param_file(&recorded), Some("a.json"));
+    assert_eq!(inputs::param_file(&json!({"file": "a.json"})), None);
+    assert_eq!(inputs::param_file(&json!(1.5)), None);
+}
