@@ -6,32 +6,36 @@ use coupled_sim::{AssemblyBuilder, BuildError};
 use sim_core::testing::{central_difference, close};
 use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
 
-/// A spring to ground: input position, output force `−k q` (feedthrough).
-struct Spring(f64);
-/// A damper to ground: input velocity, output force `−c v` (feedthrough).
-struct Damper(f64, &'static [Signal], &'static [Signal]);
+/// A static gain to ground, `y = −k u` (pure feedthrough): a spring (position in, force out)
+/// or a damper (velocity in, force out), depending on its signal tables. Its energy is not
+/// modelled (the toy checks wiring, not ledgers).
+struct Gain {
+    gain: f64,
+    inputs: &'static [Signal],
+    outputs: &'static [Signal],
+}
 
 const POSITION_IN: &[Signal] = &[Signal::new("position", "m")];
 const VELOCITY_IN: &[Signal] = &[Signal::new("velocity", "m/s")];
 const FORCE_OUT: &[Signal] = &[Signal::new("force", "N")];
 const FORCE_AS_VELOCITY_OUT: &[Signal] = &[Signal::new("force", "m/s")];
 
-impl Subsystem for Spring {
+impl Subsystem for Gain {
     fn name(&self) -> &'static str {
-        "spring"
+        "gain"
     }
     fn states(&self) -> &'static [Signal] {
         &[]
     }
     fn inputs(&self) -> &'static [Signal] {
-        POSITION_IN
+        self.inputs
     }
     fn outputs(&self) -> &'static [Signal] {
-        FORCE_OUT
+        self.outputs
     }
     fn initial_state(&self, _: &mut [f64]) {}
     fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y[0] = -self.0 * u[0];
+        y[0] = -self.gain * u[0];
         Ok(())
     }
     fn eval_derivatives(
@@ -50,12 +54,11 @@ impl Subsystem for Spring {
         _: &[f64],
         j: &mut dyn JacobianSink,
     ) -> Result<(), EvalError> {
-        j.dg_du(0, 0, -self.0);
+        j.dg_du(0, 0, -self.gain);
         Ok(())
     }
 }
-impl EnergyAccounting for Spring {
-    // The spring's energy lives in its input; this toy only checks wiring, not ledgers.
+impl EnergyAccounting for Gain {
     fn stored_energy_j(&self, _: &[f64]) -> f64 {
         0.0
     }
@@ -64,54 +67,21 @@ impl EnergyAccounting for Spring {
     }
 }
 
-impl Subsystem for Damper {
-    fn name(&self) -> &'static str {
-        "damper"
-    }
-    fn states(&self) -> &'static [Signal] {
-        &[]
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        self.1
-    }
-    fn outputs(&self) -> &'static [Signal] {
-        self.2
-    }
-    fn initial_state(&self, _: &mut [f64]) {}
-    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y[0] = -self.0 * u[0];
-        Ok(())
-    }
-    fn eval_derivatives(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        _: &mut [f64],
-    ) -> Result<(), EvalError> {
-        Ok(())
-    }
-    fn jacobian(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        j: &mut dyn JacobianSink,
-    ) -> Result<(), EvalError> {
-        j.dg_du(0, 0, -self.0);
-        Ok(())
+/// A spring to ground, force `−k q`.
+fn spring_block(k: f64) -> Gain {
+    Gain {
+        gain: k,
+        inputs: POSITION_IN,
+        outputs: FORCE_OUT,
     }
 }
-impl EnergyAccounting for Damper {
-    fn stored_energy_j(&self, _: &[f64]) -> f64 {
-        0.0
-    }
-    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-        Ok(PowerFlows {
-            input_w: self.0 * u[0] * u[0],
-            output_w: 0.0,
-            dissipated_w: self.0 * u[0] * u[0],
-        })
+
+/// A gain `−c u` between the given signals.
+fn gain_block(c: f64, inputs: &'static [Signal], outputs: &'static [Signal]) -> Gain {
+    Gain {
+        gain: c,
+        inputs,
+        outputs,
     }
 }
 
@@ -123,15 +93,15 @@ fn test_mass(m: f64) -> Mass {
     }
 }
 
-fn damper(c: f64) -> Damper {
-    Damper(c, VELOCITY_IN, FORCE_OUT)
+fn damper(c: f64) -> Gain {
+    gain_block(c, VELOCITY_IN, FORCE_OUT)
 }
 
 /// Mass, spring and damper wired by name; the spring and damper forces sum into the mass.
 fn oscillator(m: f64, k: f64, c: f64) -> coupled_sim::Assembly {
     let mut b = AssemblyBuilder::new();
     let mass = b.add("mass", test_mass(m));
-    let spring = b.add("spring", Spring(k));
+    let spring = b.add("spring", spring_block(k));
     let damp = b.add("damper", damper(c));
     b.connect(mass, "position", spring, "position");
     b.connect(mass, "velocity", damp, "velocity");
@@ -168,8 +138,8 @@ fn wired_blocks_give_the_damped_oscillator() {
 fn jacobian_through_feedthrough_chains_matches_finite_differences() {
     let mut b = AssemblyBuilder::new();
     let mass = b.add("mass", test_mass(1.5));
-    let spring = b.add("spring", Spring(20.0));
-    let first = b.add("first", Damper(0.7, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    let spring = b.add("spring", spring_block(20.0));
+    let first = b.add("first", gain_block(0.7, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
     let second = b.add("second", damper(3.0));
     b.connect(mass, "position", spring, "position");
     b.connect(mass, "velocity", first, "velocity");
@@ -261,8 +231,8 @@ fn wiring_errors_are_named() {
 #[test]
 fn feedthrough_cycles_are_algebraic_loops() {
     let mut b = AssemblyBuilder::new();
-    let one = b.add("one", Damper(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
-    let two = b.add("two", Damper(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    let one = b.add("one", gain_block(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    let two = b.add("two", gain_block(1.0, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
     b.connect(one, "force", two, "velocity");
     b.connect(two, "force", one, "velocity");
     let err = b.build().err().unwrap();
