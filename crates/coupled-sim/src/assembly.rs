@@ -540,6 +540,35 @@ impl Assembly {
         Ok(())
     }
 
+    /// Right-hand side and every block's power flows in one pass over the outputs (what an
+    /// integrator with an energy ledger needs at each evaluation); `flows` has one entry per
+    /// block.
+    ///
+    /// # Errors
+    /// The first block's [`EvalError`].
+    pub fn rhs_and_power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        external: &[f64],
+        dxdt: &mut [f64],
+        flows: &mut [PowerFlows],
+    ) -> Result<(), EvalError> {
+        debug_assert_eq!(flows.len(), self.blocks.len());
+        let s = &mut *self.scratch.borrow_mut();
+        self.eval_outputs(t_s, x, external, s)?;
+        for (b, flow) in self.blocks.iter().zip(flows.iter_mut()) {
+            self.gather_inputs(b, external, s);
+            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let states = b.state_offset..b.state_offset + nx;
+            let u = &s.u[b.input_offset..b.input_offset + nu];
+            b.model
+                .eval_derivatives(t_s, &x[states.clone()], u, &mut dxdt[states.clone()])?;
+            *flow = b.model.power_flows(t_s, &x[states], u)?;
+        }
+        Ok(())
+    }
+
     /// Every input and output of every block at `(t, x, external)`, for recording and ledgers:
     /// `(inputs, outputs)` in global port order (blocks in order, each block's ports in its
     /// signal-table order).

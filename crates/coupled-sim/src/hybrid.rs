@@ -24,7 +24,8 @@ use hybrid_ode::{
     TimeEvent, Trajectory,
 };
 use serde::Serialize;
-use sim_core::EvalError;
+use sim_core::{EvalError, PowerFlows};
+use std::cell::RefCell;
 
 use crate::assembly::Assembly;
 
@@ -95,18 +96,30 @@ pub trait Scenario {
 pub struct Coupled<'a, S: Scenario> {
     assembly: &'a Assembly,
     scenario: &'a S,
+    scratch: RefCell<Scratch>,
+}
+
+/// Buffers reused by every evaluation, so the right-hand side and the Jacobian allocate nothing.
+struct Scratch {
+    external: Vec<f64>,
+    flows: Vec<PowerFlows>,
+    model_jacobian: Vec<f64>,
 }
 
 impl<'a, S: Scenario> Coupled<'a, S> {
     /// Couples `scenario` to `assembly`.
     pub fn new(assembly: &'a Assembly, scenario: &'a S) -> Coupled<'a, S> {
-        Coupled { assembly, scenario }
-    }
-
-    fn external(&self, t_s: f64, mode: &[i32]) -> Vec<f64> {
-        let mut ext = vec![0.0; self.assembly.n_external()];
-        self.scenario.external_inputs(t_s, mode, &mut ext);
-        ext
+        let n = assembly.n_states();
+        let scratch = Scratch {
+            external: vec![0.0; assembly.n_external()],
+            flows: vec![PowerFlows::default(); assembly.n_blocks()],
+            model_jacobian: vec![0.0; n * n],
+        };
+        Coupled {
+            assembly,
+            scenario,
+            scratch: RefCell::new(scratch),
+        }
     }
 
     /// The initial state: the blocks' initial states and a zero ledger.
@@ -182,9 +195,13 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
 
     fn rhs(&self, t_s: f64, x: &[f64], mode: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError> {
         let n = self.assembly.n_states();
-        let ext = self.external(t_s, mode);
-        self.assembly.rhs(t_s, &x[..n], &ext, &mut dxdt[..n])?;
-        let flows = self.assembly.power_flows(t_s, &x[..n], &ext)?;
+        let scratch = &mut *self.scratch.borrow_mut();
+        let Scratch {
+            external, flows, ..
+        } = scratch;
+        self.scenario.external_inputs(t_s, mode, external);
+        self.assembly
+            .rhs_and_power_flows(t_s, &x[..n], external, &mut dxdt[..n], flows)?;
         for (b, f) in flows.iter().enumerate() {
             let d = &mut dxdt[n + LEDGER_STATES_PER_BLOCK * b..][..LEDGER_STATES_PER_BLOCK];
             d.copy_from_slice(&[f.input_w, f.output_w, f.dissipated_w, 0.0]);
@@ -206,9 +223,14 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
     ) -> Result<Jacobian, EvalError> {
         let n = self.assembly.n_states();
         let total = self.n_states();
-        let ext = self.external(t_s, mode);
-        let mut model = vec![0.0; n * n];
-        self.assembly.jacobian(t_s, &x[..n], &ext, &mut model)?;
+        let scratch = &mut *self.scratch.borrow_mut();
+        let Scratch {
+            external,
+            model_jacobian: model,
+            ..
+        } = scratch;
+        self.scenario.external_inputs(t_s, mode, external);
+        self.assembly.jacobian(t_s, &x[..n], external, model)?;
         for r in 0..n {
             jac[r * total..r * total + n].copy_from_slice(&model[r * n..(r + 1) * n]);
         }

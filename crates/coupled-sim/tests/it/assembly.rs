@@ -183,6 +183,19 @@ fn external_inputs_drive_ports_and_ledgers_see_them() {
     assert_eq!(dx, [1.5, 2.0]);
     let flows = sys.power_flows(0.0, &[0.0, 1.5], &[4.0]).unwrap();
     assert_eq!(flows[0].input_w, 6.0);
+    // The one-pass evaluation gives the same derivatives and flows.
+    let mut dx_one_pass = [0.0; 2];
+    let mut flows_one_pass = [sim_core::PowerFlows::default()];
+    sys.rhs_and_power_flows(
+        0.0,
+        &[0.0, 1.5],
+        &[4.0],
+        &mut dx_one_pass,
+        &mut flows_one_pass,
+    )
+    .unwrap();
+    assert_eq!(dx_one_pass, dx);
+    assert_eq!(flows_one_pass[0], flows[0]);
     assert_eq!(sys.stored_energy_j(&[0.0, 1.5]), vec![2.25]);
 }
 
