@@ -8,7 +8,7 @@ use crate::solve;
 use fam_model::{Fam, FamParams, ForceLaw, ForceLawParams, MAX_CONTRACTILE_BRAID_ANGLE_RAD};
 use sim_core::{EvalError, ParamError};
 
-/// Braid angles scanned for a sign change of the free-strain mismatch (0.25° apart).
+/// Braid angles scanned for a sign change of the free-strain mismatch (about 0.25° apart).
 const ANGLE_SCAN: usize = 216;
 
 /// A sized SEMU.
@@ -54,7 +54,7 @@ impl Bundle {
 /// Method: for the elastic-bladder law the blocked force is `F_bl = c₁ r0² − c₂ r0` at fixed
 /// `α0` (the fluid term scales with the cross-section, the bladder term with its wall volume
 /// `2π r0 l0 t`), so `r0(α0)` is the positive root of a quadratic. The free-strain mismatch
-/// `ε_free(r0(α0), α0) − ε_target` is scanned over `α0` in 0.25° steps up to 54°; the sign
+/// `ε_free(r0(α0), α0) − ε_target` is scanned over `α0` in steps of about 0.25° up to 54°; the sign
 /// change nearest the template's angle is bisected to adjacent floating-point numbers (free
 /// strain against `α0` rises then falls, so two roots may exist; the one nearest the
 /// template's design is taken).

@@ -158,6 +158,8 @@ impl MotorUnit {
         let eps = self.check_strain(strain)?;
         let p = check_pressure(gauge_pressure_pa)?;
         let n = f64::from(self.muscle_count);
+        // ds/dP of the bladder strain: nonzero only in the lag regime.
+        let mut bladder_strain_rate = 0.0;
         let mut out = if p < self.threshold_pressure_pa() {
             UnitEval {
                 regime: UnitRegime::BelowThreshold,
@@ -191,7 +193,7 @@ impl MotorUnit {
             let contact = self.law.contact_force(s, p)?;
             let volume = self.geometry().volume(s)?;
             // Implicit function theorem on F_c(s, P) = 0.
-            let ds_dp = if contact.dforce_dstrain_n < 0.0 {
+            bladder_strain_rate = if contact.dforce_dstrain_n < 0.0 {
                 -contact.dforce_dpressure_m2 / contact.dforce_dstrain_n
             } else {
                 0.0
@@ -203,7 +205,7 @@ impl MotorUnit {
                 dforce_dpressure_m2: 0.0,
                 volume_m3: n * (volume.volume_m3 - self.rest_volume_m3),
                 dvolume_dstrain_m3: 0.0,
-                dvolume_dpressure_m3_per_pa: n * volume.dvolume_dstrain_m3 * ds_dp,
+                dvolume_dpressure_m3_per_pa: n * volume.dvolume_dstrain_m3 * bladder_strain_rate,
                 elastic_energy_j: n * (self.law.strain_energy_j(s)? - self.rest_energy_j),
                 bladder_strain: s,
             }
@@ -215,30 +217,15 @@ impl MotorUnit {
             if excess > 0.0 {
                 let linear = res.stiffness_n * excess;
                 if linear < res.buckling_force_n {
-                    let ds_dp = if out.regime == UnitRegime::Lag {
-                        self.bladder_strain_rate(out.bladder_strain, p)?
-                    } else {
-                        0.0
-                    };
                     out.force_n -= n * linear;
                     out.dforce_dstrain_n -= n * res.stiffness_n;
-                    out.dforce_dpressure_m2 += n * res.stiffness_n * ds_dp;
+                    out.dforce_dpressure_m2 += n * res.stiffness_n * bladder_strain_rate;
                 } else {
                     out.force_n -= n * res.buckling_force_n;
                 }
             }
         }
         Ok(out)
-    }
-
-    /// `ds/dP` of the lag state at bladder strain `s`.
-    fn bladder_strain_rate(&self, s: f64, p: f64) -> Result<f64, EvalError> {
-        let c = self.law.contact_force(s, p)?;
-        Ok(if c.dforce_dstrain_n < 0.0 {
-            -c.dforce_dpressure_m2 / c.dforce_dstrain_n
-        } else {
-            0.0
-        })
     }
 
     /// The root `s ∈ [0, ε)` of the contact force at pressure `p` (the unit's own free strain),
