@@ -45,15 +45,15 @@ use std::f64::consts::PI;
 pub struct EnergyDensity {
     /// Energy density $W$ [J/m³ = Pa].
     pub energy_pa: f64,
-    /// $\partial W/\partial\varepsilon_z$ [Pa].
+    /// $\partial W/\partial\varepsilon_z$ \[Pa\].
     pub d_axial_pa: f64,
-    /// $\partial W/\partial\varepsilon_\theta$ [Pa].
+    /// $\partial W/\partial\varepsilon_\theta$ \[Pa\].
     pub d_hoop_pa: f64,
-    /// $\partial^2 W/\partial\varepsilon_z^2$ [Pa].
+    /// $\partial^2 W/\partial\varepsilon_z^2$ \[Pa\].
     pub d2_axial_pa: f64,
-    /// $\partial^2 W/\partial\varepsilon_z\partial\varepsilon_\theta$ [Pa].
+    /// $\partial^2 W/\partial\varepsilon_z\partial\varepsilon_\theta$ \[Pa\].
     pub d2_axial_hoop_pa: f64,
-    /// $\partial^2 W/\partial\varepsilon_\theta^2$ [Pa].
+    /// $\partial^2 W/\partial\varepsilon_\theta^2$ \[Pa\].
     pub d2_hoop_pa: f64,
 }
 
@@ -75,7 +75,7 @@ pub struct Hookean {
 }
 
 impl Hookean {
-    /// From Young's modulus [Pa] and Poisson's ratio [-].
+    /// From Young's modulus \[Pa\] and Poisson's ratio [-].
     ///
     /// # Errors
     /// [`ParamError::OutOfRange`] for `youngs_modulus_pa` not positive or `poisson_ratio`
@@ -114,7 +114,7 @@ pub struct NeoHookean {
 }
 
 impl NeoHookean {
-    /// From the small-strain Young's modulus [Pa] (incompressible, so ν = 0.5).
+    /// From the small-strain Young's modulus \[Pa\] (incompressible, so ν = 0.5).
     ///
     /// # Errors
     /// [`ParamError::OutOfRange`] for `youngs_modulus_pa` not positive.
@@ -177,9 +177,9 @@ impl StrainEnergy for BladderMaterial {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BladderParams {
-    /// Wall thickness $t$ [m]; must be below the braid radius.
+    /// Wall thickness $t$ \[m\]; must be below the braid radius.
     pub thickness_m: f64,
-    /// Young's modulus $E$ of the wall [Pa].
+    /// Young's modulus $E$ of the wall \[Pa\].
     pub youngs_modulus_pa: f64,
     /// Poisson's ratio $\nu$ [-], in `[0, 0.5]`.
     pub poisson_ratio: f64,
@@ -273,22 +273,22 @@ impl<E: StrainEnergy> ElasticBladderForce<E> {
         Ok(law)
     }
 
-    /// Threshold pressure $P_{th}$ [Pa]: below it the muscle makes no force.
+    /// Threshold pressure $P_{th}$ \[Pa\]: below it the muscle makes no force.
     pub fn threshold_pressure_pa(&self) -> f64 {
         self.threshold_pressure_pa
     }
 
-    /// Bladder wall volume $V_b = 2\pi r_0 l_0 t$ [m³].
+    /// Bladder wall volume $V_b = 2\pi r_0 l_0 t$ \[m³\].
     pub fn bladder_volume_m3(&self) -> f64 {
         self.bladder_volume_m3
     }
 
-    /// Wall thickness $t$ [m].
+    /// Wall thickness $t$ \[m\].
     pub fn thickness_m(&self) -> f64 {
         self.thickness_m
     }
 
-    /// Strain energy stored in the bladder at `strain`, $U = V_b W$ [J].
+    /// Strain energy stored in the bladder at `strain`, $U = V_b W$ \[J\].
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a strain outside the geometry's domain.
@@ -298,7 +298,7 @@ impl<E: StrainEnergy> ElasticBladderForce<E> {
         Ok(self.bladder_volume_m3 * self.material.density(axial, hoop)?.energy_pa)
     }
 
-    /// Lag pressure $P_{lag}(\varepsilon)$ [Pa]: the pressure at which the contact force
+    /// Lag pressure $P_{lag}(\varepsilon)$ \[Pa\]: the pressure at which the contact force
     /// vanishes at `strain`, i.e. the inverse of the free-strain curve. `P_lag(0) = P_th`.
     ///
     /// # Errors

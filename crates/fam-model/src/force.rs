@@ -11,9 +11,9 @@ use sim_core::{EvalError, ParamError, validate};
 /// Axial (contraction) force of a muscle and its partial derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceEval {
-    /// Contraction force $F$ [N], positive when the muscle pulls.
+    /// Contraction force $F$ \[N\], positive when the muscle pulls.
     pub force_n: f64,
-    /// $\partial F/\partial\varepsilon$ [N] (divide by `l0` for $\partial F/\partial x$ [N/m]).
+    /// $\partial F/\partial\varepsilon$ \[N\] (divide by `l0` for $\partial F/\partial x$ [N/m]).
     pub dforce_dstrain_n: f64,
     /// $\partial F/\partial P$ [N/Pa = m²].
     pub dforce_dpressure_m2: f64,
@@ -22,7 +22,7 @@ pub struct ForceEval {
 /// A static force law `F(ε, P)` of one muscle.
 ///
 /// `strain` is the contraction strain `ε = x/l0` [-] and `gauge_pressure_pa` the pressure in the
-/// muscle above ambient [Pa].
+/// muscle above ambient \[Pa\].
 pub trait ForceLaw {
     /// The sleeve geometry the law is built on.
     fn geometry(&self) -> &FamGeometry;
@@ -34,7 +34,7 @@ pub trait ForceLaw {
     /// pressure is negative or not finite.
     fn evaluate(&self, strain: f64, gauge_pressure_pa: f64) -> Result<ForceEval, EvalError>;
 
-    /// Force alone [N]; see [`ForceLaw::evaluate`].
+    /// Force alone \[N\]; see [`ForceLaw::evaluate`].
     ///
     /// # Errors
     /// As [`ForceLaw::evaluate`].
@@ -177,11 +177,11 @@ impl ForceLaw for CorrectedForce {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeasuredPerformance {
-    /// Measured blocked force $F_{bl}$ [N].
+    /// Measured blocked force $F_{bl}$ \[N\].
     pub blocked_force_n: f64,
     /// Measured free strain $\varepsilon_{max}$ [-].
     pub free_strain: f64,
-    /// Gauge pressure of the measurement [Pa].
+    /// Gauge pressure of the measurement \[Pa\].
     pub gauge_pressure_pa: f64,
 }
 

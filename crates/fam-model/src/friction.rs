@@ -65,11 +65,11 @@ pub struct FrictionParams {
 /// Friction force and its partial derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionEval {
-    /// Friction force [N], with the sign of `ẋ` (it opposes contraction when `ẋ > 0`).
+    /// Friction force \[N\], with the sign of `ẋ` (it opposes contraction when `ẋ > 0`).
     pub force_n: f64,
-    /// $\partial F/\partial\varepsilon$ [N].
+    /// $\partial F/\partial\varepsilon$ \[N\].
     pub dforce_dstrain_n: f64,
-    /// $\partial F/\partial P$ [m²].
+    /// $\partial F/\partial P$ \[m²\].
     pub dforce_dpressure_m2: f64,
     /// $\partial F/\partial\dot x$ [N·s/m].
     pub dforce_dvelocity_n_s_per_m: f64,
@@ -115,7 +115,7 @@ impl BraidFriction {
                 * (-velocity_m_per_s.abs() / p.stribeck_velocity_m_per_s).exp()
     }
 
-    /// Contact surface `S_con(ε)` [m²] and `dS/dε` [m²] (eq. 14, reading per
+    /// Contact surface `S_con(ε)` \[m²\] and `dS/dε` \[m²\] (eq. 14, reading per
     /// [`FrictionParams::contact_surface`]).
     ///
     /// # Errors
@@ -177,7 +177,7 @@ impl BraidFriction {
         })
     }
 
-    /// Quasi-static friction magnitude `f · (1/κ_c) · S_con · P` [N] with `f = f_s` or `f_k`;
+    /// Quasi-static friction magnitude `f · (1/κ_c) · S_con · P` \[N\] with `f = f_s` or `f_k`;
     /// it opposes the motion.
     ///
     /// # Errors

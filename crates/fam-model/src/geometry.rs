@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError, validate};
 use std::f64::consts::PI;
 
-/// The largest initial braid angle for which a muscle can contract, `atan(√2)` ≈ 54.7356° [rad].
+/// The largest initial braid angle for which a muscle can contract, `atan(√2)` ≈ 54.7356° \[rad\].
 ///
 /// Above it `dV/dε < 0` at rest, so pressure lengthens the muscle instead of shortening it.
 pub const MAX_CONTRACTILE_BRAID_ANGLE_RAD: f64 = 0.955_316_618_124_509_3;
@@ -33,11 +33,11 @@ pub const MAX_CONTRACTILE_BRAID_ANGLE_RAD: f64 = 0.955_316_618_124_509_3;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeometryParams {
-    /// Initial (rest) length $l_0$ [m].
+    /// Initial (rest) length $l_0$ \[m\].
     pub initial_length_m: f64,
-    /// Initial braid radius $r_0$ [m].
+    /// Initial braid radius $r_0$ \[m\].
     pub initial_braid_radius_m: f64,
-    /// Initial braid angle $\alpha_0$, measured from the muscle axis [rad].
+    /// Initial braid angle $\alpha_0$, measured from the muscle axis \[rad\].
     pub initial_braid_angle_rad: f64,
 }
 
@@ -49,7 +49,7 @@ pub struct FamGeometry {
     params: GeometryParams,
     cos_alpha0: f64,
     sin_alpha0: f64,
-    /// `π r0²` [m²].
+    /// `π r0²` \[m²\].
     rest_area_m2: f64,
 }
 
@@ -81,27 +81,27 @@ impl FamGeometry {
         &self.params
     }
 
-    /// Initial length $l_0$ [m].
+    /// Initial length $l_0$ \[m\].
     pub fn initial_length_m(&self) -> f64 {
         self.params.initial_length_m
     }
 
-    /// Initial braid radius $r_0$ [m].
+    /// Initial braid radius $r_0$ \[m\].
     pub fn initial_braid_radius_m(&self) -> f64 {
         self.params.initial_braid_radius_m
     }
 
-    /// Initial braid angle $\alpha_0$ [rad].
+    /// Initial braid angle $\alpha_0$ \[rad\].
     pub fn initial_braid_angle_rad(&self) -> f64 {
         self.params.initial_braid_angle_rad
     }
 
-    /// Rest cross-section $\pi r_0^2$ [m²], the area the ideal force law multiplies the pressure by.
+    /// Rest cross-section $\pi r_0^2$ \[m²\], the area the ideal force law multiplies the pressure by.
     pub fn rest_area_m2(&self) -> f64 {
         self.rest_area_m2
     }
 
-    /// Rest lateral surface $2\pi r_0 l_0$ [m²].
+    /// Rest lateral surface $2\pi r_0 l_0$ \[m²\].
     pub fn rest_lateral_area_m2(&self) -> f64 {
         2.0 * PI * self.params.initial_braid_radius_m * self.params.initial_length_m
     }
@@ -136,7 +136,7 @@ impl FamGeometry {
         validate::domain("fam_geometry", "strain", strain, lo + margin, hi - margin)
     }
 
-    /// Current length $L = l_0 (1-\varepsilon)$ [m] (eq. 2).
+    /// Current length $L = l_0 (1-\varepsilon)$ \[m\] (eq. 2).
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a strain outside the domain.
@@ -145,7 +145,7 @@ impl FamGeometry {
         Ok(self.params.initial_length_m * (1.0 - eps))
     }
 
-    /// Current braid angle $\alpha = \arccos[(1-\varepsilon)\cos\alpha_0]$ [rad] (eq. 2).
+    /// Current braid angle $\alpha = \arccos[(1-\varepsilon)\cos\alpha_0]$ \[rad\] (eq. 2).
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a strain outside the domain.
@@ -154,7 +154,7 @@ impl FamGeometry {
         Ok(((1.0 - eps) * self.cos_alpha0).acos())
     }
 
-    /// Current braid radius $R = r_0 \sin\alpha / \sin\alpha_0$ [m] (eq. 3).
+    /// Current braid radius $R = r_0 \sin\alpha / \sin\alpha_0$ \[m\] (eq. 3).
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a strain outside the domain.
@@ -200,10 +200,10 @@ impl FamGeometry {
 /// Enclosed volume of the sleeve and its strain derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Volume {
-    /// Volume $V$ [m³].
+    /// Volume $V$ \[m³\].
     pub volume_m3: f64,
-    /// $dV/d\varepsilon$ [m³]; divide by `l0` for $dV/dx$ [m²].
+    /// $dV/d\varepsilon$ \[m³\]; divide by `l0` for $dV/dx$ \[m²\].
     pub dvolume_dstrain_m3: f64,
-    /// $d^2V/d\varepsilon^2$ [m³].
+    /// $d^2V/d\varepsilon^2$ \[m³\].
     pub d2volume_dstrain2_m3: f64,
 }

@@ -130,7 +130,7 @@ impl Fam {
         self.friction.as_ref()
     }
 
-    /// Threshold pressure [Pa]: 0 unless the force law has an elastic bladder.
+    /// Threshold pressure \[Pa\]: 0 unless the force law has an elastic bladder.
     pub fn threshold_pressure_pa(&self) -> f64 {
         match &self.law {
             FamForceLaw::ElasticBladder(law) => law.threshold_pressure_pa(),

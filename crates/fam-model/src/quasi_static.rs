@@ -37,7 +37,7 @@ impl<'a> QuasiStaticActuator<'a> {
         QuasiStaticActuator { law, friction }
     }
 
-    /// Net contraction force `F_m − F_fric,qs` [N] at `strain` and `gauge_pressure_pa`.
+    /// Net contraction force `F_m − F_fric,qs` \[N\] at `strain` and `gauge_pressure_pa`.
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a strain outside the geometry's domain or a negative or
@@ -56,7 +56,7 @@ impl<'a> QuasiStaticActuator<'a> {
         Ok(force - friction)
     }
 
-    /// Blocked force `F_net(0, P)` [N]: the force at rest length.
+    /// Blocked force `F_net(0, P)` \[N\]: the force at rest length.
     ///
     /// # Errors
     /// As [`QuasiStaticActuator::net_force_n`].
@@ -103,7 +103,7 @@ impl<'a> QuasiStaticActuator<'a> {
         ))
     }
 
-    /// Output work `∫0^x F_net dx'` [J] of a contraction from rest to `strain`.
+    /// Output work `∫0^x F_net dx'` \[J\] of a contraction from rest to `strain`.
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a negative or out-of-domain strain or a bad pressure.

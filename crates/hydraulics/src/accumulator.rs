@@ -155,7 +155,7 @@ impl AccumulatorLimit {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accumulator {
     params: AccumulatorParams,
-    /// Absolute pressure at the charge point [Pa].
+    /// Absolute pressure at the charge point \[Pa\].
     p_abs_i: f64,
 }
 

@@ -21,19 +21,19 @@ pub enum AssemblyBranch {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HoekenParams {
-    /// Crank $r_3$, from body pin A to the crank tip C [m].
+    /// Crank $r_3$, from body pin A to the crank tip C \[m\].
     pub crank_m: f64,
-    /// Coupler $r_2$, from the crank tip C to the rocker joint D [m].
+    /// Coupler $r_2$, from the crank tip C to the rocker joint D \[m\].
     pub coupler_m: f64,
-    /// Rocker $r_1$, from body pin B to the rocker joint D [m].
+    /// Rocker $r_1$, from body pin B to the rocker joint D \[m\].
     pub rocker_m: f64,
-    /// Body (ground) link $r_4 = |AB|$ [m].
+    /// Body (ground) link $r_4 = |AB|$ \[m\].
     pub ground_m: f64,
     /// Claw position on the coupler line, $\lambda$ in `W = C + λ (D − C)` [-].
     pub claw_ratio: f64,
-    /// Muscle moment arm $r_5$ on the crank, `x = r5 sin θ3` [m].
+    /// Muscle moment arm $r_5$ on the crank, `x = r5 sin θ3` \[m\].
     pub moment_arm_m: f64,
-    /// Crank angle at the upper stop, $\theta_{3,max}$ [rad], in `(0, π/2]`.
+    /// Crank angle at the upper stop, $\theta_{3,max}$ \[rad\], in `(0, π/2]`.
     pub max_crank_angle_rad: f64,
     /// Assembly branch of the rocker joint.
     pub branch: AssemblyBranch,
@@ -59,13 +59,13 @@ impl HoekenParams {
 /// Positions and derivatives of the leg at one crank angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegPose {
-    /// Crank angle θ3 [rad].
+    /// Crank angle θ3 \[rad\].
     pub crank_angle_rad: f64,
-    /// Crank tip C [m].
+    /// Crank tip C \[m\].
     pub crank_tip_m: [f64; 2],
-    /// Rocker joint D [m].
+    /// Rocker joint D \[m\].
     pub rocker_joint_m: [f64; 2],
-    /// Claw W [m].
+    /// Claw W \[m\].
     pub claw_m: [f64; 2],
     /// dW/dθ3 [m/rad].
     pub claw_rate_m_per_rad: [f64; 2],
@@ -75,7 +75,7 @@ pub struct LegPose {
 }
 
 impl LegPose {
-    /// Residual of Chapman's loop-closure equation (eq. 25) at this pose [m²], with his angles
+    /// Residual of Chapman's loop-closure equation (eq. 25) at this pose \[m²\], with his angles
     /// `θ3,C = −θ3` and `θ2 = π − φ`; zero up to rounding for an assembled leg.
     pub fn loop_closure_residual_m2(&self) -> f64 {
         let [r1, r2, r3, r4] = self.lengths;
@@ -162,7 +162,7 @@ impl HoekenLeg {
         self.solve(angle)
     }
 
-    /// Body rise relative to the claw, Δy(θ3) [m], and its derivatives dΔy/dθ3 [m/rad] and
+    /// Body rise relative to the claw, Δy(θ3) \[m\], and its derivatives dΔy/dθ3 [m/rad] and
     /// d²Δy/dθ3² [m/rad²].
     ///
     /// # Errors
@@ -176,7 +176,7 @@ impl HoekenLeg {
         ])
     }
 
-    /// Muscle contraction `x = r5 sin θ3` [m] and `dx/dθ3 = r5 cos θ3` [m/rad] (eq. 23).
+    /// Muscle contraction `x = r5 sin θ3` \[m\] and `dx/dθ3 = r5 cos θ3` [m/rad] (eq. 23).
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for an angle outside the stroke.
@@ -186,7 +186,7 @@ impl HoekenLeg {
         Ok([r5 * angle.sin(), r5 * angle.cos()])
     }
 
-    /// Inverse of [`HoekenLeg::contraction`]: `θ3 = asin(x / r5)` [rad].
+    /// Inverse of [`HoekenLeg::contraction`]: `θ3 = asin(x / r5)` \[rad\].
     ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a contraction outside `[0, r5 sin θ3,max]`.
@@ -202,7 +202,7 @@ impl HoekenLeg {
         Ok((x / r5).asin())
     }
 
-    /// Inverse of the body rise: the crank angle at which the body has risen `rise_m` [rad],
+    /// Inverse of the body rise: the crank angle at which the body has risen `rise_m` \[rad\],
     /// by bisection on the strictly increasing Δy (to 1e-14 rad).
     ///
     /// # Errors
@@ -223,7 +223,7 @@ impl HoekenLeg {
         Ok(0.5 * (lo + hi))
     }
 
-    /// Largest lateral drift of the claw from its rest position over the stroke [m], the
+    /// Largest lateral drift of the claw from its rest position over the stroke \[m\], the
     /// straight-line deviation of the claw path, sampled every `stroke / n_samples`.
     ///
     /// # Errors

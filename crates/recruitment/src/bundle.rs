@@ -47,7 +47,7 @@ impl RecruitmentState {
         self.recruited.iter().filter(|&&r| r).count()
     }
 
-    /// Unit pressures: `gauge_pressure_pa` for recruited units, 0 for vented ones [Pa].
+    /// Unit pressures: `gauge_pressure_pa` for recruited units, 0 for vented ones \[Pa\].
     pub fn pressures(&self, gauge_pressure_pa: f64) -> Vec<f64> {
         self.recruited
             .iter()
@@ -59,20 +59,20 @@ impl RecruitmentState {
 /// State of a bundle at one strain: sums over units, and each unit's state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BundleEval {
-    /// Bundle force $F_b = \sum_i F_i$ [N].
+    /// Bundle force $F_b = \sum_i F_i$ \[N\].
     pub force_n: f64,
-    /// $\partial F_b/\partial\varepsilon$ [N].
+    /// $\partial F_b/\partial\varepsilon$ \[N\].
     pub dforce_dstrain_n: f64,
-    /// $\sum_i \partial F_i/\partial P_i$ [m²]: the derivative with respect to a pressure shared
+    /// $\sum_i \partial F_i/\partial P_i$ \[m²\]: the derivative with respect to a pressure shared
     /// by all pressurised units (passive recruitment, or one valve feeding a state).
     pub dforce_dpressure_m2: f64,
-    /// Fluid volume consumed since rest, $\sum_i V_i$ [m³].
+    /// Fluid volume consumed since rest, $\sum_i V_i$ \[m³\].
     pub volume_m3: f64,
-    /// $\partial V/\partial\varepsilon$ [m³].
+    /// $\partial V/\partial\varepsilon$ \[m³\].
     pub dvolume_dstrain_m3: f64,
     /// $\sum_i \partial V_i/\partial P_i$ [m³/Pa].
     pub dvolume_dpressure_m3_per_pa: f64,
-    /// Elastic energy stored in the bladders since rest [J].
+    /// Elastic energy stored in the bladders since rest \[J\].
     pub elastic_energy_j: f64,
     /// Each unit, in bundle order.
     pub units: Vec<UnitEval>,
@@ -162,7 +162,7 @@ impl Bundle {
         self.params.resistive_force.as_ref()
     }
 
-    /// Rest length $l_0$ of the bundle [m], shared by all its units.
+    /// Rest length $l_0$ of the bundle \[m\], shared by all its units.
     pub fn initial_length_m(&self) -> f64 {
         self.units[0].geometry().initial_length_m()
     }
@@ -172,7 +172,7 @@ impl Bundle {
         RecruitmentState::all(self.units.len())
     }
 
-    /// Threshold pressure of each unit [Pa], in bundle order.
+    /// Threshold pressure of each unit \[Pa\], in bundle order.
     pub fn threshold_pressures_pa(&self) -> Vec<f64> {
         self.units
             .iter()
@@ -191,7 +191,7 @@ impl Bundle {
         best
     }
 
-    /// Pressure at and above which each unit bears at `strain` [Pa] (see
+    /// Pressure at and above which each unit bears at `strain` \[Pa\] (see
     /// [`MotorUnit::engagement_pressure_pa`]).
     ///
     /// # Errors
@@ -203,7 +203,7 @@ impl Bundle {
             .collect()
     }
 
-    /// Lag pressure of the bundle at `strain` [Pa]: the pressure at and above which every unit
+    /// Lag pressure of the bundle at `strain` \[Pa\]: the pressure at and above which every unit
     /// bears, `max_i max(P_th,i, P_lag,i(ε))`. At `ε = 0` it is the highest threshold. Infinite
     /// when some unit cannot bear at this strain.
     ///
@@ -287,7 +287,7 @@ impl Bundle {
         self.evaluate(strain, &vec![gauge_pressure_pa; self.units.len()])
     }
 
-    /// Blocked force `F_b(0, P)` of a state at valve pressure `gauge_pressure_pa` [N].
+    /// Blocked force `F_b(0, P)` of a state at valve pressure `gauge_pressure_pa` \[N\].
     ///
     /// # Errors
     /// As [`Bundle::evaluate`].
@@ -340,7 +340,7 @@ impl Bundle {
         ))
     }
 
-    /// Valve pressure a state needs to hold `force_n` at `strain` [Pa]: the smallest
+    /// Valve pressure a state needs to hold `force_n` at `strain` \[Pa\]: the smallest
     /// `P ∈ [0, max_pressure_pa]` with `F_b(ε, P) ≥ F`. Between consecutive engagement
     /// pressures the bundle force is continuous and increasing in `P`, so each segment is
     /// solved by safeguarded Newton.

@@ -9,12 +9,12 @@ use sim_core::{EvalError, validate};
 /// does not apply (resistive force enabled, or [`LagModel::ContactAtThreshold`]).
 const PATH_STEPS: usize = 400;
 
-/// A load lifted through a stroke: constant force `force_n` [N] over contraction `stroke_m` [m].
+/// A load lifted through a stroke: constant force `force_n` \[N\] over contraction `stroke_m` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingPoint {
-    /// Load $F$ [N], constant during the stroke.
+    /// Load $F$ \[N\], constant during the stroke.
     pub force_n: f64,
-    /// Stroke (contraction) $x$ [m].
+    /// Stroke (contraction) $x$ \[m\].
     pub stroke_m: f64,
 }
 
@@ -22,15 +22,15 @@ pub struct OperatingPoint {
 /// pressure until the bundle lifts the load and then contracting quasi-statically under it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingEfficiency {
-    /// Valve pressure at the end of the stroke $P_{req}$ [Pa].
+    /// Valve pressure at the end of the stroke $P_{req}$ \[Pa\].
     pub required_pressure_pa: f64,
-    /// Fluid volume drawn from the source $\Delta V$ [m³] (units below threshold draw none).
+    /// Fluid volume drawn from the source $\Delta V$ \[m³\] (units below threshold draw none).
     pub volume_m3: f64,
-    /// Useful work $F x$ [J].
+    /// Useful work $F x$ \[J\].
     pub output_work_j: f64,
-    /// Elastic energy stored in the bladders at the end of the stroke $\Delta U$ [J].
+    /// Elastic energy stored in the bladders at the end of the stroke $\Delta U$ \[J\].
     pub elastic_energy_j: f64,
-    /// Hydraulic work delivered to the bundle, $\int P\,dV$ [J].
+    /// Hydraulic work delivered to the bundle, $\int P\,dV$ \[J\].
     pub hydraulic_work_j: f64,
     /// [`throttled_efficiency`]: $F x / (P_{source} \Delta V)$ [-].
     pub throttled_efficiency: f64,

@@ -18,13 +18,13 @@ pub enum RecruitmentError {
          {blocked_force_n} N and free strain {free_strain} at {gauge_pressure_pa} Pa: {reason}"
     )]
     NoEquivalentMuscle {
-        /// Bladder thickness the SEMU was required to have [m].
+        /// Bladder thickness the SEMU was required to have \[m\].
         thickness_m: f64,
-        /// Target blocked force [N].
+        /// Target blocked force \[N\].
         blocked_force_n: f64,
         /// Target free strain [-].
         free_strain: f64,
-        /// Source pressure of the match [Pa].
+        /// Source pressure of the match \[Pa\].
         gauge_pressure_pa: f64,
         /// Why the search failed, with the numbers it found.
         reason: String,

@@ -9,18 +9,18 @@ use std::f64::consts::PI;
 /// One cycle: lift `load_n` through `stroke_m` and lower it again.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cycle {
-    /// Load $F_k$ [N], constant during the cycle.
+    /// Load $F_k$ \[N\], constant during the cycle.
     pub load_n: f64,
-    /// Peak stroke $x_k$ [m].
+    /// Peak stroke $x_k$ \[m\].
     pub stroke_m: f64,
 }
 
 /// How a mission is run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MissionSettings {
-    /// Source (supply) pressure $P_{source}$ [Pa].
+    /// Source (supply) pressure $P_{source}$ \[Pa\].
     pub source_pressure_pa: f64,
-    /// Duration of one cycle $T$ [s]; the stroke follows `x(t) = x_k (1 − cos 2πt/T)/2`.
+    /// Duration of one cycle $T$ \[s\]; the stroke follows `x(t) = x_k (1 − cos 2πt/T)/2`.
     pub cycle_period_s: f64,
     /// Samples of the time history per cycle [-] (at least 2).
     pub samples_per_cycle: usize,
@@ -31,32 +31,32 @@ pub struct MissionSettings {
 pub struct CycleResult {
     /// The cycle.
     pub cycle: Cycle,
-    /// Valve pressure at the top of the stroke [Pa].
+    /// Valve pressure at the top of the stroke \[Pa\].
     pub peak_pressure_pa: f64,
-    /// Fluid drawn from the source in the cycle [m³] (vented to tank on the way down).
+    /// Fluid drawn from the source in the cycle \[m³\] (vented to tank on the way down).
     pub volume_m3: f64,
-    /// Useful work $F_k x_k$ [J].
+    /// Useful work $F_k x_k$ \[J\].
     pub output_work_j: f64,
-    /// Energy drawn from the source $P_{source} V$ [J].
+    /// Energy drawn from the source $P_{source} V$ \[J\].
     pub source_energy_j: f64,
-    /// Hydraulic work delivered on the up-stroke $\int P\,dV$ [J].
+    /// Hydraulic work delivered on the up-stroke $\int P\,dV$ \[J\].
     pub hydraulic_work_j: f64,
 }
 
 /// One sample of the time history.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HistorySample {
-    /// Time since the start of the mission [s].
+    /// Time since the start of the mission \[s\].
     pub time_s: f64,
-    /// Stroke $x(t)$ [m].
+    /// Stroke $x(t)$ \[m\].
     pub stroke_m: f64,
-    /// Load [N].
+    /// Load \[N\].
     pub load_n: f64,
-    /// Valve pressure needed [Pa].
+    /// Valve pressure needed \[Pa\].
     pub pressure_pa: f64,
-    /// Fluid volume in the bundle above its rest volume [m³].
+    /// Fluid volume in the bundle above its rest volume \[m³\].
     pub volume_m3: f64,
-    /// Fluid drawn from the source since the mission started [m³].
+    /// Fluid drawn from the source since the mission started \[m³\].
     pub consumed_volume_m3: f64,
 }
 
@@ -67,11 +67,11 @@ pub struct Mission {
     pub cycles: Vec<CycleResult>,
     /// Time history.
     pub history: Vec<HistorySample>,
-    /// Total useful work [J].
+    /// Total useful work \[J\].
     pub output_work_j: f64,
-    /// Total energy drawn from the source [J].
+    /// Total energy drawn from the source \[J\].
     pub source_energy_j: f64,
-    /// Total hydraulic work delivered [J].
+    /// Total hydraulic work delivered \[J\].
     pub hydraulic_work_j: f64,
     /// Mission throttled efficiency, total work over `P_source × total volume` [-].
     pub throttled_efficiency: f64,

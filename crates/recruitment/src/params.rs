@@ -55,8 +55,8 @@ pub enum LagModel {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResistiveParams {
-    /// Pre-buckling stiffness $k = -\partial F_{res}/\partial\varepsilon$ [N] (per unit strain).
+    /// Pre-buckling stiffness $k = -\partial F_{res}/\partial\varepsilon$ \[N\] (per unit strain).
     pub stiffness_n: f64,
-    /// Post-buckling plateau force $F_{buckle}$ [N].
+    /// Post-buckling plateau force $F_{buckle}$ \[N\].
     pub buckling_force_n: f64,
 }

@@ -19,13 +19,13 @@ pub struct SemuSizing {
     /// A one-unit bundle (unit `"semu"`) of the SEMU with the source bundle's lag model and
     /// resistive option, to compare both on the same footing.
     pub bundle: Bundle,
-    /// Source pressure of the match [Pa].
+    /// Source pressure of the match \[Pa\].
     pub source_pressure_pa: f64,
-    /// The bundle's blocked force at the source pressure [N].
+    /// The bundle's blocked force at the source pressure \[N\].
     pub target_blocked_force_n: f64,
     /// The bundle's free strain at the source pressure [-].
     pub target_free_strain: f64,
-    /// The SEMU's blocked force at the source pressure [N].
+    /// The SEMU's blocked force at the source pressure \[N\].
     pub blocked_force_n: f64,
     /// The SEMU's free strain at the source pressure [-].
     pub free_strain: f64,

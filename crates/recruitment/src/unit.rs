@@ -25,19 +25,19 @@ pub enum UnitRegime {
 pub struct UnitEval {
     /// Regime of the unit.
     pub regime: UnitRegime,
-    /// Contraction force $F_u$ [N].
+    /// Contraction force $F_u$ \[N\].
     pub force_n: f64,
-    /// $\partial F_u/\partial\varepsilon$ [N].
+    /// $\partial F_u/\partial\varepsilon$ \[N\].
     pub dforce_dstrain_n: f64,
-    /// $\partial F_u/\partial P_u$ [m²].
+    /// $\partial F_u/\partial P_u$ \[m²\].
     pub dforce_dpressure_m2: f64,
-    /// Fluid volume consumed since rest, $V_u = n [V(s) - V(0)]$ [m³].
+    /// Fluid volume consumed since rest, $V_u = n [V(s) - V(0)]$ \[m³\].
     pub volume_m3: f64,
-    /// $\partial V_u/\partial\varepsilon$ [m³].
+    /// $\partial V_u/\partial\varepsilon$ \[m³\].
     pub dvolume_dstrain_m3: f64,
     /// $\partial V_u/\partial P_u$ [m³/Pa].
     pub dvolume_dpressure_m3_per_pa: f64,
-    /// Elastic energy stored in the bladders since rest, $U_u = n [U(s) - U(0)]$ [J]
+    /// Elastic energy stored in the bladders since rest, $U_u = n [U(s) - U(0)]$ \[J\]
     /// (the resistive force, if enabled, stores energy that is not counted here).
     pub elastic_energy_j: f64,
     /// Strain of the braid geometry the bladder fills, $s$ [-]: the bundle strain when engaged,
@@ -119,12 +119,12 @@ impl MotorUnit {
         self.law.geometry()
     }
 
-    /// Threshold pressure $P_{th}$ [Pa] of the unit's muscles.
+    /// Threshold pressure $P_{th}$ \[Pa\] of the unit's muscles.
     pub fn threshold_pressure_pa(&self) -> f64 {
         self.law.threshold_pressure_pa()
     }
 
-    /// Pressure at and above which the unit's braid bears at `strain` [Pa]:
+    /// Pressure at and above which the unit's braid bears at `strain` \[Pa\]:
     /// `max(P_th, P_lag(ε))` with [`LagModel::SlackBraid`], `P_th` with
     /// [`LagModel::ContactAtThreshold`]; infinite where no pressure makes it bear (strain at or
     /// beyond the ideal free strain, where `dV/dε ≤ 0`).

@@ -90,17 +90,17 @@ pub trait Subsystem {
 /// [`EnergyAccounting::stored_energy_j`] and `dissipated_w ≥ 0` is the sum of the named losses.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PowerFlows {
-    /// Power flowing in across the subsystem's ports [W].
+    /// Power flowing in across the subsystem's ports \[W\].
     pub input_w: f64,
-    /// Power flowing out across the subsystem's ports [W].
+    /// Power flowing out across the subsystem's ports \[W\].
     pub output_w: f64,
-    /// Power turned into heat, the sum of all named losses [W], never negative.
+    /// Power turned into heat, the sum of all named losses \[W\], never negative.
     pub dissipated_w: f64,
 }
 
 /// Optional capability of every subsystem that stores or converts energy.
 pub trait EnergyAccounting: Subsystem {
-    /// Energy stored in the state `x` [J].
+    /// Energy stored in the state `x` \[J\].
     fn stored_energy_j(&self, x: &[f64]) -> f64;
     /// Power flows at `(t, x, u)`.
     ///

@@ -4,17 +4,17 @@
 //! `689.0 * KPA` is 689 kPa in Pa. Divide to print. These are the only unit conversions in the
 //! workspace; everything else is SI already.
 
-/// One degree [rad].
+/// One degree \[rad\].
 pub const DEG: f64 = std::f64::consts::PI / 180.0;
-/// One kilopascal [Pa].
+/// One kilopascal \[Pa\].
 pub const KPA: f64 = 1.0e3;
-/// One megapascal [Pa].
+/// One megapascal \[Pa\].
 pub const MPA: f64 = 1.0e6;
-/// One pound-force per square inch [Pa] (exact from the international pound and inch).
+/// One pound-force per square inch \[Pa\] (exact from the international pound and inch).
 pub const PSI: f64 = 6_894.757_293_168_361;
-/// One millimetre [m].
+/// One millimetre \[m\].
 pub const MM: f64 = 1.0e-3;
-/// One cubic centimetre [m³].
+/// One cubic centimetre \[m³\].
 pub const CM3: f64 = 1.0e-6;
 /// One revolution per minute [rad/s].
 pub const RPM: f64 = 2.0 * std::f64::consts::PI / 60.0;

@@ -8,7 +8,7 @@ use super::inputs::{linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 
-/// Operating pressure of the prototype robot, 689 kPa (100 psi, Table 3) [Pa].
+/// Operating pressure of the prototype robot, 689 kPa (100 psi, Table 3) \[Pa\].
 const OPERATING_PRESSURE_PA: f64 = 689.0e3;
 
 /// Fig. 8: quasi-static actuator efficiency (eq. 34) against contraction for initial braid angles

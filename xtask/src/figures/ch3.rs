@@ -11,7 +11,7 @@ use super::inputs::{linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 
-/// Source pressure of the Chapter III bundles, 450 kPa (Figs 23, 24, 26 captions) [Pa].
+/// Source pressure of the Chapter III bundles, 450 kPa (Figs 23, 24, 26 captions) \[Pa\].
 const SOURCE_PRESSURE_PA: f64 = 450.0e3;
 
 /// The four bladder thicknesses of Figs 22–24: (table tag, parameter file).
@@ -702,7 +702,7 @@ struct CaseStudy {
     load_fractions_of_blocked_force: [f64; 3],
     /// Low, mid and high strain [-].
     strains: [f64; 3],
-    /// Duration of one cycle [s].
+    /// Duration of one cycle \[s\].
     cycle_period_s: f64,
     /// History samples per cycle [-].
     samples_per_cycle: usize,

@@ -441,7 +441,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     Ok(())
 }
 
-/// What one figure run produced: manifest entry, rows written, wall time [s] and claims.
+/// What one figure run produced: manifest entry, rows written, wall time \[s\] and claims.
 type FigureRun = (FigureEntry, usize, f64, Vec<ClaimEntry>);
 
 /// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.

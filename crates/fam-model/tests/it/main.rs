@@ -14,7 +14,7 @@ pub(crate) fn deg(value: f64) -> f64 {
     value.to_radians()
 }
 
-/// A geometry from length, radius [m] and braid angle [deg].
+/// A geometry from length, radius \[m\] and braid angle [deg].
 pub(crate) fn geometry(l0: f64, r0: f64, alpha0_deg: f64) -> FamGeometry {
     FamGeometry::new(GeometryParams {
         initial_length_m: l0,

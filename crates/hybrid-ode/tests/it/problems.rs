@@ -73,7 +73,7 @@ impl HybridSystem for Robertson {
 /// Scaled Van der Pol (Bari VDPOL): y1' = y2, y2' = ((1 - y1²) y2 - y1) / ε, ε = 1e-6,
 /// y(0) = (2, 0), on [0, 2].
 pub(crate) struct VanDerPol {
-    /// ε [s].
+    /// ε \[s\].
     pub(crate) eps: f64,
 }
 
@@ -181,7 +181,7 @@ impl HybridSystem for BouncingBall {
 /// Guards g0 = y − y_hi (rising), g1 = y − y_lo (falling), the same in both modes, so the
 /// direction filter is what keeps the wrong crossings out.
 pub(crate) struct Relay {
-    /// Plant time constant τ [s].
+    /// Plant time constant τ \[s\].
     pub(crate) tau_s: f64,
     /// Lower threshold [-].
     pub(crate) y_lo: f64,
@@ -267,9 +267,9 @@ pub(crate) struct CoulombOscillator {
     pub(crate) mass_kg: f64,
     /// Spring stiffness k [N/m].
     pub(crate) stiffness_n_per_m: f64,
-    /// Coulomb (sliding) friction force F_c [N].
+    /// Coulomb (sliding) friction force F_c \[N\].
     pub(crate) coulomb_n: f64,
-    /// Static friction (breakaway) force F_s [N].
+    /// Static friction (breakaway) force F_s \[N\].
     pub(crate) static_n: f64,
 }
 

@@ -9,7 +9,7 @@ mod reference;
 use fam_model::{BladderParams, FamParams, ForceLawParams, GeometryParams, StrainEnergyKind};
 use recruitment::{Bundle, BundleParams, LagModel, UnitParams};
 
-/// Source pressure of the Chapter III bundles [Pa].
+/// Source pressure of the Chapter III bundles \[Pa\].
 pub(crate) const SOURCE_PA: f64 = 450e3;
 
 /// An elastic-bladder muscle (Hookean, ν = 0.5).
@@ -38,7 +38,7 @@ pub(crate) fn muscle(
     }
 }
 
-/// The Chapter III 6 mm muscle with bladder thickness `t` [m].
+/// The Chapter III 6 mm muscle with bladder thickness `t` \[m\].
 pub(crate) fn ch3_muscle(t: f64) -> FamParams {
     muscle(0.1, 0.006, 25.0, t, 1.5e6, 0.15)
 }

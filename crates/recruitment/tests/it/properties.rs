@@ -46,7 +46,7 @@ fn strain_limit(b: &Bundle) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Force scale `P Σ n_i V_i'(0)/l0` [N]: the ideal force of the bundle at pressure `p`.
+/// Force scale `P Σ n_i V_i'(0)/l0` \[N\]: the ideal force of the bundle at pressure `p`.
 fn force_scale(b: &Bundle, p: f64) -> f64 {
     b.units()
         .iter()
