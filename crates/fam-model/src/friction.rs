@@ -44,6 +44,26 @@ pub enum QuasiStaticRegime {
     Kinetic,
 }
 
+/// Direction in which a sliding sleeve moves ([`BraidFriction::sliding_force`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Slip {
+    /// `ẋ > 0`: the muscle shortens.
+    Contracting,
+    /// `ẋ < 0`: the muscle lengthens.
+    Extending,
+}
+
+impl Slip {
+    /// `+1` for [`Slip::Contracting`], `−1` for [`Slip::Extending`].
+    pub fn sign(self) -> f64 {
+        match self {
+            Slip::Contracting => 1.0,
+            Slip::Extending => -1.0,
+        }
+    }
+}
+
 /// Braid friction constants, as written in a parameter file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,6 +172,54 @@ impl BraidFriction {
         gauge_pressure_pa: f64,
         velocity_m_per_s: f64,
     ) -> Result<FrictionEval, EvalError> {
+        let m = self.magnitude(geometry, strain, gauge_pressure_pa, velocity_m_per_s)?;
+        let v_eps = self.params.sign_smoothing_velocity_m_per_s;
+        let sign = (velocity_m_per_s / v_eps).tanh();
+        let dsign = (1.0 - sign * sign) / v_eps;
+        Ok(FrictionEval {
+            force_n: m.force_n * sign,
+            dforce_dstrain_n: m.dforce_dstrain_n * sign,
+            dforce_dpressure_m2: m.dforce_dpressure_m2 * sign,
+            dforce_dvelocity_n_s_per_m: m.dforce_dvelocity_n_s_per_m * sign + m.force_n * dsign,
+        })
+    }
+
+    /// Friction force of a sleeve known to slide in direction `slip`, and its partials: eqs.
+    /// 12–14 with the exact sign, `F = s · f(ẋ) · (1/κ_c) · S_con · P`, `s = ±1`.
+    ///
+    /// This is the sliding branch of a stick–slip (Karnopp) model: the caller decides, from the
+    /// static capacity [`BraidFriction::quasi_static_force_n`] and the driving force, whether
+    /// the sleeve sticks or slides and which way; while it slides the friction has no
+    /// regularisation and `f(0⁺) = f_s` joins the static capacity continuously.
+    ///
+    /// # Errors
+    /// As [`BraidFriction::force`].
+    pub fn sliding_force(
+        &self,
+        geometry: &FamGeometry,
+        strain: f64,
+        gauge_pressure_pa: f64,
+        velocity_m_per_s: f64,
+        slip: Slip,
+    ) -> Result<FrictionEval, EvalError> {
+        let m = self.magnitude(geometry, strain, gauge_pressure_pa, velocity_m_per_s)?;
+        let sign = slip.sign();
+        Ok(FrictionEval {
+            force_n: m.force_n * sign,
+            dforce_dstrain_n: m.dforce_dstrain_n * sign,
+            dforce_dpressure_m2: m.dforce_dpressure_m2 * sign,
+            dforce_dvelocity_n_s_per_m: m.dforce_dvelocity_n_s_per_m * sign,
+        })
+    }
+
+    /// `f(ẋ) · (1/κ_c) · S_con(ε) · P` \[N\] (no sign) and its partials.
+    fn magnitude(
+        &self,
+        geometry: &FamGeometry,
+        strain: f64,
+        gauge_pressure_pa: f64,
+        velocity_m_per_s: f64,
+    ) -> Result<FrictionEval, EvalError> {
         let p = crate::force::check_pressure(gauge_pressure_pa)?;
         let v = validate::domain(
             "braid_friction",
@@ -166,14 +234,12 @@ impl BraidFriction {
         let f = q.kinetic_coefficient + (q.static_coefficient - q.kinetic_coefficient) * decay;
         let df = -(q.static_coefficient - q.kinetic_coefficient) * decay * v.signum()
             / q.stribeck_velocity_m_per_s;
-        let sign = (v / q.sign_smoothing_velocity_m_per_s).tanh();
-        let dsign = (1.0 - sign * sign) / q.sign_smoothing_velocity_m_per_s;
         let k = q.contact_ratio;
         Ok(FrictionEval {
-            force_n: f * k * surface * p * sign,
-            dforce_dstrain_n: f * k * dsurface * p * sign,
-            dforce_dpressure_m2: f * k * surface * sign,
-            dforce_dvelocity_n_s_per_m: k * surface * p * (df * sign + f * dsign),
+            force_n: f * k * surface * p,
+            dforce_dstrain_n: f * k * dsurface * p,
+            dforce_dpressure_m2: f * k * surface,
+            dforce_dvelocity_n_s_per_m: k * surface * p * df,
         })
     }
 

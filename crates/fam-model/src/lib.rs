@@ -64,7 +64,7 @@ pub use force::{
     check_pressure,
 };
 pub use friction::{
-    BraidFriction, ContactSurface, FrictionEval, FrictionParams, QuasiStaticRegime,
+    BraidFriction, ContactSurface, FrictionEval, FrictionParams, QuasiStaticRegime, Slip,
 };
 pub use geometry::{FamGeometry, GeometryParams, MAX_CONTRACTILE_BRAID_ANGLE_RAD, Volume};
 pub use muscle::{Fam, FamForceLaw, FamParams, ForceLawParams};

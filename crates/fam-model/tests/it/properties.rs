@@ -4,7 +4,7 @@
 use fam_model::{
     BladderParams, BraidFriction, ContactSurface, CorrectedForce, CorrectionParams,
     ElasticBladderForce, Fam, FamGeometry, FamParams, ForceEval, ForceLaw, ForceLawParams,
-    FrictionParams, GeometryParams, IdealForce, QuasiStaticActuator, StrainEnergyKind,
+    FrictionParams, GeometryParams, IdealForce, QuasiStaticActuator, Slip, StrainEnergyKind,
 };
 use proptest::prelude::*;
 use sim_core::testing::{central_difference, close};
@@ -135,6 +135,39 @@ proptest! {
         let (_, ds) = friction.contact_surface_m2(&g, eps).unwrap();
         let ds_fd = central_difference(|e| friction.contact_surface_m2(&g, e).unwrap().0, eps, 0.01, 1e-6);
         prop_assert!(close(ds, ds_fd, FD_RTOL, FD_RTOL * g.rest_lateral_area_m2()));
+    }
+
+    /// The stick–slip sliding branch: partials match finite differences, the force opposes the
+    /// slip direction, and at `ẋ → 0` it equals the static capacity (no jump at breakaway).
+    #[test]
+    fn sliding_friction_is_consistent(
+        g in geometries(), fs in 0.0..0.2_f64, fk in 0.0..0.2_f64, contracting in any::<bool>(),
+        p in 1e4..2e6_f64, fraction in -0.9..1.0_f64, speed in 1e-3..0.5_f64,
+    ) {
+        let friction = BraidFriction::new(FrictionParams {
+            static_coefficient: fs, kinetic_coefficient: fk, stribeck_velocity_m_per_s: 0.15,
+            contact_ratio: 0.7, contact_surface: ContactSurface::FibreCrossing,
+            sign_smoothing_velocity_m_per_s: 1e-4,
+        }).unwrap();
+        let slip = if contracting { Slip::Contracting } else { Slip::Extending };
+        let v = slip.sign() * speed;
+        let eps = strain_in(&g, fraction);
+        let f = friction.sliding_force(&g, eps, p, v, slip).unwrap();
+        let force = |e: f64, q: f64, w: f64| friction.sliding_force(&g, e, q, w, slip).unwrap().force_n;
+        let by_strain = central_difference(|e| force(e, p, v), eps, 0.01, 1e-6);
+        let by_pressure = central_difference(|q| force(eps, q, v), p, 1e3, 1e-6);
+        let by_velocity = central_difference(|w| force(eps, p, w), v, 1e-2, 1e-6);
+        let capacity = friction.quasi_static_force_n(&g, eps, p, fam_model::QuasiStaticRegime::Static).unwrap();
+        let scale = capacity.max(1e-9) + f.force_n.abs();
+        prop_assert!(close(f.dforce_dstrain_n, by_strain, FD_RTOL, FD_RTOL * scale * 100.0));
+        prop_assert!(close(f.dforce_dpressure_m2, by_pressure, FD_RTOL, FD_RTOL * scale / p));
+        prop_assert!(close(f.dforce_dvelocity_n_s_per_m, by_velocity, 1e-5, 1e-5 * scale / 1e-2));
+        prop_assert!(f.force_n * slip.sign() >= 0.0);
+        // Far from v = 0 the regularised sign is exactly ±1, so both forms agree.
+        let smooth = friction.force(&g, eps, p, v).unwrap().force_n;
+        prop_assert!(close(f.force_n, smooth, 1e-12, 1e-12 * scale));
+        let at_rest = friction.sliding_force(&g, eps, p, 0.0, slip).unwrap().force_n;
+        prop_assert!(close(at_rest * slip.sign(), capacity, 1e-12, 1e-12 * scale));
     }
 
     /// Any accepted parameter set survives JSON and back bit for bit (serde_json's
