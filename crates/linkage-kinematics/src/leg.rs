@@ -6,6 +6,13 @@ use sim_core::{EvalError, ParamError, validate};
 /// Samples of the stroke checked at construction (every 0.5° of a 90° stroke).
 const ASSEMBLY_SAMPLES: usize = 180;
 
+/// How far past either stop \[rad\] (about 2.9°) [`HoekenLeg::body_rise_with_overtravel`]
+/// evaluates the kinematics, and construction checks that the leg assembles.
+///
+/// A numerical allowance, not a physical one: an integrator that locates the crossing of a stop
+/// must be able to evaluate a trial step that ends slightly past it.
+pub const OVERTRAVEL_RAD: f64 = 0.05;
+
 /// Which of the two intersections of the coupler and rocker circles is the rocker joint D.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -125,8 +132,9 @@ impl HoekenLeg {
             params,
             rest_claw_y_m: 0.0,
         };
+        let span = params.max_crank_angle_rad + 2.0 * OVERTRAVEL_RAD;
         for i in 0..=ASSEMBLY_SAMPLES {
-            let angle = params.max_crank_angle_rad * i as f64 / ASSEMBLY_SAMPLES as f64;
+            let angle = span * i as f64 / ASSEMBLY_SAMPLES as f64 - OVERTRAVEL_RAD;
             let inconsistent = |reason: String| ParamError::Inconsistent {
                 name: "max_crank_angle_rad",
                 value: params.max_crank_angle_rad,
@@ -141,10 +149,15 @@ impl HoekenLeg {
                     pose.claw_rate_m_per_rad[1]
                 )));
             }
-            if i == 0 {
-                leg.rest_claw_y_m = pose.claw_m[1];
-            }
         }
+        leg.rest_claw_y_m = leg
+            .solve(0.0)
+            .map_err(|e| ParamError::Inconsistent {
+                name: "max_crank_angle_rad",
+                value: params.max_crank_angle_rad,
+                reason: format!("the leg does not assemble at rest ({e})"),
+            })?
+            .claw_m[1];
         Ok(leg)
     }
 
@@ -168,12 +181,33 @@ impl HoekenLeg {
     /// # Errors
     /// [`EvalError::OutOfDomain`] for an angle outside the stroke.
     pub fn body_rise(&self, crank_angle_rad: f64) -> Result<[f64; 3], EvalError> {
-        let pose = self.pose(crank_angle_rad)?;
+        self.rise_at(self.check_angle(crank_angle_rad)?)
+    }
+
+    fn rise_at(&self, angle: f64) -> Result<[f64; 3], EvalError> {
+        let pose = self.solve(angle)?;
         Ok([
             self.rest_claw_y_m - pose.claw_m[1],
             -pose.claw_rate_m_per_rad[1],
             -pose.claw_curvature_m_per_rad2[1],
         ])
+    }
+
+    /// [`HoekenLeg::body_rise`] on the stroke extended by [`OVERTRAVEL_RAD`] past each stop,
+    /// `[−OVERTRAVEL_RAD, θ3,max + OVERTRAVEL_RAD]`, where construction checked that the leg
+    /// assembles and rises.
+    ///
+    /// # Errors
+    /// [`EvalError::OutOfDomain`] for an angle outside the extended stroke.
+    pub fn body_rise_with_overtravel(&self, crank_angle_rad: f64) -> Result<[f64; 3], EvalError> {
+        let angle = validate::domain(
+            "hoeken_leg",
+            "crank_angle_rad",
+            crank_angle_rad,
+            -OVERTRAVEL_RAD,
+            self.params.max_crank_angle_rad + OVERTRAVEL_RAD,
+        )?;
+        self.rise_at(angle)
     }
 
     /// Muscle contraction `x = r5 sin θ3` \[m\] and `dx/dθ3 = r5 cos θ3` [m/rad] (eq. 23).

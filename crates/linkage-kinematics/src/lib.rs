@@ -50,4 +50,4 @@
 
 mod leg;
 
-pub use leg::{AssemblyBranch, HoekenLeg, HoekenParams, LegPose};
+pub use leg::{AssemblyBranch, HoekenLeg, HoekenParams, LegPose, OVERTRAVEL_RAD};

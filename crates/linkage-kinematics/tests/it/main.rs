@@ -2,7 +2,7 @@
 //! inverse maps and validation.
 #![allow(clippy::unwrap_used)]
 
-use linkage_kinematics::{AssemblyBranch, HoekenLeg, HoekenParams};
+use linkage_kinematics::{AssemblyBranch, HoekenLeg, HoekenParams, OVERTRAVEL_RAD};
 use proptest::prelude::*;
 use sim_core::ParamError;
 use sim_core::testing::{central_difference, close};
@@ -165,6 +165,27 @@ proptest! {
         prop_assert!(close(d1, fd1, 1e-7, 1e-7 * scale), "{d1} vs {fd1}");
         prop_assert!(close(d2, fd2, 1e-6, 1e-6 * scale), "{d2} vs {fd2}");
     }
+}
+
+/// Inside the stroke the overtravel form is the checked form; past a stop by less than
+/// `OVERTRAVEL_RAD` it still evaluates (continuing the rise smoothly), and beyond it errs.
+#[test]
+fn overtravel_extends_the_stroke_by_its_allowance_only() {
+    let leg = standard();
+    let top = leg.params().max_crank_angle_rad;
+    for angle in [0.0, 0.3, top] {
+        assert_eq!(leg.body_rise(angle).unwrap(), leg.body_rise_with_overtravel(angle).unwrap());
+    }
+    let below = leg.body_rise_with_overtravel(-0.5 * OVERTRAVEL_RAD).unwrap();
+    assert!(leg.body_rise(-0.5 * OVERTRAVEL_RAD).is_err());
+    // Δy(−δ) ≈ −δ Δy'(0): the rise continues through the stop with its slope (2 %: the
+    // curvature term ½ δ Δy''/Δy' is about 0.6 % at δ = 0.025 rad).
+    let slope0 = leg.body_rise(0.0).unwrap()[1];
+    assert!(close(below[0], -0.5 * OVERTRAVEL_RAD * slope0, 2e-2, 0.0), "{below:?}");
+    let above = leg.body_rise_with_overtravel(top + 0.5 * OVERTRAVEL_RAD).unwrap();
+    assert!(above[0] > leg.body_rise(top).unwrap()[0]);
+    assert!(leg.body_rise_with_overtravel(top + 1.01 * OVERTRAVEL_RAD).is_err());
+    assert!(leg.body_rise_with_overtravel(-1.01 * OVERTRAVEL_RAD).is_err());
 }
 
 /// The committed parameter file builds a leg that assembles over its 75° stroke, with a body
