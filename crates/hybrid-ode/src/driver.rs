@@ -1,51 +1,28 @@
-//! The diffsol backend and the event layer that drives it.
+//! The event layer, independent of the backend: it drives any [`Stepper`] (diffsol's BDF and
+//! ESDIRK34 in [`crate::diffsol_backend`], CVODE in `crate::cvode` behind the `cvode` feature).
 //!
-//! diffsol's closures are infallible `Fn`s, so the model's errors travel through [`Shared`]: a
-//! failing evaluation writes NaN (which makes diffsol's Newton iteration fail, so the step is
-//! retried smaller) and records what happened; after every `step()` the driver looks at the
-//! record. The mode lives in a `RefCell` that the closures read and only the driver writes,
-//! between steps.
+//! A backend's callbacks are infallible from its point of view, so the model's errors travel
+//! through [`Shared`]: a failing evaluation writes NaN (or the backend's recoverable-error code)
+//! and records what happened; after every step the driver looks at the record. The mode lives in
+//! a `RefCell` that the callbacks read and only the driver writes, between steps.
+//!
+//! The rules (direction filter, reset and order-1 restart, zero-start guards, re-detection,
+//! time events, Zeno) are described in the crate documentation; they are written once, here.
 
 use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
 
-use diffsol::error::OdeSolverError;
-use diffsol::{
-    DiffsolError, NalgebraContext, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations,
-    OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon,
-};
 use sim_core::EvalError;
 
-use crate::config::{IntegratorConfig, Method};
-use crate::error::{BackendFailure, IntegrationError};
+use crate::InitialState;
+use crate::config::IntegratorConfig;
+use crate::error::IntegrationError;
 use crate::system::{EventAction, EventKind, HybridSystem, Jacobian};
 use crate::trajectory::{EventRecord, Sample, Stats, Trajectory};
-use crate::{InitialState, Integrator};
-
-type Mat = NalgebraMat<f64>;
-type Vec64 = NalgebraVec<f64>;
-type Lu = NalgebraLU<f64>;
-
-/// The default backend: diffsol 0.19 (BDF or ESDIRK34, nalgebra dense LU).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Diffsol;
-
-impl Integrator for Diffsol {
-    fn integrate(
-        &self,
-        system: &dyn HybridSystem,
-        start: &InitialState,
-        t_end_s: f64,
-        output_times_s: &[f64],
-        config: &IntegratorConfig,
-    ) -> Result<Trajectory, IntegrationError> {
-        run(system, start, t_end_s, output_times_s, config)
-    }
-}
 
 /// What went wrong inside a closure, kept until the driver can report it.
 #[derive(Debug, Clone)]
-enum Pending {
+pub(crate) enum Pending {
     Eval {
         t_s: f64,
         state: Vec<f64>,
@@ -66,7 +43,7 @@ enum Pending {
 
 impl Pending {
     /// Fatal records stop the run even if the backend recovered.
-    fn is_fatal(&self) -> bool {
+    pub(crate) fn is_fatal(&self) -> bool {
         match self {
             Pending::Eval { source, .. } => !matches!(source, EvalError::OutOfDomain { .. }),
             Pending::NonFinite { .. } => false,
@@ -74,7 +51,7 @@ impl Pending {
         }
     }
 
-    fn into_error(self) -> IntegrationError {
+    pub(crate) fn into_error(self) -> IntegrationError {
         match self {
             Pending::Eval { t_s, state, source } => IntegrationError::Rhs { t_s, state, source },
             Pending::NonFinite {
@@ -106,13 +83,15 @@ struct JacCache {
     /// Scratch for the perturbed point and its derivative.
     x_pert: Vec<f64>,
     f_pert: Vec<f64>,
+    /// Scratch unit vector for a dense finite-difference Jacobian (column by column).
+    unit: Vec<f64>,
 }
 
-/// Everything the diffsol closures share with the driver.
-struct Shared<'s> {
-    system: &'s dyn HybridSystem,
-    n_states: usize,
-    n_guards: usize,
+/// Everything a backend's callbacks share with the driver.
+pub(crate) struct Shared<'s> {
+    pub(crate) system: &'s dyn HybridSystem,
+    pub(crate) n_states: usize,
+    pub(crate) n_guards: usize,
     analytic: bool,
     mode: RefCell<Vec<i32>>,
     /// Bumped at every event, so the Jacobian cache never outlives a mode.
@@ -125,12 +104,46 @@ struct Shared<'s> {
     typical_scale: Vec<f64>,
 }
 
-fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
+pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
     values
         .iter()
         .copied()
         .enumerate()
         .find(|(_, value)| !value.is_finite())
+}
+
+impl<'s> Shared<'s> {
+    fn new(
+        system: &'s dyn HybridSystem,
+        analytic: bool,
+        start: &InitialState,
+        config: &IntegratorConfig,
+    ) -> Self {
+        let n_states = system.n_states();
+        Shared {
+            system,
+            n_states,
+            n_guards: system.n_guards(),
+            analytic,
+            mode: RefCell::new(start.mode.clone()),
+            generation: Cell::new(0),
+            pending: RefCell::new(None),
+            jac: RefCell::new(JacCache {
+                valid: false,
+                t_s: f64::NAN,
+                generation: 0,
+                x: vec![0.0; n_states],
+                jac: vec![0.0; n_states * n_states],
+                f0: vec![0.0; n_states],
+                x_pert: vec![0.0; n_states],
+                f_pert: vec![0.0; n_states],
+                unit: vec![0.0; n_states],
+            }),
+            n_rhs_evals: Cell::new(0),
+            n_jacobian_evals: Cell::new(0),
+            typical_scale: config.atol.iter().map(|atol| atol / config.rtol).collect(),
+        }
+    }
 }
 
 impl Shared<'_> {
@@ -143,8 +156,18 @@ impl Shared<'_> {
         *pending = Some(record);
     }
 
+    /// Whether the recorded failure, if any, must stop the run (a backend callback then
+    /// returns its unrecoverable-error code instead of asking for a smaller step).
+    #[cfg_attr(not(feature = "cvode"), allow(dead_code))]
+    pub(crate) fn has_fatal_pending(&self) -> bool {
+        self.pending
+            .borrow()
+            .as_ref()
+            .is_some_and(Pending::is_fatal)
+    }
+
     /// `f(t, x)` into `dxdt`, counting; NaN-filled and recorded on failure. Returns success.
-    fn eval_rhs(&self, t_s: f64, x: &[f64], dxdt: &mut [f64], count: bool) -> bool {
+    pub(crate) fn eval_rhs(&self, t_s: f64, x: &[f64], dxdt: &mut [f64], count: bool) -> bool {
         if count {
             self.n_rhs_evals.set(self.n_rhs_evals.get() + 1);
         }
@@ -189,59 +212,61 @@ impl Shared<'_> {
         }
     }
 
-    /// `J(t, x) v` into `out`, from the cached analytic Jacobian or a directional difference.
-    fn jac_mul(&self, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
-        let mut cache = self.jac.borrow_mut();
-        let cache = &mut *cache;
+    /// Makes the cache hold the analytic Jacobian, or the finite difference's base point
+    /// `f(t, x)`, at `(t, x)` in the current mode. Returns success (a failure is recorded).
+    fn refresh_jacobian(&self, cache: &mut JacCache, t_s: f64, x: &[f64]) -> bool {
         let generation = self.generation.get();
         if first_non_finite(x).is_some() {
-            out.fill(f64::NAN);
-            return;
+            return false;
         }
         let hit = cache.valid
             && cache.t_s.to_bits() == t_s.to_bits()
             && cache.generation == generation
             && cache.x.as_slice() == x;
-        if !hit {
-            cache.valid = false;
-            self.n_jacobian_evals.set(self.n_jacobian_evals.get() + 1);
-            let ok = if self.analytic {
-                cache.jac.fill(0.0);
-                let mode = self.mode.borrow();
-                match self.system.jacobian(t_s, x, &mode, &mut cache.jac) {
-                    Ok(_) => match first_non_finite(&cache.jac) {
-                        None => true,
-                        Some((component, value)) => {
-                            self.record(Pending::NonFinite {
-                                t_s,
-                                state: x.to_vec(),
-                                component,
-                                value,
-                            });
-                            false
-                        }
-                    },
-                    Err(source) => {
-                        self.record(Pending::Eval {
+        if hit {
+            return true;
+        }
+        cache.valid = false;
+        self.n_jacobian_evals.set(self.n_jacobian_evals.get() + 1);
+        let ok = if self.analytic {
+            cache.jac.fill(0.0);
+            let mode = self.mode.borrow();
+            match self.system.jacobian(t_s, x, &mode, &mut cache.jac) {
+                Ok(_) => match first_non_finite(&cache.jac) {
+                    None => true,
+                    Some((component, value)) => {
+                        self.record(Pending::NonFinite {
                             t_s,
                             state: x.to_vec(),
-                            source,
+                            component,
+                            value,
                         });
                         false
                     }
+                },
+                Err(source) => {
+                    self.record(Pending::Eval {
+                        t_s,
+                        state: x.to_vec(),
+                        source,
+                    });
+                    false
                 }
-            } else {
-                self.eval_rhs(t_s, x, &mut cache.f0, false)
-            };
-            if !ok {
-                out.fill(f64::NAN);
-                return;
             }
+        } else {
+            self.eval_rhs(t_s, x, &mut cache.f0, false)
+        };
+        if ok {
             cache.valid = true;
             cache.t_s = t_s;
             cache.generation = generation;
             cache.x.copy_from_slice(x);
         }
+        ok
+    }
+
+    /// `J(t, x) v` into `out` with the cache already refreshed at `(t, x)`.
+    fn multiply(&self, cache: &mut JacCache, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
         let n = self.n_states;
         if self.analytic {
             for (row, out_row) in out.iter_mut().enumerate() {
@@ -277,11 +302,58 @@ impl Shared<'_> {
         }
     }
 
-    /// Guards into `g` (one dummy constant when the system has none).
-    fn eval_guards(&self, t_s: f64, x: &[f64], g: &mut [f64]) {
+    /// `J(t, x) v` into `out`, from the cached analytic Jacobian or a directional difference
+    /// (diffsol's matrix-free interface). NaN-filled on failure.
+    pub(crate) fn jac_mul(&self, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let mut cache = self.jac.borrow_mut();
+        if !self.refresh_jacobian(&mut cache, t_s, x) {
+            out.fill(f64::NAN);
+            return;
+        }
+        self.multiply(&mut cache, t_s, x, v, out);
+    }
+
+    /// The dense `J(t, x)` into `out`, **column-major** (`out[col * n + row]`, as CVODE's dense
+    /// matrices store it): the analytic Jacobian transposed, or, without one, the directional
+    /// difference of [`Shared::jac_mul`] along each unit vector (the same step rule). Returns
+    /// success; a failure is recorded.
+    #[cfg_attr(not(feature = "cvode"), allow(dead_code))]
+    pub(crate) fn dense_jacobian_col_major(&self, t_s: f64, x: &[f64], out: &mut [f64]) -> bool {
+        let mut cache = self.jac.borrow_mut();
+        let cache = &mut *cache;
+        if !self.refresh_jacobian(cache, t_s, x) {
+            return false;
+        }
+        let n = self.n_states;
+        if self.analytic {
+            for (col, out_col) in out.chunks_exact_mut(n).enumerate() {
+                for (row, entry) in out_col.iter_mut().enumerate() {
+                    *entry = cache.jac[row * n + col];
+                }
+            }
+            return true;
+        }
+        let mut unit = std::mem::take(&mut cache.unit);
+        let mut ok = true;
+        for (col, out_col) in out.chunks_exact_mut(n).enumerate() {
+            unit.fill(0.0);
+            unit[col] = 1.0;
+            self.multiply(cache, t_s, x, &unit, out_col);
+            if first_non_finite(out_col).is_some() {
+                ok = false;
+                break;
+            }
+        }
+        cache.unit = unit;
+        ok
+    }
+
+    /// Guards into `g` (one dummy constant when the system has none). Returns success; a
+    /// failure (always fatal) is recorded and `g` NaN-filled.
+    pub(crate) fn eval_guards(&self, t_s: f64, x: &[f64], g: &mut [f64]) -> bool {
         if self.n_guards == 0 {
             g.fill(1.0);
-            return;
+            return true;
         }
         let mode = self.mode.borrow();
         if let Err(source) = self.system.guards(t_s, x, &mode, g) {
@@ -291,14 +363,15 @@ impl Shared<'_> {
                 source,
             });
             g.fill(f64::NAN);
+            return false;
         }
+        true
     }
 
-    fn take_pending(&self) -> Option<Pending> {
+    pub(crate) fn take_pending(&self) -> Option<Pending> {
         self.pending.borrow_mut().take()
     }
 }
-
 fn invalid(
     name: &'static str,
     index: Option<usize>,
@@ -398,7 +471,71 @@ fn validate(
     Ok(())
 }
 
-fn run(
+/// How a backend's step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum StepEnd {
+    /// An ordinary accepted step.
+    Internal,
+    /// The step ended exactly at the stop time set with [`Stepper::set_stop_time`] (the stop
+    /// time is then unset).
+    StopReached,
+    /// Some guard changed sign within the step; the earliest such root is at `t_s` on the
+    /// step's dense output, for guard `guard`. [`Stepper::t`] is still the end of the step.
+    Root {
+        /// The located root \[s\].
+        t_s: f64,
+        /// Which guard.
+        guard: usize,
+    },
+}
+
+/// The backend's own counters, cumulative over the run (every restart included).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct BackendStats {
+    pub(crate) n_steps: usize,
+    pub(crate) n_rejected_steps: usize,
+    pub(crate) n_newton_iters: usize,
+    pub(crate) n_newton_failures: usize,
+    pub(crate) n_lu_factorizations: usize,
+}
+
+/// What the event layer needs from a time-stepping backend. Errors are the backend's own
+/// mapped onto [`IntegrationError`]; the driver prefers a model error recorded in [`Shared`].
+pub(crate) trait Stepper {
+    /// The end of the last step (the start time before any step) \[s\].
+    fn t(&self) -> f64;
+    /// The state at [`Stepper::t`].
+    fn y(&self) -> &[f64];
+    /// `f(t0, x0)` in the initial mode.
+    fn initial_derivative(&mut self) -> Vec<f64>;
+    /// One accepted step (or the report of a root found within the last one).
+    fn step(&mut self) -> Result<StepEnd, IntegrationError>;
+    /// The dense output of the last step at `t_s`.
+    fn interpolate(&self, t_s: f64) -> Result<Vec<f64>, IntegrationError>;
+    /// Stop exactly at `t_s` (a time event or the end time).
+    fn set_stop_time(&mut self, t_s: f64) -> Result<(), IntegrationError>;
+    /// Moves the backend back to `t_s` within the last step, before a reset at `t_s`.
+    fn rewind(&mut self, t_s: f64) -> Result<(), IntegrationError>;
+    /// Restarts from `(t_s, x)` with derivative `dy` (in the new mode) at order 1, its step
+    /// re-estimated from the new derivative and capped by the step in use before the event.
+    fn restart(&mut self, t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError>;
+    /// A root in the last step was ignored: carry on from the end of that step, looking for no
+    /// further roots in it (the driver has searched it already).
+    fn skip_rest_of_step(&mut self);
+    /// Counters so far.
+    fn stats(&self) -> BackendStats;
+}
+
+/// A backend: builds its [`Stepper`] over the callbacks in [`Driver::shared`] and runs
+/// [`Driver::drive`] on it.
+pub(crate) trait Backend {
+    fn run(&self, driver: &Driver<'_, '_>) -> Result<Trajectory, IntegrationError>;
+}
+
+/// Checks the settings, builds the shared callback state and hands it to `backend`: the one
+/// entry point of every [`crate::Integrator`].
+pub(crate) fn integrate_with(
+    backend: &impl Backend,
     system: &dyn HybridSystem,
     start: &InitialState,
     t_end_s: f64,
@@ -407,7 +544,6 @@ fn run(
 ) -> Result<Trajectory, IntegrationError> {
     let n_states = system.n_states();
     validate(n_states, start, t_end_s, output_times_s, config)?;
-    let n_guards = system.n_guards();
 
     // Ask once whether the Jacobian is analytic.
     let mut probe = vec![0.0; n_states * n_states];
@@ -422,144 +558,23 @@ fn run(
             });
         }
     };
-
-    let shared = Shared {
-        system,
-        n_states,
-        n_guards,
-        analytic,
-        mode: RefCell::new(start.mode.clone()),
-        generation: Cell::new(0),
-        pending: RefCell::new(None),
-        jac: RefCell::new(JacCache {
-            valid: false,
-            t_s: f64::NAN,
-            generation: 0,
-            x: vec![0.0; n_states],
-            jac: vec![0.0; n_states * n_states],
-            f0: vec![0.0; n_states],
-            x_pert: vec![0.0; n_states],
-            f_pert: vec![0.0; n_states],
-        }),
-        n_rhs_evals: Cell::new(0),
-        n_jacobian_evals: Cell::new(0),
-        typical_scale: config.atol.iter().map(|atol| atol / config.rtol).collect(),
-    };
-
-    let setup_error = |shared: &Shared<'_>, error: DiffsolError| match shared.take_pending() {
-        Some(pending) => pending.into_error(),
-        None => backend_error(start.t_s, start.x.clone(), &error),
-    };
-
-    let shared_ref = &shared;
-    let build = OdeBuilder::<Mat>::new()
-        .t0(start.t_s)
-        .rtol(config.rtol)
-        .atol(config.atol.iter().copied())
-        .rhs_implicit(
-            move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
-                shared_ref.eval_rhs(t, x, y, true);
-            },
-            move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
-                shared_ref.jac_mul(t, x, v, y);
-            },
-        )
-        .root(
-            move |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
-                shared_ref.eval_guards(t, x, g);
-            },
-            n_guards.max(1),
-        )
-        .init(
-            |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x),
-            n_states,
-        )
-        .build();
-    let mut problem = build.map_err(|e| setup_error(&shared, e))?;
-    problem.ode_options.max_number_timesteps = config.max_steps;
-    problem.ode_options.min_timestep = config.min_step_s;
-
+    let shared = Shared::new(system, analytic, start, config);
     let driver = Driver {
         shared: &shared,
         config,
+        start,
         t_end_s,
         output_times_s,
     };
-    match config.method {
-        Method::Bdf => {
-            let mut solver = problem.bdf::<Lu>().map_err(|e| setup_error(&shared, e))?;
-            solver.config_mut().maximum_number_timesteps = config.max_steps;
-            solver.config_mut().minimum_timestep = config.min_step_s;
-            driver.drive(&mut solver)
-        }
-        Method::Esdirk34 => {
-            let mut solver = problem
-                .esdirk34::<Lu>()
-                .map_err(|e| setup_error(&shared, e))?;
-            solver.config_mut().maximum_number_timesteps = config.max_steps;
-            solver.config_mut().minimum_timestep = config.min_step_s;
-            driver.drive(&mut solver)
-        }
-    }
+    backend.run(&driver)
 }
 
-/// Maps a diffsol error with no pending model error onto ours.
-fn backend_error(t_s: f64, state: Vec<f64>, error: &DiffsolError) -> IntegrationError {
-    let failure = match error {
-        DiffsolError::OdeSolverError(ode) => match ode {
-            OdeSolverError::StepSizeTooSmall { time } => {
-                return IntegrationError::StepSizeTooSmall {
-                    t_s: *time,
-                    h_s: f64::NAN,
-                    state,
-                };
-            }
-            OdeSolverError::TooManyNonlinearSolverFailures { time, num_failures } => {
-                return IntegrationError::ConvergenceFailure {
-                    t_s: *time,
-                    n_failures: *num_failures,
-                    state,
-                };
-            }
-            OdeSolverError::TooManyErrorTestFailures { time, num_failures } => {
-                return IntegrationError::ErrorTestFailures {
-                    t_s: *time,
-                    n_failures: *num_failures,
-                    state,
-                };
-            }
-            OdeSolverError::TooManyTimesteps { time, num_steps } => {
-                return IntegrationError::StepBudgetExhausted {
-                    t_s: *time,
-                    max_steps: *num_steps,
-                    state,
-                };
-            }
-            OdeSolverError::InterpolationTimeAfterCurrentTime
-            | OdeSolverError::InterpolationTimeOutsideCurrentStep
-            | OdeSolverError::InterpolationTimeGreaterThanCurrentTime
-            | OdeSolverError::InterpolationVectorWrongSize { .. } => BackendFailure::Interpolation,
-            OdeSolverError::BuilderError(_)
-            | OdeSolverError::StateProblemMismatch
-            | OdeSolverError::ProblemNotSet
-            | OdeSolverError::StateNotSet => BackendFailure::Setup,
-            _ => BackendFailure::Unclassified,
-        },
-        DiffsolError::LaError(_) => BackendFailure::LinearSolver,
-        DiffsolError::NonLinearSolverError(_) => BackendFailure::NonlinearSolver,
-        _ => BackendFailure::Unclassified,
-    };
-    IntegrationError::Backend {
-        t_s,
-        failure,
-        state,
-    }
-}
-
-struct Driver<'d, 's> {
-    shared: &'d Shared<'s>,
-    config: &'d IntegratorConfig,
-    t_end_s: f64,
+/// The event layer of one run.
+pub(crate) struct Driver<'d, 's> {
+    pub(crate) shared: &'d Shared<'s>,
+    pub(crate) config: &'d IntegratorConfig,
+    pub(crate) start: &'d InitialState,
+    pub(crate) t_end_s: f64,
     output_times_s: &'d [f64],
 }
 
@@ -586,28 +601,16 @@ struct RunState {
 }
 
 impl Driver<'_, '_> {
-    fn state_vec<'a, Eqn, S>(solver: &S) -> Vec<f64>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        solver.state().y.inner().as_slice().to_vec()
+    /// A backend failure, or rather the model error recorded behind it, if any.
+    pub(crate) fn prefer_pending(&self, error: IntegrationError) -> IntegrationError {
+        match self.shared.take_pending() {
+            Some(pending) => pending.into_error(),
+            None => error,
+        }
     }
 
-    fn fail<'a, Eqn, S>(&self, solver: &S, error: &DiffsolError) -> IntegrationError
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        if let Some(pending) = self.shared.take_pending() {
-            return pending.into_error();
-        }
-        let state = solver.state();
-        let mut mapped = backend_error(state.t, Self::state_vec(solver), error);
-        if let IntegrationError::StepSizeTooSmall { h_s, .. } = &mut mapped {
-            *h_s = state.h;
-        }
-        mapped
+    fn backend<T>(&self, result: Result<T, IntegrationError>) -> Result<T, IntegrationError> {
+        result.map_err(|error| self.prefer_pending(error))
     }
 
     fn guards_at(&self, t_s: f64, x: &[f64], g: &mut [f64]) -> Result<(), IntegrationError> {
@@ -619,31 +622,22 @@ impl Driver<'_, '_> {
     }
 
     /// Emits the samples with output time `<= t_limit` (strictly `<` if `!inclusive`).
-    fn emit_samples<'a, Eqn, S>(
+    fn emit_samples(
         &self,
-        solver: &S,
+        solver: &impl Stepper,
         run: &mut RunState,
         t_limit: f64,
         inclusive: bool,
-    ) -> Result<(), IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
+    ) -> Result<(), IntegrationError> {
         while let Some(&t) = self.output_times_s.get(run.next_output) {
             if t > t_limit || (!inclusive && t == t_limit) {
                 break;
             }
             // At the current time the state itself, exactly; elsewhere the dense output.
-            let x = if t == solver.state().t {
-                Self::state_vec(solver)
+            let x = if t == solver.t() {
+                solver.y().to_vec()
             } else {
-                solver
-                    .interpolate(t)
-                    .map_err(|e| self.fail(solver, &e))?
-                    .inner()
-                    .as_slice()
-                    .to_vec()
+                self.backend(solver.interpolate(t))?
             };
             run.samples.push(Sample {
                 t_s: t,
@@ -656,16 +650,12 @@ impl Driver<'_, '_> {
     }
 
     /// Sets the backend's stop time to the next time event or the end time, if it changed.
-    fn schedule<'a, Eqn, S>(
+    fn schedule(
         &self,
-        solver: &mut S,
+        solver: &mut impl Stepper,
         run: &mut RunState,
-    ) -> Result<(), IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        let t_now = solver.state().t;
+    ) -> Result<(), IntegrationError> {
+        let t_now = solver.t();
         let next = {
             let mode = self.shared.mode.borrow();
             self.shared.system.next_time_event(t_now, &mode)
@@ -685,9 +675,7 @@ impl Driver<'_, '_> {
         };
         run.pending_time_event = event;
         if run.stop_set != Some(stop) {
-            solver
-                .set_stop_time(stop)
-                .map_err(|e| self.fail(solver, &e))?;
+            self.backend(solver.set_stop_time(stop))?;
             run.stop_set = Some(stop);
         }
         Ok(())
@@ -696,20 +684,16 @@ impl Driver<'_, '_> {
     /// Applies an accepted event at `t_s` with pre-event state `x_before`, reset result
     /// `x_after` / `new_mode`: moves the backend there, restarts it, records, checks Zeno.
     #[allow(clippy::too_many_arguments)]
-    fn apply_event<'a, Eqn, S>(
+    fn apply_event(
         &self,
-        solver: &mut S,
+        solver: &mut impl Stepper,
         run: &mut RunState,
         event: EventKind,
         t_s: f64,
         x_before: Vec<f64>,
         x_after: Vec<f64>,
         new_mode: Vec<i32>,
-    ) -> Result<(), IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
+    ) -> Result<(), IntegrationError> {
         if let Some((component, value)) = first_non_finite(&x_after) {
             return Err(IntegrationError::NonFiniteState {
                 t_s,
@@ -717,10 +701,8 @@ impl Driver<'_, '_> {
                 value,
             });
         }
-        if solver.state().t != t_s {
-            solver
-                .state_mut_back(t_s)
-                .map_err(|e| self.fail(solver, &e))?;
+        if solver.t() != t_s {
+            self.backend(solver.rewind(t_s))?;
         }
         let old_mode = self.shared.mode.replace(new_mode.clone());
         self.shared.generation.set(self.shared.generation.get() + 1);
@@ -738,32 +720,9 @@ impl Driver<'_, '_> {
                     value: f64::NAN,
                 }));
         }
-        {
-            // Any state_mut() makes diffsol restart at order 1 and re-initialise the root finder.
-            let problem = solver.problem();
-            let h_old = solver.state().h;
-            let order = match self.config.method {
-                Method::Bdf => 1,
-                Method::Esdirk34 => 3,
-            };
-            let mut state = solver.state_mut();
-            state.y.inner_mut().as_mut_slice().copy_from_slice(&x_after);
-            state.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
-            // Re-estimate the first step from the new derivative (Hairer–Nørsett–Wanner II.4,
-            // as CVODE does on CVodeReInit) and never restart with more than the old step. A
-            // kept step can be longer than the whole next phase (a ball's next flight, say):
-            // a guard that restarts at exactly zero would then be crossed twice in one step
-            // and the event missed.
-            state.set_step_size(1.0, &problem.atol, problem.rtol, &problem.eqn, order);
-            let h_new = *state.h;
-            *state.h = if h_new.is_finite() && h_new > 0.0 {
-                h_new.min(h_old)
-            } else {
-                h_old
-            };
-        }
-        // The step estimate evaluated f once more; a failure there only means the estimate is
-        // not used (the old step was kept above), the step itself will evaluate f again.
+        self.backend(solver.restart(t_s, &x_after, &dy))?;
+        // The step estimate may have evaluated f once more; a failure there only means the
+        // estimate is not used (the old step is kept), the step itself will evaluate f again.
         let _ = self.shared.take_pending();
 
         // Zeno guard.
@@ -798,31 +757,26 @@ impl Driver<'_, '_> {
         Ok(())
     }
 
-    fn finish<'a, Eqn, S>(&self, solver: &S, mut run: RunState, stopped: bool) -> Trajectory
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        let backend = solver.get_statistics();
+    fn finish(&self, solver: &impl Stepper, mut run: RunState, stopped: bool) -> Trajectory {
+        let backend = solver.stats();
         let stats = Stats {
-            n_steps: backend.number_of_steps,
-            n_rejected_steps: backend.number_of_error_test_failures,
-            n_newton_iters: backend.number_of_nonlinear_solver_iterations,
-            n_newton_failures: backend.number_of_nonlinear_solver_fails,
+            n_steps: backend.n_steps,
+            n_rejected_steps: backend.n_rejected_steps,
+            n_newton_iters: backend.n_newton_iters,
+            n_newton_failures: backend.n_newton_failures,
             n_jacobian_evals: self.shared.n_jacobian_evals.get(),
-            n_lu_factorizations: backend.number_of_linear_solver_setups,
+            n_lu_factorizations: backend.n_lu_factorizations,
             n_rhs_evals: self.shared.n_rhs_evals.get(),
             n_events: run.events.len(),
             n_time_events: run.n_time_events,
             n_crossings_filtered: run.n_crossings_filtered,
             n_redetections_dropped: run.n_redetections_dropped,
         };
-        let final_x = Self::state_vec(solver);
         Trajectory {
             samples: std::mem::take(&mut run.samples),
             events: std::mem::take(&mut run.events),
-            final_t_s: solver.state().t,
-            final_x,
+            final_t_s: solver.t(),
+            final_x: solver.y().to_vec(),
             final_mode: self.shared.mode.borrow().clone(),
             stopped_by_event: stopped,
             stats,
@@ -830,53 +784,35 @@ impl Driver<'_, '_> {
     }
 
     /// Guard `guard_idx` at time `t_s` on the dense output of the last step.
-    fn guard_on_step<'a, Eqn, S>(
+    fn guard_on_step(
         &self,
-        solver: &S,
+        solver: &impl Stepper,
         guard_idx: usize,
         t_s: f64,
         g: &mut [f64],
-    ) -> Result<f64, IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        let x = solver
-            .interpolate(t_s)
-            .map_err(|e| self.fail(solver, &e))?
-            .inner()
-            .as_slice()
-            .to_vec();
+    ) -> Result<f64, IntegrationError> {
+        let x = self.backend(solver.interpolate(t_s))?;
         self.guards_at(t_s, &x, g)?;
         Ok(g[guard_idx])
     }
 
-    /// diffsol sees no crossing of a guard that starts a step at exactly zero (`g0 g1 < 0`
-    /// fails), so a guard reset to zero and crossed back within the first step (a ball whose
+    /// A backend sees no crossing of a guard that starts a step at exactly zero (diffsol's
+    /// `g0 g1 < 0` fails), so a guard reset to zero and crossed back within the first step (a ball whose
     /// next flight is shorter than the step) would be missed. For such guards `run.zero_start`
     /// holds the sign they leave zero with; if the guard has the opposite sign at `t_limit`,
     /// locate the crossing on the dense output by bisection. Returns the earliest one.
-    fn missed_zero_start_crossing<'a, Eqn, S>(
+    fn missed_zero_start_crossing(
         &self,
-        solver: &S,
+        solver: &impl Stepper,
         run: &RunState,
         t_limit: f64,
-    ) -> Result<Option<(usize, f64)>, IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
+    ) -> Result<Option<(usize, f64)>, IntegrationError> {
         if run.zero_start.iter().all(|&leave| leave == 0.0) {
             return Ok(None);
         }
         let mut g = vec![0.0; run.zero_start.len()];
         let g_limit = {
-            let x = solver
-                .interpolate(t_limit)
-                .map_err(|e| self.fail(solver, &e))?
-                .inner()
-                .as_slice()
-                .to_vec();
+            let x = self.backend(solver.interpolate(t_limit))?;
             self.guards_at(t_limit, &x, &mut g)?;
             g.clone()
         };
@@ -910,19 +846,15 @@ impl Driver<'_, '_> {
     /// in `(t_root, t_end]` of the current step, of any other guard that changed sign over the
     /// step and whose direction accepts it, located by bisection on the dense output.
     /// Returns `(guard, time, guard value before the step)`.
-    fn later_crossing_in_step<'a, Eqn, S>(
+    fn later_crossing_in_step(
         &self,
-        solver: &S,
+        solver: &impl Stepper,
         run: &RunState,
         skip: usize,
         t_root: f64,
         g_end: &[f64],
-    ) -> Result<Option<(usize, f64, f64)>, IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        let t_end = solver.state().t;
+    ) -> Result<Option<(usize, f64, f64)>, IntegrationError> {
+        let t_end = solver.t();
         let mut g = vec![0.0; g_end.len()];
         let mut earliest: Option<(usize, f64, f64)> = None;
         for (guard_idx, (&before, &after)) in run.g_before.iter().zip(g_end).enumerate() {
@@ -985,18 +917,14 @@ impl Driver<'_, '_> {
     /// Handles a crossing of guard `guard_idx` at `t_root` whose guard value before the crossing
     /// was `g_before`: the direction filter, the reset, the re-detection rule, then the event.
     /// Returns `None` when the crossing is ignored (filtered or a dropped re-detection).
-    fn guard_crossing<'a, Eqn, S>(
+    fn guard_crossing(
         &self,
-        solver: &mut S,
+        solver: &mut impl Stepper,
         run: &mut RunState,
         guard_idx: usize,
         t_root: f64,
         g_before: f64,
-    ) -> Result<Option<EventAction>, IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
+    ) -> Result<Option<EventAction>, IntegrationError> {
         let direction = {
             let mode = self.shared.mode.borrow();
             self.shared.system.guard_direction(guard_idx, &mode)
@@ -1007,12 +935,7 @@ impl Driver<'_, '_> {
             return Ok(None);
         }
         let event = EventKind::Guard(guard_idx);
-        let x_root = solver
-            .interpolate(t_root)
-            .map_err(|e| self.fail(solver, &e))?
-            .inner()
-            .as_slice()
-            .to_vec();
+        let x_root = self.backend(solver.interpolate(t_root))?;
         let old_mode = self.shared.mode.borrow().clone();
         let mut x_after = x_root.clone();
         let mut new_mode = old_mode.clone();
@@ -1042,12 +965,9 @@ impl Driver<'_, '_> {
         Ok(Some(action))
     }
 
-    fn drive<'a, Eqn, S>(&self, solver: &mut S) -> Result<Trajectory, IntegrationError>
-    where
-        Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
-        S: OdeSolverMethod<'a, Eqn>,
-    {
-        // Building the solver evaluated f at t0; a failure there is already an error.
+    /// Runs the event layer on `solver` from the start to the end time or a stopping event.
+    pub(crate) fn drive(&self, solver: &mut impl Stepper) -> Result<Trajectory, IntegrationError> {
+        // Building the solver may have evaluated f at t0; a failure there is already an error.
         if let Some(pending) = self.shared.take_pending() {
             return Err(pending.into_error());
         }
@@ -1058,7 +978,7 @@ impl Driver<'_, '_> {
             next_output: 0,
             g_before: vec![0.0; n_roots],
             zero_start: vec![0.0; n_roots],
-            t_step_start: solver.state().t,
+            t_step_start: solver.t(),
             recent_events: VecDeque::new(),
             stop_set: None,
             pending_time_event: None,
@@ -1066,11 +986,11 @@ impl Driver<'_, '_> {
             n_crossings_filtered: 0,
             n_redetections_dropped: 0,
         };
-        let t0 = solver.state().t;
-        let x0 = Self::state_vec(solver);
-        let dy0 = solver.state().dy.inner().as_slice().to_vec();
-        if let Some(h) = self.config.initial_step_s {
-            *solver.state_mut().h = h;
+        let t0 = solver.t();
+        let x0 = solver.y().to_vec();
+        let dy0 = solver.initial_derivative();
+        if let Some(pending) = self.shared.take_pending() {
+            return Err(pending.into_error());
         }
         self.guards_at(t0, &x0, &mut run.g_before)?;
         self.set_zero_start(&mut run, t0, &x0, &dy0)?;
@@ -1100,11 +1020,11 @@ impl Driver<'_, '_> {
                     if let Some(pending) = pending {
                         return Err(pending.into_error());
                     }
-                    return Err(self.fail(solver, &error));
+                    return Err(error);
                 }
             };
-            let t_new = solver.state().t;
-            let x_new = Self::state_vec(solver);
+            let t_new = solver.t();
+            let x_new = solver.y().to_vec();
             if let Some((component, value)) = first_non_finite(&x_new) {
                 return Err(IntegrationError::NonFiniteState {
                     t_s: t_new,
@@ -1112,14 +1032,14 @@ impl Driver<'_, '_> {
                     value,
                 });
             }
-            if reason == OdeSolverStopReason::TstopReached {
-                // diffsol has unset its stop time; `schedule` sets the next one.
+            if reason == StepEnd::StopReached {
+                // The backend has unset its stop time; `schedule` sets the next one.
                 run.stop_set = None;
             }
 
-            // First, a crossing diffsol cannot see (a guard that started the step at zero).
+            // First, a crossing the backend cannot see (a guard that started the step at zero).
             let t_limit = match reason {
-                OdeSolverStopReason::RootFound(t_root, _) => t_root,
+                StepEnd::Root { t_s: t_root, .. } => t_root,
                 _ => t_new,
             };
             if let Some((guard_idx, t_missed)) =
@@ -1139,11 +1059,11 @@ impl Driver<'_, '_> {
             run.t_step_start = t_new;
 
             match reason {
-                OdeSolverStopReason::InternalTimestep => {
+                StepEnd::Internal => {
                     self.emit_samples(solver, &mut run, t_new, true)?;
                     self.guards_at(t_new, &x_new, &mut run.g_before)?;
                 }
-                OdeSolverStopReason::TstopReached => {
+                StepEnd::StopReached => {
                     self.emit_samples(solver, &mut run, t_new, true)?;
                     match run.pending_time_event.take() {
                         None => return Ok(self.finish(solver, run, false)),
@@ -1171,14 +1091,17 @@ impl Driver<'_, '_> {
                         }
                     }
                 }
-                OdeSolverStopReason::RootFound(t_root, guard_idx) => {
+                StepEnd::Root {
+                    t_s: t_root,
+                    guard: guard_idx,
+                } => {
                     self.guards_at(t_new, &x_new, &mut g_end)?;
                     let g_before = run.g_before.get(guard_idx).copied().unwrap_or(0.0);
                     match self.guard_crossing(solver, &mut run, guard_idx, t_root, g_before)? {
                         Some(EventAction::Stop) => return Ok(self.finish(solver, run, true)),
                         Some(EventAction::Continue) => {}
                         None => {
-                            // Ignored. diffsol reports only the earliest root of a step, so
+                            // Ignored. A backend reports the earliest root of a step, so
                             // another guard may have crossed later in the same step: find the
                             // earliest such crossing whose direction counts, and apply it.
                             if let Some((other, t_other, g_other)) = self
@@ -1194,10 +1117,10 @@ impl Driver<'_, '_> {
                                     None => {}
                                 }
                             }
-                            // Otherwise carry on from the end of the step. diffsol's root finder
-                            // keeps a stale bracket start after a root, so restart it here.
+                            // Otherwise carry on from the end of the step, which has now been
+                            // searched: the backend looks for no further roots in it.
                             self.emit_samples(solver, &mut run, t_new, true)?;
-                            let _ = solver.state_mut();
+                            solver.skip_rest_of_step();
                             run.g_before.copy_from_slice(&g_end);
                         }
                     }

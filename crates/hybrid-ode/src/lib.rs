@@ -142,6 +142,7 @@
 #![allow(clippy::result_large_err)]
 
 mod config;
+mod diffsol_backend;
 mod driver;
 mod error;
 mod system;
@@ -192,7 +193,7 @@ pub fn integrate(
 }
 
 pub use config::{IntegratorConfig, Method, ZenoGuard};
-pub use driver::Diffsol;
+pub use diffsol_backend::Diffsol;
 pub use error::{BackendFailure, IntegrationError};
 pub use system::{Crossing, EventAction, EventKind, HybridSystem, Jacobian, TimeEvent};
 pub use trajectory::{EventRecord, Sample, Stats, Trajectory};

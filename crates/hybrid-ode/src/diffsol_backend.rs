@@ -1,0 +1,272 @@
+//! The diffsol backend: diffsol 0.19's BDF or ESDIRK34 with nalgebra dense LU, as a
+//! [`Stepper`] for the event layer in [`crate::driver`].
+//!
+//! diffsol's closures are infallible `Fn`s: they call [`Shared`], which writes NaN on a model
+//! failure (diffsol's Newton iteration then fails and the step is retried smaller) and records
+//! the failure for the driver. diffsol is matrix-free at this interface: it asks for `J v`
+//! products, served from one cached dense Jacobian per `(t, x)`.
+
+use std::marker::PhantomData;
+
+use diffsol::error::OdeSolverError;
+use diffsol::{
+    DiffsolError, NalgebraContext, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations,
+    OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon,
+};
+
+use crate::config::{IntegratorConfig, Method};
+use crate::driver::{Backend, BackendStats, Driver, StepEnd, Stepper, integrate_with};
+use crate::error::{BackendFailure, IntegrationError};
+use crate::system::HybridSystem;
+use crate::trajectory::Trajectory;
+use crate::{InitialState, Integrator};
+
+type Mat = NalgebraMat<f64>;
+type Vec64 = NalgebraVec<f64>;
+type Lu = NalgebraLU<f64>;
+
+/// The default backend: diffsol 0.19 (BDF or ESDIRK34, nalgebra dense LU).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Diffsol;
+
+impl Integrator for Diffsol {
+    fn integrate(
+        &self,
+        system: &dyn HybridSystem,
+        start: &InitialState,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<Trajectory, IntegrationError> {
+        integrate_with(self, system, start, t_end_s, output_times_s, config)
+    }
+}
+
+impl Backend for Diffsol {
+    fn run(&self, driver: &Driver<'_, '_>) -> Result<Trajectory, IntegrationError> {
+        let shared = driver.shared;
+        let config = driver.config;
+        let start = driver.start;
+        let setup_error = |error: DiffsolError| {
+            driver.prefer_pending(backend_error(start.t_s, start.x.clone(), &error))
+        };
+        let build = OdeBuilder::<Mat>::new()
+            .t0(start.t_s)
+            .rtol(config.rtol)
+            .atol(config.atol.iter().copied())
+            .rhs_implicit(
+                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
+                    shared.eval_rhs(t, x, y, true);
+                },
+                move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                    shared.jac_mul(t, x, v, y);
+                },
+            )
+            .root(
+                move |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                    shared.eval_guards(t, x, g);
+                },
+                shared.n_guards.max(1),
+            )
+            .init(
+                |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x),
+                shared.n_states,
+            )
+            .build();
+        let mut problem = build.map_err(setup_error)?;
+        problem.ode_options.max_number_timesteps = config.max_steps;
+        problem.ode_options.min_timestep = config.min_step_s;
+
+        match config.method {
+            Method::Bdf => {
+                let mut solver = problem.bdf::<Lu>().map_err(setup_error)?;
+                solver.config_mut().maximum_number_timesteps = config.max_steps;
+                solver.config_mut().minimum_timestep = config.min_step_s;
+                driver.drive(&mut DiffsolStepper::new(solver, config))
+            }
+            Method::Esdirk34 => {
+                let mut solver = problem.esdirk34::<Lu>().map_err(setup_error)?;
+                solver.config_mut().maximum_number_timesteps = config.max_steps;
+                solver.config_mut().minimum_timestep = config.min_step_s;
+                driver.drive(&mut DiffsolStepper::new(solver, config))
+            }
+        }
+    }
+}
+
+/// A diffsol solver as a [`Stepper`].
+struct DiffsolStepper<'a, Eqn, S> {
+    solver: S,
+    /// The order a restart begins with, for the step-size estimate (BDF 1, ESDIRK34 3).
+    restart_order: usize,
+    _eqn: PhantomData<&'a Eqn>,
+}
+
+impl<'a, Eqn, S> DiffsolStepper<'a, Eqn, S>
+where
+    Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    /// Wraps `solver`, whose step budget and minimum step are already set from `config`.
+    fn new(mut solver: S, config: &IntegratorConfig) -> Self {
+        if let Some(h) = config.initial_step_s {
+            *solver.state_mut().h = h;
+        }
+        let restart_order = match config.method {
+            Method::Bdf => 1,
+            Method::Esdirk34 => 3,
+        };
+        Self {
+            solver,
+            restart_order,
+            _eqn: PhantomData,
+        }
+    }
+
+    fn fail(&self, error: &DiffsolError) -> IntegrationError {
+        let state = self.solver.state();
+        let mut mapped = backend_error(state.t, self.y().to_vec(), error);
+        if let IntegrationError::StepSizeTooSmall { h_s, .. } = &mut mapped {
+            *h_s = state.h;
+        }
+        mapped
+    }
+}
+
+impl<'a, Eqn, S> Stepper for DiffsolStepper<'a, Eqn, S>
+where
+    Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    fn t(&self) -> f64 {
+        self.solver.state().t
+    }
+
+    fn y(&self) -> &[f64] {
+        self.solver.state().y.inner().as_slice()
+    }
+
+    fn initial_derivative(&mut self) -> Vec<f64> {
+        // Building the solver evaluated f at t0 into dy.
+        self.solver.state().dy.inner().as_slice().to_vec()
+    }
+
+    fn step(&mut self) -> Result<StepEnd, IntegrationError> {
+        match self.solver.step() {
+            Ok(OdeSolverStopReason::InternalTimestep) => Ok(StepEnd::Internal),
+            Ok(OdeSolverStopReason::TstopReached) => Ok(StepEnd::StopReached),
+            Ok(OdeSolverStopReason::RootFound(t_s, guard)) => Ok(StepEnd::Root { t_s, guard }),
+            Err(error) => Err(self.fail(&error)),
+        }
+    }
+
+    fn interpolate(&self, t_s: f64) -> Result<Vec<f64>, IntegrationError> {
+        self.solver
+            .interpolate(t_s)
+            .map(|x| x.inner().as_slice().to_vec())
+            .map_err(|e| self.fail(&e))
+    }
+
+    fn set_stop_time(&mut self, t_s: f64) -> Result<(), IntegrationError> {
+        self.solver.set_stop_time(t_s).map_err(|e| self.fail(&e))
+    }
+
+    fn rewind(&mut self, t_s: f64) -> Result<(), IntegrationError> {
+        match self.solver.state_mut_back(t_s) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.fail(&e)),
+        }
+    }
+
+    fn restart(&mut self, _t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError> {
+        // Any state_mut() makes diffsol restart at order 1 and re-initialise the root finder.
+        let problem = self.solver.problem();
+        let h_old = self.solver.state().h;
+        let order = self.restart_order;
+        let mut state = self.solver.state_mut();
+        state.y.inner_mut().as_mut_slice().copy_from_slice(x);
+        state.dy.inner_mut().as_mut_slice().copy_from_slice(dy);
+        // Re-estimate the first step from the new derivative (Hairer–Nørsett–Wanner II.4, as
+        // CVODE does on CVodeReInit) and never restart with more than the old step. A kept step
+        // can be longer than the whole next phase (a ball's next flight, say): a guard that
+        // restarts at exactly zero would then be crossed twice in one step and the event missed.
+        state.set_step_size(1.0, &problem.atol, problem.rtol, &problem.eqn, order);
+        let h_new = *state.h;
+        *state.h = if h_new.is_finite() && h_new > 0.0 {
+            h_new.min(h_old)
+        } else {
+            h_old
+        };
+        Ok(())
+    }
+
+    fn skip_rest_of_step(&mut self) {
+        // diffsol's root finder keeps a stale bracket start after a root; any state_mut()
+        // restarts it from the end of the step.
+        let _ = self.solver.state_mut();
+    }
+
+    fn stats(&self) -> BackendStats {
+        let backend = self.solver.get_statistics();
+        BackendStats {
+            n_steps: backend.number_of_steps,
+            n_rejected_steps: backend.number_of_error_test_failures,
+            n_newton_iters: backend.number_of_nonlinear_solver_iterations,
+            n_newton_failures: backend.number_of_nonlinear_solver_fails,
+            n_lu_factorizations: backend.number_of_linear_solver_setups,
+        }
+    }
+}
+
+/// Maps a diffsol error with no pending model error onto ours.
+fn backend_error(t_s: f64, state: Vec<f64>, error: &DiffsolError) -> IntegrationError {
+    let failure = match error {
+        DiffsolError::OdeSolverError(ode) => match ode {
+            OdeSolverError::StepSizeTooSmall { time } => {
+                return IntegrationError::StepSizeTooSmall {
+                    t_s: *time,
+                    h_s: f64::NAN,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyNonlinearSolverFailures { time, num_failures } => {
+                return IntegrationError::ConvergenceFailure {
+                    t_s: *time,
+                    n_failures: *num_failures,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyErrorTestFailures { time, num_failures } => {
+                return IntegrationError::ErrorTestFailures {
+                    t_s: *time,
+                    n_failures: *num_failures,
+                    state,
+                };
+            }
+            OdeSolverError::TooManyTimesteps { time, num_steps } => {
+                return IntegrationError::StepBudgetExhausted {
+                    t_s: *time,
+                    max_steps: *num_steps,
+                    state,
+                };
+            }
+            OdeSolverError::InterpolationTimeAfterCurrentTime
+            | OdeSolverError::InterpolationTimeOutsideCurrentStep
+            | OdeSolverError::InterpolationTimeGreaterThanCurrentTime
+            | OdeSolverError::InterpolationVectorWrongSize { .. } => BackendFailure::Interpolation,
+            OdeSolverError::BuilderError(_)
+            | OdeSolverError::StateProblemMismatch
+            | OdeSolverError::ProblemNotSet
+            | OdeSolverError::StateNotSet => BackendFailure::Setup,
+            _ => BackendFailure::Unclassified,
+        },
+        DiffsolError::LaError(_) => BackendFailure::LinearSolver,
+        DiffsolError::NonLinearSolverError(_) => BackendFailure::NonlinearSolver,
+        _ => BackendFailure::Unclassified,
+    };
+    IntegrationError::Backend {
+        t_s,
+        failure,
+        state,
+    }
+}
