@@ -12,6 +12,10 @@
 //! | [`FigureCtx::note`]`(text)` | manifest `notes` |
 //! | [`FigureCtx::claim`]`(Claim { .. })` | `data/reproduction.json` (one entry per dissertation claim `T<n>`) |
 //!
+//! and runs its expensive loops through [`FigureCtx::sweep`]: an order-preserving parallel map
+//! (rayon) with a progress bar, whose points count as the simulations the figure ran (the
+//! runner's one-line summary; [`FigureCtx::simulations`] counts runs made outside a sweep).
+//!
 //! Names (tables, columns, inputs, values) are snake case (`[a-z][a-z0-9_]*`), units are ASCII
 //! without spaces, commas or brackets (`"-"`, `"N"`, `"m^3/s"`, style guide P11), and every
 //! number must be finite: a figure that would write NaN or infinity fails with its id, table,
@@ -20,6 +24,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::Signal;
 
@@ -53,7 +59,23 @@ pub(crate) struct FigureCtx {
     dir: PathBuf,
     entry: FigureEntry,
     n_rows_total: usize,
+    n_simulations: usize,
     claims: Vec<ClaimEntry>,
+    /// Where sweep progress bars are drawn (hidden unless stderr is a terminal).
+    progress: MultiProgress,
+}
+
+/// What a finished figure run hands back to the runner.
+#[derive(Debug)]
+pub(super) struct FigureOutput {
+    /// The figure's manifest entry.
+    pub(super) entry: FigureEntry,
+    /// Rows written over all tables.
+    pub(super) n_rows: usize,
+    /// Simulations run: sweep points plus [`FigureCtx::simulations`] counts.
+    pub(super) n_simulations: usize,
+    /// The claims the figure recorded.
+    pub(super) claims: Vec<ClaimEntry>,
 }
 
 /// A dissertation claim checked by a figure, for [`FigureCtx::claim`].
@@ -103,8 +125,69 @@ impl FigureCtx {
                 notes: Vec::new(),
             },
             n_rows_total: 0,
+            n_simulations: 0,
             claims: Vec::new(),
+            progress: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()),
         }
+    }
+
+    /// Draws this figure's sweep progress bars in `progress` (the runner's, shared by every
+    /// figure) instead of nowhere.
+    pub(super) fn with_progress(mut self, progress: MultiProgress) -> FigureCtx {
+        self.progress = progress;
+        self
+    }
+
+    /// Evaluates `f` at every point of `points` in parallel (rayon) and returns the results
+    /// **in the order of `points`**, so tables built from them are byte-for-byte the same as
+    /// from a serial loop, on any number of threads.
+    ///
+    /// `f` must not depend on evaluation order (it sees one point, never the context); each
+    /// point counts as one simulation in the runner's summary. A progress bar (figure id,
+    /// points done) is drawn while it runs if stderr is a terminal. If any point fails, the
+    /// error of the **first** failing point in `points` order is returned (all points are
+    /// still evaluated), so the message is deterministic too.
+    ///
+    /// ```ignore
+    /// let pressures_pa: Vec<f64> = linspace(1e5, 6e5, ctx.resolution(5, 51)).collect();
+    /// let runs = ctx.sweep(&pressures_pa, |&p| simulate(&params, p).map_err(XtaskError::model))?;
+    /// ```
+    ///
+    /// Sweeps may be nested inside figures that run in parallel (rayon shares one pool).
+    ///
+    /// # Errors
+    /// The first error returned by `f`, in `points` order.
+    #[allow(dead_code, reason = "first callers (ch2, ch4 and schematic figures) land next")]
+    pub(crate) fn sweep<P, T, F>(&mut self, points: &[P], f: F) -> Result<Vec<T>, XtaskError>
+    where
+        P: Sync,
+        T: Send,
+        F: Fn(&P) -> Result<T, XtaskError> + Sync,
+    {
+        let bar = self.progress.add(ProgressBar::new(points.len() as u64));
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>6} {bar:30} {pos}/{len} sweep points {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_prefix(self.id);
+        let results: Vec<Result<T, XtaskError>> = points
+            .par_iter()
+            .map(|p| {
+                let result = f(p);
+                bar.inc(1);
+                result
+            })
+            .collect();
+        bar.finish_and_clear();
+        self.progress.remove(&bar);
+        self.n_simulations += points.len();
+        results.into_iter().collect()
+    }
+
+    /// Counts `n` simulations run outside [`FigureCtx::sweep`] for the runner's summary.
+    #[allow(dead_code, reason = "first callers (ch2, ch4 and schematic figures) land next")]
+    pub(crate) fn simulations(&mut self, n: usize) {
+        self.n_simulations += n;
     }
 
     /// `quick` in quick mode, else `full`: `let n_points = ctx.resolution(11, 201);`.
@@ -280,15 +363,20 @@ impl FigureCtx {
         Ok(())
     }
 
-    /// Ends the run: the manifest entry, the total number of rows written and the claims.
+    /// Ends the run: the manifest entry, rows and simulations counted, and the claims.
     ///
     /// # Errors
     /// [`XtaskError::Invalid`] if the figure wrote no table.
-    pub(super) fn finish(self) -> Result<(FigureEntry, usize, Vec<ClaimEntry>), XtaskError> {
+    pub(super) fn finish(self) -> Result<FigureOutput, XtaskError> {
         if self.entry.tables.is_empty() {
             return Err(XtaskError::Invalid("the figure wrote no table".to_owned()));
         }
-        Ok((self.entry, self.n_rows_total, self.claims))
+        Ok(FigureOutput {
+            entry: self.entry,
+            n_rows: self.n_rows_total,
+            n_simulations: self.n_simulations,
+            claims: self.claims,
+        })
     }
 }
 

@@ -82,7 +82,9 @@
 //! `--only`, the committed file must hold no claim of an unregistered figure.
 //!
 //! Every error message starts with the figure id; the exit status is non-zero. A one-line
-//! summary per figure (tables, rows, wall time) goes to stderr.
+//! summary per figure (tables, rows, simulations run, wall time) goes to stderr, then a total.
+//! While figures run, progress bars (figures done; each [`FigureCtx::sweep`]'s points) are
+//! drawn on stderr only if it is a terminal; in CI and pipes they are hidden.
 
 mod ch2;
 mod ch3;
@@ -93,14 +95,17 @@ mod inputs;
 mod manifest;
 mod plot;
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+use ctx::FigureOutput;
 pub(crate) use ctx::{Claim, FigureCtx};
 pub(crate) use manifest::Verdict;
-use manifest::{ClaimEntry, FigureEntry, Manifest, Reproduction};
+use manifest::{ClaimEntry, Manifest, Reproduction};
 
 use crate::XtaskError;
 
@@ -314,10 +319,25 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     }
     std::fs::create_dir_all(out_dir).map_err(XtaskError::io(out_dir))?;
 
+    let started = Instant::now();
+    let progress = progress_target();
+    let figures_bar = progress.add(ProgressBar::new(selected.len() as u64));
+    figures_bar.set_style(
+        ProgressStyle::with_template("{prefix:>6} {bar:30} {pos}/{len} figures {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    figures_bar.set_prefix("all");
     let results: Vec<Result<FigureRun, XtaskError>> = selected
         .par_iter()
-        .map(|fig| run_one(fig, out_dir, opts.quick))
+        .map(|fig| {
+            let result = run_one(fig, out_dir, opts.quick, &progress);
+            figures_bar.inc(1);
+            figures_bar.set_message(fig.id);
+            result
+        })
         .collect();
+    figures_bar.finish_and_clear();
+    let mut n_simulations_total = 0;
 
     let manifest_path = out_dir.join("manifest.json");
     let mut manifest = if opts.only.is_empty() || opts.check {
@@ -329,7 +349,17 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     let mut claims: Vec<ClaimEntry> = Vec::new();
     for (fig, result) in selected.iter().zip(results) {
         match result {
-            Ok((entry, n_rows, seconds, fig_claims)) => {
+            Ok(FigureRun {
+                output:
+                    FigureOutput {
+                        entry,
+                        n_rows,
+                        n_simulations,
+                        claims: fig_claims,
+                    },
+                seconds,
+            }) => {
+                n_simulations_total += n_simulations;
                 for claim in fig_claims {
                     if let Some(other) = claims.iter().find(|c| c.id == claim.id) {
                         failures.push(format!(
@@ -341,7 +371,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
                     }
                 }
                 eprintln!(
-                    "{}  {} table(s)  {n_rows} rows  {seconds:.2} s",
+                    "{}  {} table(s)  {n_rows} rows  {n_simulations} simulation(s)  {seconds:.2} s",
                     fig.id,
                     entry.tables.len()
                 );
@@ -390,8 +420,9 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     // The gallery: from the merged manifest and claims, so `--only` still lists every figure.
     gallery::write(out_dir, &manifest, &reproduction)?;
     eprintln!(
-        "{} figure(s) written to {}",
+        "{} figure(s), {n_simulations_total} simulation(s) in {:.2} s, written to {}",
         selected.len(),
+        started.elapsed().as_secs_f64(),
         out_dir.display()
     );
 
@@ -441,11 +472,30 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     Ok(())
 }
 
-/// What one figure run produced: manifest entry, rows written, wall time \[s\] and claims.
-type FigureRun = (FigureEntry, usize, f64, Vec<ClaimEntry>);
+/// What one figure run produced, and its wall time.
+struct FigureRun {
+    output: FigureOutput,
+    /// Wall time of the figure function and its writes \[s\].
+    seconds: f64,
+}
+
+/// Progress bars on stderr if it is a terminal, else nowhere (CI logs and pipes stay clean).
+fn progress_target() -> MultiProgress {
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    MultiProgress::with_draw_target(target)
+}
 
 /// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.
-fn run_one(fig: &Figure, out_dir: &Path, quick: bool) -> Result<FigureRun, XtaskError> {
+fn run_one(
+    fig: &Figure,
+    out_dir: &Path,
+    quick: bool,
+    progress: &MultiProgress,
+) -> Result<FigureRun, XtaskError> {
     let wrap = |e: XtaskError| XtaskError::Figure {
         id: fig.id,
         source: Box::new(e),
@@ -460,10 +510,13 @@ fn run_one(fig: &Figure, out_dir: &Path, quick: bool) -> Result<FigureRun, Xtask
     std::fs::create_dir_all(&dir)
         .map_err(XtaskError::io(&dir))
         .map_err(wrap)?;
-    let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick);
+    let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick).with_progress(progress.clone());
     (fig.run)(&mut ctx).map_err(wrap)?;
-    let (entry, n_rows, claims) = ctx.finish().map_err(wrap)?;
-    Ok((entry, n_rows, start.elapsed().as_secs_f64(), claims))
+    let output = ctx.finish().map_err(wrap)?;
+    Ok(FigureRun {
+        output,
+        seconds: start.elapsed().as_secs_f64(),
+    })
 }
 
 /// `data/reproduction.json`, next to the committed `data/figures/` directory.

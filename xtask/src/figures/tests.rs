@@ -448,6 +448,42 @@ fn figure_errors_name_the_figure() {
 }
 
 #[test]
+fn sweep_keeps_point_order_counts_simulations_and_reports_the_first_error() {
+    let root = test_dir("sweep");
+    let mut ctx = FigureCtx::new("fig04", "c", root.clone(), true);
+    let points: Vec<u64> = (0..200).collect();
+    // Uneven work per point, so a parallel map finishes out of order.
+    let squares = ctx
+        .sweep(&points, |&i| {
+            let spin = (200 - i) * 50;
+            let mut acc = 0u64;
+            for k in 0..spin {
+                acc = acc.wrapping_add(k ^ i);
+            }
+            Ok((i * i, acc))
+        })
+        .unwrap();
+    let expected: Vec<u64> = points.iter().map(|i| i * i).collect();
+    assert_eq!(squares.iter().map(|s| s.0).collect::<Vec<_>>(), expected);
+    let err = ctx
+        .sweep(&points, |&i| {
+            if i % 70 == 69 {
+                Err(XtaskError::Invalid(format!("point {i} failed")))
+            } else {
+                Ok(i)
+            }
+        })
+        .unwrap_err();
+    assert_eq!(err.to_string(), "point 69 failed");
+    let empty: Vec<u64> = ctx.sweep(&[] as &[u64], |&i| Ok(i)).unwrap();
+    assert!(empty.is_empty());
+    ctx.simulations(3);
+    ctx.table("t", &[Signal::new("x", "-")], &[[0.0]]).unwrap();
+    assert_eq!(ctx.finish().unwrap().n_simulations, 403);
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
 fn ctx_rejects_bad_names_and_shapes() {
     let root = test_dir("ctx");
     let mut ctx = FigureCtx::new("fig04", "c", root.clone(), true);
