@@ -1,13 +1,30 @@
-//! A plain SVG line plot of one table: first column on x, every other column a y series.
+//! SVG line plots of one table: first column on x, the other columns as named curves, one
+//! panel per unit.
+//!
+//! # Layout
+//!
+//! The y columns are grouped by unit in column order: each group is one panel, stacked
+//! vertically and labelled `(a)`, `(b)`, ... the way the dissertation lays out a figure with
+//! panels (for example `(a)` efficiency `[-]` and `(b)` velocity `[m/s]` against one time axis).
+//! A table whose y columns share one unit is a single panel without a letter. Each panel's
+//! y axis is labelled with the shared name of its curves (the longest common `_`-separated
+//! prefix, for example `pressure` for `pressure_pvr` and `pressure_semu`) and the unit; the
+//! x axis with the first column's name and unit. A legend to the right of each panel names
+//! every curve (its column name), with its colour and line, outside the plot area so it never
+//! hides data. Tick labels use a compact form (`4.5e5`, `0.012`).
+//!
+//! # Text and fonts
 //!
 //! plotters is built with `default-features = false` and only `svg_backend`, `line_series` and
 //! `point_series`. Without its `ttf`/`ab_glyph` features it uses a naive text-size estimate
-//! and writes text as SVG `<text>` elements, so no font is loaded and the plots render on a
-//! fresh machine. The plots are a convenience for looking at the data; the CSV files are the
+//! and writes text as SVG `<text font-family="sans-serif">` elements: no font file is loaded
+//! at render time, the viewer picks its own sans-serif, so the plots render on a fresh
+//! machine. The plots are a convenience for looking at the data; the CSV files are the
 //! contract, and `--check` does not compare SVGs.
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::manifest::ColumnEntry;
@@ -15,6 +32,23 @@ use crate::XtaskError;
 
 /// Tables with at most this many rows also get a marker per point.
 const MARKER_MAX_ROWS: usize = 30;
+/// Width of the whole plot \[px\].
+const WIDTH_PX: u32 = 960;
+/// Height of one panel \[px\].
+const PANEL_HEIGHT_PX: u32 = 330;
+/// Height of the title band \[px\].
+const TITLE_HEIGHT_PX: u32 = 34;
+/// Width of the legend column right of each panel \[px\].
+const LEGEND_WIDTH_PX: u32 = 280;
+/// Vertical spacing of legend entries \[px\].
+const LEGEND_LINE_PX: i32 = 17;
+
+/// One panel: the y columns (indices into the table's columns) that share a unit.
+#[derive(Debug, Clone, PartialEq)]
+struct Panel<'a> {
+    unit: &'a str,
+    columns: Vec<usize>,
+}
 
 /// Renders `rows` (columns as in `columns`, at least one) to an SVG file at `path`.
 ///
@@ -32,83 +66,195 @@ pub(crate) fn render<R: AsRef<[f64]>>(
     })
 }
 
+/// The y columns (1..) grouped by unit, groups in order of first appearance.
+fn panels(columns: &[ColumnEntry]) -> Vec<Panel<'_>> {
+    let mut panels: Vec<Panel<'_>> = Vec::new();
+    for (j, column) in columns.iter().enumerate().skip(1) {
+        match panels.iter_mut().find(|p| p.unit == column.unit) {
+            Some(panel) => panel.columns.push(j),
+            None => panels.push(Panel {
+                unit: &column.unit,
+                columns: vec![j],
+            }),
+        }
+    }
+    panels
+}
+
+/// The longest common `_`-separated prefix of `names` (`pressure` for `pressure_pvr` and
+/// `pressure_semu`); the whole name for one name; empty if they share no first word.
+fn common_stem(names: &[&str]) -> String {
+    let Some((first, rest)) = names.split_first() else {
+        return String::new();
+    };
+    let mut stem: Vec<&str> = first.split('_').collect();
+    for name in rest {
+        let words: Vec<&str> = name.split('_').collect();
+        let shared = stem.iter().zip(&words).take_while(|(a, b)| a == b).count();
+        stem.truncate(shared);
+    }
+    stem.join("_")
+}
+
+/// The y-axis label of a panel: `stem [unit]`, or `[unit]` without a common stem.
+fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
+    let names: Vec<&str> = panel
+        .columns
+        .iter()
+        .map(|&j| columns[j].name.as_str())
+        .collect();
+    let stem = common_stem(&names);
+    if stem.is_empty() {
+        format!("[{}]", panel.unit)
+    } else {
+        format!("{stem} [{}]", panel.unit)
+    }
+}
+
+/// A compact tick label: plain decimals between 1e-3 and 1e4, else `m.mmme±x` trimmed.
+fn tick_label(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        return "0".to_owned();
+    }
+    if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        return s.to_owned();
+    }
+    let s = format!("{v:.3e}");
+    match s.split_once('e') {
+        Some((mantissa, exponent)) => {
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            format!("{mantissa}e{exponent}")
+        }
+        None => s,
+    }
+}
+
 fn draw<R: AsRef<[f64]>>(
     path: &Path,
     title: &str,
     columns: &[ColumnEntry],
     rows: &[R],
 ) -> Result<(), String> {
-    let Some((x_col, y_cols)) = columns.split_first() else {
+    let Some(x_col) = columns.first() else {
         return Err("no columns".to_owned());
     };
-    let xs = rows.iter().map(|r| r.as_ref()[0]);
-    let ys = rows.iter().flat_map(|r| r.as_ref()[1..].iter().copied());
-    let x_range = padded_range(xs, 0.0);
-    let y_range = padded_range(ys, 0.05);
-
-    // One unit for all y series: put it on the axis; otherwise give each series its unit.
-    let shared_unit = y_cols
-        .first()
-        .map(|c| c.unit.as_str())
-        .filter(|u| y_cols.iter().all(|c| c.unit == *u));
-    let y_desc = match (shared_unit, y_cols) {
-        (Some(unit), [only]) => format!("{} [{unit}]", only.name),
-        (Some(unit), _) => format!("[{unit}]"),
-        (None, _) => "value".to_owned(),
-    };
-
-    let root = SVGBackend::new(path, (720, 450)).into_drawing_area();
+    let panels = panels(columns);
+    let n_panels = panels.len().max(1) as u32;
+    let height = TITLE_HEIGHT_PX + n_panels * PANEL_HEIGHT_PX;
+    let root = SVGBackend::new(path, (WIDTH_PX, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(72)
-        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+    let root = root
+        .titled(title, ("sans-serif", 18))
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(format!("{} [{}]", x_col.name, x_col.unit))
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let x_range = padded_range(rows.iter().map(|r| r.as_ref()[0]), 0.0);
+    let x_desc = format!("{} [{}]", x_col.name, x_col.unit);
 
-    for (k, column) in y_cols.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        let points: Vec<(f64, f64)> = rows
-            .iter()
-            .map(|r| (r.as_ref()[0], r.as_ref()[k + 1]))
-            .collect();
-        let label = match shared_unit {
-            Some(_) => column.name.clone(),
-            None => format!("{} [{}]", column.name, column.unit),
-        };
+    if panels.is_empty() {
+        // A one-column table: its values along x, as points on a zero line.
+        let chart_area = root.margin(8, 8, 8, 8);
+        let mut chart = ChartBuilder::on(&chart_area)
+            .x_label_area_size(44)
+            .y_label_area_size(72)
+            .build_cartesian_2d(x_range.0..x_range.1, -1.0..1.0)
+            .map_err(|e| e.to_string())?;
         chart
-            .draw_series(LineSeries::new(
-                points.iter().copied(),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-        if rows.len() <= MARKER_MAX_ROWS {
-            chart
-                .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                .map_err(|e| e.to_string())?;
-        }
+            .configure_mesh()
+            .x_desc(x_desc)
+            .x_label_formatter(&|v| tick_label(*v))
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                rows.iter()
+                    .map(|r| Circle::new((r.as_ref()[0], 0.0), 3, BLACK.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        return root.present().map_err(|e| e.to_string());
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+
+    let areas = root.split_evenly((panels.len(), 1));
+    let mut colour_index = 0;
+    for (k, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        let letter = if panels.len() > 1 {
+            // 26 panels is far more than any table has; wrap rather than fail.
+            let c = char::from(b'a' + (k % 26) as u8);
+            format!("({c}) ")
+        } else {
+            String::new()
+        };
+        let (plot_area, legend_area) = area.split_horizontally(WIDTH_PX - LEGEND_WIDTH_PX);
+        let y_label = axis_label(columns, panel);
+        let ys = rows
+            .iter()
+            .flat_map(|r| panel.columns.iter().map(move |&j| r.as_ref()[j]));
+        let y_range = padded_range(ys, 0.05);
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(format!("{letter}{y_label}"), ("sans-serif", 14))
+            .margin(8)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc.as_str())
+            .y_desc(y_label)
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let mut legend = Vec::new();
+        for &j in &panel.columns {
+            let color = Palette99::pick(colour_index).to_rgba();
+            colour_index += 1;
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|r| (r.as_ref()[0], r.as_ref()[j]))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
+            if rows.len() <= MARKER_MAX_ROWS {
+                chart
+                    .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .map_err(|e| e.to_string())?;
+            }
+            legend.push((columns[j].name.as_str(), color));
+        }
+        draw_legend(&legend_area, &legend)?;
+    }
     root.present().map_err(|e| e.to_string())
+}
+
+/// The legend column: one line sample and name per curve, top-aligned beside the panel.
+fn draw_legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    entries: &[(&str, RGBAColor)],
+) -> Result<(), String> {
+    let top = 30;
+    for (i, (name, color)) in entries.iter().enumerate() {
+        let y = top + i as i32 * LEGEND_LINE_PX;
+        area.draw(&PathElement::new(
+            vec![(6, y), (30, y)],
+            color.stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?;
+        area.draw(&Text::new(
+            (*name).to_owned(),
+            (36, y - 6),
+            ("sans-serif", 12).into_font(),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// `[min, max]` of `values`, widened by `pad` of its span; a degenerate span becomes ±1 or ±5 %.
@@ -125,4 +271,91 @@ fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
         return (lo - half, hi + half);
     }
     (lo - pad * span, hi + pad * span)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn col(name: &str, unit: &str) -> ColumnEntry {
+        ColumnEntry {
+            name: name.to_owned(),
+            unit: unit.to_owned(),
+        }
+    }
+
+    #[test]
+    fn columns_are_grouped_into_one_panel_per_unit_in_order() {
+        let columns = [
+            col("displacement", "m"),
+            col("pressure_pvr", "Pa"),
+            col("volume_pvr", "m^3"),
+            col("pressure_semu", "Pa"),
+            col("volume_semu", "m^3"),
+        ];
+        let panels = panels(&columns);
+        assert_eq!(
+            panels,
+            vec![
+                Panel {
+                    unit: "Pa",
+                    columns: vec![1, 3]
+                },
+                Panel {
+                    unit: "m^3",
+                    columns: vec![2, 4]
+                }
+            ]
+        );
+        assert_eq!(axis_label(&columns, &panels[0]), "pressure [Pa]");
+        assert_eq!(axis_label(&columns, &panels[1]), "volume [m^3]");
+    }
+
+    #[test]
+    fn stems_and_tick_labels() {
+        assert_eq!(
+            common_stem(&["efficiency_ideal", "efficiency_non_ideal"]),
+            "efficiency"
+        );
+        assert_eq!(common_stem(&["current"]), "current");
+        assert_eq!(common_stem(&["a_b", "c_b"]), "");
+        assert_eq!(tick_label(450_000.0), "4.5e5");
+        assert_eq!(tick_label(0.012), "0.012");
+        assert_eq!(tick_label(-2.5), "-2.5");
+        assert_eq!(tick_label(1.25e-6), "1.25e-6");
+        assert_eq!(tick_label(0.0), "0");
+    }
+
+    #[test]
+    fn a_two_panel_svg_has_letters_axis_labels_with_units_and_a_legend() {
+        let dir = crate::figures::test_dir("plot-panels");
+        let path = dir.join("t.svg");
+        let columns = [
+            col("time", "s"),
+            col("efficiency", "-"),
+            col("velocity_body", "m/s"),
+            col("velocity_foot", "m/s"),
+        ];
+        let rows: Vec<[f64; 4]> = (0..50)
+            .map(|i| {
+                let t = f64::from(i) * 0.1;
+                [t, 0.5, t.sin(), t.cos()]
+            })
+            .collect();
+        render(&path, "fig99 t", &columns, &rows).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        for text in [
+            "(a) efficiency [-]",
+            "(b) velocity [m/s]",
+            "time [s]",
+            "velocity_body",
+            "velocity_foot",
+        ] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        // Text is SVG text in a generic family: nothing names a font file.
+        assert!(svg.contains("font-family=\"sans-serif\""));
+        assert!(!svg.contains(".ttf"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
