@@ -450,6 +450,62 @@ impl Assembly {
         &self.blocks[block.0].name
     }
 
+    /// Instance names of every block, in the order they were added (read-only introspection,
+    /// for drawing an assembly's wiring).
+    pub fn block_names(&self) -> Vec<&str> {
+        self.blocks.iter().map(|b| b.name.as_str()).collect()
+    }
+
+    /// Every wire as `(from block, output signal, to block, input signal)`, ordered by the
+    /// driven input (blocks in the order added, then their inputs in declaration order) and,
+    /// for an input fed by several wires (summed), by the order they were connected.
+    pub fn wires(&self) -> Vec<(&str, Signal, &str, Signal)> {
+        let mut out = Vec::new();
+        for to in &self.blocks {
+            for (k, input) in to.model.inputs().iter().enumerate() {
+                if let Driver::Wires(sources) = &self.drivers[to.input_offset + k] {
+                    for &o in sources {
+                        let (from, m) = self.output_owner(o);
+                        out.push((
+                            from.name.as_str(),
+                            from.model.outputs()[m],
+                            to.name.as_str(),
+                            *input,
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The externally driven inputs as `(block, input signal)`, in external-index order (the
+    /// order of [`AssemblyBuilder::external`] calls).
+    pub fn external_inputs(&self) -> Vec<(&str, Signal)> {
+        let mut out: Vec<(usize, &str, Signal)> = Vec::with_capacity(self.n_external);
+        for b in &self.blocks {
+            for (k, input) in b.model.inputs().iter().enumerate() {
+                if let Driver::External(e) = self.drivers[b.input_offset + k] {
+                    out.push((e, b.name.as_str(), *input));
+                }
+            }
+        }
+        out.sort_by_key(|&(e, _, _)| e);
+        out.into_iter()
+            .map(|(_, name, signal)| (name, signal))
+            .collect()
+    }
+
+    /// The block owning global output `o`, and the output's local index.
+    fn output_owner(&self, o: usize) -> (&Block, usize) {
+        let bi = self
+            .blocks
+            .iter()
+            .rposition(|b| b.output_offset <= o)
+            .unwrap_or(0);
+        (&self.blocks[bi], o - self.blocks[bi].output_offset)
+    }
+
     /// Global index of local state `state` of `block`.
     pub fn state_index(&self, block: BlockId, state: usize) -> usize {
         self.blocks[block.0].state_offset + state

@@ -256,3 +256,40 @@ fn feedthrough_cycles_are_algebraic_loops() {
     // A loop through a state is not algebraic: the oscillator builds.
     let _ = oscillator(1.0, 1.0, 1.0);
 }
+
+/// Introspection lists exactly the wires and external inputs the builder was given: the
+/// oscillator's four connections (two summed into `mass.force`) and one external push.
+#[test]
+fn wiring_introspection_lists_blocks_wires_and_externals() {
+    let sys = oscillator(2.0, 50.0, 0.3);
+    assert_eq!(sys.block_names(), ["mass", "spring", "damper"]);
+    let wires: Vec<String> = sys
+        .wires()
+        .iter()
+        .map(|(from, out, to, inp)| format!("{from}.{} -> {to}.{}", out.name, inp.name))
+        .collect();
+    assert_eq!(
+        wires,
+        [
+            "spring.force -> mass.force",
+            "damper.force -> mass.force",
+            "mass.position -> spring.position",
+            "mass.velocity -> damper.velocity",
+        ]
+    );
+    assert!(sys.external_inputs().is_empty());
+
+    let mut b = AssemblyBuilder::new();
+    let spring = b.add("spring", spring_block(5.0));
+    let mass = b.add("mass", test_mass(1.0));
+    b.external(spring, "position");
+    b.external(mass, "force");
+    let sys = b.build().unwrap();
+    assert!(sys.wires().is_empty());
+    let externals: Vec<(&str, &str)> = sys
+        .external_inputs()
+        .iter()
+        .map(|(block, signal)| (*block, signal.name))
+        .collect();
+    assert_eq!(externals, [("spring", "position"), ("mass", "force")]);
+}
