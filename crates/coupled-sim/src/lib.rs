@@ -9,12 +9,16 @@
 //!   [`simulate`] runs it.
 //! - [`supply`]: the electrohydraulic supply scenario (motor, pump, relief, accumulator, line)
 //!   with continuous or intermittent pumping and a named energy ledger ([`supply::SupplyModel`]).
+//! - [`robot`]: the Chapter II climbing robot (supply, active pair of muscles on Hoeken legs,
+//!   stick–slip friction, stops, the gait rule), its ledger, efficiency and velocity
+//!   ([`robot::RobotModel`]).
 //!
 //! Subsystems never see each other; wires do (style guide P8).
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod assembly;
 mod hybrid;
+pub mod robot;
 pub mod supply;
 
 pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};

@@ -277,6 +277,111 @@ pub struct SupplyBlocks {
     pub meter: BlockId,
 }
 
+impl SupplyBlocks {
+    /// Adds the supply's seven blocks to `b` and wires them as in the module docs, except the
+    /// demand's `demand_flow` input, which the caller drives (an external input here, the
+    /// muscles of the climbing robot in [`crate::robot`]). The motor voltage is declared
+    /// external first, so its index is [`EXT_VOLTAGE`].
+    pub(crate) fn add(b: &mut AssemblyBuilder, motor: &DcMotor, supply: &Supply) -> SupplyBlocks {
+        let blocks = SupplyBlocks {
+            motor: b.add("motor", motor.clone()),
+            pump: b.add("pump", supply.pump().clone()),
+            accumulator: b.add("accumulator", supply.accumulator().clone()),
+            relief: b.add("relief", supply.relief().clone()),
+            junction: b.add("junction", FlowJunction),
+            demand: b.add("demand", MuscleDemand::new(supply.line().clone())),
+            meter: b.add(
+                "meter",
+                SupplyMeter {
+                    motor: motor.clone(),
+                },
+            ),
+        };
+        let SupplyBlocks {
+            motor: m,
+            pump,
+            accumulator: a,
+            relief,
+            junction: j,
+            demand: d,
+            meter,
+        } = blocks;
+        b.external(m, "voltage");
+        b.connect(m, "shaft_speed", pump, "shaft_speed");
+        b.connect(pump, "shaft_torque", m, "load_torque");
+        b.connect(a, "gauge_pressure", pump, "pressure_rise");
+        b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
+        b.connect(a, "gauge_pressure", d, "accumulator_gauge_pressure");
+        b.connect(pump, "flow", j, "inflow");
+        b.connect(pump, "flow", d, "pump_flow");
+        b.connect(relief, "relief_flow", j, "outflow");
+        b.connect(d, "flow", j, "outflow");
+        b.connect(j, "net_inflow", a, "net_inflow");
+        b.connect(m, "armature_current", meter, "armature_current");
+        b.connect(m, "shaft_speed", meter, "shaft_speed");
+        b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
+        b.connect(d, "flow", meter, "muscle_flow");
+        blocks
+    }
+
+    /// The named supply ledger between two full coupled states, from the generic per-block
+    /// ledger `entries` of the same run.
+    pub(crate) fn ledger(
+        &self,
+        assembly: &Assembly,
+        motor: &DcMotor,
+        entries: Vec<LedgerEntry>,
+        x_start: &[f64],
+        x_end: &[f64],
+    ) -> SupplyLedger {
+        let entry = |id: BlockId| &entries[id.0];
+        let meter = |k: usize| {
+            let idx = assembly.state_index(self.meter, k);
+            x_end[idx] - x_start[idx]
+        };
+        let (i, w) = (
+            assembly.state_index(self.motor, 0),
+            assembly.state_index(self.motor, 1),
+        );
+        let p = motor.params();
+        let half_l = 0.5 * p.armature_inductance_h;
+        let half_j = 0.5 * p.rotor_inertia_kg_m2;
+        let hydraulic_work = meter(3);
+        let mut ledger = SupplyLedger {
+            electrical_input_j: entry(self.motor).input_j,
+            copper_loss_j: meter(0),
+            viscous_loss_j: meter(1),
+            coulomb_loss_j: meter(2),
+            pump_loss_j: entry(self.pump).dissipated_j,
+            relief_loss_j: entry(self.relief).dissipated_j,
+            line_loss_j: entry(self.demand).dissipated_j,
+            line_kinetic_flux_j: entry(self.demand).output_j - hydraulic_work,
+            inductor_stored_change_j: half_l * (x_end[i] * x_end[i] - x_start[i] * x_start[i]),
+            rotor_stored_change_j: half_j * (x_end[w] * x_end[w] - x_start[w] * x_start[w]),
+            gas_stored_change_j: entry(self.accumulator).stored_change_j,
+            hydraulic_work_delivered_j: hydraulic_work,
+            event_loss_j: [
+                self.motor,
+                self.pump,
+                self.accumulator,
+                self.relief,
+                self.junction,
+                self.demand,
+                self.meter,
+            ]
+            .iter()
+            .map(|id| entry(*id).event_loss_j)
+            .sum(),
+            residual_j: 0.0,
+            blocks: Vec::new(),
+        };
+        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
+        ledger.residual_j = ledger.electrical_input_j - explained;
+        ledger.blocks = entries;
+        ledger
+    }
+}
+
 /// The discrete logic of a supply run (see the module docs).
 #[derive(Debug, Clone)]
 pub struct SupplyScenario {
@@ -420,8 +525,8 @@ const METER_INPUTS: &[Signal] = &[
 /// Integrates the motor's named losses and the hydraulic work delivered at the muscle inlet
 /// (states in J). A measurement: it stores and converts no energy (its ledger entry is zero).
 #[derive(Debug, Clone)]
-struct SupplyMeter {
-    motor: DcMotor,
+pub(crate) struct SupplyMeter {
+    pub(crate) motor: DcMotor,
 }
 
 impl SupplyMeter {
@@ -686,45 +791,8 @@ impl SupplyModel {
         let initial_gauge_pressure_pa = acc.gauge_pressure_pa(initial_gas_volume_m3)?;
 
         let mut b = AssemblyBuilder::new();
-        let blocks = SupplyBlocks {
-            motor: b.add("motor", motor.clone()),
-            pump: b.add("pump", supply.pump().clone()),
-            accumulator: b.add("accumulator", acc.clone()),
-            relief: b.add("relief", supply.relief().clone()),
-            junction: b.add("junction", FlowJunction),
-            demand: b.add("demand", MuscleDemand::new(supply.line().clone())),
-            meter: b.add(
-                "meter",
-                SupplyMeter {
-                    motor: motor.clone(),
-                },
-            ),
-        };
-        let SupplyBlocks {
-            motor: m,
-            pump,
-            accumulator: a,
-            relief,
-            junction: j,
-            demand: d,
-            meter,
-        } = blocks;
-        b.external(m, "voltage");
-        b.external(d, "demand_flow");
-        b.connect(m, "shaft_speed", pump, "shaft_speed");
-        b.connect(pump, "shaft_torque", m, "load_torque");
-        b.connect(a, "gauge_pressure", pump, "pressure_rise");
-        b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
-        b.connect(a, "gauge_pressure", d, "accumulator_gauge_pressure");
-        b.connect(pump, "flow", j, "inflow");
-        b.connect(pump, "flow", d, "pump_flow");
-        b.connect(relief, "relief_flow", j, "outflow");
-        b.connect(d, "flow", j, "outflow");
-        b.connect(j, "net_inflow", a, "net_inflow");
-        b.connect(m, "armature_current", meter, "armature_current");
-        b.connect(m, "shaft_speed", meter, "shaft_speed");
-        b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
-        b.connect(d, "flow", meter, "muscle_flow");
+        let blocks = SupplyBlocks::add(&mut b, &motor, &supply);
+        b.external(blocks.demand, "demand_flow");
         let assembly = b.build()?;
 
         let scenario = SupplyScenario {
@@ -840,39 +908,9 @@ impl SupplyModel {
 
     /// The named ledger between two full coupled states (assembly states, then ledger states).
     pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> SupplyLedger {
-        let blocks = self.coupled().ledger(x_start, x_end);
-        let b = &self.blocks;
-        let entry = |id: BlockId| &blocks[id.0];
-        let meter = |k: usize| {
-            let idx = self.assembly.state_index(b.meter, k);
-            x_end[idx] - x_start[idx]
-        };
-        let (i, w) = self.motor_indices();
-        let p = self.motor.params();
-        let half_l = 0.5 * p.armature_inductance_h;
-        let half_j = 0.5 * p.rotor_inertia_kg_m2;
-        let hydraulic_work = meter(3);
-        let mut ledger = SupplyLedger {
-            electrical_input_j: entry(b.motor).input_j,
-            copper_loss_j: meter(0),
-            viscous_loss_j: meter(1),
-            coulomb_loss_j: meter(2),
-            pump_loss_j: entry(b.pump).dissipated_j,
-            relief_loss_j: entry(b.relief).dissipated_j,
-            line_loss_j: entry(b.demand).dissipated_j,
-            line_kinetic_flux_j: entry(b.demand).output_j - hydraulic_work,
-            inductor_stored_change_j: half_l * (x_end[i] * x_end[i] - x_start[i] * x_start[i]),
-            rotor_stored_change_j: half_j * (x_end[w] * x_end[w] - x_start[w] * x_start[w]),
-            gas_stored_change_j: entry(b.accumulator).stored_change_j,
-            hydraulic_work_delivered_j: hydraulic_work,
-            event_loss_j: blocks.iter().map(|e| e.event_loss_j).sum(),
-            residual_j: 0.0,
-            blocks: Vec::new(),
-        };
-        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
-        ledger.residual_j = ledger.electrical_input_j - explained;
-        ledger.blocks = blocks;
-        ledger
+        let entries = self.coupled().ledger(x_start, x_end);
+        self.blocks
+            .ledger(&self.assembly, &self.motor, entries, x_start, x_end)
     }
 
     /// The supply's signals at `(t_s, x, mode)` (`x` a full coupled state or the assembly's).

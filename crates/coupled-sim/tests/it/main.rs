@@ -3,5 +3,6 @@
 
 mod assembly;
 mod hybrid;
+mod robot;
 mod supply;
 mod toys;

@@ -1,0 +1,473 @@
+//! The climbing robot of Chapter II as one coupled simulation (issue 5): the supply (DC motor,
+//! pump, accumulator with bypass, line) feeds the active pair of muscles, which pull Hoeken
+//! legs that lift the body, step after step.
+//!
+//! # Assembly
+//!
+//! The supply's seven blocks wired as in [`crate::supply`] ([`SupplyBlocks`]), plus
+//!
+//! ```text
+//! climber.muscle_flow ─► demand.demand_flow          (the muscles draw through the line)
+//! demand.inlet_gauge_pressure ─► climber.inlet_gauge_pressure
+//! climber.{friction,damping,conversion}_power ─► climb_meter
+//! slip (scenario) ─► climber.slip                    voltage (scenario) ─► motor.voltage
+//! ```
+//!
+//! [`Climber`] is the active pair and the body (one degree of freedom, stick–slip friction);
+//! [`GaitScenario`] is the discrete logic (stops, stick–slip transitions, the gait rule). The
+//! valves are ideal and instantaneous, as in the dissertation's validation: the active muscles
+//! see the line pressure, the vented pair is at zero gauge pressure and at rest.
+//!
+//! # Energy ledger
+//!
+//! [`ClimbLedger`]: electrical input = the [`SupplyLedger`] terms up to the hydraulic work
+//! delivered at the muscle inlet, and that work = braid friction + leg damping + muscle
+//! conversion loss (corrected against ideal force) + vent loss (spring energy released when a
+//! pair vents) + impact loss (stops, claw changes) + spring energy stored + kinetic energy
+//! stored + potential energy gained, each to integration error (a residual).
+//!
+//! # Efficiency and velocity
+//!
+//! System efficiency (eq. 33) `η = m g Δy / ∫ V I dt` over the run, from rest to rest; average
+//! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN).
+
+mod climber;
+mod gait;
+mod meter;
+
+pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
+pub use gait::{
+    ClimbOutcome, EXT_SLIP, GUARD_BREAK_DOWN, GUARD_BREAK_UP, GUARD_DWELL, GUARD_EMPTY, GUARD_FAST,
+    GUARD_FULL, GUARD_HALT, GUARD_LOWER_STOP, GUARD_REFILLED, GUARD_SLOW, GUARD_UPPER_STOP,
+    GaitParams, GaitScenario, MODE_MOTION, MODE_OUTCOME, MODE_QUIET, MODE_STEP, Motion, Quiet,
+};
+pub use meter::ClimbMeter;
+
+use dc_motor::{DcMotor, DcMotorParams};
+use fam_model::{Fam, FamParams};
+use hybrid_ode::{EventKind, InitialState, IntegratorConfig, Trajectory};
+use hydraulics::{Supply, SupplyParams};
+use linkage_kinematics::{HoekenLeg, HoekenParams};
+use serde::{Deserialize, Serialize};
+use sim_core::{ParamError, ParamFile};
+
+use crate::supply::{SupplyBlocks, SupplyLedger};
+use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, SimError};
+use gait::GaitIndices;
+
+/// Body, gait and voltage of a robot: the `params` of `data/params/climbing_robot.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSetup {
+    /// The body and the legs' springs.
+    pub body: BodyParams,
+    /// The gait rule.
+    pub gait: GaitParams,
+    /// Supply voltage \[V\] (Table 3: 8 V), applied at `t = 0` and held.
+    pub voltage_v: f64,
+}
+
+/// Everything a climbing run needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotParams {
+    /// One muscle of a leg (`data/params/table3_fam.json`).
+    pub fam: FamParams,
+    /// The leg linkage (`data/params/hoeken_leg.json`).
+    pub leg: HoekenParams,
+    /// The motor (`data/params/table3_motor.json`).
+    pub motor: DcMotorParams,
+    /// Pump, accumulator, relief and line (`data/params/table3_supply.json`).
+    pub supply: SupplyParams,
+    /// Body, gait and voltage (`data/params/climbing_robot.json`).
+    pub setup: RobotSetup,
+}
+
+impl RobotParams {
+    /// Parameters from the contents of the five parameter files.
+    ///
+    /// # Errors
+    /// [`ParamError::Parse`] naming the first file that does not parse.
+    pub fn from_json(
+        fam_json: &str,
+        leg_json: &str,
+        motor_json: &str,
+        supply_json: &str,
+        setup_json: &str,
+    ) -> Result<RobotParams, ParamError> {
+        Ok(RobotParams {
+            fam: ParamFile::<FamParams>::from_json(fam_json)?.params,
+            leg: ParamFile::<HoekenParams>::from_json(leg_json)?.params,
+            motor: DcMotorParams::from_json(motor_json)?,
+            supply: SupplyParams::from_json(supply_json)?,
+            setup: ParamFile::<RobotSetup>::from_json(setup_json)?.params,
+        })
+    }
+
+    /// The operating pressure `P_op` \[Pa\]: the accumulator's charge pressure.
+    pub fn operating_pressure_pa(&self) -> f64 {
+        self.supply.accumulator.precharge_gauge_pressure_pa
+    }
+
+    /// Moves the operating point to `pressure_pa` (the pressure studies, Figs 10, 14, 17): the
+    /// accumulator is charged to it and the relief set to it, with the regulation range kept
+    /// at the same fraction of the set pressure.
+    pub fn set_operating_pressure(&mut self, pressure_pa: f64) {
+        let relief = &mut self.supply.relief;
+        let band = relief.regulation_range_pa / relief.set_gauge_pressure_pa;
+        relief.set_gauge_pressure_pa = pressure_pa;
+        relief.regulation_range_pa = band * pressure_pa;
+        self.supply.accumulator.precharge_gauge_pressure_pa = pressure_pa;
+    }
+}
+
+/// One completed step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// When the step began \[s\].
+    pub start_s: f64,
+    /// When it ended \[s\].
+    pub end_s: f64,
+    /// Body rise during the step \[m\].
+    pub rise_m: f64,
+}
+
+/// The robot's energy balance over a run, every term by name \[J\].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClimbLedger {
+    /// The supply side, from the electrical input to the hydraulic work delivered at the
+    /// muscle inlets.
+    pub supply: SupplyLedger,
+    /// Braid friction $\int n F_f \dot x\,dt$.
+    pub friction_loss_j: f64,
+    /// Leg damping $\int n c \dot x^2 dt$.
+    pub damping_loss_j: f64,
+    /// Net conversion loss of the corrected force law $\int n (P\,dV/dx - F_m)\dot x\,dt$.
+    pub conversion_loss_j: f64,
+    /// Spring energy released when a pair vents and springs back.
+    pub vent_loss_j: f64,
+    /// Kinetic energy removed at the stops and at claw changes.
+    pub impact_loss_j: f64,
+    /// Change of the active pair's spring energy.
+    pub spring_stored_change_j: f64,
+    /// Change of the body's kinetic energy.
+    pub kinetic_stored_change_j: f64,
+    /// Potential energy gained $m g \Delta y$.
+    pub potential_gain_j: f64,
+    /// What the terms leave unexplained (integration error), including the supply's residual.
+    pub residual_j: f64,
+}
+
+impl ClimbLedger {
+    /// The named terms that add up to the electrical input: the supply's losses and stored
+    /// changes, then the robot's.
+    pub fn terms(&self) -> Vec<(&'static str, f64)> {
+        let mut terms: Vec<(&'static str, f64)> = self
+            .supply
+            .terms()
+            .into_iter()
+            .filter(|(name, _)| *name != "hydraulic_work_delivered" && *name != "residual")
+            .collect();
+        terms.extend([
+            ("braid_friction_loss", self.friction_loss_j),
+            ("leg_damping_loss", self.damping_loss_j),
+            ("muscle_conversion_loss", self.conversion_loss_j),
+            ("vent_loss", self.vent_loss_j),
+            ("impact_loss", self.impact_loss_j),
+            ("spring_stored_change", self.spring_stored_change_j),
+            ("kinetic_stored_change", self.kinetic_stored_change_j),
+            ("potential_gain", self.potential_gain_j),
+            ("residual", self.residual_j),
+        ]);
+        terms
+    }
+
+    /// `|residual| / electrical input` (0 when nothing flowed in).
+    pub fn relative_residual(&self) -> f64 {
+        let input = self.supply.electrical_input_j;
+        if input == 0.0 {
+            0.0
+        } else {
+            (self.residual_j / input).abs()
+        }
+    }
+}
+
+/// A climbing run: trajectory, steps, ledger, outcome and the two figures of merit.
+#[derive(Debug, Clone)]
+pub struct ClimbRun {
+    /// The coupled trajectory (assembly states, then the ledger's).
+    pub trajectory: Trajectory,
+    /// Every completed step, in order.
+    pub steps: Vec<StepRecord>,
+    /// The energy balance of the run.
+    pub ledger: ClimbLedger,
+    /// How it ended.
+    pub outcome: ClimbOutcome,
+    /// System efficiency `m g Δy / ∫ V I dt` (eq. 33) [-].
+    pub efficiency: f64,
+    /// Average velocity `Δy / t_end` [m/s].
+    pub average_velocity_m_per_s: f64,
+    /// Total rise `Δy` \[m\].
+    pub total_rise_m: f64,
+}
+
+/// The block ids of the robot assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RobotBlocks {
+    /// The supply's blocks.
+    pub supply: SupplyBlocks,
+    /// The active pair and the body (`"climber"`).
+    pub climber: BlockId,
+    /// Loss meter and quiet clock (`"climb_meter"`).
+    pub meter: BlockId,
+}
+
+/// The assembled robot and its gait. Build it with [`RobotModel::new`].
+pub struct RobotModel {
+    assembly: Assembly,
+    scenario: GaitScenario,
+    blocks: RobotBlocks,
+    motor: DcMotor,
+    supply: Supply,
+}
+
+impl RobotModel {
+    /// Validates every parameter and assembles the robot (see the module docs).
+    ///
+    /// # Errors
+    /// [`SimError::Param`] naming the first invalid parameter (muscle, leg, body, gait,
+    /// motor, supply, or a non-positive voltage); [`SimError::Build`] if the wiring fails.
+    pub fn new(params: &RobotParams) -> Result<RobotModel, SimError> {
+        let fam = Fam::new(params.fam.clone())?;
+        let leg = HoekenLeg::new(params.leg)?;
+        let climber = Climber::new(fam, leg, params.setup.body)?;
+        params.setup.gait.validate()?;
+        sim_core::validate::positive("voltage_v", params.setup.voltage_v)?;
+        let motor = DcMotor::new(params.motor.clone())?;
+        let supply = Supply::new(params.supply.clone())?;
+
+        let mut b = AssemblyBuilder::new();
+        let supply_blocks = SupplyBlocks::add(&mut b, &motor, &supply);
+        let c = b.add("climber", climber.clone());
+        let meter = b.add("climb_meter", ClimbMeter);
+        b.external(c, "slip");
+        b.connect(c, "muscle_flow", supply_blocks.demand, "demand_flow");
+        b.connect(
+            supply_blocks.demand,
+            "inlet_gauge_pressure",
+            c,
+            "inlet_gauge_pressure",
+        );
+        for signal in ["friction_power", "damping_power", "conversion_power"] {
+            b.connect(c, signal, meter, signal);
+        }
+        let assembly = b.build()?;
+        let blocks = RobotBlocks {
+            supply: supply_blocks,
+            climber: c,
+            meter,
+        };
+        let at = GaitIndices {
+            theta: assembly.state_index(c, 0),
+            velocity: assembly.state_index(c, 1),
+            base: assembly.state_index(c, 2),
+            clock: assembly.state_index(meter, meter::CLOCK),
+            gas: assembly.state_index(supply_blocks.accumulator, 0),
+            vent_loss: assembly.state_index(meter, meter::VENT_LOSS),
+            impact_loss: assembly.state_index(meter, meter::IMPACT_LOSS),
+            demand: supply_blocks.demand,
+        };
+        let scenario = GaitScenario {
+            climber,
+            accumulator: supply.accumulator().clone(),
+            gait: params.setup.gait,
+            voltage_v: params.setup.voltage_v,
+            operating_pressure_pa: params.operating_pressure_pa(),
+            at,
+        };
+        Ok(RobotModel {
+            assembly,
+            scenario,
+            blocks,
+            motor,
+            supply,
+        })
+    }
+
+    /// The assembly (continuous part).
+    pub fn assembly(&self) -> &Assembly {
+        &self.assembly
+    }
+    /// The gait (discrete part).
+    pub fn scenario(&self) -> &GaitScenario {
+        &self.scenario
+    }
+    /// The block ids.
+    pub fn blocks(&self) -> RobotBlocks {
+        self.blocks
+    }
+    /// The active pair and body.
+    pub fn climber(&self) -> &Climber {
+        &self.scenario.climber
+    }
+    /// The hybrid system the integrator sees.
+    pub fn coupled(&self) -> Coupled<'_, GaitScenario> {
+        Coupled::new(&self.assembly, &self.scenario)
+    }
+
+    /// Global indices of `(crank angle, body velocity, step base height)`.
+    pub fn climber_indices(&self) -> (usize, usize, usize) {
+        let at = &self.scenario.at;
+        (at.theta, at.velocity, at.base)
+    }
+
+    /// Global indices of `(armature current, shaft speed, gas volume)`.
+    pub fn supply_indices(&self) -> (usize, usize, usize) {
+        let s = &self.blocks.supply;
+        (
+            self.assembly.state_index(s.motor, 0),
+            self.assembly.state_index(s.motor, 1),
+            self.scenario.at.gas,
+        )
+    }
+
+    /// The start of a run: motor at rest, accumulator charged, pair 1 pressurised at θ3 = 0.
+    ///
+    /// # Errors
+    /// [`SimError::Eval`] if the first step's stick–slip decision cannot be evaluated.
+    pub fn initial_state(&self) -> Result<InitialState, SimError> {
+        let mut start = self.coupled().initial_state();
+        let n = self.assembly.n_states();
+        start.x[self.scenario.at.gas] = self.supply.accumulator().params().precharge_gas_volume_m3;
+        self.scenario
+            .start_step(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode)?;
+        Ok(start)
+    }
+
+    /// BDF with relative tolerance `rtol` and absolute tolerances `rtol` times each state's
+    /// scale: 1 A, 500 rad/s, the charge gas volume, 1 rad, 0.1 m/s, 0.1 m, 1 J and 1 s.
+    pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
+        let mut model = vec![rtol; self.assembly.n_states()];
+        let (_, w, gas) = self.supply_indices();
+        let (_, v, base) = self.climber_indices();
+        model[w] = rtol * 500.0;
+        model[gas] = rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
+        model[v] = rtol * 0.1;
+        model[base] = rtol * 0.1;
+        IntegratorConfig::new(rtol, self.coupled().atol(&model, rtol))
+    }
+
+    /// Runs the gait from [`RobotModel::initial_state`], sampling at `output_times_s`.
+    ///
+    /// # Errors
+    /// [`SimError::Integration`] if the integrator fails (with the time and state), or
+    /// [`SimError::Eval`] if the start or the post-processing cannot be evaluated.
+    pub fn run(
+        &self,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<ClimbRun, SimError> {
+        let start = self.initial_state()?;
+        let coupled = self.coupled();
+        let t_end = self.scenario.gait.max_duration_s;
+        let trajectory = hybrid_ode::integrate(&coupled, &start, t_end, output_times_s, config)
+            .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let outcome = if trajectory.stopped_by_event {
+            ClimbOutcome::from_code(trajectory.final_mode[MODE_OUTCOME])
+        } else {
+            ClimbOutcome::Timeout
+        };
+        let steps = self.steps(&trajectory);
+        let ledger = self.ledger(&start.x, &trajectory.final_x)?;
+        let n = self.assembly.n_states();
+        let climber = self.climber();
+        let total_rise_m = climber.body_height_m(&trajectory.final_x[self.scenario.at.theta..n])?
+            - climber.body_height_m(&start.x[self.scenario.at.theta..n])?;
+        let input = ledger.supply.electrical_input_j;
+        let efficiency = if input > 0.0 {
+            climber.weight_n() * total_rise_m / input
+        } else {
+            0.0
+        };
+        let average_velocity_m_per_s = if trajectory.final_t_s > 0.0 {
+            total_rise_m / trajectory.final_t_s
+        } else {
+            0.0
+        };
+        Ok(ClimbRun {
+            trajectory,
+            steps,
+            ledger,
+            outcome,
+            efficiency,
+            average_velocity_m_per_s,
+            total_rise_m,
+        })
+    }
+
+    /// The completed steps of a trajectory: every event that advanced [`MODE_STEP`].
+    fn steps(&self, trajectory: &Trajectory) -> Vec<StepRecord> {
+        let base = self.scenario.at.base;
+        let mut start_s = 0.0;
+        trajectory
+            .events
+            .iter()
+            .filter(|e| {
+                matches!(e.event, EventKind::Guard(_))
+                    && e.new_mode[MODE_STEP] > e.old_mode[MODE_STEP]
+            })
+            .map(|e| {
+                let record = StepRecord {
+                    start_s,
+                    end_s: e.t_s,
+                    rise_m: e.x_after[base] - e.x_before[base],
+                };
+                start_s = e.t_s;
+                record
+            })
+            .collect()
+    }
+
+    /// The named ledger between two full coupled states.
+    ///
+    /// # Errors
+    /// [`SimError::Eval`] for a state outside the leg's stroke.
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<ClimbLedger, SimError> {
+        let entries = self.coupled().ledger(x_start, x_end);
+        let supply =
+            self.blocks
+                .supply
+                .ledger(&self.assembly, &self.motor, entries, x_start, x_end);
+        let meter = |k: usize| {
+            let idx = self.assembly.state_index(self.blocks.meter, k);
+            x_end[idx] - x_start[idx]
+        };
+        let at = &self.scenario.at;
+        let c = self.climber();
+        let n = self.assembly.n_states();
+        let height = |x: &[f64]| c.body_height_m(&x[at.theta..n]);
+        let mut ledger = ClimbLedger {
+            friction_loss_j: meter(meter::FRICTION_LOSS),
+            damping_loss_j: meter(meter::DAMPING_LOSS),
+            conversion_loss_j: meter(meter::CONVERSION_LOSS),
+            vent_loss_j: meter(meter::VENT_LOSS),
+            impact_loss_j: meter(meter::IMPACT_LOSS),
+            spring_stored_change_j: c.spring_energy_j(x_end[at.theta])
+                - c.spring_energy_j(x_start[at.theta]),
+            kinetic_stored_change_j: c.kinetic_energy_j(x_end[at.velocity])
+                - c.kinetic_energy_j(x_start[at.velocity]),
+            potential_gain_j: c.weight_n() * (height(x_end)? - height(x_start)?),
+            residual_j: 0.0,
+            supply,
+        };
+        let explained: f64 = ledger
+            .terms()
+            .iter()
+            .filter(|(name, _)| *name != "residual")
+            .map(|(_, v)| v)
+            .sum();
+        ledger.residual_j = ledger.supply.electrical_input_j - explained;
+        Ok(ledger)
+    }
+}
