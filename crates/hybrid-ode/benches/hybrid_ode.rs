@@ -1,4 +1,5 @@
-//! Criterion benchmarks of the hybrid integrator: BDF against ESDIRK34 on the reference and
+//! Criterion benchmarks of the hybrid integrator: diffsol BDF against ESDIRK34 (and, with
+//! `--features cvode`, CVODE's BDF through the same event layer) on the reference and
 //! closed-form event problems of the integration tests (whole runs, setup included, as a
 //! simulation would call them). Timings are recorded by hand, never asserted.
 #![allow(clippy::unwrap_used, missing_docs)]
@@ -9,7 +10,7 @@ mod problems;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hybrid_ode::{HybridSystem, InitialState, IntegratorConfig, Method, integrate};
+use hybrid_ode::{Diffsol, HybridSystem, InitialState, Integrator, IntegratorConfig, Method};
 
 use problems::{BouncingBall, CoulombOscillator, Relay, Robertson, VanDerPol};
 
@@ -103,18 +104,25 @@ fn cases() -> Vec<Case> {
 fn bench_methods(c: &mut Criterion) {
     for case in cases() {
         let mut group = c.benchmark_group(format!("hybrid_ode/{}", case.name));
-        for (label, method) in [("bdf", Method::Bdf), ("esdirk34", Method::Esdirk34)] {
+        let backends: Vec<(&str, &dyn Integrator, Method)> = vec![
+            ("bdf", &Diffsol, Method::Bdf),
+            ("esdirk34", &Diffsol, Method::Esdirk34),
+            #[cfg(feature = "cvode")]
+            ("cvode", &hybrid_ode::Cvode, Method::Bdf),
+        ];
+        for (label, backend, method) in backends {
             let config = IntegratorConfig::new(case.rtol, case.atol.clone()).with_method(method);
             group.bench_function(label, |b| {
                 b.iter(|| {
-                    let run = integrate(
-                        black_box(case.system.as_ref()),
-                        black_box(&case.start),
-                        case.t_end_s,
-                        &[],
-                        &config,
-                    )
-                    .unwrap();
+                    let run = backend
+                        .integrate(
+                            black_box(case.system.as_ref()),
+                            black_box(&case.start),
+                            case.t_end_s,
+                            &[],
+                            &config,
+                        )
+                        .unwrap();
                     black_box(run.final_x)
                 })
             });

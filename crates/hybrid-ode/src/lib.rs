@@ -68,8 +68,18 @@
 //! [`Diffsol`] (the default behind [`integrate`]) uses diffsol 0.19.0 with nalgebra dense LU:
 //! [`Method::Bdf`], variable order 1–5 (the default), or [`Method::Esdirk34`], SDIRK with the
 //! ESDIRK34 tableau. The accepted-step budget is set from [`IntegratorConfig::max_steps`] (it is
-//! cumulative over the whole run; diffsol's default of 5000 is far too small). A CVODE backend
-//! is planned behind a feature; it would implement [`Integrator`].
+//! cumulative over the whole run; diffsol's default of 5000 is far too small).
+//!
+//! `Cvode` (cargo feature `cvode`, off by default: building it needs cmake and libclang) runs
+//! SUNDIALS CVODE 7.1 (vendored by `sundials-sys`): BDF orders 1–5, Newton with the dense direct
+//! solver, the same dense Jacobian (analytic when provided), CVODE's root finding on every
+//! guard, and the same event layer, so the direction filter, resets, order-1 restarts
+//! (`CVodeReInit`), re-detection and Zeno rules are identical. It ignores
+//! [`IntegratorConfig::method`]. It is the cross-check and the benchmark baseline.
+//!
+//! Both backends fill the same [`Stats`]: steps, rejected steps, Newton iterations and failures,
+//! right-hand-side and Jacobian evaluations (counted by the event layer, so alike), and LU
+//! factorisations (diffsol's linear-solver setups, CVODE's `nsetups`).
 //!
 //! # Errors
 //!
@@ -142,6 +152,8 @@
 #![allow(clippy::result_large_err)]
 
 mod config;
+#[cfg(feature = "cvode")]
+mod cvode;
 mod diffsol_backend;
 mod driver;
 mod error;
@@ -159,7 +171,7 @@ pub struct InitialState {
     pub mode: Vec<i32>,
 }
 
-/// An integration backend. Implemented by [`Diffsol`]; a CVODE backend would implement it too.
+/// An integration backend. Implemented by [`Diffsol`] and, with the `cvode` feature, `Cvode`.
 pub trait Integrator {
     /// Integrates `system` from `start` to `t_end_s` \[s\], sampling the state at
     /// `output_times_s` (non-decreasing, within `[start.t_s, t_end_s]`).
@@ -193,6 +205,8 @@ pub fn integrate(
 }
 
 pub use config::{IntegratorConfig, Method, ZenoGuard};
+#[cfg(feature = "cvode")]
+pub use cvode::Cvode;
 pub use diffsol_backend::Diffsol;
 pub use error::{BackendFailure, IntegrationError};
 pub use system::{Crossing, EventAction, EventKind, HybridSystem, Jacobian, TimeEvent};

@@ -3,10 +3,10 @@
 
 use hybrid_ode::{
     Diffsol, HybridSystem, InitialState, Integrator, IntegratorConfig, Jacobian, Method, Stats,
-    Trajectory, integrate,
+    Trajectory,
 };
 
-use crate::METHODS;
+use crate::SOLVERS;
 use crate::problems::{BouncingBall, CoulombOscillator, Relay, Robertson, VanDerPol};
 
 /// Central-difference check of an analytic Jacobian at `x`: every entry within `1e-6` relative
@@ -73,41 +73,43 @@ fn analytic_jacobians_of_the_test_problems_match_finite_differences() {
 
 #[test]
 fn finite_difference_fallback_matches_analytic_jacobian() {
-    for method in METHODS {
+    for &solver in SOLVERS {
         let start = InitialState {
             t_s: 0.0,
             x: vec![1.0, 0.0, 0.0],
             mode: vec![],
         };
-        let config = IntegratorConfig::new(1e-7, vec![1e-13, 1e-19, 1e-13]).with_method(method);
-        let analytic = integrate(
-            &Robertson {
-                analytic: true,
-                with_roots: true,
-            },
-            &start,
-            4e10,
-            &[],
-            &config,
-        )
-        .unwrap();
-        let fd = integrate(
-            &Robertson {
-                analytic: false,
-                with_roots: true,
-            },
-            &start,
-            4e10,
-            &[],
-            &config,
-        )
-        .unwrap();
+        let config = IntegratorConfig::new(1e-7, vec![1e-13, 1e-19, 1e-13]);
+        let analytic = solver
+            .integrate(
+                &Robertson {
+                    analytic: true,
+                    with_roots: true,
+                },
+                &start,
+                4e10,
+                &[],
+                &config,
+            )
+            .unwrap();
+        let fd = solver
+            .integrate(
+                &Robertson {
+                    analytic: false,
+                    with_roots: true,
+                },
+                &start,
+                4e10,
+                &[],
+                &config,
+            )
+            .unwrap();
         // Newton converges to the same tolerance with either Jacobian; the two solutions differ
         // by at most the global error allowance 100 rtol relative.
         for (a, b) in analytic.final_x.iter().zip(&fd.final_x) {
             assert!(
                 (a - b).abs() <= 100.0 * 1e-7 * a.abs(),
-                "{method:?}: {a} vs {b}"
+                "{solver:?}: {a} vs {b}"
             );
         }
         assert_eq!(analytic.events.len(), fd.events.len());
@@ -116,7 +118,7 @@ fn finite_difference_fallback_matches_analytic_jacobian() {
         }
         assert!(fd.stats.n_jacobian_evals > 0);
         println!(
-            "{method:?}: analytic {:?}\n  finite differences {:?}",
+            "{solver:?}: analytic {:?}\n  finite differences {:?}",
             analytic.stats, fd.stats
         );
     }
@@ -175,20 +177,21 @@ fn samples_follow_the_dense_output() {
         }
     }
     let times: Vec<f64> = (0..=20).map(|k| 0.1 * f64::from(k)).collect();
-    for method in METHODS {
+    for &solver in SOLVERS {
         let rtol = 1e-8;
-        let run = integrate(
-            &Decay,
-            &InitialState {
-                t_s: 0.0,
-                x: vec![1.0],
-                mode: vec![],
-            },
-            2.0,
-            &times,
-            &IntegratorConfig::new(rtol, vec![1e-12]).with_method(method),
-        )
-        .unwrap();
+        let run = solver
+            .integrate(
+                &Decay,
+                &InitialState {
+                    t_s: 0.0,
+                    x: vec![1.0],
+                    mode: vec![],
+                },
+                2.0,
+                &times,
+                &IntegratorConfig::new(rtol, vec![1e-12]),
+            )
+            .unwrap();
         assert_eq!(run.samples.len(), times.len());
         for sample in &run.samples {
             // Interpolated values carry the step's local error plus interpolation error; allow
@@ -196,7 +199,7 @@ fn samples_follow_the_dense_output() {
             let exact = (-sample.t_s).exp();
             assert!(
                 (sample.x[0] - exact).abs() < 100.0 * rtol * exact,
-                "{method:?} {sample:?}"
+                "{solver:?} {sample:?}"
             );
         }
     }
@@ -204,38 +207,41 @@ fn samples_follow_the_dense_output() {
 
 #[test]
 fn results_and_settings_round_trip_through_json() {
-    let run = integrate(
-        &BouncingBall { e: 0.8 },
-        &InitialState {
-            t_s: 0.0,
-            x: vec![1.0, 0.0],
-            mode: vec![0],
-        },
-        1.5,
-        &[0.25, 1.0],
-        &IntegratorConfig::new(1e-6, vec![1e-8; 2]),
-    )
-    .unwrap();
-    let json = serde_json::to_string(&run).unwrap();
-    let back: Trajectory = serde_json::from_str(&json).unwrap();
-    assert_eq!(back, run);
-    assert_eq!(run.stats.n_events, run.events.len());
-    // Stats serialise under their field names, for figure manifests.
-    let stats = serde_json::to_value(run.stats).unwrap();
-    for key in [
-        "n_steps",
-        "n_rejected_steps",
-        "n_newton_iters",
-        "n_jacobian_evals",
-        "n_lu_factorizations",
-        "n_events",
-    ] {
-        assert!(stats.get(key).is_some(), "missing {key}");
-    }
-    let _: Stats = serde_json::from_value(stats).unwrap();
+    for &solver in SOLVERS {
+        let run = solver
+            .integrate(
+                &BouncingBall { e: 0.8 },
+                &InitialState {
+                    t_s: 0.0,
+                    x: vec![1.0, 0.0],
+                    mode: vec![0],
+                },
+                1.5,
+                &[0.25, 1.0],
+                &IntegratorConfig::new(1e-6, vec![1e-8; 2]),
+            )
+            .unwrap();
+        let json = serde_json::to_string(&run).unwrap();
+        let back: Trajectory = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, run);
+        assert_eq!(run.stats.n_events, run.events.len());
+        // Stats serialise under their field names, for figure manifests.
+        let stats = serde_json::to_value(run.stats).unwrap();
+        for key in [
+            "n_steps",
+            "n_rejected_steps",
+            "n_newton_iters",
+            "n_jacobian_evals",
+            "n_lu_factorizations",
+            "n_events",
+        ] {
+            assert!(stats.get(key).is_some(), "missing {key}");
+        }
+        let _: Stats = serde_json::from_value(stats).unwrap();
 
-    let config = IntegratorConfig::new(1e-6, vec![1e-8; 2]).with_method(Method::Esdirk34);
-    let back: IntegratorConfig =
-        serde_json::from_str(&serde_json::to_string(&config).unwrap()).unwrap();
-    assert_eq!(back, config);
+        let config = IntegratorConfig::new(1e-6, vec![1e-8; 2]).with_method(Method::Esdirk34);
+        let back: IntegratorConfig =
+            serde_json::from_str(&serde_json::to_string(&config).unwrap()).unwrap();
+        assert_eq!(back, config);
+    }
 }

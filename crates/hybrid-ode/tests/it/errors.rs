@@ -2,13 +2,12 @@
 //! model error (recoverable or not), a Zeno execution, the step budget, invalid settings.
 
 use hybrid_ode::{
-    EventAction, EventKind, HybridSystem, InitialState, IntegrationError, IntegratorConfig, Method,
-    integrate,
+    EventAction, EventKind, HybridSystem, InitialState, IntegrationError, IntegratorConfig,
 };
 use sim_core::{Bound, EvalError, Range};
 
 use crate::problems::{BouncingBall, Robertson};
-use crate::{METHODS, config};
+use crate::{SOLVERS, config};
 
 /// x' = −x, except that the derivative is NaN (or the model refuses) from `t_bad_s` on.
 struct BreaksAt {
@@ -71,9 +70,9 @@ fn start() -> InitialState {
 
 #[test]
 fn non_finite_rhs_is_an_error_at_that_time() {
-    for method in METHODS {
+    for &solver in SOLVERS {
         for failure in [Failure::NaN, Failure::Infinite] {
-            let result = integrate(
+            let result = solver.integrate(
                 &BreaksAt {
                     t_bad_s: 0.5,
                     failure,
@@ -81,7 +80,7 @@ fn non_finite_rhs_is_an_error_at_that_time() {
                 &start(),
                 1.0,
                 &[],
-                &config(method, 1e-6, 1e-8, 1),
+                &config(1e-6, 1e-8, 1),
             );
             match result {
                 Err(IntegrationError::NonFiniteDerivative {
@@ -90,17 +89,17 @@ fn non_finite_rhs_is_an_error_at_that_time() {
                     value,
                     state,
                 }) => {
-                    println!("{method:?}: non-finite derivative at t = {t_s}, state {state:?}");
+                    println!("{solver:?}: non-finite derivative at t = {t_s}, state {state:?}");
                     // The backend retries ever smaller steps towards 0.5 s and gives up with the
                     // last failing trial point, which lies just after 0.5 s: within 1 ms (far
                     // below the 0.5 s a first large step would overshoot by).
-                    assert!((0.5..0.501).contains(&t_s), "{method:?}: t_s = {t_s}");
+                    assert!((0.5..0.501).contains(&t_s), "{solver:?}: t_s = {t_s}");
                     assert_eq!(component, 0);
                     assert!(!value.is_finite());
                     // The state is x = e^{-t} there (to the tolerance and the trial step).
                     assert!((state[0] - (-t_s).exp()).abs() < 1e-3, "{state:?}");
                 }
-                other => panic!("{method:?}: expected NonFiniteDerivative, got {other:?}"),
+                other => panic!("{solver:?}: expected NonFiniteDerivative, got {other:?}"),
             }
         }
     }
@@ -108,8 +107,8 @@ fn non_finite_rhs_is_an_error_at_that_time() {
 
 #[test]
 fn recoverable_model_error_that_persists_names_time_and_state() {
-    for method in METHODS {
-        let result = integrate(
+    for &solver in SOLVERS {
+        let result = solver.integrate(
             &BreaksAt {
                 t_bad_s: 0.0,
                 failure: Failure::OutOfDomainBelow,
@@ -117,12 +116,12 @@ fn recoverable_model_error_that_persists_names_time_and_state() {
             &start(),
             3.0,
             &[],
-            &config(method, 1e-6, 1e-8, 1),
+            &config(1e-6, 1e-8, 1),
         );
         match result {
             Err(IntegrationError::Rhs { t_s, state, source }) => {
                 println!(
-                    "{method:?}: {}",
+                    "{solver:?}: {}",
                     IntegrationError::Rhs {
                         t_s,
                         state: state.clone(),
@@ -133,19 +132,19 @@ fn recoverable_model_error_that_persists_names_time_and_state() {
                 // the computed x falls below 0.2, at ln 5 to within the global error of the run
                 // (a few 1e-6 s here; allow 1 ms).
                 let t_limit = 5.0_f64.ln();
-                assert!((t_s - t_limit).abs() < 1e-3, "{method:?}: t_s = {t_s}");
+                assert!((t_s - t_limit).abs() < 1e-3, "{solver:?}: t_s = {t_s}");
                 assert!(state[0] < 0.2 && state[0] > 0.2 - 1e-3, "{state:?}");
                 assert!(matches!(source, EvalError::OutOfDomain { .. }));
             }
-            other => panic!("{method:?}: expected Rhs, got {other:?}"),
+            other => panic!("{solver:?}: expected Rhs, got {other:?}"),
         }
     }
 }
 
 #[test]
 fn fatal_model_error_stops_at_once() {
-    for method in METHODS {
-        let result = integrate(
+    for &solver in SOLVERS {
+        let result = solver.integrate(
             &BreaksAt {
                 t_bad_s: 0.25,
                 failure: Failure::NoSolution,
@@ -153,17 +152,17 @@ fn fatal_model_error_stops_at_once() {
             &start(),
             1.0,
             &[],
-            &config(method, 1e-6, 1e-8, 1),
+            &config(1e-6, 1e-8, 1),
         );
         match result {
             Err(IntegrationError::Rhs { t_s, state, source }) => {
                 // The first trial point at or after 0.25 s is reported; it is within one step
                 // of 0.25 s (steps are well below 0.1 s at this tolerance).
-                assert!((0.25..0.35).contains(&t_s), "{method:?}: t_s = {t_s}");
+                assert!((0.25..0.35).contains(&t_s), "{solver:?}: t_s = {t_s}");
                 assert_eq!(state.len(), 1);
                 assert!(matches!(source, EvalError::NoSolution { .. }));
             }
-            other => panic!("{method:?}: expected Rhs, got {other:?}"),
+            other => panic!("{solver:?}: expected Rhs, got {other:?}"),
         }
     }
 }
@@ -175,9 +174,9 @@ fn zeno_ball_is_stopped_by_the_zeno_guard() {
     let ball = BouncingBall { e: 0.5 };
     let accumulation_s =
         (2.0_f64 / 9.81).sqrt() + 2.0 * (2.0_f64 * 9.81).sqrt() * 0.5 / (9.81 * 0.5);
-    for method in METHODS {
+    for &solver in SOLVERS {
         let started = std::time::Instant::now();
-        let result = integrate(
+        let result = solver.integrate(
             &ball,
             &InitialState {
                 t_s: 0.0,
@@ -186,7 +185,7 @@ fn zeno_ball_is_stopped_by_the_zeno_guard() {
             },
             3.0,
             &[],
-            &config(method, 1e-6, 1e-8, 2),
+            &config(1e-6, 1e-8, 2),
         );
         let elapsed = started.elapsed();
         match result {
@@ -198,80 +197,89 @@ fn zeno_ball_is_stopped_by_the_zeno_guard() {
                 state,
             }) => {
                 println!(
-                    "{method:?}: zeno at t = {t_s} (accumulation {accumulation_s}), {n_events} events in {window_s:e} s, {:?} in {elapsed:?}",
+                    "{solver:?}: zeno at t = {t_s} (accumulation {accumulation_s}), {n_events} events in {window_s:e} s, {:?} in {elapsed:?}",
                     state
                 );
                 assert_eq!(event, EventKind::Guard(0));
                 assert!(n_events > 100);
-                // It stops at the accumulation point, to the event-time resolution.
+                // It stops at the accumulation point, to the event-time resolution. Flights
+                // whose apex is below atol are not resolved: their impact speed is uncertain by
+                // up to √(2 g atol), so each lasts up to 2√(2 atol/g) (9e-5 s) in error, and
+                // those errors sum geometrically to 2√(2 atol/g)/(1 − e) = 1.8e-4 s; allow twice
+                // that for the global error of the resolved flights.
+                let resolution_s = 2.0 * (2.0 * 1e-8 / 9.81_f64).sqrt() / (1.0 - ball.e);
                 assert!(
-                    (t_s - accumulation_s).abs() < 1e-4,
-                    "{method:?}: t_s = {t_s}"
+                    (t_s - accumulation_s).abs() < 2.0 * resolution_s,
+                    "{solver:?}: t_s = {t_s}"
                 );
             }
-            other => panic!("{method:?}: expected Zeno, got {other:?}"),
+            other => panic!("{solver:?}: expected Zeno, got {other:?}"),
         }
     }
 }
 
 #[test]
 fn zeno_guard_limits_are_configurable() {
-    // The same ball with a guard of 5 events per 10 ms stops much earlier, when intervals
-    // fall below 2 ms: 0.903 · 0.5^k < 2e-3 from k = 9.
-    let mut settings = config(Method::Bdf, 1e-6, 1e-8, 2);
-    settings.zeno.max_events = 5;
-    settings.zeno.window_s = 1e-2;
-    let result = integrate(
-        &BouncingBall { e: 0.5 },
-        &InitialState {
-            t_s: 0.0,
-            x: vec![1.0, 0.0],
-            mode: vec![0],
-        },
-        3.0,
-        &[],
-        &settings,
-    );
-    match result {
-        Err(IntegrationError::Zeno {
-            n_events, state, ..
-        }) => {
-            assert_eq!(n_events, 6);
-            assert_eq!(state.len(), 2);
+    for &solver in SOLVERS {
+        // The same ball with a guard of 5 events per 10 ms stops much earlier, when intervals
+        // fall below 2 ms: 0.903 · 0.5^k < 2e-3 from k = 9.
+        let mut settings = config(1e-6, 1e-8, 2);
+        settings.zeno.max_events = 5;
+        settings.zeno.window_s = 1e-2;
+        let result = solver.integrate(
+            &BouncingBall { e: 0.5 },
+            &InitialState {
+                t_s: 0.0,
+                x: vec![1.0, 0.0],
+                mode: vec![0],
+            },
+            3.0,
+            &[],
+            &settings,
+        );
+        match result {
+            Err(IntegrationError::Zeno {
+                n_events, state, ..
+            }) => {
+                assert_eq!(n_events, 6);
+                assert_eq!(state.len(), 2);
+            }
+            other => panic!("expected Zeno, got {other:?}"),
         }
-        other => panic!("expected Zeno, got {other:?}"),
     }
 }
 
 #[test]
 fn step_budget_is_enforced_and_reported() {
-    let mut settings = IntegratorConfig::new(1e-8, vec![1e-14, 1e-20, 1e-14]);
-    settings.max_steps = 50;
-    let result = integrate(
-        &Robertson {
-            analytic: true,
-            with_roots: false,
-        },
-        &InitialState {
-            t_s: 0.0,
-            x: vec![1.0, 0.0, 0.0],
-            mode: vec![],
-        },
-        1e11,
-        &[],
-        &settings,
-    );
-    match result {
-        Err(IntegrationError::StepBudgetExhausted {
-            t_s,
-            max_steps,
-            state,
-        }) => {
-            assert_eq!(max_steps, 50);
-            assert!(t_s > 0.0 && t_s < 1e11);
-            assert_eq!(state.len(), 3);
+    for &solver in SOLVERS {
+        let mut settings = IntegratorConfig::new(1e-8, vec![1e-14, 1e-20, 1e-14]);
+        settings.max_steps = 50;
+        let result = solver.integrate(
+            &Robertson {
+                analytic: true,
+                with_roots: false,
+            },
+            &InitialState {
+                t_s: 0.0,
+                x: vec![1.0, 0.0, 0.0],
+                mode: vec![],
+            },
+            1e11,
+            &[],
+            &settings,
+        );
+        match result {
+            Err(IntegrationError::StepBudgetExhausted {
+                t_s,
+                max_steps,
+                state,
+            }) => {
+                assert_eq!(max_steps, 50);
+                assert!(t_s > 0.0 && t_s < 1e11);
+                assert_eq!(state.len(), 3);
+            }
+            other => panic!("expected StepBudgetExhausted, got {other:?}"),
         }
-        other => panic!("expected StepBudgetExhausted, got {other:?}"),
     }
 }
 
@@ -288,142 +296,152 @@ fn step_size_too_small_names_time_and_state() {
             Ok(())
         }
     }
-    for method in METHODS {
-        let result = integrate(&BlowUp, &start(), 2.0, &[], &config(method, 1e-6, 1e-8, 1));
-        println!("{method:?}: {result:?}");
+    for &solver in SOLVERS {
+        let result = solver.integrate(&BlowUp, &start(), 2.0, &[], &config(1e-6, 1e-8, 1));
+        println!("{solver:?}: {result:?}");
         let (t_s, state) = match result {
             Err(IntegrationError::StepSizeTooSmall { t_s, state, .. })
             | Err(IntegrationError::ConvergenceFailure { t_s, state, .. })
             | Err(IntegrationError::ErrorTestFailures { t_s, state, .. })
             | Err(IntegrationError::NonFiniteDerivative { t_s, state, .. }) => (t_s, state),
-            other => panic!("{method:?}: expected a step failure, got {other:?}"),
+            other => panic!("{solver:?}: expected a step failure, got {other:?}"),
         };
         // It fails near the blow-up time, with a large state.
-        assert!((t_s - 1.0).abs() < 1e-2, "{method:?}: t_s = {t_s}");
+        assert!((t_s - 1.0).abs() < 1e-2, "{solver:?}: t_s = {t_s}");
         assert!(state[0] > 100.0, "{state:?}");
     }
 }
 
 #[test]
 fn invalid_settings_are_rejected_before_stepping() {
-    let system = Robertson {
-        analytic: true,
-        with_roots: false,
-    };
-    let start = InitialState {
-        t_s: 0.0,
-        x: vec![1.0, 0.0, 0.0],
-        mode: vec![],
-    };
-    let good = IntegratorConfig::new(1e-6, vec![1e-8; 3]);
+    for &solver in SOLVERS {
+        let system = Robertson {
+            analytic: true,
+            with_roots: false,
+        };
+        let start = InitialState {
+            t_s: 0.0,
+            x: vec![1.0, 0.0, 0.0],
+            mode: vec![],
+        };
+        let good = IntegratorConfig::new(1e-6, vec![1e-8; 3]);
 
-    let short_atol = IntegratorConfig::new(1e-6, vec![1e-8; 2]);
-    assert_eq!(
-        integrate(&system, &start, 1.0, &[], &short_atol),
-        Err(IntegrationError::WrongLength {
-            name: "atol",
-            expected: 3,
-            found: 2
-        })
-    );
-    let mut negative_atol = good.clone();
-    negative_atol.atol[1] = -1.0;
-    assert!(matches!(
-        integrate(&system, &start, 1.0, &[], &negative_atol),
-        Err(IntegrationError::InvalidSetting {
-            name: "atol",
-            index: Some(1),
-            ..
-        })
-    ));
-    let mut bad_rtol = good.clone();
-    bad_rtol.rtol = f64::NAN;
-    assert!(matches!(
-        integrate(&system, &start, 1.0, &[], &bad_rtol),
-        Err(IntegrationError::InvalidSetting { name: "rtol", .. })
-    ));
-    assert!(matches!(
-        integrate(&system, &start, 0.0, &[], &good),
-        Err(IntegrationError::InvalidSetting {
-            name: "t_end_s",
-            ..
-        })
-    ));
-    assert!(matches!(
-        integrate(&system, &start, 1.0, &[0.5, 0.2], &good),
-        Err(IntegrationError::InvalidSetting {
-            name: "output_times_s",
-            index: Some(1),
-            ..
-        })
-    ));
-    let nan_start = InitialState {
-        t_s: 0.0,
-        x: vec![1.0, f64::NAN, 0.0],
-        mode: vec![],
-    };
-    assert!(matches!(
-        integrate(&system, &nan_start, 1.0, &[], &good),
-        Err(IntegrationError::InvalidSetting {
-            name: "x0",
-            index: Some(1),
-            ..
-        })
-    ));
-    let short_start = InitialState {
-        t_s: 0.0,
-        x: vec![1.0],
-        mode: vec![],
-    };
-    assert_eq!(
-        integrate(&system, &short_start, 1.0, &[], &good),
-        Err(IntegrationError::WrongLength {
-            name: "x0",
-            expected: 3,
-            found: 1
-        })
-    );
+        let short_atol = IntegratorConfig::new(1e-6, vec![1e-8; 2]);
+        assert_eq!(
+            solver.integrate(&system, &start, 1.0, &[], &short_atol),
+            Err(IntegrationError::WrongLength {
+                name: "atol",
+                expected: 3,
+                found: 2
+            })
+        );
+        let mut negative_atol = good.clone();
+        negative_atol.atol[1] = -1.0;
+        assert!(matches!(
+            solver.integrate(&system, &start, 1.0, &[], &negative_atol),
+            Err(IntegrationError::InvalidSetting {
+                name: "atol",
+                index: Some(1),
+                ..
+            })
+        ));
+        let mut bad_rtol = good.clone();
+        bad_rtol.rtol = f64::NAN;
+        assert!(matches!(
+            solver.integrate(&system, &start, 1.0, &[], &bad_rtol),
+            Err(IntegrationError::InvalidSetting { name: "rtol", .. })
+        ));
+        assert!(matches!(
+            solver.integrate(&system, &start, 0.0, &[], &good),
+            Err(IntegrationError::InvalidSetting {
+                name: "t_end_s",
+                ..
+            })
+        ));
+        assert!(matches!(
+            solver.integrate(&system, &start, 1.0, &[0.5, 0.2], &good),
+            Err(IntegrationError::InvalidSetting {
+                name: "output_times_s",
+                index: Some(1),
+                ..
+            })
+        ));
+        let nan_start = InitialState {
+            t_s: 0.0,
+            x: vec![1.0, f64::NAN, 0.0],
+            mode: vec![],
+        };
+        assert!(matches!(
+            solver.integrate(&system, &nan_start, 1.0, &[], &good),
+            Err(IntegrationError::InvalidSetting {
+                name: "x0",
+                index: Some(1),
+                ..
+            })
+        ));
+        let short_start = InitialState {
+            t_s: 0.0,
+            x: vec![1.0],
+            mode: vec![],
+        };
+        assert_eq!(
+            solver.integrate(&system, &short_start, 1.0, &[], &good),
+            Err(IntegrationError::WrongLength {
+                name: "x0",
+                expected: 3,
+                found: 1
+            })
+        );
+    }
 }
 
 #[test]
 fn reset_errors_and_bad_time_events_are_reported() {
-    struct BadReset;
-    impl HybridSystem for BadReset {
-        fn n_states(&self) -> usize {
-            1
+    for &solver in SOLVERS {
+        struct BadReset;
+        impl HybridSystem for BadReset {
+            fn n_states(&self) -> usize {
+                1
+            }
+            fn rhs(
+                &self,
+                _t_s: f64,
+                x: &[f64],
+                _mode: &[i32],
+                f: &mut [f64],
+            ) -> Result<(), EvalError> {
+                f[0] = -x[0];
+                Ok(())
+            }
+            fn next_time_event(&self, _t_s: f64, _mode: &[i32]) -> Option<hybrid_ode::TimeEvent> {
+                Some(hybrid_ode::TimeEvent { t_s: 0.3, id: 4 })
+            }
+            fn reset(
+                &self,
+                event: EventKind,
+                t_s: f64,
+                x: &mut [f64],
+                _mode: &mut [i32],
+            ) -> Result<EventAction, EvalError> {
+                let _ = (event, t_s);
+                x[0] = f64::NAN;
+                Ok(EventAction::Continue)
+            }
         }
-        fn rhs(&self, _t_s: f64, x: &[f64], _mode: &[i32], f: &mut [f64]) -> Result<(), EvalError> {
-            f[0] = -x[0];
-            Ok(())
+        // The reset writes NaN into the state: refused at the event time.
+        match solver.integrate(
+            &BadReset,
+            &start(),
+            1.0,
+            &[],
+            &IntegratorConfig::new(1e-6, vec![1e-8]),
+        ) {
+            Err(IntegrationError::NonFiniteState { t_s, component, .. }) => {
+                assert_eq!(t_s, 0.3);
+                assert_eq!(component, 0);
+            }
+            other => panic!("expected NonFiniteState, got {other:?}"),
         }
-        fn next_time_event(&self, _t_s: f64, _mode: &[i32]) -> Option<hybrid_ode::TimeEvent> {
-            Some(hybrid_ode::TimeEvent { t_s: 0.3, id: 4 })
-        }
-        fn reset(
-            &self,
-            event: EventKind,
-            t_s: f64,
-            x: &mut [f64],
-            _mode: &mut [i32],
-        ) -> Result<EventAction, EvalError> {
-            let _ = (event, t_s);
-            x[0] = f64::NAN;
-            Ok(EventAction::Continue)
-        }
-    }
-    // The reset writes NaN into the state: refused at the event time.
-    match integrate(
-        &BadReset,
-        &start(),
-        1.0,
-        &[],
-        &IntegratorConfig::new(1e-6, vec![1e-8]),
-    ) {
-        Err(IntegrationError::NonFiniteState { t_s, component, .. }) => {
-            assert_eq!(t_s, 0.3);
-            assert_eq!(component, 0);
-        }
-        other => panic!("expected NonFiniteState, got {other:?}"),
     }
 }
 

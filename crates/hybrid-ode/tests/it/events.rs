@@ -4,12 +4,12 @@
 
 use hybrid_ode::{
     Crossing, EventAction, EventKind, HybridSystem, InitialState, IntegratorConfig, Jacobian,
-    Method, TimeEvent, Trajectory, integrate,
+    TimeEvent, Trajectory,
 };
 use sim_core::EvalError;
 
 use crate::problems::{BouncingBall, CoulombOscillator, G_M_PER_S2, Relay};
-use crate::{METHODS, config};
+use crate::{SOLVERS, Solver, config};
 
 /// Bound on an event-time error derived from the tolerance: a guard value known to
 /// `rtol * scale + atol` (the local error the step control promises on the state the guard
@@ -24,19 +24,20 @@ fn event_times(run: &Trajectory) -> Vec<f64> {
     run.events.iter().map(|e| e.t_s).collect()
 }
 
-fn ball_run(method: Method, rtol: f64) -> Trajectory {
-    integrate(
-        &BouncingBall { e: 0.8 },
-        &InitialState {
-            t_s: 0.0,
-            x: vec![1.0, 0.0],
-            mode: vec![0],
-        },
-        3.0,
-        &[],
-        &config(method, rtol, rtol * 1e-2, 2),
-    )
-    .unwrap()
+fn ball_run(solver: Solver, rtol: f64) -> Trajectory {
+    solver
+        .integrate(
+            &BouncingBall { e: 0.8 },
+            &InitialState {
+                t_s: 0.0,
+                x: vec![1.0, 0.0],
+                mode: vec![0],
+            },
+            3.0,
+            &[],
+            &config(rtol, rtol * 1e-2, 2),
+        )
+        .unwrap()
 }
 
 #[test]
@@ -46,16 +47,16 @@ fn bouncing_ball_impact_times() {
     let expected = ball.impact_times(1.0, 3.0);
     // The last expected impact must be well inside the run, so the count is unambiguous.
     assert!(3.0 - expected[expected.len() - 1] > 0.1);
-    for method in METHODS {
+    for &solver in SOLVERS {
         let mut counts = Vec::new();
         for rtol in [1e-6, 1e-8] {
-            let run = ball_run(method, rtol);
+            let run = ball_run(solver, rtol);
             counts.push(run.events.len());
             let times = event_times(&run);
             assert_eq!(
                 times.len(),
                 expected.len(),
-                "{method:?} rtol {rtol:e}: {times:?}"
+                "{solver:?} rtol {rtol:e}: {times:?}"
             );
             let v1 = (2.0 * G_M_PER_S2).sqrt();
             let mut max_error: f64 = 0.0;
@@ -66,11 +67,11 @@ fn bouncing_ball_impact_times() {
                 max_error = max_error.max(error);
                 assert!(
                     error < bound,
-                    "{method:?} rtol {rtol:e} impact {k}: {error:e} >= {bound:e}"
+                    "{solver:?} rtol {rtol:e} impact {k}: {error:e} >= {bound:e}"
                 );
             }
             println!(
-                "ball {method:?} rtol {rtol:e}: {} impacts, max |dt| {max_error:e} s, {:?}",
+                "ball {solver:?} rtol {rtol:e}: {} impacts, max |dt| {max_error:e} s, {:?}",
                 times.len(),
                 run.stats
             );
@@ -82,7 +83,7 @@ fn bouncing_ball_impact_times() {
         }
         assert_eq!(
             counts[0], counts[1],
-            "{method:?}: counts differ between tolerances"
+            "{solver:?}: counts differ between tolerances"
         );
     }
 }
@@ -96,28 +97,29 @@ fn relay_switching_times() {
     };
     let expected = relay.switch_times(1.0);
     assert!(1.0 - expected[expected.len() - 1] > 0.01);
-    for method in METHODS {
+    for &solver in SOLVERS {
         let mut counts = Vec::new();
         for rtol in [1e-6, 1e-8] {
             let atol = rtol * 1e-2;
-            let run = integrate(
-                &relay,
-                &InitialState {
-                    t_s: 0.0,
-                    x: vec![0.0],
-                    mode: vec![1],
-                },
-                1.0,
-                &[],
-                &config(method, rtol, atol, 1),
-            )
-            .unwrap();
+            let run = solver
+                .integrate(
+                    &relay,
+                    &InitialState {
+                        t_s: 0.0,
+                        x: vec![0.0],
+                        mode: vec![1],
+                    },
+                    1.0,
+                    &[],
+                    &config(rtol, atol, 1),
+                )
+                .unwrap();
             counts.push(run.events.len());
             let times = event_times(&run);
             assert_eq!(
                 times.len(),
                 expected.len(),
-                "{method:?} rtol {rtol:e}: {times:?}"
+                "{solver:?} rtol {rtol:e}: {times:?}"
             );
             let mut max_error: f64 = 0.0;
             for (k, (got, want)) in times.iter().zip(&expected).enumerate() {
@@ -127,7 +129,7 @@ fn relay_switching_times() {
                 max_error = max_error.max(error);
                 assert!(
                     error < bound,
-                    "{method:?} rtol {rtol:e} switch {k}: {error:e} >= {bound:e}"
+                    "{solver:?} rtol {rtol:e} switch {k}: {error:e} >= {bound:e}"
                 );
             }
             // Modes alternate off, on, off, ...
@@ -137,14 +139,14 @@ fn relay_switching_times() {
                 assert_eq!(event.new_mode, vec![new_mode]);
             }
             println!(
-                "relay {method:?} rtol {rtol:e}: {} switches, max |dt| {max_error:e} s, {:?}",
+                "relay {solver:?} rtol {rtol:e}: {} switches, max |dt| {max_error:e} s, {:?}",
                 times.len(),
                 run.stats
             );
         }
         assert_eq!(
             counts[0], counts[1],
-            "{method:?}: counts differ between tolerances"
+            "{solver:?}: counts differ between tolerances"
         );
     }
 }
@@ -162,31 +164,32 @@ fn coulomb_friction_amplitude_decay_and_sticking() {
     // 0.105 → 0.085, 0.065, 0.045, 0.025, 0.005 m: four reversals, then sticking at 0.005 m
     // because |k x| = 0.5 N <= F_s = 1.5 N.
     assert_eq!(expected.len(), 5);
-    for method in METHODS {
+    for &solver in SOLVERS {
         let mut counts = Vec::new();
         for rtol in [1e-6, 1e-8] {
             let atol = rtol * 1e-2;
-            let run = integrate(
-                &oscillator,
-                // Spring force −k x0 = −10.5 N exceeds F_s, so it starts sliding backwards.
-                &InitialState {
-                    t_s: 0.0,
-                    x: vec![x0_m, 0.0],
-                    mode: vec![-1],
-                },
-                3.0,
-                &[
-                    0.5 * std::f64::consts::PI / oscillator.omega_rad_per_s(),
+            let run = solver
+                .integrate(
+                    &oscillator,
+                    // Spring force −k x0 = −10.5 N exceeds F_s, so it starts sliding backwards.
+                    &InitialState {
+                        t_s: 0.0,
+                        x: vec![x0_m, 0.0],
+                        mode: vec![-1],
+                    },
                     3.0,
-                ],
-                &config(method, rtol, atol, 2),
-            )
-            .unwrap();
+                    &[
+                        0.5 * std::f64::consts::PI / oscillator.omega_rad_per_s(),
+                        3.0,
+                    ],
+                    &config(rtol, atol, 2),
+                )
+                .unwrap();
             counts.push(run.events.len());
             assert_eq!(
                 run.events.len(),
                 expected.len(),
-                "{method:?} rtol {rtol:e}: {:?}",
+                "{solver:?} rtol {rtol:e}: {:?}",
                 event_times(&run)
             );
             let mut max_dt: f64 = 0.0;
@@ -206,11 +209,11 @@ fn coulomb_friction_amplitude_decay_and_sticking() {
                 max_dx = max_dx.max(dx);
                 assert!(
                     dt < bound,
-                    "{method:?} rtol {rtol:e} reversal {k}: dt {dt:e} >= {bound:e}"
+                    "{solver:?} rtol {rtol:e} reversal {k}: dt {dt:e} >= {bound:e}"
                 );
                 assert!(
                     dx < 100.0 * (rtol * x0_m + atol),
-                    "{method:?} reversal {k}: dx {dx:e}"
+                    "{solver:?} reversal {k}: dx {dx:e}"
                 );
             }
             // Amplitude falls by 4 F_c / k per full cycle (two reversals).
@@ -228,14 +231,14 @@ fn coulomb_friction_amplitude_decay_and_sticking() {
             // The first sample (a quarter period in) is in the sliding mode.
             assert_eq!(run.samples[0].mode, vec![-1]);
             println!(
-                "coulomb {method:?} rtol {rtol:e}: {} reversals, max |dt| {max_dt:e} s, max |dx| {max_dx:e} m, {:?}",
+                "coulomb {solver:?} rtol {rtol:e}: {} reversals, max |dt| {max_dt:e} s, max |dx| {max_dx:e} m, {:?}",
                 run.events.len(),
                 run.stats
             );
         }
         assert_eq!(
             counts[0], counts[1],
-            "{method:?}: counts differ between tolerances"
+            "{solver:?}: counts differ between tolerances"
         );
     }
 }
@@ -271,7 +274,7 @@ impl HybridSystem for Cosine {
 fn direction_filter_keeps_only_the_requested_crossings() {
     use std::f64::consts::PI;
     let t_end = 10.0;
-    for method in METHODS {
+    for &solver in SOLVERS {
         for (direction, expected) in [
             (Crossing::Falling, vec![PI / 2.0, 5.0 * PI / 2.0]),
             (Crossing::Rising, vec![3.0 * PI / 2.0]),
@@ -281,24 +284,25 @@ fn direction_filter_keeps_only_the_requested_crossings() {
             ),
         ] {
             let rtol = 1e-8;
-            let run = integrate(
-                &Cosine { direction },
-                &InitialState {
-                    t_s: 0.0,
-                    x: vec![1.0, 0.0],
-                    mode: vec![],
-                },
-                t_end,
-                &[],
-                // This system has no analytic Jacobian: the finite-difference fallback runs.
-                &config(method, rtol, rtol, 2),
-            )
-            .unwrap();
+            let run = solver
+                .integrate(
+                    &Cosine { direction },
+                    &InitialState {
+                        t_s: 0.0,
+                        x: vec![1.0, 0.0],
+                        mode: vec![],
+                    },
+                    t_end,
+                    &[],
+                    // This system has no analytic Jacobian: the finite-difference fallback runs.
+                    &config(rtol, rtol, 2),
+                )
+                .unwrap();
             let times = event_times(&run);
             assert_eq!(
                 times.len(),
                 expected.len(),
-                "{method:?} {direction:?}: {times:?}"
+                "{solver:?} {direction:?}: {times:?}"
             );
             for (got, want) in times.iter().zip(&expected) {
                 // |dx/dt| = 1 at the crossings, x of order 1.
@@ -307,7 +311,7 @@ fn direction_filter_keeps_only_the_requested_crossings() {
             assert_eq!(
                 run.stats.n_crossings_filtered,
                 3 - expected.len(),
-                "{method:?} {direction:?}"
+                "{solver:?} {direction:?}"
             );
             assert!(run.stats.n_jacobian_evals > 0);
         }
@@ -359,20 +363,21 @@ impl HybridSystem for TimedValve {
 #[test]
 fn time_events_hit_their_times_exactly() {
     let valve = TimedValve { tau_s: 0.05 };
-    for method in METHODS {
+    for &solver in SOLVERS {
         let rtol = 1e-8;
-        let run = integrate(
-            &valve,
-            &InitialState {
-                t_s: 0.0,
-                x: vec![0.0],
-                mode: vec![0],
-            },
-            1.0,
-            &[0.1, 0.2, 0.35, 0.5, 1.0],
-            &config(method, rtol, rtol, 1),
-        )
-        .unwrap();
+        let run = solver
+            .integrate(
+                &valve,
+                &InitialState {
+                    t_s: 0.0,
+                    x: vec![0.0],
+                    mode: vec![0],
+                },
+                1.0,
+                &[0.1, 0.2, 0.35, 0.5, 1.0],
+                &config(rtol, rtol, 1),
+            )
+            .unwrap();
         assert_eq!(run.events.len(), 2);
         // The backend stops exactly at a time event (set_stop_time), so the times are exact.
         assert_eq!(run.events[0].t_s, 0.2);
@@ -396,56 +401,66 @@ fn time_events_hit_their_times_exactly() {
 /// An event returning `Stop` ends the run there.
 #[test]
 fn stop_action_ends_the_run_at_the_event() {
-    struct StopAtHalf;
-    impl HybridSystem for StopAtHalf {
-        fn n_states(&self) -> usize {
-            1
+    for &solver in SOLVERS {
+        struct StopAtHalf;
+        impl HybridSystem for StopAtHalf {
+            fn n_states(&self) -> usize {
+                1
+            }
+            fn rhs(
+                &self,
+                _t_s: f64,
+                x: &[f64],
+                _mode: &[i32],
+                f: &mut [f64],
+            ) -> Result<(), EvalError> {
+                f[0] = -x[0];
+                Ok(())
+            }
+            fn n_guards(&self) -> usize {
+                1
+            }
+            fn guards(
+                &self,
+                _t_s: f64,
+                x: &[f64],
+                _mode: &[i32],
+                g: &mut [f64],
+            ) -> Result<(), EvalError> {
+                g[0] = x[0] - 0.5;
+                Ok(())
+            }
+            fn reset(
+                &self,
+                _e: EventKind,
+                _t_s: f64,
+                _x: &mut [f64],
+                _m: &mut [i32],
+            ) -> Result<EventAction, EvalError> {
+                Ok(EventAction::Stop)
+            }
         }
-        fn rhs(&self, _t_s: f64, x: &[f64], _mode: &[i32], f: &mut [f64]) -> Result<(), EvalError> {
-            f[0] = -x[0];
-            Ok(())
-        }
-        fn n_guards(&self) -> usize {
-            1
-        }
-        fn guards(
-            &self,
-            _t_s: f64,
-            x: &[f64],
-            _mode: &[i32],
-            g: &mut [f64],
-        ) -> Result<(), EvalError> {
-            g[0] = x[0] - 0.5;
-            Ok(())
-        }
-        fn reset(
-            &self,
-            _e: EventKind,
-            _t_s: f64,
-            _x: &mut [f64],
-            _m: &mut [i32],
-        ) -> Result<EventAction, EvalError> {
-            Ok(EventAction::Stop)
-        }
+        let run = solver
+            .integrate(
+                &StopAtHalf,
+                &InitialState {
+                    t_s: 0.0,
+                    x: vec![1.0],
+                    mode: vec![],
+                },
+                10.0,
+                &[5.0],
+                &IntegratorConfig::new(1e-8, vec![1e-10]),
+            )
+            .unwrap();
+        assert!(run.stopped_by_event);
+        // x = e^{-t} reaches 0.5 at ln 2; slope 0.5.
+        assert!(
+            (run.final_t_s - std::f64::consts::LN_2).abs()
+                < event_time_bound(1e-8, 1e-10, 1.0, 0.5)
+        );
+        assert!(run.samples.is_empty());
     }
-    let run = integrate(
-        &StopAtHalf,
-        &InitialState {
-            t_s: 0.0,
-            x: vec![1.0],
-            mode: vec![],
-        },
-        10.0,
-        &[5.0],
-        &IntegratorConfig::new(1e-8, vec![1e-10]),
-    )
-    .unwrap();
-    assert!(run.stopped_by_event);
-    // x = e^{-t} reaches 0.5 at ln 2; slope 0.5.
-    assert!(
-        (run.final_t_s - std::f64::consts::LN_2).abs() < event_time_bound(1e-8, 1e-10, 1.0, 0.5)
-    );
-    assert!(run.samples.is_empty());
 }
 
 /// `ẋ = −1` from 1 with two guards whose crossings fall in the same step: guard 0 (`x − 0.5`)
@@ -491,22 +506,17 @@ impl HybridSystem for TwoGuards {
 
 #[test]
 fn a_filtered_crossing_does_not_hide_a_later_one_in_the_same_step() {
-    for method in METHODS {
+    for &solver in SOLVERS {
         for rtol in [1e-6, 1e-8] {
             let start = InitialState {
                 t_s: 0.0,
                 x: vec![1.0],
                 mode: vec![0],
             };
-            let run = integrate(
-                &TwoGuards,
-                &start,
-                1.0,
-                &[],
-                &config(method, rtol, 1e-10, 1),
-            )
-            .unwrap();
-            assert_eq!(run.events.len(), 1, "{method:?} {rtol:e}: {:?}", run.events);
+            let run = solver
+                .integrate(&TwoGuards, &start, 1.0, &[], &config(rtol, 1e-10, 1))
+                .unwrap();
+            assert_eq!(run.events.len(), 1, "{solver:?} {rtol:e}: {:?}", run.events);
             assert_eq!(run.events[0].event, EventKind::Guard(1));
             // The state is linear in time, so the located time is exact up to the bisection.
             assert!(

@@ -7,7 +7,12 @@
 //! - `errors`: every failure is a clear error naming time and state (non-finite RHS, model
 //!   errors, Zeno, step budget, invalid settings).
 //! - `api`: finite-difference Jacobian fallback, serde of results, statistics.
+//!
+//! Every behavioural test runs for each entry of [`SOLVERS`]: diffsol BDF and ESDIRK34, and, with
+//! `--features cvode`, SUNDIALS CVODE through the same event layer.
 #![allow(clippy::unwrap_used)]
+// As in the library: an `IntegrationError` ends a run once; boxing it would only obscure matches.
+#![allow(clippy::result_large_err)]
 
 mod api;
 mod errors;
@@ -15,12 +20,57 @@ mod events;
 mod problems;
 mod reference;
 
-use hybrid_ode::{IntegratorConfig, Method};
+use hybrid_ode::{
+    Diffsol, HybridSystem, InitialState, IntegrationError, Integrator, IntegratorConfig, Method,
+    Trajectory,
+};
 
-/// Both methods, for tests that must hold for each.
-pub(crate) const METHODS: [Method; 2] = [Method::Bdf, Method::Esdirk34];
+/// A backend and method under test: every behavioural test runs for each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Solver {
+    /// diffsol with the given method.
+    Diffsol(Method),
+    /// SUNDIALS CVODE's BDF (feature `cvode`).
+    #[cfg(feature = "cvode")]
+    Cvode,
+}
+
+/// Every solver the tests must hold for: diffsol BDF and ESDIRK34, and CVODE with `cvode`.
+pub(crate) const SOLVERS: &[Solver] = &[
+    Solver::Diffsol(Method::Bdf),
+    Solver::Diffsol(Method::Esdirk34),
+    #[cfg(feature = "cvode")]
+    Solver::Cvode,
+];
+
+impl Solver {
+    /// [`Integrator::integrate`] with this backend; for diffsol, `config.method` is replaced by
+    /// this solver's method.
+    pub(crate) fn integrate(
+        self,
+        system: &dyn HybridSystem,
+        start: &InitialState,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<Trajectory, IntegrationError> {
+        match self {
+            Solver::Diffsol(method) => Diffsol.integrate(
+                system,
+                start,
+                t_end_s,
+                output_times_s,
+                &config.clone().with_method(method),
+            ),
+            #[cfg(feature = "cvode")]
+            Solver::Cvode => {
+                hybrid_ode::Cvode.integrate(system, start, t_end_s, output_times_s, config)
+            }
+        }
+    }
+}
 
 /// A configuration with a scalar absolute tolerance for `n` states.
-pub(crate) fn config(method: Method, rtol: f64, atol: f64, n: usize) -> IntegratorConfig {
-    IntegratorConfig::new(rtol, vec![atol; n]).with_method(method)
+pub(crate) fn config(rtol: f64, atol: f64, n: usize) -> IntegratorConfig {
+    IntegratorConfig::new(rtol, vec![atol; n])
 }
