@@ -14,6 +14,8 @@
 //! Argument parsing is std-only on purpose: every xtask build pays for its dependencies.
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+mod calibrate;
+mod climb;
 mod error;
 mod figures;
 mod tidy;
@@ -30,6 +32,10 @@ cargo xtask figures [--only ID]... [--quick] [--check]
     --only ID   only this figure (repeatable; ID is figNN, e.g. fig08)
     --quick     cheap resolution, written to target/figures-quick/ (never to data/)
     --check     regenerate into target/figures-check/ and compare with data/figures/
+cargo xtask calibrate
+    Fit the leg's crank length and the braid-friction scale of the climbing robot to the
+    5 kg zero-efficiency angle (36.2 deg) and the 1 kg peak-efficiency angle (32.6 deg), and
+    write them into data/params/ (hoeken_leg.json, table3_fam.json) and data/calibration.json.
 cargo xtask tidy
     Check the crate layering table and the `//!` first line of every .rs file.";
 
@@ -50,6 +56,12 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
         Some((cmd, rest)) if cmd == "figures" => {
             let cli = figures::Cli::parse(rest)?;
             figures::main(figures::ALL, &cli.into_options(&root, &target_dir(&root)))
+        }
+        Some((cmd, rest)) if cmd == "calibrate" => {
+            if let Some(extra) = rest.first() {
+                return Err(XtaskError::Usage(format!("unexpected argument `{extra}`")));
+            }
+            calibrate::main()
         }
         Some((cmd, rest)) if cmd == "tidy" => {
             if let Some(extra) = rest.first() {

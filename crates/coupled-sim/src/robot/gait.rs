@@ -4,17 +4,21 @@
 //! # Motion (mode entry [`MODE_MOTION`], a [`Motion`] code)
 //!
 //! A Karnopp stick–slip model on the body force of [`Climber::drive`]: net force `D` (muscles
-//! minus springs, weight included, no friction) and static capacity `C` (`f = f_s`).
+//! minus springs, weight included, no friction) and static capacity `C` (`f = f_s`), with a
+//! small band `δ` ([`GaitParams::stick_band`] times the weight):
 //!
 //! | from | guard | to |
 //! |---|---|---|
-//! | at lower stop, held | `D − C` rises through 0 | contracting |
-//! | held, at upper stop | `D + C` falls through 0 | extending |
-//! | contracting (extending) | `v` falls (rises) through 0 | held if `|D| ≤ C`, else the other way |
-//! | contracting | `θ3 − θ3,max` rises through 0 | at upper stop (`v := 0`) unless `D + C < 0` |
-//! | extending | `θ3` falls through 0 | at lower stop (`v := 0`) unless `D − C > 0` |
+//! | at lower stop, held | `D − C − δ` rises through 0 | contracting |
+//! | held, at upper stop | `D + C + δ` falls through 0 | extending |
+//! | contracting (extending) | `v` falls (rises) through 0 | held if `−C − δ ≤ D ≤ C + δ`, else the other way |
+//! | contracting | `θ3 − θ3,max` rises through 0 | at upper stop (`v := 0`) unless `D + C + δ < 0` |
+//! | extending | `θ3` falls through 0 | at lower stop (`v := 0`) unless `D − C − δ > 0` |
 //!
-//! Stops are inelastic: the kinetic energy they remove is booked as an impact loss.
+//! Stops are inelastic: the kinetic energy they remove is booked as an impact loss. The band
+//! `δ` exists for the creeping approach to equilibrium: with `f_k > f_s` the friction grows
+//! with speed, the leg creeps towards `D = C` with a velocity that decays exponentially, and
+//! without a band the integrator's rounding would make `v` cross zero again and again.
 //!
 //! # Gait rule (mode entries [`MODE_QUIET`], [`MODE_STEP`])
 //!
@@ -22,12 +26,11 @@
 //! pressurised from the charged accumulator. With `v_rest`, `t_dwell` and `r` from
 //! [`GaitParams`]:
 //!
-//! 1. The leg becomes *quiet* when, after moving faster than `v_rest` in this step, its
-//!    contraction rate falls below `v_rest` or it comes to a stop; or when it is held at the
-//!    lower stop with the accumulator refilled (a robot that cannot lift). Moving faster than
-//!    `v_rest` again makes it not quiet.
+//! 1. The leg is *quiet* while its contraction rate is below `v_rest` (a held leg is quiet); a
+//!    step starts quiet, from rest.
 //! 2. A quiet leg is *settled* after `t_dwell` of uninterrupted quiet (a clock state, reset when
-//!    the leg becomes quiet).
+//!    the leg becomes quiet). A leg that accelerates past `v_rest` within `t_dwell` of the step's
+//!    start, as every leg that can lift does, settles only at its contraction equilibrium.
 //! 3. The step ends when the leg is settled **and** the accumulator gauge pressure is at least
 //!    `r · P_op` (the seed: the cycle rate is set by the slower of contraction and refill).
 //!    Then the other pair is pressurised from θ3 = 0 with its claws at the current height, and
@@ -129,7 +132,7 @@ impl Motion {
 /// Where the leg is in the gait's rest test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Quiet {
-    /// Not quiet (or not yet moved in this step).
+    /// Moving faster than the rest speed.
     Moving = 0,
     /// Quiet; the dwell clock runs.
     Quiet = 1,
@@ -191,6 +194,8 @@ pub struct GaitParams {
     pub refill_pressure_ratio: f64,
     /// Longest run \[s\], `> 0`.
     pub max_duration_s: f64,
+    /// The stick band `δ` as a fraction of the robot's weight, `≥ 0` (a numerical choice).
+    pub stick_band: f64,
 }
 
 impl GaitParams {
@@ -209,6 +214,7 @@ impl GaitParams {
             1.0,
         )?;
         validate::positive("max_duration_s", self.max_duration_s)?;
+        validate::non_negative("stick_band", self.stick_band)?;
         Ok(())
     }
 }
@@ -276,9 +282,14 @@ impl GaitScenario {
         }
     }
 
-    /// The motion a leg at rest takes up at `x` (`allowed_up`/`down`: which stops permit it).
+    /// The stick band `δ` \[N\].
+    fn band_n(&self) -> f64 {
+        self.gait.stick_band * self.climber.weight_n()
+    }
+
+    /// The motion a leg at rest in `at` takes up under `drive`.
     fn rest_motion(&self, drive: Drive, at: Motion) -> Motion {
-        let (d, c) = (drive.net_force_n, drive.static_capacity_n);
+        let (d, c) = (drive.net_force_n, drive.static_capacity_n + self.band_n());
         match at {
             Motion::AtLowerStop if d > c => Motion::Contracting,
             Motion::AtUpperStop if d < -c => Motion::Extending,
@@ -288,8 +299,7 @@ impl GaitScenario {
         }
     }
 
-    /// Starts a step from θ3 = 0 at rest: the motion the pressure allows, not quiet unless it
-    /// is held with the accumulator already refilled.
+    /// Starts a step from θ3 = 0 at rest, quiet, in the motion the pressure allows.
     pub(crate) fn start_step(
         &self,
         assembly: &Assembly,
@@ -299,13 +309,11 @@ impl GaitScenario {
     ) -> Result<(), EvalError> {
         x[self.at.theta] = 0.0;
         x[self.at.velocity] = 0.0;
+        x[self.at.clock] = 0.0;
         mode[MODE_MOTION] = Motion::AtLowerStop.code();
-        mode[MODE_QUIET] = Quiet::Moving as i32;
+        mode[MODE_QUIET] = Quiet::Quiet as i32;
         let motion = self.rest_motion(self.drive(assembly, t_s, x, mode)?, Motion::AtLowerStop);
         mode[MODE_MOTION] = motion.code();
-        if motion == Motion::AtLowerStop && self.refilled_margin_pa(x)? >= 0.0 {
-            self.become_quiet(x, mode);
-        }
         Ok(())
     }
 
@@ -373,11 +381,12 @@ impl Scenario for GaitScenario {
             Motion::AtLowerStop | Motion::Held | Motion::AtUpperStop
         ) {
             let drive = self.drive(assembly, t_s, x, mode)?;
+            let capacity = drive.static_capacity_n + self.band_n();
             if motion != Motion::AtUpperStop {
-                g[GUARD_BREAK_UP] = drive.net_force_n - drive.static_capacity_n;
+                g[GUARD_BREAK_UP] = drive.net_force_n - capacity;
             }
             if motion != Motion::AtLowerStop {
-                g[GUARD_BREAK_DOWN] = drive.net_force_n + drive.static_capacity_n;
+                g[GUARD_BREAK_DOWN] = drive.net_force_n + capacity;
             }
         }
         let theta = x[self.at.theta];
@@ -399,7 +408,7 @@ impl Scenario for GaitScenario {
         if quiet == Quiet::Quiet {
             g[GUARD_DWELL] = x[self.at.clock] - self.gait.dwell_s;
         }
-        if quiet == Quiet::Settled || (quiet == Quiet::Moving && motion == Motion::AtLowerStop) {
+        if quiet == Quiet::Settled {
             g[GUARD_REFILLED] = self.refilled_margin_pa(x)?;
         }
         let v_g = x[self.at.gas];
@@ -431,7 +440,6 @@ impl Scenario for GaitScenario {
         let EventKind::Guard(guard) = event else {
             return Ok(EventAction::Continue);
         };
-        let motion = Motion::from_code(mode[MODE_MOTION]);
         match guard {
             GUARD_BREAK_UP => mode[MODE_MOTION] = Motion::Contracting.code(),
             GUARD_BREAK_DOWN => mode[MODE_MOTION] = Motion::Extending.code(),
@@ -467,14 +475,7 @@ impl Scenario for GaitScenario {
                 }
                 mode[MODE_QUIET] = Quiet::Settled as i32;
             }
-            GUARD_REFILLED => {
-                if Quiet::from_code(mode[MODE_QUIET]) == Quiet::Settled {
-                    return self.end_step(assembly, t_s, x, mode);
-                }
-                if motion == Motion::AtLowerStop {
-                    self.become_quiet(x, mode);
-                }
-            }
+            GUARD_REFILLED => return self.end_step(assembly, t_s, x, mode),
             GUARD_EMPTY => {
                 mode[MODE_OUTCOME] = ClimbOutcome::AccumulatorEmpty as i32;
                 return Ok(EventAction::Stop);

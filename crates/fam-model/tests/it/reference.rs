@@ -226,19 +226,21 @@ fn elastic_free_strain_is_below_ideal_and_laws_agree_for_thin_walls() {
 }
 
 /// Friction lowers the free strain and the efficiency; with friction the blocked force falls by
-/// exactly `f_s S_con(0) P` (S_con(0) = 2π r0 l0 for both contact readings).
+/// exactly `f_s (1/κ_c) S_con(0) P` (S_con(0) = 2π r0 l0 for both contact readings; 1/κ_c is
+/// the file's calibrated contact ratio).
 #[test]
 fn friction_lowers_blocked_force_by_the_static_contact_force() {
     let fam = Fam::from_json(&param_file("table3_fam.json")).unwrap();
     let with = fam.quasi_static(QuasiStaticRegime::Static);
     let without = QuasiStaticActuator::new(fam.force_law(), None);
-    let contact = 0.015 * 2.0 * PI * 0.003225 * 0.165 * P_OP;
+    let ratio = fam.params().friction.unwrap().contact_ratio;
+    let contact = 0.015 * ratio * 2.0 * PI * 0.003225 * 0.165 * P_OP;
     let drop = without.blocked_force_n(P_OP).unwrap() - with.blocked_force_n(P_OP).unwrap();
     assert!((drop - contact).abs() < 1e-9 * contact);
     assert!(with.free_strain(P_OP).unwrap() < without.free_strain(P_OP).unwrap());
     assert!(with.efficiency(0.1, P_OP).unwrap() < without.efficiency(0.1, P_OP).unwrap());
-    // With the assumed constants f_k = 0.105 > f_s: kinetic friction f_k S P = 242 N exceeds the
-    // 109 N blocked force, so a muscle held at the kinetic coefficient cannot contract at all.
+    // With the assumed constants f_k = 0.105 > f_s: kinetic friction f_k S P = 242 N (times
+    // 1/κ_c) exceeds the 109 N blocked force, so a muscle held at the kinetic coefficient cannot contract at all.
     let kinetic = fam.quasi_static(QuasiStaticRegime::Kinetic);
     assert!(kinetic.blocked_force_n(P_OP).unwrap() < 0.0);
     assert!(matches!(

@@ -188,9 +188,10 @@ fn overtravel_extends_the_stroke_by_its_allowance_only() {
     assert!(leg.body_rise_with_overtravel(-1.01 * OVERTRAVEL_RAD).is_err());
 }
 
-/// The committed parameter file builds a leg that assembles over its 75° stroke, with a body
-/// rise per step of 1.651 L = 33 mm (the tabulated rise at 75°) and a mechanical advantage at
-/// the start of a step of dΔy/dx = L / r5 = 2/3 (dΔy/dθ3 = L at θ3 = 0, dx/dθ3 = r5).
+/// The committed parameter file builds a standard Hoeken leg that assembles over its 75°
+/// stroke, with a body rise per step of 1.651 crank lengths (the tabulated rise at 75°) and a
+/// mechanical advantage at the start of a step of dΔy/dx = L / r5 (dΔy/dθ3 = L at θ3 = 0,
+/// dx/dθ3 = r5), whatever crank length `cargo xtask calibrate` wrote.
 #[test]
 fn committed_leg_parameters_build_the_documented_leg() {
     let path = format!(
@@ -199,10 +200,13 @@ fn committed_leg_parameters_build_the_documented_leg() {
     );
     let text = std::fs::read_to_string(path).unwrap();
     let file: sim_core::ParamFile<HoekenParams> = sim_core::ParamFile::from_json(&text).unwrap();
-    let leg = HoekenLeg::new(file.params).unwrap();
+    let p = file.params;
+    let crank = p.crank_m;
+    assert_eq!(p, HoekenParams::standard(crank, p.moment_arm_m, p.max_crank_angle_rad));
+    let leg = HoekenLeg::new(p).unwrap();
     let [rise, _, _] = leg.body_rise(75f64.to_radians()).unwrap();
-    assert!((rise / L - 1.651).abs() < 6e-4, "{}", rise / L);
+    assert!((rise / crank - 1.651).abs() < 6e-4, "{}", rise / crank);
     let [_, d_rise, _] = leg.body_rise(0.0).unwrap();
     let [_, dx] = leg.contraction(0.0).unwrap();
-    assert!((d_rise / dx - 2.0 / 3.0).abs() < 1e-12);
+    assert!((d_rise / dx - crank / p.moment_arm_m).abs() < 1e-12);
 }

@@ -1,0 +1,276 @@
+//! `cargo xtask calibrate`: fits exactly two unknowns of the climbing robot to exactly two
+//! published numbers (issue 5), and writes them into the parameter files.
+//!
+//! 1. **Mechanical advantage at the start of a step**, the ratio of crank length `L` to muscle
+//!    moment arm `r5` (standard Hoeken proportions and `r5` kept), from the 5 kg robot no longer
+//!    lifting at α0 = 36.2° (Fig. 9a, claim T9): the breakaway force balance at θ3 = 0 and the
+//!    operating pressure, static friction included, is solved in closed form for `L`
+//!    ([`crate::climb::breakaway_crank_m`]).
+//! 2. **Braid-friction scale** `1/κ_c` (eq. 12, the "estimated ratio of the muscle's lateral
+//!    self-surface contact"), from the 1 kg robot's efficiency peak at α0 = 32.6° (Fig. 9a,
+//!    claim T8): for each trial `1/κ_c`, `L` follows from step 1, the 1 kg efficiency is
+//!    maximised over α0 (a 0.5° scan, then golden-section search to 0.001°), and `1/κ_c` is
+//!    bisected until the peak sits at 32.6°.
+//!
+//! The peak moves to lower angles as friction grows (measured: 34° at 0.8, 33° at 1.0, 32° at
+//! 1.3), because the peak sits where the accumulator's refill time equals the contraction time
+//! and the friction sets the contraction time. Everything else in the Ch. II text is validation.
+//!
+//! Outputs: `crank_m`, `coupler_m`, `rocker_m`, `ground_m` of `data/params/hoeken_leg.json`,
+//! `friction.contact_ratio` of `data/params/table3_fam.json` (their `source` notes say so), and
+//! `data/calibration.json` (targets, fitted values, what the model gives at the targets).
+
+use coupled_sim::robot::RobotParams;
+use linkage_kinematics::HoekenParams;
+use rayon::prelude::*;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use fam_model::FamParams;
+use sim_core::ParamFile;
+use sim_core::units::DEG;
+
+use crate::XtaskError;
+use crate::climb::{Knob, breakaway_crank_m, climb_point, read_robot};
+
+/// Claim T9: the 5 kg robot's efficiency reaches zero at this initial braid angle \[deg\].
+const T9_ZERO_EFFICIENCY_DEG: f64 = 36.2;
+/// The robot mass of T9 \[kg\].
+const T9_MASS_KG: f64 = 5.0;
+/// Claim T8: the 1 kg robot's efficiency peaks at this initial braid angle \[deg\].
+const T8_PEAK_DEG: f64 = 32.6;
+/// The robot mass of T8 \[kg\].
+const T8_MASS_KG: f64 = 1.0;
+/// Bracket of the friction scale searched (above 1.72 static friction alone exceeds the 36.2°
+/// blocked force at 689 kPa, so no leg could break away).
+const CONTACT_RATIO_BRACKET: (f64, f64) = (0.5, 1.6);
+/// The search stops when the peak is this close to the target \[deg\].
+const PEAK_TOLERANCE_DEG: f64 = 0.005;
+
+/// The calibration record written to `data/calibration.json`.
+#[derive(Debug, Serialize)]
+struct Record {
+    command: &'static str,
+    targets: Targets,
+    fitted: Fitted,
+    achieved: Achieved,
+    search: Vec<Trial>,
+}
+
+#[derive(Debug, Serialize)]
+struct Targets {
+    zero_efficiency_angle_5kg_deg: f64,
+    peak_efficiency_angle_1kg_deg: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Fitted {
+    contact_ratio: f64,
+    crank_m: f64,
+    moment_arm_m: f64,
+    crank_to_moment_arm_ratio: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Achieved {
+    peak_efficiency_angle_1kg_deg: f64,
+    peak_efficiency_1kg: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Trial {
+    contact_ratio: f64,
+    crank_m: f64,
+    peak_angle_deg: f64,
+    peak_efficiency: f64,
+}
+
+/// Runs the calibration and writes the files.
+///
+/// # Errors
+/// Any model, I/O or JSON error, or [`XtaskError::Invalid`] if the target is outside what the
+/// bracket of friction scales can reach.
+pub(crate) fn main() -> Result<(), XtaskError> {
+    let base = read_robot()?;
+    let mut search = Vec::new();
+    let (mut lo, mut hi) = CONTACT_RATIO_BRACKET;
+    let at_lo = trial(&base, lo)?;
+    let at_hi = trial(&base, hi)?;
+    search.extend([at_lo, at_hi]);
+    if !(at_lo.peak_angle_deg > T8_PEAK_DEG && at_hi.peak_angle_deg < T8_PEAK_DEG) {
+        return Err(XtaskError::Invalid(format!(
+            "the 1 kg peak moves from {} deg to {} deg over contact ratios {lo}..{hi}: the \
+             target {T8_PEAK_DEG} deg is not bracketed",
+            at_lo.peak_angle_deg, at_hi.peak_angle_deg
+        )));
+    }
+    let best = loop {
+        let mid = trial(&base, 0.5 * (lo + hi))?;
+        eprintln!(
+            "calibrate: 1/kappa_c = {:.6}, L = {:.4} mm: 1 kg peak at {:.4} deg",
+            mid.contact_ratio,
+            mid.crank_m * 1e3,
+            mid.peak_angle_deg
+        );
+        search.push(mid);
+        if (mid.peak_angle_deg - T8_PEAK_DEG).abs() < PEAK_TOLERANCE_DEG || hi - lo < 1e-6 {
+            break mid;
+        }
+        if mid.peak_angle_deg > T8_PEAK_DEG {
+            lo = mid.contact_ratio;
+        } else {
+            hi = mid.contact_ratio;
+        }
+    };
+    let r5 = base.leg.moment_arm_m;
+    write_leg(&base, best.crank_m)?;
+    write_contact_ratio(best.contact_ratio)?;
+    let record = Record {
+        command: "cargo xtask calibrate",
+        targets: Targets {
+            zero_efficiency_angle_5kg_deg: T9_ZERO_EFFICIENCY_DEG,
+            peak_efficiency_angle_1kg_deg: T8_PEAK_DEG,
+        },
+        fitted: Fitted {
+            contact_ratio: best.contact_ratio,
+            crank_m: best.crank_m,
+            moment_arm_m: r5,
+            crank_to_moment_arm_ratio: best.crank_m / r5,
+        },
+        achieved: Achieved {
+            peak_efficiency_angle_1kg_deg: best.peak_angle_deg,
+            peak_efficiency_1kg: best.peak_efficiency,
+        },
+        search,
+    };
+    let path = crate::workspace_root().join("data").join("calibration.json");
+    write_json(&path, &record)?;
+    eprintln!(
+        "calibrate: 1/kappa_c = {:.6}, L = {:.4} mm (L/r5 = {:.4}); written to \
+         data/params/hoeken_leg.json, data/params/table3_fam.json, data/calibration.json",
+        best.contact_ratio,
+        best.crank_m * 1e3,
+        best.crank_m / r5
+    );
+    Ok(())
+}
+
+/// The robot with friction scale `contact_ratio` and the crank length that puts the 5 kg
+/// breakaway at 36.2°.
+fn calibrated(base: &RobotParams, contact_ratio: f64) -> Result<RobotParams, XtaskError> {
+    let mut p = base.clone();
+    if let Some(f) = p.fam.friction.as_mut() {
+        f.contact_ratio = contact_ratio;
+    }
+    let crank = breakaway_crank_m(&p, T9_ZERO_EFFICIENCY_DEG * DEG, T9_MASS_KG)?;
+    p.leg = standard_leg(base, crank);
+    Ok(p)
+}
+
+fn standard_leg(base: &RobotParams, crank_m: f64) -> HoekenParams {
+    let mut leg = HoekenParams::standard(crank_m, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
+    leg.branch = base.leg.branch;
+    leg
+}
+
+/// The 1 kg efficiency peak over α0 for one friction scale.
+fn trial(base: &RobotParams, contact_ratio: f64) -> Result<Trial, XtaskError> {
+    let p = calibrated(base, contact_ratio)?;
+    let efficiency = |deg: f64| -> Result<f64, XtaskError> {
+        let knobs = [Knob::BraidAngle(deg * DEG), Knob::Mass(T8_MASS_KG)];
+        Ok(climb_point(&p, &knobs)?.efficiency)
+    };
+    // Scan 25-40 deg every 0.5 deg (in parallel), then refine around the best grid point.
+    let grid: Vec<f64> = (0..=30).map(|k| 25.0 + 0.5 * f64::from(k)).collect();
+    let values: Vec<f64> = grid
+        .par_iter()
+        .map(|&a| efficiency(a))
+        .collect::<Result<_, _>>()?;
+    let best = values
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |(i, _)| i);
+    let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut fc, mut fd) = (efficiency(c)?, efficiency(d)?);
+    while b - a > 1e-3 {
+        if fc > fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - phi * (b - a);
+            fc = efficiency(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + phi * (b - a);
+            fd = efficiency(d)?;
+        }
+    }
+    let peak = 0.5 * (a + b);
+    Ok(Trial {
+        contact_ratio,
+        crank_m: p.leg.crank_m,
+        peak_angle_deg: peak,
+        peak_efficiency: efficiency(peak)?,
+    })
+}
+
+const CALIBRATED: &str = " CALIBRATED by `cargo xtask calibrate`";
+
+/// Rewrites the link lengths of `hoeken_leg.json` (standard proportions of `crank_m`).
+fn write_leg(base: &RobotParams, crank_m: f64) -> Result<(), XtaskError> {
+    let leg = standard_leg(base, crank_m);
+    update_param_file::<HoekenParams>("hoeken_leg.json", |params| {
+        *params = leg;
+        format!(
+            "{CALIBRATED} (issue 5): crank L = {:.4} mm (L/r5 = {:.4}) so that the 5 kg robot \
+             exactly fails to break away at alpha0 = {T9_ZERO_EFFICIENCY_DEG} deg and the \
+             operating pressure, static braid friction included (claim T9); see \
+             data/calibration.json and docs/reproduction.md.",
+            crank_m * 1e3,
+            crank_m / base.leg.moment_arm_m
+        )
+    })
+}
+
+/// Rewrites `friction.contact_ratio` of `table3_fam.json`.
+fn write_contact_ratio(contact_ratio: f64) -> Result<(), XtaskError> {
+    update_param_file::<FamParams>("table3_fam.json", |params| {
+        if let Some(f) = params.friction.as_mut() {
+            f.contact_ratio = contact_ratio;
+        }
+        format!(
+            "{CALIBRATED} (issue 5): 1/kappa_c = {contact_ratio:.6} so that the 1 kg robot's \
+             efficiency peaks at alpha0 = {T8_PEAK_DEG} deg (claim T8), jointly with the leg's \
+             crank length; see data/calibration.json and docs/reproduction.md."
+        )
+    })
+}
+
+/// Reads `data/params/<file>`, lets `edit` change its parameters and return the calibration
+/// sentence, replaces any earlier calibration sentence of its `source` with it, and writes it
+/// back (fields in their struct order, as committed).
+fn update_param_file<T: Serialize + DeserializeOwned>(
+    file: &str,
+    edit: impl FnOnce(&mut T) -> String,
+) -> Result<(), XtaskError> {
+    let path = crate::workspace_root().join("data").join("params").join(file);
+    let text = std::fs::read_to_string(&path).map_err(XtaskError::io(&path))?;
+    let mut doc = ParamFile::<T>::from_json(&text)?;
+    let sentence = edit(&mut doc.params);
+    let kept = doc.source.split(CALIBRATED).next().unwrap_or_default().trim_end();
+    doc.source = format!("{kept}{sentence}");
+    write_json(&path, &doc)
+}
+
+fn write_json(path: &std::path::Path, value: &impl Serialize) -> Result<(), XtaskError> {
+    let mut text = serde_json::to_string_pretty(value).map_err(json("output"))?;
+    text.push('\n');
+    std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+fn json(what: &str) -> impl FnOnce(serde_json::Error) -> XtaskError + '_ {
+    move |source| XtaskError::Json {
+        what: what.to_owned(),
+        source,
+    }
+}
