@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use super::manifest::{self, FigureEntry, Manifest, Resolution, TableEntry};
+use super::manifest::{self, FigureEntry, ListingEntry, Manifest, Resolution, TableEntry};
 
 /// Relative tolerance of the full-resolution comparison.
 pub(crate) const RTOL: f64 = 1e-9;
@@ -84,6 +84,24 @@ fn compare_figure(
     same_keys(id, "stats", &fresh.stats, &committed.stats, out);
     same_keys(id, "values", &fresh.values, &committed.values, out);
     same_keys(id, "tables", &fresh.tables, &committed.tables, out);
+    same_keys(id, "drawings", &fresh.drawings, &committed.drawings, out);
+    same_keys(id, "listings", &fresh.listings, &committed.listings, out);
+    for (name, drawing) in &fresh.drawings {
+        if let Some(old) = committed.drawings.get(name) {
+            if drawing != old {
+                out.push(format!(
+                    "{id}: drawing `{name}` file name differs from the committed manifest"
+                ));
+            } else if !c.committed_dir.join(&old.plot).is_file() {
+                out.push(format!("{id}: committed drawing {} is missing", old.plot));
+            }
+        }
+    }
+    for (name, listing) in &fresh.listings {
+        if let Some(old) = committed.listings.get(name) {
+            compare_listing(c, id, name, listing, old, out);
+        }
+    }
     for (name, value) in &fresh.values {
         if let Some(old) = committed.values.get(name) {
             if value.unit != old.unit {
@@ -234,6 +252,50 @@ fn compare_table(
     }
 }
 
+/// A listing: same columns and file; the committed CSV as its manifest says; at full
+/// resolution the regenerated cells equal the committed ones exactly (they are names).
+fn compare_listing(
+    c: &Compare<'_>,
+    id: &str,
+    name: &str,
+    fresh: &ListingEntry,
+    committed: &ListingEntry,
+    out: &mut Vec<String>,
+) {
+    if fresh.columns != committed.columns || fresh.file != committed.file {
+        out.push(format!(
+            "{id}: listing `{name}` columns {:?} or file differ from committed {:?}",
+            fresh.columns, committed.columns
+        ));
+        return;
+    }
+    let old = match manifest::read_listing(&c.committed_dir.join(&committed.file)) {
+        Ok(listing) => listing,
+        Err(e) => {
+            out.push(format!("{id}: committed listing `{name}`: {e}"));
+            return;
+        }
+    };
+    if old.0 != committed.columns || old.1.len() != committed.n_rows {
+        out.push(format!(
+            "{id}: committed {} does not match its manifest entry (header or {} rows)",
+            committed.file, committed.n_rows
+        ));
+        return;
+    }
+    if c.quick {
+        return;
+    }
+    match manifest::read_listing(&c.fresh_dir.join(&fresh.file)) {
+        Ok(new) if new == old => {}
+        Ok(_) => out.push(format!(
+            "{id}: listing {} differs from the committed one",
+            fresh.file
+        )),
+        Err(e) => out.push(format!("{id}: regenerated listing `{name}`: {e}")),
+    }
+}
+
 /// Reports CSV files in the committed figure directory that its manifest entry does not list.
 fn check_no_extra_csv(
     committed_dir: &Path,
@@ -248,7 +310,12 @@ fn check_no_extra_csv(
         ));
         return;
     };
-    let listed: BTreeSet<&str> = committed.tables.values().map(|t| t.file.as_str()).collect();
+    let listed: BTreeSet<&str> = committed
+        .tables
+        .values()
+        .map(|t| t.file.as_str())
+        .chain(committed.listings.values().map(|l| l.file.as_str()))
+        .collect();
     for entry in entries.flatten() {
         let file = entry.file_name().to_string_lossy().into_owned();
         if file.ends_with(".csv") && !listed.contains(format!("{id}/{file}").as_str()) {

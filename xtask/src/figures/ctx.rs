@@ -11,6 +11,8 @@
 //! | [`FigureCtx::stats`]`(name, &stats)` | manifest `stats.<name>` (solver statistics) |
 //! | [`FigureCtx::note`]`(text)` | manifest `notes` |
 //! | [`FigureCtx::claim`]`(Claim { .. })` | `data/reproduction.json` (one entry per dissertation claim `T<n>`) |
+//! | [`FigureCtx::drawing`]`(name, draw)` | `<id>/<name>.svg`, manifest `drawings.<name>` (a schematic drawn from the model) |
+//! | [`FigureCtx::listing`]`(name, &columns, rows)` | `<id>/<name>.csv` of text cells, manifest `listings.<name>` (a wire list) |
 //!
 //! and runs its expensive loops through [`FigureCtx::sweep`]: an order-preserving parallel map
 //! (rayon) with a progress bar, whose points count as the simulations the figure ran (the
@@ -30,7 +32,8 @@ use serde::Serialize;
 use sim_core::Signal;
 
 use super::manifest::{
-    self, ClaimEntry, ColumnEntry, FigureEntry, Resolution, TableEntry, ValueEntry, Verdict,
+    self, ClaimEntry, ColumnEntry, DrawingEntry, FigureEntry, ListingEntry, Resolution, TableEntry,
+    ValueEntry, Verdict,
 };
 use super::plot;
 use crate::XtaskError;
@@ -123,6 +126,8 @@ impl FigureCtx {
                 tables: BTreeMap::new(),
                 values: BTreeMap::new(),
                 notes: Vec::new(),
+                drawings: BTreeMap::new(),
+                listings: BTreeMap::new(),
             },
             n_rows_total: 0,
             n_simulations: 0,
@@ -157,7 +162,6 @@ impl FigureCtx {
     ///
     /// # Errors
     /// The first error returned by `f`, in `points` order.
-    #[allow(dead_code, reason = "first callers (ch2, ch4 and schematic figures) land next")]
     pub(crate) fn sweep<P, T, F>(&mut self, points: &[P], f: F) -> Result<Vec<T>, XtaskError>
     where
         P: Sync,
@@ -185,7 +189,10 @@ impl FigureCtx {
     }
 
     /// Counts `n` simulations run outside [`FigureCtx::sweep`] for the runner's summary.
-    #[allow(dead_code, reason = "first callers (ch2, ch4 and schematic figures) land next")]
+    #[allow(
+        dead_code,
+        reason = "first callers (ch2, ch4 and schematic figures) land next"
+    )]
     pub(crate) fn simulations(&mut self, n: usize) {
         self.n_simulations += n;
     }
@@ -235,6 +242,7 @@ impl FigureCtx {
         if self.entry.tables.contains_key(name) {
             return Err(XtaskError::Invalid(format!("table `{name}` written twice")));
         }
+        self.check_file_name(name)?;
         if columns.is_empty() {
             return Err(XtaskError::Invalid(format!(
                 "table `{name}` has no columns"
@@ -287,6 +295,108 @@ impl FigureCtx {
                 n_rows: rows.len(),
             },
         );
+        Ok(())
+    }
+
+    /// Writes schematic `name`: `draw` renders the SVG file at the path it is given
+    /// (`<id>/<name>.svg`) and reports failure as a message; the manifest lists it under
+    /// `drawings.<name>` and the gallery shows it. A drawing should be drawn from the model
+    /// (an assembly's wiring, a linkage's poses), so it cannot drift from it.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for a bad or repeated name (shared with tables), or
+    /// [`XtaskError::Plot`] with the message of `draw`.
+    pub(crate) fn drawing(
+        &mut self,
+        name: &str,
+        draw: impl FnOnce(&std::path::Path) -> Result<(), String>,
+    ) -> Result<(), XtaskError> {
+        self.check_file_name(name)?;
+        let svg = self.dir.join(format!("{name}.svg"));
+        draw(&svg).map_err(|message| XtaskError::Plot {
+            path: svg.clone(),
+            message,
+        })?;
+        self.entry.drawings.insert(
+            name.to_owned(),
+            DrawingEntry {
+                plot: format!("{}/{name}.svg", self.id),
+            },
+        );
+        Ok(())
+    }
+
+    /// Writes listing `name`: `<id>/<name>.csv` with snake-case header cells `columns` and one
+    /// line of text cells per row (names, not numbers: a wire list), and its manifest entry
+    /// `listings.<name>`. `--check` compares listings exactly.
+    ///
+    /// # Errors
+    /// [`XtaskError::Invalid`] for a bad or repeated name, a bad or repeated column, a row of
+    /// the wrong length, or a cell that is empty or holds a comma, quote, or line break.
+    pub(crate) fn listing(
+        &mut self,
+        name: &str,
+        columns: &[&str],
+        rows: &[Vec<String>],
+    ) -> Result<(), XtaskError> {
+        self.check_file_name(name)?;
+        if columns.is_empty() {
+            return Err(XtaskError::Invalid(format!(
+                "listing `{name}` has no columns"
+            )));
+        }
+        for (j, column) in columns.iter().enumerate() {
+            check_name("column", column)?;
+            if columns[..j].contains(column) {
+                return Err(XtaskError::Invalid(format!(
+                    "listing `{name}`: column `{column}` appears twice"
+                )));
+            }
+        }
+        for (i, row) in rows.iter().enumerate() {
+            if row.len() != columns.len() {
+                return Err(XtaskError::Invalid(format!(
+                    "listing `{name}` row {i}: {} cells for {} columns",
+                    row.len(),
+                    columns.len()
+                )));
+            }
+            if let Some(j) = row
+                .iter()
+                .position(|c| c.is_empty() || c.contains([',', '"', '\n', '\r']))
+            {
+                return Err(XtaskError::Invalid(format!(
+                    "listing `{name}` row {i} column `{}`: cell `{}` is empty or holds a comma, \
+                     quote or line break",
+                    columns[j], row[j]
+                )));
+            }
+        }
+        let columns: Vec<String> = columns.iter().map(|c| (*c).to_owned()).collect();
+        let csv = self.dir.join(format!("{name}.csv"));
+        manifest::write_listing(&csv, &columns, rows)?;
+        self.n_rows_total += rows.len();
+        self.entry.listings.insert(
+            name.to_owned(),
+            ListingEntry {
+                file: format!("{}/{name}.csv", self.id),
+                columns,
+                n_rows: rows.len(),
+            },
+        );
+        Ok(())
+    }
+
+    /// A table, drawing or listing name: snake case and not yet used by any of them (they
+    /// share the figure's directory).
+    fn check_file_name(&self, name: &str) -> Result<(), XtaskError> {
+        check_name("file", name)?;
+        if self.entry.tables.contains_key(name)
+            || self.entry.drawings.contains_key(name)
+            || self.entry.listings.contains_key(name)
+        {
+            return Err(XtaskError::Invalid(format!("`{name}` written twice")));
+        }
         Ok(())
     }
 
@@ -366,9 +476,9 @@ impl FigureCtx {
     /// Ends the run: the manifest entry, rows and simulations counted, and the claims.
     ///
     /// # Errors
-    /// [`XtaskError::Invalid`] if the figure wrote no table.
+    /// [`XtaskError::Invalid`] if the figure wrote no table and no listing.
     pub(super) fn finish(self) -> Result<FigureOutput, XtaskError> {
-        if self.entry.tables.is_empty() {
+        if self.entry.tables.is_empty() && self.entry.listings.is_empty() {
             return Err(XtaskError::Invalid("the figure wrote no table".to_owned()));
         }
         Ok(FigureOutput {

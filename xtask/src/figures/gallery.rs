@@ -69,6 +69,18 @@ pub(crate) fn render(manifest: &Manifest, reproduction: &Reproduction) -> String
             }
             out.push('\n');
         }
+        for (name, drawing) in &entry.drawings {
+            let _ = writeln!(out, "![{id} {name}]({})\n", drawing.plot);
+        }
+        for (name, listing) in &entry.listings {
+            let _ = writeln!(
+                out,
+                "[{name}.csv]({}) ({} rows: {})\n",
+                listing.file,
+                listing.n_rows,
+                listing.columns.join(", ")
+            );
+        }
         for (name, table) in &entry.tables {
             let columns: Vec<String> = table
                 .columns

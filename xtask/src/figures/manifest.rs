@@ -62,6 +62,33 @@ pub(crate) struct FigureEntry {
     pub(crate) values: BTreeMap<String, ValueEntry>,
     /// Free-text notes, in the order they were added.
     pub(crate) notes: Vec<String>,
+    /// Schematic drawings (`FigureCtx::drawing`): name → SVG. Omitted when empty.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub(crate) drawings: BTreeMap<String, DrawingEntry>,
+    /// Text listings (`FigureCtx::listing`, e.g. a wire list): name → CSV of text cells.
+    /// Omitted when empty.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub(crate) listings: BTreeMap<String, ListingEntry>,
+}
+
+/// One schematic drawing: an SVG drawn from the model (not a plot of a table).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DrawingEntry {
+    /// SVG path relative to `data/figures/` (`"fig20/wiring.svg"`).
+    pub(crate) plot: String,
+}
+
+/// One text listing: a CSV whose cells are text (names), not numbers.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ListingEntry {
+    /// CSV path relative to `data/figures/` (`"fig20/wires.csv"`).
+    pub(crate) file: String,
+    /// Header cells, snake case, in file order.
+    pub(crate) columns: Vec<String>,
+    /// Number of data rows (without the header).
+    pub(crate) n_rows: usize,
 }
 
 /// One CSV table (and its SVG plot).
@@ -159,6 +186,50 @@ pub(crate) fn write_csv<R: AsRef<[f64]>>(
         text.push('\n');
     }
     std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+/// Writes a text listing: header, then one line per row, cells joined by `,`, `\n` line ends.
+/// The caller has checked that no cell contains a comma, quote or line break.
+pub(crate) fn write_listing(
+    path: &Path,
+    columns: &[String],
+    rows: &[Vec<String>],
+) -> Result<(), XtaskError> {
+    let mut text = columns.join(",");
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+/// A text listing read back: header cells and rows of text cells, checked rectangular.
+pub(crate) fn read_listing(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), XtaskError> {
+    let text = std::fs::read_to_string(path).map_err(XtaskError::io(path))?;
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return Err(XtaskError::Invalid(format!(
+            "{}: empty file",
+            path.display()
+        )));
+    };
+    let header: Vec<String> = header.split(',').map(str::to_owned).collect();
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let row: Vec<String> = line.split(',').map(str::to_owned).collect();
+        if row.len() != header.len() {
+            return Err(XtaskError::Invalid(format!(
+                "{}:{}: {} cells, header has {}",
+                path.display(),
+                i + 2,
+                row.len(),
+                header.len()
+            )));
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
 }
 
 /// A CSV table read back: header cells and rows of numbers.

@@ -15,7 +15,12 @@
 //!
 //! - `data/figures/<id>/<table>.csv`: header cells `name[unit]`, numbers in Rust's `{:e}`
 //!   format (shortest round-trip), all finite, `\n` line ends.
-//! - `data/figures/<id>/<table>.svg`: a line plot of the table (x = first column).
+//! - `data/figures/<id>/<table>.svg`: a line plot of the table (x = first column), one
+//!   lettered panel per unit (module `plot`).
+//! - `data/figures/<id>/<drawing>.svg` and `<listing>.csv`: schematics drawn from the model
+//!   (module `schematics`): an SVG (manifest `drawings`) and text listings such as a wire list
+//!   (manifest `listings`: `{file, columns, n_rows}`; header of snake-case names, cells of
+//!   text without commas or quotes). Both keys are omitted from entries that have none.
 //! - `data/figures/manifest.json`: `{"format", "figures": {id: {caption, resolution, inputs,
 //!   stats, tables: {name: {file, plot, columns: [{name, unit}], n_rows}}, values: {name:
 //!   {unit, value}}, notes}}}`. Sorted keys, pretty-printed, trailing newline, no timestamps,
@@ -94,6 +99,7 @@ mod gallery;
 mod inputs;
 mod manifest;
 mod plot;
+mod schematics;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -125,6 +131,16 @@ pub(crate) struct Figure {
 /// [`validate_registry`] and a test). Adding a figure is one line here plus one `fn`.
 pub(crate) const ALL: &[Figure] = &[
     Figure {
+        id: "fig02",
+        caption: "Schematic: the climbing robot's electrohydraulic system (motor, pump, accumulator, relief, line, active muscle pair on Hoeken legs, body), drawn from the assembled robot model's wiring",
+        run: schematics::fig02,
+    },
+    Figure {
+        id: "fig03",
+        caption: "Schematic: the Hoeken leg linkage at six crank angles from rest to the upper stop, with the claw path (leg of data/params/hoeken_leg.json)",
+        run: schematics::fig03,
+    },
+    Figure {
         id: "fig05",
         caption: "Motor current, speed and accumulator pressure from switch-on at 8 V against the charged accumulator (start-up spike and settling; model trace; the measured curve is not available in the seed)",
         run: ch2::fig05,
@@ -138,6 +154,11 @@ pub(crate) const ALL: &[Figure] = &[
         id: "fig12",
         caption: "Quasi-static actuator efficiency vs. contraction for braid radii of 1.5-6.5 mm: ideal and non-ideal FAM (Table 3 muscle, 689 kPa)",
         run: ch2::fig12,
+    },
+    Figure {
+        id: "fig20",
+        caption: "Schematic: hydraulics of (a) the SEMU and (b) the PVR bundle, each behind one throttle valve",
+        run: schematics::fig20,
     },
     Figure {
         id: "fig21",
@@ -203,6 +224,26 @@ pub(crate) const ALL: &[Figure] = &[
         id: "fig33",
         caption: "Mission efficiency vs. percentage of cycles at higher load or displacement: PVR vs. SEMU",
         run: ch3::fig33,
+    },
+    Figure {
+        id: "fig34",
+        caption: "Schematic: (a) SEMU and (b) AVR bundle arrangement on the hanging load",
+        run: schematics::fig34,
+    },
+    Figure {
+        id: "fig36",
+        caption: "Schematic: hydraulic flow diagrams, (a) SEMU with one valve, (b) AVR bundle with one valve per motor unit",
+        run: schematics::fig36,
+    },
+    Figure {
+        id: "fig37",
+        caption: "Schematic: electrohydraulic system with continuous pump operation (motor, pump, relief, accumulator, valve, FAM, mass)",
+        run: schematics::fig37,
+    },
+    Figure {
+        id: "fig40",
+        caption: "Schematic: electrohydraulic system with intermittent pump operation (pressure switch)",
+        run: schematics::fig40,
     },
 ];
 
@@ -373,7 +414,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
                 eprintln!(
                     "{}  {} table(s)  {n_rows} rows  {n_simulations} simulation(s)  {seconds:.2} s",
                     fig.id,
-                    entry.tables.len()
+                    entry.tables.len() + entry.listings.len()
                 );
                 manifest.figures.insert(fig.id.to_owned(), entry);
             }

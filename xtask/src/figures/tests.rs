@@ -1,6 +1,7 @@
 //! Tests of the figure pipeline: the real registry in quick mode, and synthetic figures for
 //! the registry checker, the output contract, `--only` and `--check`.
 
+use super::schematics;
 use super::*;
 use sim_core::Signal;
 
@@ -130,7 +131,7 @@ fn all_registered_figures_run_in_quick_mode() {
     let registered: Vec<&str> = ALL.iter().map(|f| f.id).collect();
     assert_eq!(ids, registered);
     for entry in manifest.figures.values() {
-        assert!(!entry.tables.is_empty());
+        assert!(!entry.tables.is_empty() || !entry.listings.is_empty());
         assert_eq!(entry.resolution, manifest::Resolution::Quick);
     }
     std::fs::remove_dir_all(&root).unwrap();
@@ -811,4 +812,93 @@ fn gallery_numbers_and_parameter_file_inputs() {
     assert_eq!(inputs::param_file(&recorded), Some("a.json"));
     assert_eq!(inputs::param_file(&json!({"file": "a.json"})), None);
     assert_eq!(inputs::param_file(&json!(1.5)), None);
+}
+
+/// A synthetic schematic: a drawing and a listing, no table.
+fn schematic(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let rows = vec![vec!["a".to_owned(), ctx.resolution("b", "b").to_owned()]];
+    ctx.listing("wires", &["from_block", "to_block"], &rows)?;
+    ctx.drawing("wiring", |path| {
+        std::fs::write(path, "<svg xmlns=\"http://www.w3.org/2000/svg\"/>\n")
+            .map_err(|e| e.to_string())
+    })
+}
+
+#[test]
+fn listings_and_drawings_are_written_listed_checked_and_shown() {
+    let root = test_dir("schematic");
+    let registry = [Figure {
+        id: "fig03",
+        caption: "Schematic",
+        run: schematic,
+    }];
+    main(&registry, &options(&root, &[], false, false)).unwrap();
+    let data = root.join("data/figures");
+    assert_eq!(
+        read(&data.join("fig03/wires.csv")),
+        "from_block,to_block\na,b\n"
+    );
+    let manifest = read(&data.join("manifest.json"));
+    assert!(manifest.contains("\"listings\"") && manifest.contains("\"drawings\""));
+    let gallery = read(&data.join("README.md"));
+    assert!(gallery.contains("![fig03 wiring](fig03/wiring.svg)"));
+    assert!(gallery.contains("[wires.csv](fig03/wires.csv) (1 rows: from_block, to_block)"));
+    main(&registry, &options(&root, &[], false, true)).unwrap();
+    main(&registry, &options(&root, &[], true, true)).unwrap();
+    // A hand-edited listing is caught at full resolution only (names are compared exactly).
+    std::fs::write(data.join("fig03/wires.csv"), "from_block,to_block\na,c\n").unwrap();
+    main(&registry, &options(&root, &[], true, true)).unwrap();
+    let Err(XtaskError::Check(diffs)) = main(&registry, &options(&root, &[], false, true)) else {
+        panic!("edited listing passed");
+    };
+    assert!(
+        diffs
+            .iter()
+            .any(|d| d.contains("listing fig03/wires.csv differs")),
+        "{diffs:?}"
+    );
+    // Cells that would break the CSV are refused.
+    let mut ctx = FigureCtx::new("fig04", "c", root.clone(), true);
+    assert!(ctx.listing("l", &["a"], &[vec!["x,y".to_owned()]]).is_err());
+    assert!(ctx.listing("l", &["a"], &[vec![String::new()]]).is_err());
+    assert!(
+        ctx.listing("l", &["a", "b"], &[vec!["x".to_owned()]])
+            .is_err()
+    );
+    ctx.listing("l", &["a"], &[vec!["x".to_owned()]]).unwrap();
+    assert!(ctx.table("l", &[Signal::new("x", "-")], &[[0.0]]).is_err());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// The supply's wiring as drawn for Fig. 37 is the one documented in coupled_sim::supply's
+/// module doc (its assembly diagram, written by hand when the model was built).
+#[test]
+fn wiring_figures_list_the_documented_supply_wires() {
+    let root = test_dir("wiring");
+    let registry = [Figure {
+        id: "fig37",
+        caption: "Continuous",
+        run: schematics::fig37,
+    }];
+    main(&registry, &options(&root, &[], true, false)).unwrap();
+    let wires = read(&root.join("target/figures-quick/fig37/wires.csv"));
+    for wire in [
+        "-,voltage_source,voltage,motor,voltage,V,external",
+        "-,motor,shaft_speed,pump,shaft_speed,rad/s,model",
+        "-,pump,shaft_torque,motor,load_torque,N*m,model",
+        "-,accumulator,gauge_pressure,pump,pressure_rise,Pa,model",
+        "-,accumulator,gauge_pressure,relief,inlet_gauge_pressure,Pa,model",
+        "-,pump,flow,junction,inflow,m^3/s,model",
+        "-,relief,relief_flow,junction,outflow,m^3/s,model",
+        "-,junction,net_inflow,accumulator,net_inflow,m^3/s,model",
+        "-,valve,flow,demand,demand_flow,m^3/s,catalogue",
+    ] {
+        assert!(
+            wires.lines().any(|l| l == wire),
+            "{wire} missing from\n{wires}"
+        );
+    }
+    // The catalogue valve replaces the external demand; nothing else drives it.
+    assert!(!wires.contains("demand_flow_source"));
+    std::fs::remove_dir_all(&root).unwrap();
 }
