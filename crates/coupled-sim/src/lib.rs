@@ -9,6 +9,9 @@
 //!   [`simulate`] runs it.
 //! - [`supply`]: the electrohydraulic supply scenario (motor, pump, relief, accumulator, line)
 //!   with continuous or intermittent pumping and a named energy ledger ([`supply::SupplyModel`]).
+//! - [`tracking`]: the Chapter IV scenario, a hanging load tracking a path on a SEMU or an AVR
+//!   bundle, continuous, intermittent or variable-displacement pumping, with its ledger,
+//!   cycle metrics, bandwidth search and analytic upper limit ([`tracking::TrackingModel`]).
 //! - [`robot`]: the Chapter II climbing robot (supply, active pair of muscles on Hoeken legs,
 //!   stick–slip friction, stops, the gait rule), its ledger, efficiency and velocity
 //!   ([`robot::RobotModel`]).
@@ -20,6 +23,7 @@ mod assembly;
 mod hybrid;
 pub mod robot;
 pub mod supply;
+pub mod tracking;
 
 pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};
 pub use hybrid::{Coupled, LEDGER_STATES_PER_BLOCK, LedgerEntry, Scenario, SimError, simulate};

@@ -33,6 +33,8 @@
 //! - [`Orifice`], throttle valve $Q = C_d A \sqrt{2\Delta p/\rho}$ with the $C^\infty$
 //!   regularised root [`regularised_sqrt`] (finite slope $1/\sqrt{\Delta p_t}$ at 0);
 //!   dissipated power $Q\,\Delta p$.
+//! - [`VariablePump`] and [`PressureCompensator`]: the pump with a commanded displacement
+//!   fraction and the pressure-compensator command (Kim & Bryant 2024; `variable_pump` module).
 //! - [`PressureSwitch`], intermittent pumping: motor on at $p \le P_{low}$, off at
 //!   $p \ge P_{high}$, as a [`MotorSwitch`] mode plus guard functions.
 //!
@@ -149,6 +151,7 @@ mod relief;
 mod supply;
 mod switch;
 mod valve;
+mod variable_pump;
 
 pub use accumulator::{
     ACCUMULATOR_INPUTS, ACCUMULATOR_OUTPUTS, ACCUMULATOR_STATES, Accumulator, AccumulatorLimit,
@@ -176,3 +179,7 @@ pub use relief::{
 pub use supply::{Supply, SupplyParams};
 pub use switch::{MotorSwitch, PressureSwitch, PressureSwitchParams};
 pub use valve::{ValveFlows, ValvePosition, muscle_gauge_pressure_pa, route_muscle_flow};
+pub use variable_pump::{
+    COMPENSATOR_INPUTS, COMPENSATOR_OUTPUTS, PressureCompensator, PressureCompensatorParams,
+    VARIABLE_PUMP_INPUTS, VARIABLE_PUMP_OUTPUTS, VariablePump,
+};

@@ -6,3 +6,4 @@ mod hybrid;
 mod robot;
 mod supply;
 mod toys;
+mod tracking;

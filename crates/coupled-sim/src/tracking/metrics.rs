@@ -1,0 +1,289 @@
+//! Metrics of a tracking run at periodic steady state: tracking error, cycle efficiency, and
+//! the bandwidth found by bracketing and bisection (issue 7; reconstruction §1.12, gap 13).
+//!
+//! - **Periodic steady state**: the run is integrated for `settle_cycles + measure_cycles`
+//!   periods; everything is measured over the last `measure_cycles` (intermittent pumping is
+//!   not synchronous with the path, so several cycles are averaged).
+//! - **Tracking error**: `x − x_ref` sampled `samples_per_cycle` times per measured period;
+//!   the peak `|e|` and the RMS.
+//! - **Cycle efficiency** `η = W_useful / E_elec` per cycle, averaged over the measured
+//!   cycles. `E_elec = ∮ V I dt`; `W_useful = ∮ m g max(ẋ, 0) dt`, the potential energy
+//!   gained by the load on its upstrokes (`m g x_max` for a perfectly tracked cycle), metered
+//!   exactly by the load block. The potential energy returned on the downstroke is vented, so
+//!   it is not counted as output.
+//! - **Sustained**: the accumulator pressure at the end of the measured window is within
+//!   `max_pressure_drift_fraction` of its value at the start (a pump that cannot keep up drains
+//!   the accumulator cycle after cycle; a 1 L accumulator would hide that for several
+//!   cycles). With intermittent pumping the energy window runs from the first to the last
+//!   switch-off after settling (the accumulator is at `P_high` at both ends, so the window is
+//!   exactly periodic and its cycle count need not be whole); with fewer than two switch-offs
+//!   the measured path cycles are used.
+//! - **Tracked**: the run reaches its end (no accumulator limit, no integration failure), is
+//!   sustained, and the peak error is at most `max_peak_error_fraction × x_max` (5 % by
+//!   default, gap 13).
+//! - **Bandwidth**: the highest frequency at which the path is tracked. From `start_hz`,
+//!   doubled while tracked (or halved until tracked), then bisected geometrically until
+//!   `hi/lo ≤ 1 + rel_tol`; the answer is the highest tracked frequency found. This assumes
+//!   tracking fails above one frequency and holds below it.
+
+use serde::{Deserialize, Serialize};
+
+use super::{TrackingModel, TrackingOutcome, TrackingParams};
+use crate::SimError;
+
+/// How a periodic run is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleSettings {
+    /// Periods run before measuring.
+    pub settle_cycles: usize,
+    /// Periods measured.
+    pub measure_cycles: usize,
+    /// Error samples per measured period.
+    pub samples_per_cycle: usize,
+    /// Integrator relative tolerance.
+    pub rtol: f64,
+}
+
+/// The tracking criterion and the bandwidth search.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BandwidthCriterion {
+    /// Largest peak tracking error, as a fraction of the stroke, that still counts as tracked.
+    pub max_peak_error_fraction: f64,
+    /// Largest relative fall of the accumulator pressure over the measured window that still
+    /// counts as periodic steady state (a supply that does not keep up drains the accumulator
+    /// cycle after cycle, which a short run would hide).
+    pub max_pressure_drift_fraction: f64,
+    /// First frequency tried \[Hz\].
+    pub start_hz: f64,
+    /// Bracket limits \[Hz\]: below `min_hz` the bandwidth is reported as 0, above `max_hz` as
+    /// `max_hz`.
+    pub min_hz: f64,
+    /// Upper bracket limit \[Hz\].
+    pub max_hz: f64,
+    /// Relative width at which bisection stops.
+    pub rel_tol: f64,
+}
+
+/// What a periodic run measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CycleMetrics {
+    /// Path frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Path stroke \[m\].
+    pub amplitude_m: f64,
+    /// Whether the run completed (no accumulator limit, no integration failure).
+    pub completed: bool,
+    /// Whether the supply kept up: the accumulator pressure at the end of the measured window
+    /// is at least `1 − max_pressure_drift_fraction` of its value at the start.
+    pub sustained: bool,
+    /// Accumulator pressure change over the measured window \[Pa\].
+    pub pressure_drift_pa: f64,
+    /// Lowest sampled accumulator pressure over the measured cycles \[Pa\].
+    pub min_supply_pressure_pa: f64,
+    /// Whether the path was tracked (completed, sustained and within the error criterion).
+    pub tracked: bool,
+    /// Peak `|x − x_ref|` over the measured cycles \[m\].
+    pub peak_error_m: f64,
+    /// RMS of `x − x_ref` over the measured cycles \[m\].
+    pub rms_error_m: f64,
+    /// Electrical energy per cycle \[J\].
+    pub electrical_energy_per_cycle_j: f64,
+    /// Useful work per cycle \[J\].
+    pub useful_work_per_cycle_j: f64,
+    /// Cycle efficiency [-].
+    pub efficiency: f64,
+    /// Relative ledger residual of the whole run [-].
+    pub ledger_relative_residual: f64,
+    /// Integrator steps of the run.
+    pub n_steps: usize,
+    /// Events of the run.
+    pub n_events: usize,
+}
+
+/// Runs `params` to periodic steady state and measures it (module docs).
+///
+/// # Errors
+/// [`SimError::Param`] or [`SimError::Build`] for invalid parameters. An integration failure
+/// is not an error: it gives a run that did not complete.
+pub fn cycle_metrics(
+    params: &TrackingParams,
+    settings: &CycleSettings,
+    criterion: &BandwidthCriterion,
+) -> Result<CycleMetrics, SimError> {
+    let model = TrackingModel::new(params)?;
+    let path = params.load.path;
+    let period = path.period_s();
+    let t_a = period * settings.settle_cycles as f64;
+    let n = settings.measure_cycles * settings.samples_per_cycle;
+    let t_end = t_a + period * settings.measure_cycles as f64;
+    let times: Vec<f64> = (0..=n)
+        .map(|k| t_a + (t_end - t_a) * k as f64 / n as f64)
+        .collect();
+    let config = model.default_config(settings.rtol);
+    let failed = CycleMetrics {
+        frequency_hz: path.frequency_hz,
+        amplitude_m: path.amplitude_m,
+        completed: false,
+        sustained: false,
+        pressure_drift_pa: 0.0,
+        min_supply_pressure_pa: 0.0,
+        tracked: false,
+        peak_error_m: f64::INFINITY,
+        rms_error_m: f64::INFINITY,
+        electrical_energy_per_cycle_j: 0.0,
+        useful_work_per_cycle_j: 0.0,
+        efficiency: 0.0,
+        ledger_relative_residual: 0.0,
+        n_steps: 0,
+        n_events: 0,
+    };
+    let run = match model.run(t_end, &times, &config) {
+        Ok(run) => run,
+        Err(SimError::Integration(_) | SimError::Eval(_)) => return Ok(failed),
+        Err(e) => return Err(e),
+    };
+    let stats = run.trajectory.stats;
+    let mut out = CycleMetrics {
+        ledger_relative_residual: run.ledger.relative_residual(),
+        n_steps: stats.n_steps,
+        n_events: stats.n_events,
+        ..failed
+    };
+    let samples = &run.trajectory.samples;
+    if run.outcome != TrackingOutcome::Completed || samples.len() != times.len() {
+        return Ok(out);
+    }
+    let pos = model.load_index(super::STATE_POSITION);
+    let (mut peak, mut sum_sq, mut p_min) = (0.0_f64, 0.0, f64::INFINITY);
+    for s in samples {
+        let e = s.x[pos] - path.reference(s.t_s).0;
+        peak = peak.max(e.abs());
+        sum_sq += e * e;
+        p_min = p_min.min(
+            model
+                .point(s.t_s, &s.x, &s.mode)?
+                .accumulator_gauge_pressure_pa,
+        );
+    }
+    out.min_supply_pressure_pa = p_min;
+    let (first, last) = (&samples[0], &samples[samples.len() - 1]);
+    // Intermittent pumping: measure the energy between the first and the last switch-off in
+    // the window, where the accumulator is at P_high both times (exactly periodic).
+    let offs: Vec<&hybrid_ode::EventRecord> = run
+        .trajectory
+        .events
+        .iter()
+        .filter(|e| {
+            e.t_s > t_a
+                && e.event == hybrid_ode::EventKind::Guard(super::GUARD_SWITCH)
+                && e.new_mode[super::MODE_MOTOR] == hydraulics::MotorSwitch::Off.code()
+        })
+        .collect();
+    let (x_a, x_b, cycles) = match (offs.first(), offs.last()) {
+        (Some(a), Some(b)) if offs.len() >= 2 => (&a.x_after, &b.x_after, (b.t_s - a.t_s) / period),
+        _ => (&first.x, &last.x, settings.measure_cycles as f64),
+    };
+    let ledger = model.ledger(x_a, x_b)?;
+    let pressure = |x: &[f64]| -> Result<f64, SimError> {
+        Ok(model
+            .point(t_a, x, &first.mode)?
+            .accumulator_gauge_pressure_pa)
+    };
+    let (p_a, p_b) = (pressure(x_a)?, pressure(x_b)?);
+    out.completed = true;
+    out.pressure_drift_pa = p_b - p_a;
+    out.sustained = p_b >= p_a * (1.0 - criterion.max_pressure_drift_fraction);
+    out.peak_error_m = peak;
+    out.rms_error_m = (sum_sq / samples.len() as f64).sqrt();
+    out.tracked = out.sustained && peak <= criterion.max_peak_error_fraction * path.amplitude_m;
+    out.electrical_energy_per_cycle_j = ledger.electrical_input_j / cycles;
+    out.useful_work_per_cycle_j = ledger.lift_work_j / cycles;
+    out.efficiency = if ledger.electrical_input_j > 0.0 {
+        ledger.lift_work_j / ledger.electrical_input_j
+    } else {
+        0.0
+    };
+    Ok(out)
+}
+
+/// Result of a bandwidth search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Bandwidth {
+    /// Highest tracked frequency found \[Hz\] (0 if none at or above `min_hz`).
+    pub bandwidth_hz: f64,
+    /// Lowest untracked frequency found above it \[Hz\] (infinite if `max_hz` was tracked).
+    pub first_failure_hz: f64,
+    /// Metrics at the bandwidth (absent when it is 0).
+    pub at_bandwidth: Option<CycleMetrics>,
+    /// Periodic runs made.
+    pub n_runs: usize,
+}
+
+/// Bandwidth of `params` at its path stroke (module docs); `params.load.path.frequency_hz`
+/// is replaced by the search.
+///
+/// # Errors
+/// As [`cycle_metrics`].
+pub fn bandwidth(
+    params: &TrackingParams,
+    settings: &CycleSettings,
+    criterion: &BandwidthCriterion,
+) -> Result<Bandwidth, SimError> {
+    let mut n_runs = 0;
+    let mut eval = |f: f64| -> Result<CycleMetrics, SimError> {
+        let mut p = params.clone();
+        p.load.path.frequency_hz = f;
+        n_runs += 1;
+        cycle_metrics(&p, settings, criterion)
+    };
+    let mut f = criterion.start_hz;
+    let mut m = eval(f)?;
+    let (mut lo, mut hi): (Option<(f64, CycleMetrics)>, f64);
+    if m.tracked {
+        lo = Some((f, m));
+        hi = f64::INFINITY;
+        while f < criterion.max_hz {
+            f = (2.0 * f).min(criterion.max_hz);
+            m = eval(f)?;
+            if m.tracked {
+                lo = Some((f, m));
+            } else {
+                hi = f;
+                break;
+            }
+        }
+    } else {
+        hi = f;
+        lo = None;
+        while f > criterion.min_hz {
+            f = (0.5 * f).max(criterion.min_hz);
+            m = eval(f)?;
+            if m.tracked {
+                lo = Some((f, m));
+                break;
+            }
+            hi = f;
+        }
+    }
+    if let Some((mut f_lo, mut m_lo)) = lo {
+        while hi.is_finite() && hi / f_lo > 1.0 + criterion.rel_tol {
+            let mid = (f_lo * hi).sqrt();
+            let m_mid = eval(mid)?;
+            if m_mid.tracked {
+                f_lo = mid;
+                m_lo = m_mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo = Some((f_lo, m_lo));
+    }
+    Ok(Bandwidth {
+        bandwidth_hz: lo.map_or(0.0, |(f, _)| f),
+        first_failure_hz: hi,
+        at_bandwidth: lo.map(|(_, m)| m),
+        n_runs,
+    })
+}

@@ -1,0 +1,964 @@
+//! The Chapter IV scenario (issue 7): a hanging mass on a SEMU or an AVR bundle tracks a
+//! prescribed path, powered by the supply's DC motor and pump through an accumulator with a
+//! relief valve, in three pump configurations; with the named energy ledger, the cycle
+//! metrics ([`metrics`]) and the analytic steady-state upper limit ([`analytic`]).
+//!
+//! Sources: Chapman (2018) Ch. IV (abstract, contents and captions of Figs 34–52 only),
+//! `model-reconstruction.md` §§1.10–1.12, 2.7 and gaps 12–13; Kim & Bryant, ASME J. Dyn. Sys.
+//! Meas. Control 146(3) 031005 (2024) for the variable-displacement configuration. Every
+//! number the dissertation does not give is in `data/params/ch4_*.json`.
+//!
+//! # Assembly
+//!
+//! ```text
+//! voltage ─► motor.voltage        motor.shaft_speed ─► pump.shaft_speed
+//! pump.shaft_torque ─► motor.load_torque
+//! accumulator.gauge_pressure ─► pump.pressure_rise, relief.inlet_gauge_pressure,
+//!                               load.supply_gauge_pressure, meter.inlet_gauge_pressure
+//! pump.flow ─► junction.inflow    relief.relief_flow, load.draw ─► junction.outflow
+//! junction.net_inflow ─► accumulator.net_inflow
+//! resting ─► load.resting         load.draw ─► meter.muscle_flow
+//! [variable displacement: accumulator.gauge_pressure ─► compensator ─► pump.displacement_fraction]
+//! ```
+//!
+//! `load` is the [`TrackedLoad`] (mass, bundle, one ideal pressure-control valve per motor
+//! unit, the tracking controller). The supply line of eq. 18–19 is left out: its loss is below
+//! 1 % of the accumulator pressure (claim T4), and it would put the line between the
+//! accumulator and every valve with no effect on the comparison. The `meter` is the supply
+//! scenario's (motor losses by name and the hydraulic work drawn by the valves).
+//!
+//! # Modes and events
+//!
+//! Mode vector: `[`[`MODE_MOTOR`]` (MotorSwitch), `[`MODE_LIMIT`]` (AccumulatorLimit),
+//! `[`MODE_RESTING`]` (0 moving, 1 on the rest stop)]`. Guards, all falling crossings:
+//!
+//! | guard | condition | reset |
+//! |---|---|---|
+//! | [`GUARD_EMPTY`], [`GUARD_FULL`] | accumulator limits | stop the run |
+//! | [`GUARD_SWITCH`] | pressure switch (intermittent only) | toggle the motor |
+//! | [`GUARD_LAND`] | moving and `x` reaches 0 | `ẋ = 0`, resting (inelastic stop) |
+//! | [`GUARD_LIFTOFF`] | resting and `F > m g` | moving |
+//! | [`GUARD_RECRUIT`] | `P_req,k > ρ_up P_acc` | level `k + 1`: new units filled from the accumulator at once, released units vented |
+//! | [`GUARD_RELEASE`] | `P̂_k−1 < ρ_down P_acc` | level `k − 1` |
+//!
+//! Recruitment is planned by inverse dynamics: `P̂_k` is the peak feedforward pressure of
+//! level `k` along the whole reference path (the load exactly on it), and the run starts at
+//! the smallest level with `P̂_k ≤ ρ_up P_source`. A level is added when the controller's
+//! instantaneous need exceeds `ρ_up` of the supply (the supply sagged or the load lags) and
+//! released only when the level below could follow the whole path with `ρ_down < ρ_up` of the
+//! supply, so the ladder cannot chatter: right after a release the need is at most
+//! `P̂_k−1 < ρ_down P_acc < ρ_up P_acc`. (Releasing on the instantaneous need instead would
+//! recruit and release every cycle, and each recruitment at a strain inflates the new unit
+//! with fluid that does no work.) The rest stop is `x = 0` (the muscles'
+//! rest length; the bundle cannot extend past it).
+//!
+//! # Pump configurations ([`PumpOperation`])
+//!
+//! - **Continuous**: the motor always on at the supply voltage, the continuous relief valve
+//!   bypasses the surplus (the accumulator sits in its regulation band).
+//! - **Intermittent**: the pressure switch of the supply scenario (motor on below `P_low`, off
+//!   above `P_high`; 0 V shorts the armature).
+//! - **VariableDisplacement**: the motor always on, the pump's displacement set by a pressure
+//!   compensator ([`hydraulics::PressureCompensator`]), so the delivery matches the draw with no
+//!   bypass.
+//!
+//! Initial conditions (Table 8 is missing; §2.7): accumulator at its charge point (the source
+//! pressure), mass at rest at `x = 0`; the motor at its steady state against the source
+//! pressure in the continuously running configurations, at rest and switched off in the
+//! intermittent one.
+//!
+//! # Energy ledger
+//!
+//! [`TrackingLedger`]: electrical input = copper + viscous + Coulomb + pump + relief + valve
+//! fill throttling + vent + Δ(inductor, rotor, gas, load kinetic, load potential, bladder
+//! strain energy) + event losses + residual (integration error only).
+
+pub mod analytic;
+mod load;
+pub mod metrics;
+
+pub use load::{
+    ControllerParams, LoadParams, MAX_UNITS, Operating, PathParams, STATE_FILL_LOSS, STATE_LEVEL,
+    STATE_LIFT_WORK, STATE_POSITION, STATE_VELOCITY, STATE_VENT_LOSS, STOP_TOLERANCE_M,
+    TrackedLoad, ValveRegime,
+};
+
+use dc_motor::{DcMotor, DcMotorParams};
+use hybrid_ode::{Crossing, EventAction, EventKind, InitialState, IntegratorConfig, Trajectory};
+use hydraulics::{
+    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, PressureCompensator,
+    PressureCompensatorParams, PressureSwitch, Supply, SupplyParams, VariablePump,
+};
+use recruitment::{Bundle, BundleParams};
+use serde::{Deserialize, Serialize};
+use sim_core::{EvalError, ParamError};
+
+use crate::supply::SupplyMeter;
+use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
+
+/// Index of the motor voltage in the external-input vector.
+pub const EXT_VOLTAGE: usize = 0;
+/// Index of the `resting` flag in the external-input vector.
+pub const EXT_RESTING: usize = 1;
+
+/// Mode entry: [`MotorSwitch`] code.
+pub const MODE_MOTOR: usize = 0;
+/// Mode entry: [`AccumulatorLimit`] code.
+pub const MODE_LIMIT: usize = 1;
+/// Mode entry: 1 while the load rests on the stop, 0 while it moves.
+pub const MODE_RESTING: usize = 2;
+
+/// Guard: accumulator empty of liquid.
+pub const GUARD_EMPTY: usize = 0;
+/// Guard: accumulator full.
+pub const GUARD_FULL: usize = 1;
+/// Guard: pressure switch (intermittent operation).
+pub const GUARD_SWITCH: usize = 2;
+/// Guard: the load lands on the rest stop.
+pub const GUARD_LAND: usize = 3;
+/// Guard: the load lifts off the rest stop.
+pub const GUARD_LIFTOFF: usize = 4;
+/// Guard: recruit the next level.
+pub const GUARD_RECRUIT: usize = 5;
+/// Guard: release to the level below.
+pub const GUARD_RELEASE: usize = 6;
+const N_GUARDS: usize = 7;
+
+/// How the pump is run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PumpOperation {
+    /// Motor always on; the relief valve bypasses the surplus.
+    Continuous,
+    /// A pressure switch turns the motor on at `P_low` and off at `P_high`.
+    Intermittent,
+    /// Motor always on; a pressure compensator sets the pump displacement.
+    VariableDisplacement(PressureCompensatorParams),
+}
+
+impl PumpOperation {
+    /// Short name: `continuous`, `intermittent`, `variable_displacement`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            PumpOperation::Continuous => "continuous",
+            PumpOperation::Intermittent => "intermittent",
+            PumpOperation::VariableDisplacement(_) => "variable_displacement",
+        }
+    }
+}
+
+/// Everything a tracking run needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingParams {
+    /// Motor (`data/params/table3_motor.json`, Table 7 missing).
+    pub motor: DcMotorParams,
+    /// Pump (full displacement), accumulator, relief and switch (`data/params/ch4_supply.json`).
+    pub supply: SupplyParams,
+    /// The actuator: a one-unit SEMU or an AVR bundle (`data/params/ch4_semu.json`,
+    /// `ch4_avr_bundle.json`).
+    pub actuator: BundleParams,
+    /// Load, path and controller (`data/params/ch4_tracking.json`).
+    pub load: LoadParams,
+    /// Supply voltage \[V\].
+    pub voltage_v: f64,
+    /// Pump configuration.
+    pub operation: PumpOperation,
+}
+
+/// Block ids of the tracking assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrackingBlocks {
+    /// DC motor.
+    pub motor: BlockId,
+    /// Pump (fixed or variable displacement).
+    pub pump: BlockId,
+    /// Accumulator.
+    pub accumulator: BlockId,
+    /// Relief valve.
+    pub relief: BlockId,
+    /// Flow junction at the accumulator node.
+    pub junction: BlockId,
+    /// The actuator, load, valves and controller.
+    pub load: BlockId,
+    /// Motor-loss and hydraulic-work meter.
+    pub meter: BlockId,
+    /// Pressure compensator (variable displacement only).
+    pub compensator: Option<BlockId>,
+}
+
+/// The discrete logic of a tracking run (module docs).
+#[derive(Debug, Clone)]
+pub struct TrackingScenario {
+    operation: PumpOperation,
+    voltage_v: f64,
+    switch: PressureSwitch,
+    accumulator: Accumulator,
+    load: TrackedLoad,
+    gas_index: usize,
+    load_index: usize,
+    initial_motor: MotorSwitch,
+    initial_resting: bool,
+    peak_pressure_pa: Vec<f64>,
+}
+
+impl TrackingScenario {
+    fn motor_state(mode: &[i32]) -> MotorSwitch {
+        MotorSwitch::from_code(mode[MODE_MOTOR]).unwrap_or(MotorSwitch::Off)
+    }
+
+    /// Motor voltage in the mode \[V\].
+    pub fn voltage_v(&self, mode: &[i32]) -> f64 {
+        self.switch
+            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
+    }
+
+    fn pressure(&self, x: &[f64]) -> Result<f64, EvalError> {
+        self.accumulator.gauge_pressure_pa(x[self.gas_index])
+    }
+
+    fn load_state<'x>(&self, x: &'x [f64]) -> &'x [f64] {
+        &x[self.load_index..self.load_index + 6]
+    }
+}
+
+impl Scenario for TrackingScenario {
+    fn initial_mode(&self) -> Vec<i32> {
+        vec![
+            self.initial_motor.code(),
+            AccumulatorLimit::Normal.code(),
+            i32::from(self.initial_resting),
+        ]
+    }
+
+    fn external_inputs(&self, _t_s: f64, mode: &[i32], external: &mut [f64]) {
+        external[EXT_VOLTAGE] = self.voltage_v(mode);
+        external[EXT_RESTING] = f64::from(mode[MODE_RESTING]);
+    }
+
+    fn n_guards(&self) -> usize {
+        N_GUARDS
+    }
+
+    fn guards(
+        &self,
+        _assembly: &Assembly,
+        t_s: f64,
+        x: &[f64],
+        mode: &[i32],
+        g: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let v_g = x[self.gas_index];
+        let p_acc = self.pressure(x)?;
+        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
+        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
+        g[GUARD_SWITCH] = match self.operation {
+            PumpOperation::Intermittent => self.switch.guard_pa(Self::motor_state(mode), p_acc),
+            _ => 1.0,
+        };
+        let s = self.load_state(x);
+        let resting = mode[MODE_RESTING] == 1;
+        let op = self.load.operate(t_s, s, p_acc, resting)?;
+        let weight = self.load.weight_n();
+        g[GUARD_LAND] = if resting { 1.0 } else { s[STATE_POSITION] };
+        g[GUARD_LIFTOFF] = if resting { weight - op.force_n } else { 1.0 };
+        let c = &self.load.params().controller;
+        let level = s[STATE_LEVEL].round();
+        let top = (self.load.ladder().len() - 1) as f64;
+        g[GUARD_RECRUIT] = if level < top {
+            c.recruit_up_fraction * p_acc - op.required_pressure_pa
+        } else {
+            1.0
+        };
+        g[GUARD_RELEASE] = match (level as usize).checked_sub(1) {
+            Some(below) => self.peak_pressure_pa[below] - c.recruit_down_fraction * p_acc,
+            None => 1.0,
+        };
+        Ok(())
+    }
+
+    fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing {
+        Crossing::Falling
+    }
+
+    fn reset(
+        &self,
+        _assembly: &Assembly,
+        event: EventKind,
+        _t_s: f64,
+        x: &mut [f64],
+        mode: &mut [i32],
+    ) -> Result<EventAction, EvalError> {
+        let EventKind::Guard(guard) = event else {
+            return Ok(EventAction::Continue);
+        };
+        let li = self.load_index;
+        match guard {
+            GUARD_EMPTY => {
+                mode[MODE_LIMIT] = AccumulatorLimit::Empty.code();
+                return Ok(EventAction::Stop);
+            }
+            GUARD_FULL => {
+                mode[MODE_LIMIT] = AccumulatorLimit::Full.code();
+                return Ok(EventAction::Stop);
+            }
+            GUARD_SWITCH => {
+                let next = match Self::motor_state(mode) {
+                    MotorSwitch::On => MotorSwitch::Off,
+                    MotorSwitch::Off => MotorSwitch::On,
+                };
+                mode[MODE_MOTOR] = next.code();
+            }
+            GUARD_LAND => {
+                x[li + STATE_POSITION] = 0.0;
+                x[li + STATE_VELOCITY] = 0.0;
+                mode[MODE_RESTING] = 1;
+            }
+            GUARD_LIFTOFF => mode[MODE_RESTING] = 0,
+            GUARD_RECRUIT | GUARD_RELEASE => {
+                let old = x[li + STATE_LEVEL].round();
+                let new = if guard == GUARD_RECRUIT {
+                    old + 1.0
+                } else {
+                    old - 1.0
+                };
+                let fill = self.fill_volume_m3(x[li + STATE_POSITION], old, new)?;
+                x[li + STATE_LEVEL] = new;
+                x[self.gas_index] += fill;
+            }
+            _ => {}
+        }
+        Ok(EventAction::Continue)
+    }
+}
+
+impl TrackingScenario {
+    /// Fluid drawn from the accumulator when the level changes from `old` to `new` at
+    /// `position_m`: the volume of the units recruited in `new` but not in `old` \[m³\]
+    /// (units released are vented to the tank).
+    fn fill_volume_m3(&self, position_m: f64, old: f64, new: f64) -> Result<f64, EvalError> {
+        let ladder = self.load.ladder();
+        let (o, n) = (old as usize, new as usize);
+        let recruited: Vec<bool> = (0..ladder[n].n_units())
+            .map(|i| ladder[n].is_recruited(i) && !ladder[o].is_recruited(i))
+            .collect();
+        if recruited.iter().all(|r| !r) {
+            return Ok(0.0);
+        }
+        let only_new = recruitment::RecruitmentState::new(recruited);
+        let units = self.load.bundle().units();
+        let eps = position_m / self.load.bundle().initial_length_m();
+        let p_eng = units[0].engagement_pressure_pa(eps, recruitment::LagModel::SlackBraid)?;
+        Ok(self
+            .load
+            .bundle()
+            .evaluate_state(eps, &only_new, p_eng)?
+            .volume_m3)
+    }
+}
+
+/// The energy balance of a tracking run, every term by name \[J\].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackingLedger {
+    /// Electrical energy into the motor $\int V I\,dt$.
+    pub electrical_input_j: f64,
+    /// Copper loss.
+    pub copper_loss_j: f64,
+    /// Viscous friction loss.
+    pub viscous_loss_j: f64,
+    /// Coulomb friction loss.
+    pub coulomb_loss_j: f64,
+    /// Pump losses (0 for the ideal pump).
+    pub pump_loss_j: f64,
+    /// Relief (bypass) loss.
+    pub relief_loss_j: f64,
+    /// Valve throttling while filling, $\int (P_{acc} - P) Q^+ dt$.
+    pub fill_loss_j: f64,
+    /// Venting to the tank, $\int P Q^- dt$.
+    pub vent_loss_j: f64,
+    /// Change of the inductor's energy.
+    pub inductor_stored_change_j: f64,
+    /// Change of the rotor's kinetic energy.
+    pub rotor_stored_change_j: f64,
+    /// Change of the accumulator's stored energy.
+    pub gas_stored_change_j: f64,
+    /// Change of the load's kinetic energy.
+    pub load_kinetic_change_j: f64,
+    /// Change of the load's potential energy $m g \Delta x$.
+    pub load_potential_change_j: f64,
+    /// Change of the recruited bladders' strain energy.
+    pub elastic_stored_change_j: f64,
+    /// Energy removed by resets (landing, recruitment changes).
+    pub event_loss_j: f64,
+    /// What the terms leave unexplained (integration error).
+    pub residual_j: f64,
+    /// Hydraulic work drawn by the valves $\int P_{acc} Q^+ dt$ (not a term: it is the sum of
+    /// the fill loss and the work done on the muscles).
+    pub valve_work_j: f64,
+    /// Useful work: the potential energy gained on upstrokes $\int m g \max(\dot x, 0)\,dt$
+    /// (not a term of the balance).
+    pub lift_work_j: f64,
+    /// The generic per-block ledger.
+    pub blocks: Vec<LedgerEntry>,
+}
+
+impl TrackingLedger {
+    /// `|residual| / electrical input` (0 when nothing flowed in).
+    pub fn relative_residual(&self) -> f64 {
+        if self.electrical_input_j == 0.0 {
+            0.0
+        } else {
+            (self.residual_j / self.electrical_input_j).abs()
+        }
+    }
+
+    /// The named terms of the right-hand side of the balance.
+    pub fn terms(&self) -> [(&'static str, f64); 15] {
+        [
+            ("copper_loss", self.copper_loss_j),
+            ("viscous_loss", self.viscous_loss_j),
+            ("coulomb_loss", self.coulomb_loss_j),
+            ("pump_loss", self.pump_loss_j),
+            ("relief_loss", self.relief_loss_j),
+            ("fill_loss", self.fill_loss_j),
+            ("vent_loss", self.vent_loss_j),
+            ("inductor_stored_change", self.inductor_stored_change_j),
+            ("rotor_stored_change", self.rotor_stored_change_j),
+            ("gas_stored_change", self.gas_stored_change_j),
+            ("load_kinetic_change", self.load_kinetic_change_j),
+            ("load_potential_change", self.load_potential_change_j),
+            ("elastic_stored_change", self.elastic_stored_change_j),
+            ("event_loss", self.event_loss_j),
+            ("residual", self.residual_j),
+        ]
+    }
+}
+
+/// Why a tracking run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum TrackingOutcome {
+    /// The run reached its end time.
+    Completed,
+    /// The accumulator ran out of liquid at `t_s`.
+    AccumulatorEmpty {
+        /// When \[s\].
+        t_s: f64,
+    },
+    /// The gas reached its minimum volume at `t_s`.
+    AccumulatorFull {
+        /// When \[s\].
+        t_s: f64,
+    },
+}
+
+/// A tracking run.
+#[derive(Debug, Clone)]
+pub struct TrackingRun {
+    /// The coupled trajectory.
+    pub trajectory: Trajectory,
+    /// The energy balance over the run.
+    pub ledger: TrackingLedger,
+    /// How it ended.
+    pub outcome: TrackingOutcome,
+}
+
+/// Signals of a tracking run at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackingPoint {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// Reference position \[m\].
+    pub reference_m: f64,
+    /// Position \[m\].
+    pub position_m: f64,
+    /// Accumulator gauge pressure \[Pa\].
+    pub accumulator_gauge_pressure_pa: f64,
+    /// Valve (muscle) gauge pressure \[Pa\].
+    pub muscle_gauge_pressure_pa: f64,
+    /// Required valve pressure \[Pa\].
+    pub required_gauge_pressure_pa: f64,
+    /// Recruited muscles [-].
+    pub recruited_muscles: f64,
+    /// Motor voltage \[V\].
+    pub voltage_v: f64,
+    /// Armature current \[A\].
+    pub armature_current_a: f64,
+    /// Shaft speed [rad/s].
+    pub shaft_speed_rad_per_s: f64,
+    /// Pump flow [m³/s].
+    pub pump_flow_m3_per_s: f64,
+    /// Relief flow [m³/s].
+    pub relief_flow_m3_per_s: f64,
+    /// Valve draw from the accumulator [m³/s].
+    pub draw_m3_per_s: f64,
+}
+
+/// The assembled tracking system and its scenario.
+pub struct TrackingModel {
+    assembly: Assembly,
+    scenario: TrackingScenario,
+    blocks: TrackingBlocks,
+    motor: DcMotor,
+    supply: Supply,
+    params: TrackingParams,
+    start: InitialState,
+}
+
+impl TrackingModel {
+    /// Validates the parameters and assembles the system (module docs).
+    ///
+    /// # Errors
+    /// [`SimError::Param`] for invalid motor, supply, bundle or load parameters or a
+    /// non-positive voltage; [`SimError::Build`] if the wiring is rejected;
+    /// [`SimError::Eval`] if the initial state cannot be evaluated (e.g. the motor stalls
+    /// against the source pressure).
+    pub fn new(params: &TrackingParams) -> Result<TrackingModel, SimError> {
+        let motor = DcMotor::new(params.motor.clone())?;
+        let supply = Supply::new(params.supply.clone())?;
+        sim_core::validate::positive("voltage_v", params.voltage_v)?;
+        let load = TrackedLoad::new(Bundle::new(params.actuator.clone())?, params.load.clone())?;
+        let acc = supply.accumulator().clone();
+
+        let mut b = AssemblyBuilder::new();
+        let m = b.add("motor", motor.clone());
+        let (pump, compensator) = match params.operation {
+            PumpOperation::VariableDisplacement(c) => (
+                b.add("pump", VariablePump::new(params.supply.pump.clone())?),
+                Some(b.add("compensator", PressureCompensator::new(c)?)),
+            ),
+            _ => (b.add("pump", supply.pump().clone()), None),
+        };
+        let blocks = TrackingBlocks {
+            motor: m,
+            pump,
+            accumulator: b.add("accumulator", acc.clone()),
+            relief: b.add("relief", supply.relief().clone()),
+            junction: b.add("junction", FlowJunction),
+            load: b.add("load", load.clone()),
+            meter: b.add(
+                "meter",
+                SupplyMeter {
+                    motor: motor.clone(),
+                },
+            ),
+            compensator,
+        };
+        let TrackingBlocks {
+            accumulator: a,
+            relief,
+            junction: j,
+            load: l,
+            meter,
+            ..
+        } = blocks;
+        b.external(m, "voltage");
+        b.external(l, "resting");
+        b.connect(m, "shaft_speed", pump, "shaft_speed");
+        b.connect(pump, "shaft_torque", m, "load_torque");
+        b.connect(a, "gauge_pressure", pump, "pressure_rise");
+        b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
+        b.connect(a, "gauge_pressure", l, "supply_gauge_pressure");
+        b.connect(pump, "flow", j, "inflow");
+        b.connect(relief, "relief_flow", j, "outflow");
+        b.connect(l, "draw", j, "outflow");
+        b.connect(j, "net_inflow", a, "net_inflow");
+        b.connect(m, "armature_current", meter, "armature_current");
+        b.connect(m, "shaft_speed", meter, "shaft_speed");
+        b.connect(a, "gauge_pressure", meter, "inlet_gauge_pressure");
+        b.connect(l, "draw", meter, "muscle_flow");
+        if let Some(c) = compensator {
+            b.connect(a, "gauge_pressure", c, "gauge_pressure");
+            b.connect(c, "displacement_fraction", pump, "displacement_fraction");
+        }
+        let assembly = b.build()?;
+
+        let gas_index = assembly.state_index(blocks.accumulator, 0);
+        let load_index = assembly.state_index(blocks.load, 0);
+        let p_source = acc.gauge_pressure_pa(acc.params().precharge_gas_volume_m3)?;
+        let path = load.params().path;
+        let peak_pressure_pa = (0..load.ladder().len())
+            .map(|k| analytic::peak_required_pressure_pa(&load, &path, k))
+            .collect::<Result<Vec<f64>, EvalError>>()?;
+        let up = load.params().controller.recruit_up_fraction * p_source;
+        let level = peak_pressure_pa
+            .iter()
+            .position(|&p| p <= up)
+            .unwrap_or(peak_pressure_pa.len() - 1);
+        let force0 = {
+            let mut s = [0.0; 6];
+            s[STATE_LEVEL] = level as f64;
+            load.operate(0.0, &s, p_source, false)?.force_n
+        };
+        let initial_resting = force0 <= load.weight_n();
+        let continuous = !matches!(params.operation, PumpOperation::Intermittent);
+        let initial_motor = if continuous {
+            MotorSwitch::On
+        } else {
+            supply.pressure_switch().initial_state(p_source)
+        };
+        let scenario = TrackingScenario {
+            operation: params.operation,
+            voltage_v: params.voltage_v,
+            switch: supply.pressure_switch().clone(),
+            accumulator: acc.clone(),
+            load,
+            gas_index,
+            load_index,
+            initial_motor,
+            initial_resting,
+            peak_pressure_pa,
+        };
+        let mut start = Coupled::new(&assembly, &scenario).initial_state();
+        start.x[gas_index] = acc.params().precharge_gas_volume_m3;
+        start.x[load_index + STATE_LEVEL] = level as f64;
+        if continuous {
+            let torque = hydraulics::ideal_pump_torque_n_m(
+                params.supply.pump.displacement_m3_per_rev,
+                p_source,
+            );
+            let ss = motor.steady_state(params.voltage_v, torque).map_err(|e| {
+                SimError::Eval(EvalError::NoSolution {
+                    subsystem: "tracking",
+                    quantity: "initial_motor_state",
+                    lower: 0.0,
+                    upper: params.voltage_v,
+                    reason: e.to_string(),
+                })
+            })?;
+            start.x[assembly.state_index(m, 0)] = ss.armature_current_a;
+            start.x[assembly.state_index(m, 1)] = ss.shaft_speed_rad_per_s;
+        }
+        Ok(TrackingModel {
+            assembly,
+            scenario,
+            blocks,
+            motor,
+            supply,
+            params: params.clone(),
+            start,
+        })
+    }
+
+    /// The assembly.
+    pub fn assembly(&self) -> &Assembly {
+        &self.assembly
+    }
+    /// The scenario.
+    pub fn scenario(&self) -> &TrackingScenario {
+        &self.scenario
+    }
+    /// The block ids.
+    pub fn blocks(&self) -> TrackingBlocks {
+        self.blocks
+    }
+    /// The actuator block.
+    pub fn load(&self) -> &TrackedLoad {
+        &self.scenario.load
+    }
+    /// The validated motor.
+    pub fn motor(&self) -> &DcMotor {
+        &self.motor
+    }
+    /// The validated supply components.
+    pub fn supply(&self) -> &Supply {
+        &self.supply
+    }
+    /// The parameters.
+    pub fn params(&self) -> &TrackingParams {
+        &self.params
+    }
+    /// The hybrid system the integrator sees.
+    pub fn coupled(&self) -> Coupled<'_, TrackingScenario> {
+        Coupled::new(&self.assembly, &self.scenario)
+    }
+    /// The start of a run (module docs).
+    pub fn initial_state(&self) -> &InitialState {
+        &self.start
+    }
+    /// Global index of a state of the load block.
+    pub fn load_index(&self, state: usize) -> usize {
+        self.scenario.load_index + state
+    }
+    /// Global indices of armature current and shaft speed.
+    pub fn motor_indices(&self) -> (usize, usize) {
+        (
+            self.assembly.state_index(self.blocks.motor, 0),
+            self.assembly.state_index(self.blocks.motor, 1),
+        )
+    }
+
+    /// BDF with relative tolerance `rtol` and absolute tolerances scaled per state (1 A,
+    /// 500 rad/s, the charge gas volume, 1 mm and 10 mm/s for the load, 1 J for meters and
+    /// the ledger).
+    pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
+        let mut model = vec![rtol; self.assembly.n_states()];
+        let (_, w) = self.motor_indices();
+        model[w] = rtol * 500.0;
+        model[self.scenario.gas_index] =
+            rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
+        model[self.load_index(STATE_POSITION)] = rtol * 1e-3;
+        model[self.load_index(STATE_VELOCITY)] = rtol * 1e-2;
+        let coupled = self.coupled();
+        let mut config = IntegratorConfig::new(rtol, coupled.atol(&model, rtol));
+        config.max_steps = 2_000_000;
+        config
+    }
+
+    /// Integrates from the start to `t_end_s`, sampling at `output_times_s`.
+    ///
+    /// # Errors
+    /// [`SimError::Integration`] if the integrator fails (an accumulator limit is not an
+    /// error, see [`TrackingOutcome`]).
+    pub fn run(
+        &self,
+        t_end_s: f64,
+        output_times_s: &[f64],
+        config: &IntegratorConfig,
+    ) -> Result<TrackingRun, SimError> {
+        let coupled = self.coupled();
+        let trajectory =
+            hybrid_ode::integrate(&coupled, &self.start, t_end_s, output_times_s, config)
+                .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let ledger = self.ledger(&self.start.x, &trajectory.final_x)?;
+        let outcome = match AccumulatorLimit::from_code(trajectory.final_mode[MODE_LIMIT]) {
+            Some(AccumulatorLimit::Empty) => TrackingOutcome::AccumulatorEmpty {
+                t_s: trajectory.final_t_s,
+            },
+            Some(AccumulatorLimit::Full) => TrackingOutcome::AccumulatorFull {
+                t_s: trajectory.final_t_s,
+            },
+            _ => TrackingOutcome::Completed,
+        };
+        Ok(TrackingRun {
+            trajectory,
+            ledger,
+            outcome,
+        })
+    }
+
+    /// The named ledger between two full coupled states.
+    ///
+    /// # Errors
+    /// [`EvalError`] if either state's strain is outside the bundle's domain.
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<TrackingLedger, EvalError> {
+        let blocks = self.coupled().ledger(x_start, x_end);
+        let b = &self.blocks;
+        let entry = |id: BlockId| &blocks[id.0];
+        let delta = |idx: usize| x_end[idx] - x_start[idx];
+        let meter = |k: usize| delta(self.assembly.state_index(b.meter, k));
+        let (i, w) = self.motor_indices();
+        let p = self.motor.params();
+        let half_sq = |idx: usize, c: f64| 0.5 * c * (x_end[idx].powi(2) - x_start[idx].powi(2));
+        let load = self.load();
+        let (pos, vel, lvl) = (
+            self.load_index(STATE_POSITION),
+            self.load_index(STATE_VELOCITY),
+            self.load_index(STATE_LEVEL),
+        );
+        let elastic = load.elastic_energy_j(x_end[pos], x_end[lvl])?
+            - load.elastic_energy_j(x_start[pos], x_start[lvl])?;
+        let mut ledger = TrackingLedger {
+            electrical_input_j: entry(b.motor).input_j,
+            copper_loss_j: meter(0),
+            viscous_loss_j: meter(1),
+            coulomb_loss_j: meter(2),
+            pump_loss_j: entry(b.pump).dissipated_j,
+            relief_loss_j: entry(b.relief).dissipated_j,
+            fill_loss_j: delta(self.load_index(STATE_FILL_LOSS)),
+            vent_loss_j: delta(self.load_index(STATE_VENT_LOSS)),
+            inductor_stored_change_j: half_sq(i, p.armature_inductance_h),
+            rotor_stored_change_j: half_sq(w, p.rotor_inertia_kg_m2),
+            gas_stored_change_j: entry(b.accumulator).stored_change_j,
+            load_kinetic_change_j: half_sq(vel, load.params().mass_kg),
+            load_potential_change_j: load.weight_n() * delta(pos),
+            elastic_stored_change_j: elastic,
+            event_loss_j: blocks.iter().map(|e| e.event_loss_j).sum(),
+            residual_j: 0.0,
+            valve_work_j: meter(3),
+            lift_work_j: delta(self.load_index(STATE_LIFT_WORK)),
+            blocks: Vec::new(),
+        };
+        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
+        ledger.residual_j = ledger.electrical_input_j - explained;
+        ledger.blocks = blocks;
+        Ok(ledger)
+    }
+
+    /// The system's signals at `(t_s, x, mode)` (`x` a full coupled state).
+    ///
+    /// # Errors
+    /// An [`EvalError`] from a block.
+    pub fn point(&self, t_s: f64, x: &[f64], mode: &[i32]) -> Result<TrackingPoint, EvalError> {
+        let n = self.assembly.n_states();
+        let x = &x[..n];
+        let mut ext = [0.0; 2];
+        self.scenario.external_inputs(t_s, mode, &mut ext);
+        let b = &self.blocks;
+        let out = |block: BlockId, k: usize| self.assembly.output(t_s, x, &ext, block, k);
+        let (i, w) = self.motor_indices();
+        let p_acc = out(b.accumulator, 0)?;
+        let s = self.scenario.load_state(x);
+        let op = self
+            .load()
+            .operate(t_s, s, p_acc, mode[MODE_RESTING] == 1)?;
+        let level = s[STATE_LEVEL].round() as usize;
+        let state = &self.load().ladder()[level];
+        let recruited: u32 = self
+            .load()
+            .bundle()
+            .units()
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| state.is_recruited(*k))
+            .map(|(_, u)| u.muscle_count())
+            .sum();
+        Ok(TrackingPoint {
+            t_s,
+            reference_m: self.params.load.path.reference(t_s).0,
+            position_m: s[STATE_POSITION],
+            accumulator_gauge_pressure_pa: p_acc,
+            muscle_gauge_pressure_pa: op.pressure_pa,
+            required_gauge_pressure_pa: op.required_pressure_pa,
+            recruited_muscles: f64::from(recruited),
+            voltage_v: ext[EXT_VOLTAGE],
+            armature_current_a: x[i],
+            shaft_speed_rad_per_s: x[w],
+            pump_flow_m3_per_s: out(b.pump, 0)?,
+            relief_flow_m3_per_s: out(b.relief, 0)?,
+            draw_m3_per_s: out(b.load, 0)?,
+        })
+    }
+}
+
+/// Bundle parameters of a SEMU: one muscle with the cross-section of the `n` muscles of a
+/// bundle's first unit type, `r = √n r0`, the same bladder, braid angle and length (§1.10).
+///
+/// # Errors
+/// [`ParamError::Inconsistent`] for a bundle with no units.
+pub fn semu_params(bundle: &BundleParams) -> Result<BundleParams, ParamError> {
+    let first = bundle.units.first().ok_or(ParamError::Inconsistent {
+        name: "units",
+        value: 0.0,
+        reason: "a bundle needs at least one motor unit".into(),
+    })?;
+    let n: u32 = bundle.units.iter().map(|u| u.muscle_count).sum();
+    let mut unit = first.clone();
+    unit.name = "semu".into();
+    unit.muscle_count = 1;
+    unit.muscle.geometry.initial_braid_radius_m *= f64::from(n).sqrt();
+    Ok(BundleParams {
+        units: vec![unit],
+        lag_model: bundle.lag_model,
+        resistive_force: bundle.resistive_force,
+    })
+}
+
+/// Which actuator lifts the load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Actuator {
+    /// One muscle with the bundle's total cross-section ([`semu_params`]).
+    Semu,
+    /// The AVR bundle, one valve per motor unit.
+    Avr,
+}
+
+/// Which pump configuration supplies it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Configuration {
+    /// [`PumpOperation::Continuous`].
+    Continuous,
+    /// [`PumpOperation::Intermittent`].
+    Intermittent,
+    /// [`PumpOperation::VariableDisplacement`] with the case's compensator.
+    VariableDisplacement,
+}
+
+/// The Chapter IV case of `data/params/ch4_tracking.json`: path, loads, controller, pump
+/// compensator and the measurement settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingCase {
+    /// Supply voltage \[V\].
+    pub voltage_v: f64,
+    /// Gravitational acceleration [m/s²].
+    pub gravity_m_per_s2: f64,
+    /// Normalised loads $m g / F_{bl,SEMU}$ studied [-].
+    pub load_ratios: Vec<f64>,
+    /// The load of the time responses and Figs 43–50 [-].
+    pub nominal_load_ratio: f64,
+    /// The nominal path.
+    pub path: PathParams,
+    /// The controller.
+    pub controller: ControllerParams,
+    /// The pressure compensator of the variable-displacement configuration.
+    pub compensator: PressureCompensatorParams,
+    /// Periodic-steady-state measurement.
+    pub cycles: metrics::CycleSettings,
+    /// Tracking criterion and bandwidth search.
+    pub criterion: metrics::BandwidthCriterion,
+}
+
+impl TrackingCase {
+    /// Reads the `params` of a case file.
+    ///
+    /// # Errors
+    /// [`ParamError::Parse`] for malformed JSON or unknown fields.
+    pub fn from_json(json: &str) -> Result<TrackingCase, ParamError> {
+        sim_core::ParamFile::<TrackingCase>::from_json(json).map(|f| f.params)
+    }
+
+    /// Blocked force of the SEMU of `bundle` at `source_pressure_pa` \[N\].
+    ///
+    /// # Errors
+    /// [`SimError::Param`] for an invalid bundle, [`SimError::Eval`] from the bundle.
+    pub fn semu_blocked_force_n(
+        bundle: &BundleParams,
+        source_pressure_pa: f64,
+    ) -> Result<f64, SimError> {
+        let semu = Bundle::new(semu_params(bundle)?)?;
+        Ok(semu.blocked_force_n(&semu.all_recruited(), source_pressure_pa)?)
+    }
+
+    /// The run parameters of `actuator` and `configuration` at load `load_ratio`, with the
+    /// mass `load_ratio F_bl,SEMU / g` (`F_bl` at the relief set pressure) and the nominal
+    /// path.
+    ///
+    /// # Errors
+    /// As [`TrackingCase::semu_blocked_force_n`].
+    pub fn params(
+        &self,
+        motor: &DcMotorParams,
+        supply: &SupplyParams,
+        bundle: &BundleParams,
+        actuator: Actuator,
+        configuration: Configuration,
+        load_ratio: f64,
+    ) -> Result<TrackingParams, SimError> {
+        let p_source = supply.relief.set_gauge_pressure_pa;
+        let f_bl = Self::semu_blocked_force_n(bundle, p_source)?;
+        Ok(TrackingParams {
+            motor: motor.clone(),
+            supply: supply.clone(),
+            actuator: match actuator {
+                Actuator::Semu => semu_params(bundle)?,
+                Actuator::Avr => bundle.clone(),
+            },
+            load: LoadParams {
+                mass_kg: load_ratio * f_bl / self.gravity_m_per_s2,
+                gravity_m_per_s2: self.gravity_m_per_s2,
+                path: self.path,
+                controller: self.controller,
+            },
+            voltage_v: self.voltage_v,
+            operation: match configuration {
+                Configuration::Continuous => PumpOperation::Continuous,
+                Configuration::Intermittent => PumpOperation::Intermittent,
+                Configuration::VariableDisplacement => {
+                    PumpOperation::VariableDisplacement(self.compensator)
+                }
+            },
+        })
+    }
+}
