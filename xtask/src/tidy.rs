@@ -26,6 +26,7 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     ("recruitment", 1),
     ("coupled-sim", 2),
     ("xtask", 3),
+    ("famsim", 3),
 ];
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.

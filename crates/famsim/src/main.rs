@@ -1,0 +1,119 @@
+//! `famsim`: run the dissertation's systems, or your own, from scenario files, without writing
+//! Rust.
+//!
+//! ```text
+//! famsim run SCENARIO [--out DIR]                 one scenario: trajectory CSV, summary, plots
+//! famsim muscle PARAMS [--pressure-kpa P,...]     a muscle's blocked force, free strain, threshold
+//! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
+//! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
+//! famsim kinds                                    the scenario kinds
+//! ```
+//!
+//! Examples are in `data/scenarios/`. Every command calls only the library crates' public
+//! APIs. Bad input (missing file, malformed TOML or JSON, unknown field, value out of range,
+//! a sweep over a path that does not exist) prints one message naming the file and the field,
+//! exits with status 2, and writes nothing; outputs are written only when a command succeeds
+//! (module `output`).
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
+mod error;
+mod input;
+mod kinds;
+mod muscle;
+mod output;
+mod plot;
+mod run;
+mod scenario;
+mod sweep;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::error::CliError;
+
+/// famsim: fluidic artificial muscles, their electrohydraulic supply and the robots they drive.
+#[derive(Debug, Parser)]
+#[command(name = "famsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one scenario file (TOML or JSON) and write trajectory.csv, summary.json,
+    /// summary.txt and traces.svg.
+    Run {
+        /// The scenario file, e.g. data/scenarios/supply_continuous.toml.
+        scenario: PathBuf,
+        /// Output directory [default: famsim-out/<scenario stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// A muscle's blocked force, free strain and threshold pressure, and its force-strain
+    /// curves (muscle.json, force_strain.csv, force_strain.svg).
+    Muscle {
+        /// A muscle parameter file, e.g. data/params/table3_fam.json.
+        params: PathBuf,
+        /// Gauge pressures [kPa], comma-separated [default: 200,400,600].
+        #[arg(long = "pressure-kpa", value_delimiter = ',')]
+        pressure_kpa: Vec<f64>,
+        /// Output directory [default: famsim-out/<params stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run a grid over scenario parameters named by their path, in parallel.
+    Sweep {
+        /// The sweep spec, e.g. data/scenarios/sweep_supply_displacement.toml.
+        spec: PathBuf,
+        /// Run only the K-th of N slices of the grid (1-based), e.g. --shard 2/8.
+        #[arg(long)]
+        shard: Option<sweep::Shard>,
+        /// Output directory [default: famsim-out/<spec stem>[-shard-K-of-N]].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Join the shard directories of one sweep into the table an unsharded run writes.
+    Merge {
+        /// Output directory of the merged sweep.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard output directories, in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
+    /// List the scenario kinds.
+    Kinds,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<(), CliError> {
+    match command {
+        Command::Run { scenario, out } => run::main(&scenario, out.as_deref()),
+        Command::Muscle {
+            params,
+            pressure_kpa,
+            out,
+        } => muscle::main(&params, &pressure_kpa, out.as_deref()),
+        Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
+        Command::Merge { out, shards } => sweep::merge(&shards, &out),
+        Command::Kinds => {
+            for kind in scenario::KINDS {
+                println!("{:16} {}", kind.name, kind.about);
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! `famsim run SCENARIO [--out DIR]`: one scenario, its trajectory, summary and plots.
+//!
+//! Writes into DIR (default `famsim-out/<scenario stem>`):
+//!
+//! - `trajectory.csv`: every sample, columns `name[unit]`, time first;
+//! - `summary.json`: kind, outcome, metrics `{name: {unit, value}}`, ledger `{term: J}`;
+//! - `summary.txt`: the same for people;
+//! - `traces.svg`: the main traces against time, one panel each.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::CliError;
+use crate::output::{self, Outputs};
+use crate::plot;
+use crate::scenario::{RunOutput, Scenario};
+
+/// The file that marks a `famsim run` output directory.
+pub(crate) const MARKER: &str = "summary.json";
+
+/// A metric in `summary.json`.
+#[derive(Debug, Serialize)]
+struct Metric<'a> {
+    unit: &'a str,
+    value: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    scenario: String,
+    kind: &'a str,
+    outcome: &'a str,
+    metrics: BTreeMap<&'a str, Metric<'a>>,
+    ledger_j: BTreeMap<&'a str, f64>,
+    n_samples: usize,
+}
+
+/// Runs `scenario_file` and writes its outputs into `out` (or the default directory).
+///
+/// # Errors
+/// As [`Scenario::load`] and [`Scenario::run`], or [`CliError::Io`] when writing.
+pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliError> {
+    let scenario = Scenario::load(scenario_file)?;
+    let (kind, _, _) = scenario.split()?;
+    let result = scenario.run()?;
+    let out = out.map_or_else(|| output::default_out(scenario_file), Path::to_path_buf);
+    let name = scenario_file
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut outputs = Outputs::default();
+    outputs.add("trajectory.csv", output::csv(&result.columns, &result.rows));
+    let summary = Summary {
+        scenario: name.clone(),
+        kind: kind.name,
+        outcome: &result.outcome,
+        metrics: result
+            .metrics
+            .iter()
+            .map(|(n, u, v)| (n.as_str(), Metric { unit: u, value: *v }))
+            .collect(),
+        ledger_j: result
+            .ledger
+            .iter()
+            .map(|(n, v)| (n.as_str(), *v))
+            .collect(),
+        n_samples: result.rows.len(),
+    };
+    outputs.add(MARKER, output::json(&summary));
+    let text = report(&name, kind.name, &result);
+    outputs.add("summary.txt", text.clone());
+    let svg = plot::traces(
+        &format!("{name} ({})", kind.name),
+        &result.columns,
+        0,
+        &result.main_traces,
+        &result.rows,
+    )
+    .map_err(|e| CliError::run(scenario_file, format!("plot: {e}")))?;
+    outputs.add("traces.svg", svg);
+    outputs.commit(&out, MARKER)?;
+    print!("{text}");
+    println!("written to {}", out.display());
+    Ok(())
+}
+
+/// The text summary: outcome, metrics, ledger.
+fn report(name: &str, kind: &str, result: &RunOutput) -> String {
+    let mut s = format!("{name}: {kind}, {}\n", result.outcome);
+    for (metric, unit, value) in &result.metrics {
+        let _ = writeln!(s, "  {metric} = {value:.6e} {unit}");
+    }
+    s.push_str("energy ledger [J]:\n");
+    for (term, value) in &result.ledger {
+        let _ = writeln!(s, "  {term} = {value:.6e}");
+    }
+    s
+}

@@ -1,0 +1,489 @@
+//! `famsim sweep SPEC [--shard K/N] [--out DIR]` and `famsim merge --out DIR SHARD...`.
+//!
+//! A sweep spec (TOML or JSON) names a scenario file and a grid of parameters by their path
+//! in it:
+//!
+//! ```toml
+//! scenario = "supply_continuous.toml"           # relative to the spec
+//! [[grid]]
+//! path = "supply.pump.displacement_m3_per_rev"  # any number in the scenario file
+//! values = [1.5e-8, 2.3e-8, 3.0e-8]
+//! [[grid]]
+//! path = "voltage_v"
+//! start = 6.0                                   # or evenly spaced: start, end, n
+//! end = 10.0
+//! n = 3
+//! ```
+//!
+//! The grid is the Cartesian product, first axis slowest; point `i` is row `i`. Points run
+//! in parallel (rayon) and the rows come back in point order, so the table is the same on any
+//! number of threads. `--shard K/N` runs only the K-th of N contiguous slices of the points
+//! (a Slurm array task `K = $SLURM_ARRAY_TASK_ID`, or GNU parallel); `famsim merge` joins the
+//! shards' directories into the table an unsharded run writes, byte for byte, after checking
+//! that they come from the same spec and scenario (a digest of both), cover every point once,
+//! and agree on the columns.
+//!
+//! Output directory (default `famsim-out/<spec stem>`, or `<spec stem>-shard-K-of-N`):
+//! `sweep.csv` (`point[-]`, one column per grid path, then each metric of the kind as
+//! `name[unit]`) and `sweep.json` (spec, scenario, digest, axes, columns, points, shard).
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::CliError;
+use crate::input;
+use crate::output::{self, Column, Outputs};
+use crate::scenario::Scenario;
+
+/// The file that marks a sweep output directory (and holds its metadata).
+pub(crate) const MARKER: &str = "sweep.json";
+/// The table of a sweep output directory.
+const TABLE: &str = "sweep.csv";
+/// Most points one axis may have.
+const MAX_AXIS_POINTS: usize = 10_000;
+/// Most points a grid may have.
+const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// A sweep spec file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    /// Scenario file, relative to the spec.
+    scenario: String,
+    /// The axes of the grid.
+    grid: Vec<AxisSpec>,
+}
+
+/// One axis as written: explicit `values`, or `start`, `end`, `n`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisSpec {
+    path: String,
+    values: Option<Vec<f64>>,
+    start: Option<f64>,
+    end: Option<f64>,
+    n: Option<usize>,
+}
+
+/// One axis: a path in the scenario and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Axis {
+    path: String,
+    values: Vec<f64>,
+}
+
+/// `--shard K/N`: the K-th (1-based) of N slices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct Shard {
+    /// 1-based slice number.
+    pub(crate) k: usize,
+    /// Number of slices.
+    pub(crate) n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let parsed = s
+            .split_once('/')
+            .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)));
+        match parsed {
+            Some((k, n)) if n >= 1 && (1..=n).contains(&k) => Ok(Shard { k, n }),
+            _ => Err(format!("`{s}` is not K/N with 1 <= K <= N (e.g. 3/8)")),
+        }
+    }
+}
+
+/// `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Meta {
+    spec: String,
+    scenario: String,
+    /// FNV-1a 64 of the scenario tree and the axes: shards of one sweep share it.
+    digest: String,
+    axes: Vec<Axis>,
+    columns: Vec<String>,
+    n_points: usize,
+    /// The points in this table, `[first, end)`.
+    points: [usize; 2],
+    /// The slice, for a shard; `null` for a whole sweep.
+    shard: Option<Shard>,
+}
+
+/// Parses the spec, checks every path against the scenario, and returns the scenario, the
+/// axes and the digest.
+fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
+    let spec: SpecFile = input::parse(input::read_tree(spec_file)?, spec_file, "")?;
+    let scenario_file = spec_file
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&spec.scenario);
+    if !scenario_file.is_file() {
+        return Err(CliError::input(
+            spec_file,
+            format!(
+                "field `scenario` = \"{}\": no such file {}",
+                spec.scenario,
+                scenario_file.display()
+            ),
+        ));
+    }
+    let scenario = Scenario::load(&scenario_file)?;
+    if spec.grid.is_empty() {
+        return Err(CliError::input(
+            spec_file,
+            "field `grid`: at least one axis is needed",
+        ));
+    }
+    let mut axes = Vec::with_capacity(spec.grid.len());
+    let mut total: usize = 1;
+    for (i, a) in spec.grid.into_iter().enumerate() {
+        let field = format!("grid[{i}]");
+        let bad = |what: String| CliError::input(spec_file, format!("field `{field}`: {what}"));
+        let values = match (a.values, a.start, a.end, a.n) {
+            (Some(values), None, None, None) => values,
+            (None, Some(start), Some(end), Some(n)) if (1..=MAX_AXIS_POINTS).contains(&n) => {
+                if n == 1 {
+                    vec![start]
+                } else {
+                    (0..n)
+                        .map(|k| start + (end - start) * k as f64 / (n - 1) as f64)
+                        .collect()
+                }
+            }
+            (None, Some(_), Some(_), Some(n)) => {
+                return Err(bad(format!(
+                    "n = {n} is outside the allowed range [1, {MAX_AXIS_POINTS}]"
+                )));
+            }
+            _ => {
+                return Err(bad(
+                    "give either `values = [...]` or all of `start`, `end`, `n`".to_owned(),
+                ));
+            }
+        };
+        if values.is_empty() || values.len() > MAX_AXIS_POINTS {
+            return Err(bad(format!(
+                "{} values; allowed 1 to {MAX_AXIS_POINTS}",
+                values.len()
+            )));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(bad(format!("value {v} is not a finite number")));
+        }
+        if a.path == "kind" || a.path.is_empty() {
+            return Err(bad(format!("path `{}` cannot be swept", a.path)));
+        }
+        if let Err(why) = input::number_at(&scenario.tree, &a.path) {
+            return Err(CliError::input(
+                spec_file,
+                format!(
+                    "field `{field}.path` = \"{}\": scenario {} has no such number: {why}",
+                    a.path,
+                    scenario.file.display()
+                ),
+            ));
+        }
+        total = total.saturating_mul(values.len());
+        axes.push(Axis {
+            path: a.path,
+            values,
+        });
+    }
+    if total > MAX_GRID_POINTS {
+        return Err(CliError::input(
+            spec_file,
+            format!("field `grid`: {total} points, more than the allowed {MAX_GRID_POINTS}"),
+        ));
+    }
+    let digest = fnv1a(
+        serde_json::json!({ "scenario": scenario.tree, "axes": axes })
+            .to_string()
+            .as_bytes(),
+    );
+    Ok((scenario, axes, digest))
+}
+
+/// FNV-1a 64 as 16 hex digits (stable across runs and platforms; not cryptographic).
+fn fnv1a(bytes: &[u8]) -> String {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{hash:016x}")
+}
+
+/// The values of point `index` (first axis slowest).
+fn point(axes: &[Axis], mut index: usize) -> Vec<f64> {
+    let mut values = vec![0.0; axes.len()];
+    for (slot, axis) in values.iter_mut().zip(axes).rev() {
+        *slot = axis.values[index % axis.values.len()];
+        index /= axis.values.len();
+    }
+    values
+}
+
+/// `[first, end)` of slice `shard` of `n_points`.
+fn slice(n_points: usize, shard: Option<Shard>) -> [usize; 2] {
+    match shard {
+        None => [0, n_points],
+        Some(Shard { k, n }) => [(k - 1) * n_points / n, k * n_points / n],
+    }
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Runs the sweep (or one shard) and writes its table.
+///
+/// # Errors
+/// [`CliError::Input`] for a bad spec, path, scenario or a grid point with an invalid
+/// parameter (naming the point); [`CliError::Run`] if a point's run fails.
+pub(crate) fn main(
+    spec_file: &Path,
+    shard: Option<Shard>,
+    out: Option<&Path>,
+) -> Result<(), CliError> {
+    let (scenario, axes, digest) = load(spec_file)?;
+    let n_points: usize = axes.iter().map(|a| a.values.len()).product();
+    let points = slice(n_points, shard);
+    let indices: Vec<usize> = (points[0]..points[1]).collect();
+    let results: Vec<Result<PointResult, CliError>> = indices
+        .par_iter()
+        .map(|&i| run_point(&scenario, &axes, i))
+        .collect();
+    let results: Vec<PointResult> = results.into_iter().collect::<Result<_, _>>()?;
+    // An empty shard (more shards than points) still names the kind's metrics: from point 0.
+    let metrics = match results.first() {
+        Some((_, metrics)) => metrics.clone(),
+        None => run_point(&scenario, &axes, 0)?.1,
+    };
+    let metric_columns = metrics
+        .iter()
+        .map(|(n, u, _)| Column::new(n.as_str(), u.as_str()));
+    let mut columns = vec![Column::new("point", "-")];
+    columns.extend(axes.iter().map(|a| Column::new(a.path.as_str(), "")));
+    columns.extend(metric_columns);
+    let rows: Vec<Vec<f64>> = indices
+        .iter()
+        .zip(&results)
+        .map(|(&i, (values, metrics))| {
+            let mut row = vec![i as f64];
+            row.extend(values);
+            row.extend(metrics.iter().map(|m| m.2));
+            row
+        })
+        .collect();
+    let meta = Meta {
+        spec: file_name(spec_file),
+        scenario: file_name(&scenario.file),
+        digest,
+        axes,
+        columns: columns.iter().map(Column::header).collect(),
+        n_points,
+        points,
+        shard,
+    };
+    let default_out = || {
+        let base = output::default_out(spec_file);
+        match shard {
+            Some(Shard { k, n }) => {
+                let name = format!("{}-shard-{k}-of-{n}", file_name(&base));
+                base.with_file_name(name)
+            }
+            None => base,
+        }
+    };
+    let out = out.map_or_else(default_out, Path::to_path_buf);
+    let mut outputs = Outputs::default();
+    outputs.add(TABLE, output::csv(&columns, &rows));
+    outputs.add(MARKER, output::json(&meta));
+    outputs.commit(&out, MARKER)?;
+    println!(
+        "{}: points {}..{} of {n_points} written to {}",
+        file_name(spec_file),
+        points[0],
+        points[1],
+        out.display()
+    );
+    Ok(())
+}
+
+/// A point's parameter values and the metrics of its run.
+type PointResult = (Vec<f64>, Vec<(String, String, f64)>);
+
+/// Runs grid point `index`; errors name the point and its values.
+fn run_point(scenario: &Scenario, axes: &[Axis], index: usize) -> Result<PointResult, CliError> {
+    let values = point(axes, index);
+    let mut tree = scenario.tree.clone();
+    for (axis, &v) in axes.iter().zip(&values) {
+        input::set_number(&mut tree, &axis.path, v);
+    }
+    let at = Scenario {
+        file: scenario.file.clone(),
+        tree,
+    };
+    match at.run() {
+        Ok(output) => Ok((values, output.metrics)),
+        Err(e) => Err(at_point(e, index, axes, &values)),
+    }
+}
+
+/// Prefixes a point's error with its index and parameter values.
+fn at_point(e: CliError, index: usize, axes: &[Axis], values: &[f64]) -> CliError {
+    let at: Vec<String> = axes
+        .iter()
+        .zip(values)
+        .map(|(a, v)| format!("{} = {v:e}", a.path))
+        .collect();
+    let prefix = format!("sweep point {index} ({})", at.join(", "));
+    match e {
+        CliError::Input { file, message } => CliError::Input {
+            file,
+            message: format!("{prefix}: {message}"),
+        },
+        CliError::Run { file, message } => CliError::Run {
+            file,
+            message: format!("{prefix}: {message}"),
+        },
+        other => other,
+    }
+}
+
+/// Joins shard directories into one sweep table in `out`.
+///
+/// # Errors
+/// [`CliError::Input`] naming the shard that is missing, repeated, from another sweep, or
+/// whose table does not match its metadata.
+pub(crate) fn merge(shards: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    let mut parts: Vec<(Meta, Vec<String>, String, PathBuf)> = Vec::new();
+    for dir in shards {
+        let meta_path = dir.join(MARKER);
+        let meta: Meta = input::parse(input::read_tree(&meta_path)?, &meta_path, "")?;
+        let table_path = dir.join(TABLE);
+        let text = std::fs::read_to_string(&table_path)
+            .map_err(|e| CliError::input(&table_path, format!("cannot read the file: {e}")))?;
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or_default().to_owned();
+        let body: Vec<String> = lines.map(str::to_owned).collect();
+        if header != meta.columns.join(",") || body.len() != meta.points[1] - meta.points[0] {
+            return Err(CliError::input(
+                &table_path,
+                "does not match sweep.json (header or number of rows); was it edited?",
+            ));
+        }
+        for (row, i) in body.iter().zip(meta.points[0]..meta.points[1]) {
+            let first = row.split(',').next().and_then(|c| c.parse::<f64>().ok());
+            if first != Some(i as f64) {
+                return Err(CliError::input(
+                    &table_path,
+                    format!("row for point {i} is out of order or missing"),
+                ));
+            }
+        }
+        parts.push((meta, body, header, dir.clone()));
+    }
+    let Some((first, _, header, _)) = parts.first() else {
+        return Err(CliError::input(
+            out,
+            "famsim merge needs at least one shard directory",
+        ));
+    };
+    let (first, header) = (first.clone(), header.clone());
+    for (meta, _, _, dir) in &parts {
+        let same = meta.digest == first.digest
+            && meta.columns == first.columns
+            && meta.n_points == first.n_points
+            && meta.shard.map(|s| s.n) == first.shard.map(|s| s.n);
+        if !same || meta.shard.is_none() {
+            return Err(CliError::input(
+                &dir.join(MARKER),
+                format!(
+                    "not a shard of the same sweep as {} (digest, columns, points and N must agree)",
+                    parts[0].3.display()
+                ),
+            ));
+        }
+    }
+    parts.sort_by_key(|(meta, _, _, _)| meta.points[0]);
+    let n = first.shard.map_or(1, |s| s.n);
+    for k in 1..=n {
+        let count = parts
+            .iter()
+            .filter(|(m, _, _, _)| m.shard.map(|s| s.k) == Some(k))
+            .count();
+        if count != 1 {
+            return Err(CliError::input(
+                out,
+                format!("shard {k}/{n} is given {count} times; every shard exactly once"),
+            ));
+        }
+    }
+    let mut text = header;
+    text.push('\n');
+    for (_, body, _, _) in &parts {
+        for line in body {
+            text.push_str(line);
+            text.push('\n');
+        }
+    }
+    let meta = Meta {
+        points: [0, first.n_points],
+        shard: None,
+        ..first
+    };
+    let mut outputs = Outputs::default();
+    outputs.add(TABLE, text);
+    outputs.add(MARKER, output::json(&meta));
+    outputs.commit(out, MARKER)?;
+    println!(
+        "{n} shard(s), {} points merged into {}",
+        meta.n_points,
+        out.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_points_run_first_axis_slowest_and_shards_tile_the_points() {
+        let axes = [
+            Axis {
+                path: "a".into(),
+                values: vec![1.0, 2.0],
+            },
+            Axis {
+                path: "b".into(),
+                values: vec![10.0, 20.0, 30.0],
+            },
+        ];
+        assert_eq!(point(&axes, 0), [1.0, 10.0]);
+        assert_eq!(point(&axes, 2), [1.0, 30.0]);
+        assert_eq!(point(&axes, 3), [2.0, 10.0]);
+        for n in 1..9 {
+            let mut covered = Vec::new();
+            for k in 1..=n {
+                let [a, b] = slice(6, Some(Shard { k, n }));
+                covered.extend(a..b);
+            }
+            assert_eq!(covered, (0..6).collect::<Vec<_>>(), "n = {n}");
+        }
+        assert_eq!("2/3".parse::<Shard>(), Ok(Shard { k: 2, n: 3 }));
+        assert!("0/3".parse::<Shard>().is_err());
+        assert!("4/3".parse::<Shard>().is_err());
+        assert!("x".parse::<Shard>().is_err());
+        // FNV-1a 64 of "a" (published test vector).
+        assert_eq!(fnv1a(b"a"), "af63dc4c8601ec8c");
+    }
+}
