@@ -28,8 +28,16 @@ fn read_tree_nested(path: &Path, depth: usize) -> Result<Value, CliError> {
         .map_err(|e| CliError::input(path, format!("cannot read the file: {e}")))?;
     let mut tree = match path.extension().and_then(|e| e.to_str()) {
         Some("toml") => {
-            let value: toml::Value = toml::from_str(&text)
-                .map_err(|e| CliError::input(path, format!("malformed TOML: {e}")))?;
+            let value: toml::Value = toml::from_str(&text).map_err(|e| {
+                let at = e.span().map_or_else(String::new, |span| {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                    format!(" at line {line}, column {column}")
+                });
+                let message = e.message().trim().replace('\n', "; ");
+                CliError::input(path, format!("malformed TOML{at}: {message}"))
+            })?;
             serde_json::to_value(value)
                 .map_err(|e| CliError::input(path, format!("unsupported TOML value: {e}")))?
         }

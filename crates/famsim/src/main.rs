@@ -58,7 +58,11 @@ enum Command {
         /// A muscle parameter file, e.g. data/params/table3_fam.json.
         params: PathBuf,
         /// Gauge pressures [kPa], comma-separated [default: 200,400,600].
-        #[arg(long = "pressure-kpa", value_delimiter = ',')]
+        #[arg(
+            long = "pressure-kpa",
+            value_delimiter = ',',
+            allow_negative_numbers = true
+        )]
         pressure_kpa: Vec<f64>,
         /// Output directory [default: famsim-out/<params stem>].
         #[arg(long)]
