@@ -1,7 +1,8 @@
 //! Criterion benchmarks of whole scenario runs, backend by backend on the same coupled system:
 //! diffsol BDF, diffsol ESDIRK34 and (with `--features cvode`) CVODE's BDF, for the supply
-//! start-up and intermittent runs, one climbing step, the ten-step climb and a sweep point
-//! (the ten-step climb of a heavier robot), each at the tolerance its figure uses. Solver
+//! start-up and intermittent runs, one climbing step, the ten-step climb, a sweep point (the
+//! ten-step climb of a heavier robot) and one Ch. IV cycle at periodic steady state (the AVR
+//! bundle), each at the tolerance its figure uses. Solver
 //! statistics (steps, rhs and Jacobian evaluations, LU factorisations) are printed once per
 //! case and backend beside the times; timings are recorded by hand, never asserted.
 #![allow(clippy::unwrap_used, missing_docs)]

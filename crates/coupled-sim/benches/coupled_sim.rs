@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the coupled models' evaluations: the right-hand side and Jacobian of
 //! each scenario's coupled system (model states plus energy ledger) at a representative state
 //! (the supply charged and running at the end of fig05's start-up; the robot in the middle of
-//! its first step), and, for the supply, the assembly alone. Whole runs, backend against
+//! its first step; the Ch. IV AVR load in the middle of a cycle at periodic steady state), and,
+//! for the supply, the assembly alone. Whole runs, backend against
 //! backend, are in `benches/backends.rs`. Timings are recorded by hand, never asserted.
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -15,11 +16,15 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hybrid_ode::Jacobian;
 
 /// Where each case's evaluations are benchmarked \[s\]: the end of the supply start-up (motor
-/// at speed, relief regulating), the middle of the robot's first step (it ends near 3 s).
+/// at speed, relief regulating), the middle of the robot's first step (it ends near 3 s), the
+/// middle of the Ch. IV cycle (the load near the top of its path).
 fn bench_point(case: &Case) -> f64 {
     match case.model {
         Model::Supply { t_end_s, .. } => t_end_s,
         Model::Robot { .. } => 1.0,
+        Model::Tracking {
+            ref start, t_end_s, ..
+        } => 0.5 * (start.t_s + t_end_s),
     }
 }
 
@@ -84,6 +89,7 @@ fn bench_evaluations(c: &mut Criterion) {
     bench_coupled(c, &supply);
     bench_supply_assembly(c, &supply);
     bench_coupled(c, &common::robot_climb(1));
+    bench_coupled(c, &common::tracking_cycle());
 }
 
 criterion_group!(benches, bench_evaluations);

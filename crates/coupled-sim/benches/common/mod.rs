@@ -14,10 +14,14 @@ use coupled_sim::robot::{RobotModel, RobotParams};
 use coupled_sim::supply::{
     DemandProfile, DemandStep, Operation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
 };
+use coupled_sim::tracking::{Actuator, Configuration, TrackingCase, TrackingModel};
+use dc_motor::DcMotorParams;
 use hybrid_ode::{
-    Diffsol, HybridSystem, IntegrationError, Integrator, IntegratorConfig, Method, Stats,
-    Trajectory,
+    Diffsol, HybridSystem, InitialState, IntegrationError, Integrator, IntegratorConfig, Method,
+    Stats, Trajectory,
 };
+use hydraulics::SupplyParams;
+use recruitment::BundleParams;
 
 macro_rules! param_file {
     ($name:literal) => {
@@ -34,6 +38,9 @@ const SUPPLY_JSON: &str = param_file!("table3_supply.json");
 const FAM_JSON: &str = param_file!("table3_fam.json");
 const LEG_JSON: &str = param_file!("hoeken_leg.json");
 const ROBOT_JSON: &str = param_file!("climbing_robot.json");
+const CH4_SUPPLY_JSON: &str = param_file!("ch4_supply.json");
+const CH4_BUNDLE_JSON: &str = param_file!("ch4_avr_bundle.json");
+const CH4_CASE_JSON: &str = param_file!("ch4_tracking.json");
 
 /// The supply start-up of fig05: continuous operation at 8 V from the charge point, to 0.5 s.
 pub(crate) const STARTUP_END_S: f64 = 0.5;
@@ -57,6 +64,12 @@ pub(crate) enum Model {
         model: RobotModel,
         max_duration_s: f64,
     },
+    /// A Ch. IV tracking run from `start` (a state at periodic steady state) to `t_end_s`.
+    Tracking {
+        model: TrackingModel,
+        start: InitialState,
+        t_end_s: f64,
+    },
 }
 
 /// One benchmark case.
@@ -74,6 +87,7 @@ impl Case {
         match &self.model {
             Model::Supply { model, .. } => model.default_config(rtol),
             Model::Robot { model, .. } => model.default_config(rtol),
+            Model::Tracking { model, .. } => model.default_config(rtol),
         }
     }
 
@@ -88,6 +102,7 @@ impl Case {
         match &self.model {
             Model::Supply { model, .. } => body(&model.coupled()),
             Model::Robot { model, .. } => body(&model.coupled()),
+            Model::Tracking { model, .. } => body(&model.coupled()),
         }
     }
 
@@ -113,6 +128,11 @@ impl Case {
                 &[t_s],
                 &config,
             ),
+            Model::Tracking {
+                model,
+                start,
+                t_end_s,
+            } => Diffsol.integrate(&model.coupled(), start, *t_end_s, &[t_s], &config),
         }
         .unwrap();
         let sample = run.samples.into_iter().next().unwrap();
@@ -138,6 +158,11 @@ impl Case {
                 let start = model.initial_state().unwrap();
                 backend.integrate(&coupled, &start, *max_duration_s, &[], config)
             }
+            Model::Tracking {
+                model,
+                start,
+                t_end_s,
+            } => backend.integrate(&model.coupled(), start, *t_end_s, &[], config),
         }
     }
 }
@@ -220,6 +245,56 @@ pub(crate) fn robot_sweep_point() -> Case {
     }
 }
 
+/// One Ch. IV cycle at periodic steady state: the 1+2+4 AVR bundle at the nominal load and
+/// frequency with the continuously running pump, started from its state after the case file's
+/// settling cycles (integrated once, with diffsol BDF at the case's tolerance) and run for one
+/// period, at the tolerance of the Ch. IV figures.
+pub(crate) fn tracking_cycle() -> Case {
+    let case = TrackingCase::from_json(CH4_CASE_JSON).unwrap();
+    let motor = DcMotorParams::from_json(MOTOR_JSON).unwrap();
+    let supply = SupplyParams::from_json(CH4_SUPPLY_JSON).unwrap();
+    let bundle = sim_core::ParamFile::<BundleParams>::from_json(CH4_BUNDLE_JSON)
+        .unwrap()
+        .params;
+    let params = case
+        .params(
+            &motor,
+            &supply,
+            &bundle,
+            Actuator::Avr,
+            Configuration::Continuous,
+            case.nominal_load_ratio,
+        )
+        .unwrap();
+    let model = TrackingModel::new(&params).unwrap();
+    let rtol = case.cycles.rtol;
+    let period_s = params.load.path.period_s();
+    let settled_s = period_s * case.cycles.settle_cycles as f64;
+    let settle = Diffsol
+        .integrate(
+            &model.coupled(),
+            model.initial_state(),
+            settled_s,
+            &[],
+            &model.default_config(rtol),
+        )
+        .unwrap();
+    let start = InitialState {
+        t_s: settle.final_t_s,
+        x: settle.final_x,
+        mode: settle.final_mode,
+    };
+    Case {
+        name: "ch4_cycle_avr",
+        rtol,
+        model: Model::Tracking {
+            model,
+            start,
+            t_end_s: settled_s + period_s,
+        },
+    }
+}
+
 /// Every case, cheapest first.
 pub(crate) fn all_cases() -> Vec<Case> {
     vec![
@@ -228,6 +303,7 @@ pub(crate) fn all_cases() -> Vec<Case> {
         robot_climb(1),
         robot_climb(10),
         robot_sweep_point(),
+        tracking_cycle(),
     ]
 }
 
