@@ -14,6 +14,7 @@
 //! Argument parsing is std-only on purpose: every xtask build pays for its dependencies.
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+mod bench_report;
 mod calibrate;
 mod climb;
 mod error;
@@ -36,6 +37,10 @@ cargo xtask calibrate
     Fit the leg's crank length and the braid-friction scale of the climbing robot to the
     5 kg zero-efficiency angle (36.2 deg) and the 1 kg peak-efficiency angle (32.6 deg), and
     write them into data/params/ (hoeken_leg.json, table3_fam.json) and data/calibration.json.
+cargo xtask bench-report [--quick] [--no-figures] [--case NAME]...
+    Compare diffsol with CVODE at matched accuracy (work-precision, in one process; builds the
+    coupled-sim harness with --features cvode, which needs cmake and libclang) and time a full
+    `cargo xtask figures --check`; writes data/bench/bench_report.{md,json}.
 cargo xtask tidy
     Check the crate layering table and the `//!` first line of every .rs file.";
 
@@ -62,6 +67,9 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
                 return Err(XtaskError::Usage(format!("unexpected argument `{extra}`")));
             }
             calibrate::main()
+        }
+        Some((cmd, rest)) if cmd == "bench-report" => {
+            bench_report::main(&root, &bench_report::Cli::parse(rest)?)
         }
         Some((cmd, rest)) if cmd == "tidy" => {
             if let Some(extra) = rest.first() {
