@@ -13,9 +13,8 @@
 //!   source named after the input;
 //! - `scenario`: discrete logic of the scenario over the assembly (the pressure switch of
 //!   intermittent pumping reads the accumulator pressure and sets the motor voltage);
-//! - `catalogue`: a part named in the reconstruction's figure catalogue (§4) that no
-//!   assembled model has yet (the Ch. IV valve, muscle and mass until `coupled_sim::tracking`
-//!   lands); each such figure says so in its notes.
+//! - `internal`: the parts inside one block, read from that block's parameters (the valves
+//!   and motor units inside the Ch. IV tracked-load block, one valve per unit).
 
 use std::collections::BTreeSet;
 use std::f64::consts::PI;
@@ -23,9 +22,9 @@ use std::path::Path;
 
 use coupled_sim::Assembly;
 use coupled_sim::robot::{RobotModel, RobotParams, RobotSetup};
-use coupled_sim::supply::{
-    DemandProfile, Operation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
-};
+use coupled_sim::tracking::{Actuator, Configuration, TrackingCase, TrackingModel};
+use dc_motor::DcMotorParams;
+use hydraulics::SupplyParams;
 use linkage_kinematics::{HoekenLeg, HoekenParams, LegPose};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -42,7 +41,7 @@ enum Origin {
     Model,
     External,
     Scenario,
-    Catalogue,
+    Internal,
 }
 
 impl Origin {
@@ -51,7 +50,7 @@ impl Origin {
             Origin::Model => "model",
             Origin::External => "external",
             Origin::Scenario => "scenario",
-            Origin::Catalogue => "catalogue",
+            Origin::Internal => "internal",
         }
     }
 
@@ -60,7 +59,7 @@ impl Origin {
             Origin::Model => RGBColor(214, 232, 250),
             Origin::External => RGBColor(225, 225, 225),
             Origin::Scenario => RGBColor(222, 245, 214),
-            Origin::Catalogue => RGBColor(252, 226, 196),
+            Origin::Internal => RGBColor(252, 226, 196),
         }
     }
 }
@@ -150,7 +149,7 @@ impl Diagram {
         });
     }
 
-    /// Removes the external source feeding `block.input` (a catalogue part drives it instead).
+    /// Removes the external source feeding `block.input` (scenario logic drives it instead).
     fn drop_external(&mut self, block: &str, input: &str) {
         let sources: Vec<String> = self
             .edges
@@ -286,7 +285,7 @@ fn draw_panel(
     ))
     .map_err(err)?;
     let legend = "blue: assembled model block; grey: external input; green: scenario logic; \
-                  orange: figure catalogue only (no model yet)";
+                  orange: inside a block, from its parameters";
     area.draw(&Text::new(legend, (12, 32), ("sans-serif", 11).into_font()))
         .map_err(err)?;
     let boxes = layout(panel, w, h);
@@ -326,7 +325,7 @@ fn draw_panel(
         let start = offset(box_exit(ca, ha, d));
         let end = offset(box_exit(cb, hb, (-d.0, -d.1)));
         let colour = match origin {
-            Origin::Catalogue => RGBColor(200, 110, 20),
+            Origin::Internal => RGBColor(200, 110, 20),
             Origin::Scenario => RGBColor(40, 140, 40),
             _ => RGBColor(40, 40, 40),
         };
@@ -372,20 +371,6 @@ fn draw_panel(
             .map_err(err)?;
     }
     Ok(())
-}
-
-/// The assembled supply of Table 3 (motor and supply files, 8 V, no demand) with `operation`;
-/// the two files are recorded as inputs `motor` and `supply`.
-fn supply_model(ctx: &mut FigureCtx, operation: Operation) -> Result<SupplyModel, XtaskError> {
-    let params = SupplyScenarioParams {
-        motor: load_params(ctx, "motor", "table3_motor.json")?,
-        supply: load_params(ctx, "supply", "table3_supply.json")?,
-        voltage_v: TABLE3_VOLTAGE_V,
-        operation,
-        demand: DemandProfile::none(),
-        initial_gauge_pressure_pa: None,
-    };
-    SupplyModel::new(&params).map_err(XtaskError::model)
 }
 
 /// Fig. 2: the climbing robot's electrohydraulic system, from the assembled robot model
@@ -664,154 +649,188 @@ pub(crate) fn fig20(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     )
 }
 
-/// The note of the Ch. IV wiring figures while `coupled_sim::tracking` has not landed.
-const CH4_PENDING: &str = "coupled_sim::tracking (the Ch. IV assembly) has not landed: the \
-    supply is drawn from the assembled supply model (coupled_sim::supply, Table 3 files), the \
-    valves, muscles, controller and hanging mass from the reconstruction's figure catalogue \
-    (section 4, marked catalogue)";
-
-/// Motor units of the AVR bundle in the Ch. IV diagrams until the tracking model provides
-/// them: three units, the reconstruction's assumed bundle (section 1.10, gap 12).
-const AVR_UNITS: [&str; 3] = ["mu1", "mu2", "mu3"];
-
-/// The supply assembly with the Ch. IV actuator of the figure catalogue on its demand port:
-/// one valve per unit (`valve` for a single unit) between the supply line and the unit, a
-/// controller setting every valve, the units pulling one hanging mass. With intermittent
-/// `operation` the scenario's pressure switch reads the accumulator and sets the motor voltage.
-fn ch4_diagram(title: &str, assembly: &Assembly, operation: Operation, units: &[&str]) -> Diagram {
-    let mut d = Diagram::from_assembly(title, assembly);
-    d.drop_external("demand", "demand_flow");
-    let cat = Origin::Catalogue;
-    for (k, unit) in units.iter().enumerate() {
-        let valve = if units.len() > 1 {
-            format!("valve_{}", k + 1)
-        } else {
-            "valve".to_owned()
-        };
-        d.connect("controller", "command", &valve, "opening", "-", cat);
-        d.connect(
-            "demand",
-            "inlet_gauge_pressure",
-            &valve,
-            "supply_pressure",
-            "Pa",
-            cat,
-        );
-        d.connect(&valve, "flow", "demand", "demand_flow", "m^3/s", cat);
-        d.connect(&valve, "muscle_pressure", unit, "pressure", "Pa", cat);
-        d.connect(unit, "force", "mass", "force", "N", cat);
+/// The Chapter IV nominal case (`ch4_tracking.json`) for `actuator` and `configuration`,
+/// assembled (`coupled_sim::tracking`); the four files are recorded as inputs once per figure.
+fn tracking_model(
+    ctx: &mut FigureCtx,
+    files: &mut Option<Ch4Files>,
+    actuator: Actuator,
+    configuration: Configuration,
+) -> Result<TrackingModel, XtaskError> {
+    if files.is_none() {
+        *files = Some(Ch4Files {
+            motor: load_params(ctx, "motor", "table3_motor.json")?,
+            supply: load_params(ctx, "supply", "ch4_supply.json")?,
+            bundle: load_params(ctx, "bundle", "ch4_avr_bundle.json")?,
+            case: load_params(ctx, "case", "ch4_tracking.json")?,
+        });
     }
-    d.connect("mass", "position", "controller", "position", "m", cat);
-    if operation == Operation::Intermittent {
-        d.drop_external("motor", "voltage");
+    let Some(f) = files.as_ref() else {
+        return Err(XtaskError::Invalid(
+            "Ch. IV parameter files not loaded".to_owned(),
+        ));
+    };
+    let params = f
+        .case
+        .params(
+            &f.motor,
+            &f.supply,
+            &f.bundle,
+            actuator,
+            configuration,
+            f.case.nominal_load_ratio,
+        )
+        .map_err(XtaskError::model)?;
+    TrackingModel::new(&params).map_err(XtaskError::model)
+}
+
+/// The parameter files of the Chapter IV figures.
+struct Ch4Files {
+    motor: DcMotorParams,
+    supply: SupplyParams,
+    bundle: BundleParams,
+    case: TrackingCase,
+}
+
+/// The note of every Chapter IV wiring figure.
+const CH4_NOTE: &str = "drawn from the assembled coupled_sim::tracking model (Assembly::wires) \
+    of the nominal case of ch4_tracking.json; the valves and motor units inside the tracked \
+    load block (one ideal pressure-control valve per unit) are read from the model's actuator \
+    parameters (origin internal)";
+
+/// The motor units of `model`'s actuator and their muscle counts.
+fn units(model: &TrackingModel) -> Vec<(String, u32)> {
+    model
+        .params()
+        .actuator
+        .units
+        .iter()
+        .map(|u| (u.name.clone(), u.muscle_count))
+        .collect()
+}
+
+/// A unit's block name: `mu2 (2 FAM)`.
+fn unit_block(name: &str, muscles: u32) -> String {
+    format!("{name} ({muscles} FAM)")
+}
+
+/// Adds the inside of the tracked load block: one valve per motor unit between the
+/// accumulator and the unit, every unit pulling the load.
+fn expand_load(d: &mut Diagram, units: &[(String, u32)]) {
+    let inner = Origin::Internal;
+    for (name, muscles) in units {
+        let valve = format!("valve_{name}");
+        let unit = unit_block(name, *muscles);
         d.connect(
             "accumulator",
             "gauge_pressure",
-            "pressure_switch",
-            "gauge_pressure",
+            &valve,
+            "supply_pressure",
             "Pa",
-            Origin::Scenario,
+            inner,
         );
-        d.connect(
-            "pressure_switch",
-            "voltage",
-            "motor",
-            "voltage",
-            "V",
-            Origin::Scenario,
-        );
+        d.connect(&valve, "muscle_pressure", &unit, "pressure", "Pa", inner);
+        d.connect(&unit, "force", "load", "force", "N", inner);
     }
-    d
 }
 
-/// Motor units side by side pulling one mass (Fig. 34), from the catalogue.
-fn arrangement(title: &str, units: &[&str]) -> Diagram {
-    let mut d = Diagram {
-        title: title.to_owned(),
-        blocks: Vec::new(),
-        edges: Vec::new(),
-    };
-    for unit in units {
-        d.connect(unit, "force", "mass", "force", "N", Origin::Catalogue);
-        d.connect(
-            "mass",
-            "position",
-            unit,
-            "contraction",
-            "m",
-            Origin::Catalogue,
-        );
-    }
-    d
-}
-
-/// Fig. 34: (a) the SEMU and (b) the AVR bundle arrangement (units in parallel on one load).
+/// Fig. 34: (a) the SEMU and (b) the AVR bundle arrangement: the motor units of each model's
+/// actuator side by side on the one hanging load.
 pub(crate) fn fig34(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    ctx.note(CH4_PENDING);
-    write_wiring(
-        ctx,
-        &[
-            arrangement("SEMU: one muscle on the load", &["semu"]),
-            arrangement(
-                "AVR bundle: motor units in parallel on the load",
-                &AVR_UNITS,
-            ),
-        ],
-    )
+    ctx.note(CH4_NOTE);
+    let mut files = None;
+    let mut panels = Vec::new();
+    for (title, actuator) in [
+        ("SEMU: one muscle on the load", Actuator::Semu),
+        (
+            "AVR bundle: motor units in parallel on the load",
+            Actuator::Avr,
+        ),
+    ] {
+        let model = tracking_model(ctx, &mut files, actuator, Configuration::Continuous)?;
+        let mut d = Diagram {
+            title: title.to_owned(),
+            blocks: vec![("load".to_owned(), Origin::Model)],
+            edges: Vec::new(),
+        };
+        for (name, muscles) in units(&model) {
+            let unit = unit_block(&name, muscles);
+            d.connect(&unit, "force", "load", "force", "N", Origin::Internal);
+            d.connect(
+                "load",
+                "position",
+                &unit,
+                "contraction",
+                "m",
+                Origin::Internal,
+            );
+        }
+        panels.push(d);
+    }
+    write_wiring(ctx, &panels)
 }
 
-/// Fig. 36: hydraulic flow diagrams, (a) SEMU with one valve, (b) AVR with one valve per unit.
+/// Fig. 36: hydraulic flow diagrams, (a) the SEMU with one valve, (b) the AVR bundle with one
+/// valve per motor unit (continuous pump operation).
 pub(crate) fn fig36(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    ctx.note(CH4_PENDING);
-    let model = supply_model(ctx, Operation::Continuous)?;
-    let op = Operation::Continuous;
-    write_wiring(
-        ctx,
-        &[
-            ch4_diagram("SEMU, one valve", model.assembly(), op, &["semu"]),
-            ch4_diagram(
-                "AVR bundle, one valve per motor unit",
-                model.assembly(),
-                op,
-                &AVR_UNITS,
-            ),
-        ],
-    )
+    ctx.note(CH4_NOTE);
+    let mut files = None;
+    let mut panels = Vec::new();
+    for (title, actuator) in [
+        ("SEMU, one valve", Actuator::Semu),
+        ("AVR bundle, one valve per motor unit", Actuator::Avr),
+    ] {
+        let model = tracking_model(ctx, &mut files, actuator, Configuration::Continuous)?;
+        let mut d = Diagram::from_assembly(title, model.assembly());
+        expand_load(&mut d, &units(&model));
+        panels.push(d);
+    }
+    write_wiring(ctx, &panels)
 }
 
 /// Fig. 37: the electrohydraulic system with continuous pump operation (motor, pump, relief,
-/// accumulator, line, valve, muscle, mass).
+/// accumulator, valve, FAM, mass), the SEMU case.
 pub(crate) fn fig37(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    ctx.note(CH4_PENDING);
-    let model = supply_model(ctx, Operation::Continuous)?;
-    let title = "continuous pump operation (relief valve bypasses the surplus)";
-    write_wiring(
-        ctx,
-        &[ch4_diagram(
-            title,
-            model.assembly(),
-            Operation::Continuous,
-            &["fam"],
-        )],
-    )
+    ctx.note(CH4_NOTE);
+    let model = tracking_model(ctx, &mut None, Actuator::Semu, Configuration::Continuous)?;
+    let mut d = Diagram::from_assembly(
+        "continuous pump operation (relief valve bypasses the surplus)",
+        model.assembly(),
+    );
+    expand_load(&mut d, &units(&model));
+    write_wiring(ctx, &[d])
 }
 
-/// Fig. 40: the electrohydraulic system with intermittent pump operation (pressure switch).
+/// Fig. 40: the electrohydraulic system with intermittent pump operation: the scenario's
+/// pressure switch reads the accumulator and sets the motor voltage (the SEMU case).
 pub(crate) fn fig40(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    ctx.note(CH4_PENDING);
+    ctx.note(CH4_NOTE);
     ctx.note(
-        "the pressure switch is the supply scenario's discrete logic (hydraulics::PressureSwitch \
-         in coupled_sim::supply, Operation::Intermittent), drawn as scenario blocks",
+        "the pressure switch is the tracking scenario's discrete logic (guard GUARD_SWITCH, \
+         hydraulics::PressureSwitch), drawn as scenario blocks in place of the external voltage",
     );
-    let model = supply_model(ctx, Operation::Intermittent)?;
-    let title = "intermittent pump operation (pressure switch)";
-    write_wiring(
-        ctx,
-        &[ch4_diagram(
-            title,
-            model.assembly(),
-            Operation::Intermittent,
-            &["fam"],
-        )],
-    )
+    let model = tracking_model(ctx, &mut None, Actuator::Semu, Configuration::Intermittent)?;
+    let mut d = Diagram::from_assembly(
+        "intermittent pump operation (pressure switch)",
+        model.assembly(),
+    );
+    expand_load(&mut d, &units(&model));
+    d.drop_external("motor", "voltage");
+    d.connect(
+        "accumulator",
+        "gauge_pressure",
+        "pressure_switch",
+        "gauge_pressure",
+        "Pa",
+        Origin::Scenario,
+    );
+    d.connect(
+        "pressure_switch",
+        "voltage",
+        "motor",
+        "voltage",
+        "V",
+        Origin::Scenario,
+    );
+    write_wiring(ctx, &[d])
 }

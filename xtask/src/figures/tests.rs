@@ -870,10 +870,10 @@ fn listings_and_drawings_are_written_listed_checked_and_shown() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
-/// The supply's wiring as drawn for Fig. 37 is the one documented in coupled_sim::supply's
-/// module doc (its assembly diagram, written by hand when the model was built).
+/// The wiring drawn for Fig. 37 is the one documented by hand in coupled_sim::tracking's
+/// module doc (its assembly diagram), plus the valve inside the load block.
 #[test]
-fn wiring_figures_list_the_documented_supply_wires() {
+fn wiring_figures_list_the_documented_tracking_wires() {
     let root = test_dir("wiring");
     let registry = [Figure {
         id: "fig37",
@@ -884,21 +884,23 @@ fn wiring_figures_list_the_documented_supply_wires() {
     let wires = read(&root.join("target/figures-quick/fig37/wires.csv"));
     for wire in [
         "-,voltage_source,voltage,motor,voltage,V,external",
+        "-,resting_source,resting,load,resting,-,external",
         "-,motor,shaft_speed,pump,shaft_speed,rad/s,model",
         "-,pump,shaft_torque,motor,load_torque,N*m,model",
         "-,accumulator,gauge_pressure,pump,pressure_rise,Pa,model",
         "-,accumulator,gauge_pressure,relief,inlet_gauge_pressure,Pa,model",
+        "-,accumulator,gauge_pressure,load,supply_gauge_pressure,Pa,model",
         "-,pump,flow,junction,inflow,m^3/s,model",
         "-,relief,relief_flow,junction,outflow,m^3/s,model",
+        "-,load,draw,junction,outflow,m^3/s,model",
         "-,junction,net_inflow,accumulator,net_inflow,m^3/s,model",
-        "-,valve,flow,demand,demand_flow,m^3/s,catalogue",
+        "-,load,draw,meter,muscle_flow,m^3/s,model",
+        "-,valve_semu,muscle_pressure,semu (1 FAM),pressure,Pa,internal",
     ] {
         assert!(
             wires.lines().any(|l| l == wire),
             "{wire} missing from\n{wires}"
         );
     }
-    // The catalogue valve replaces the external demand; nothing else drives it.
-    assert!(!wires.contains("demand_flow_source"));
     std::fs::remove_dir_all(&root).unwrap();
 }
