@@ -48,7 +48,7 @@ enum Command {
     Run {
         /// The scenario file, e.g. data/scenarios/supply_continuous.toml.
         scenario: PathBuf,
-        /// Output directory [default: famsim-out/<scenario stem>].
+        /// Output directory (default: famsim-out/SCENARIO_STEM).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -57,14 +57,14 @@ enum Command {
     Muscle {
         /// A muscle parameter file, e.g. data/params/table3_fam.json.
         params: PathBuf,
-        /// Gauge pressures [kPa], comma-separated [default: 200,400,600].
+        /// Gauge pressures in kPa, comma-separated (default: 200,400,600).
         #[arg(
             long = "pressure-kpa",
             value_delimiter = ',',
             allow_negative_numbers = true
         )]
         pressure_kpa: Vec<f64>,
-        /// Output directory [default: famsim-out/<params stem>].
+        /// Output directory (default: famsim-out/PARAMS_STEM).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -75,7 +75,7 @@ enum Command {
         /// Run only the K-th of N slices of the grid (1-based), e.g. --shard 2/8.
         #[arg(long)]
         shard: Option<sweep::Shard>,
-        /// Output directory [default: famsim-out/<spec stem>[-shard-K-of-N]].
+        /// Output directory (default: famsim-out/SPEC_STEM, or SPEC_STEM-shard-K-of-N).
         #[arg(long)]
         out: Option<PathBuf>,
     },
