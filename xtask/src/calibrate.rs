@@ -21,16 +21,15 @@
 //! `data/calibration.json` (targets, fitted values, what the model gives at the targets).
 
 use coupled_sim::robot::RobotParams;
+use fam_model::FamParams;
 use linkage_kinematics::HoekenParams;
-use rayon::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use fam_model::FamParams;
 use sim_core::ParamFile;
 use sim_core::units::DEG;
 
 use crate::XtaskError;
-use crate::climb::{Knob, breakaway_crank_m, climb_point, read_robot};
+use crate::climb::{Knob, breakaway_crank_m, peak_braid_angle, read_robot};
 
 /// Claim T9: the 5 kg robot's efficiency reaches zero at this initial braid angle \[deg\].
 const T9_ZERO_EFFICIENCY_DEG: f64 = 36.2;
@@ -142,7 +141,9 @@ pub(crate) fn main() -> Result<(), XtaskError> {
         },
         search,
     };
-    let path = crate::workspace_root().join("data").join("calibration.json");
+    let path = crate::workspace_root()
+        .join("data")
+        .join("calibration.json");
     write_json(&path, &record)?;
     eprintln!(
         "calibrate: 1/kappa_c = {:.6}, L = {:.4} mm (L/r5 = {:.4}); written to \
@@ -167,7 +168,8 @@ fn calibrated(base: &RobotParams, contact_ratio: f64) -> Result<RobotParams, Xta
 }
 
 fn standard_leg(base: &RobotParams, crank_m: f64) -> HoekenParams {
-    let mut leg = HoekenParams::standard(crank_m, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
+    let mut leg =
+        HoekenParams::standard(crank_m, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
     leg.branch = base.leg.branch;
     leg
 }
@@ -175,42 +177,12 @@ fn standard_leg(base: &RobotParams, crank_m: f64) -> HoekenParams {
 /// The 1 kg efficiency peak over α0 for one friction scale.
 fn trial(base: &RobotParams, contact_ratio: f64) -> Result<Trial, XtaskError> {
     let p = calibrated(base, contact_ratio)?;
-    let efficiency = |deg: f64| -> Result<f64, XtaskError> {
-        let knobs = [Knob::BraidAngle(deg * DEG), Knob::Mass(T8_MASS_KG)];
-        Ok(climb_point(&p, &knobs)?.efficiency)
-    };
-    // Scan 25-40 deg every 0.5 deg (in parallel), then refine around the best grid point.
-    let grid: Vec<f64> = (0..=30).map(|k| 25.0 + 0.5 * f64::from(k)).collect();
-    let values: Vec<f64> = grid
-        .par_iter()
-        .map(|&a| efficiency(a))
-        .collect::<Result<_, _>>()?;
-    let best = values
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .map_or(0, |(i, _)| i);
-    let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
-    let phi = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
-    let (mut fc, mut fd) = (efficiency(c)?, efficiency(d)?);
-    while b - a > 1e-3 {
-        if fc > fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - phi * (b - a);
-            fc = efficiency(c)?;
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + phi * (b - a);
-            fd = efficiency(d)?;
-        }
-    }
-    let peak = 0.5 * (a + b);
+    let (peak_angle_deg, peak_efficiency) = peak_braid_angle(&p, &[Knob::Mass(T8_MASS_KG)], 1e-3)?;
     Ok(Trial {
         contact_ratio,
         crank_m: p.leg.crank_m,
-        peak_angle_deg: peak,
-        peak_efficiency: efficiency(peak)?,
+        peak_angle_deg,
+        peak_efficiency,
     })
 }
 
@@ -253,11 +225,19 @@ fn update_param_file<T: Serialize + DeserializeOwned>(
     file: &str,
     edit: impl FnOnce(&mut T) -> String,
 ) -> Result<(), XtaskError> {
-    let path = crate::workspace_root().join("data").join("params").join(file);
+    let path = crate::workspace_root()
+        .join("data")
+        .join("params")
+        .join(file);
     let text = std::fs::read_to_string(&path).map_err(XtaskError::io(&path))?;
     let mut doc = ParamFile::<T>::from_json(&text)?;
     let sentence = edit(&mut doc.params);
-    let kept = doc.source.split(CALIBRATED).next().unwrap_or_default().trim_end();
+    let kept = doc
+        .source
+        .split(CALIBRATED)
+        .next()
+        .unwrap_or_default()
+        .trim_end();
     doc.source = format!("{kept}{sentence}");
     write_json(&path, &doc)
 }

@@ -5,6 +5,7 @@
 use coupled_sim::robot::{ClimbOutcome, ClimbRun, RobotModel, RobotParams};
 use fam_model::{Fam, ForceLaw, QuasiStaticRegime};
 use linkage_kinematics::{HoekenLeg, HoekenParams};
+use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::units::STANDARD_GRAVITY;
 
@@ -31,7 +32,10 @@ pub(crate) const ROBOT_RTOL: f64 = 1e-7;
 pub(crate) fn read_robot() -> Result<RobotParams, XtaskError> {
     let mut texts = Vec::with_capacity(ROBOT_FILES.len());
     for (_, file) in ROBOT_FILES {
-        let path = crate::workspace_root().join("data").join("params").join(file);
+        let path = crate::workspace_root()
+            .join("data")
+            .join("params")
+            .join(file);
         texts.push(std::fs::read_to_string(&path).map_err(XtaskError::io(&path))?);
     }
     Ok(RobotParams::from_json(
@@ -160,4 +164,93 @@ pub(crate) fn breakaway_crank_m(
     let c0 = HoekenLeg::new(unit)?.body_rise(0.0)?[1];
     let n = f64::from(params.setup.body.active_legs);
     Ok(n * (force - holding) * params.leg.moment_arm_m / (c0 * mass_kg * STANDARD_GRAVITY))
+}
+
+/// The initial braid angle \[deg\] in 25–40° at which the efficiency of `params` with `knobs`
+/// peaks, and the peak efficiency: a 0.5° scan (in parallel), then golden-section search to
+/// `tolerance_deg` around the best scan point (the peak is a kink where refill and contraction
+/// times cross, so no smoothness is assumed).
+///
+/// # Errors
+/// As [`climb`].
+pub(crate) fn peak_braid_angle(
+    params: &RobotParams,
+    knobs: &[Knob],
+    tolerance_deg: f64,
+) -> Result<(f64, f64), XtaskError> {
+    let efficiency = |deg: f64| -> Result<f64, XtaskError> {
+        let mut all = knobs.to_vec();
+        all.push(Knob::BraidAngle(deg * sim_core::units::DEG));
+        Ok(climb_point(params, &all)?.efficiency)
+    };
+    let grid: Vec<f64> = (0..=30).map(|k| 25.0 + 0.5 * f64::from(k)).collect();
+    let values: Vec<f64> = grid
+        .par_iter()
+        .map(|&a| efficiency(a))
+        .collect::<Result<_, _>>()?;
+    let best = values
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |(i, _)| i);
+    let (mut a, mut b) = (
+        grid[best.saturating_sub(1)],
+        grid[(best + 1).min(grid.len() - 1)],
+    );
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut fc, mut fd) = (efficiency(c)?, efficiency(d)?);
+    while b - a > tolerance_deg {
+        if fc > fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - phi * (b - a);
+            fc = efficiency(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + phi * (b - a);
+            fd = efficiency(d)?;
+        }
+    }
+    let peak = 0.5 * (a + b);
+    Ok((peak, efficiency(peak)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coupled_sim::robot::Climber;
+    use sim_core::units::DEG;
+
+    /// The breakaway crank length makes the climber's own force balance at rest zero: net force
+    /// equals static capacity to rounding, for the committed robot at the T9 point and at
+    /// another angle and mass.
+    #[test]
+    fn breakaway_crank_zeroes_the_climbers_balance() {
+        let base = read_robot().unwrap();
+        for (alpha_deg, mass) in [(36.2, 5.0), (30.0, 3.0)] {
+            let crank = breakaway_crank_m(&base, alpha_deg * DEG, mass).unwrap();
+            let mut p = base.clone();
+            p.fam.geometry.initial_braid_angle_rad = alpha_deg * DEG;
+            p.setup.body.mass_kg = mass;
+            p.leg = HoekenParams::standard(crank, p.leg.moment_arm_m, p.leg.max_crank_angle_rad);
+            let fam = Fam::new(p.fam.clone()).unwrap();
+            let climber = Climber::new(fam, HoekenLeg::new(p.leg).unwrap(), p.setup.body).unwrap();
+            let drive = climber.drive(0.0, p.operating_pressure_pa()).unwrap();
+            let gap = drive.net_force_n - drive.static_capacity_n;
+            assert!(gap.abs() < 1e-9 * climber.weight_n(), "{drive:?}");
+        }
+    }
+
+    /// Friction that exceeds the blocked force is a named error, not a negative length.
+    #[test]
+    fn breakaway_without_a_solution_is_an_error() {
+        let mut base = read_robot().unwrap();
+        if let Some(f) = base.fam.friction.as_mut() {
+            f.contact_ratio = 3.0;
+        }
+        assert!(matches!(
+            breakaway_crank_m(&base, 36.2 * DEG, 5.0),
+            Err(XtaskError::Invalid(_))
+        ));
+    }
 }

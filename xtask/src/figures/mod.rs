@@ -92,7 +92,9 @@
 //! drawn on stderr only if it is a terminal; in CI and pipes they are hidden.
 
 mod ch2;
+mod ch2_robot;
 mod ch3;
+mod ch4;
 mod check;
 mod ctx;
 mod gallery;
@@ -141,9 +143,24 @@ pub(crate) const ALL: &[Figure] = &[
         run: schematics::fig03,
     },
     Figure {
+        id: "fig04",
+        caption: "Body height and contraction over the first climbing step of the calibrated robot (8 V, 689 kPa; model trace: the measured curve is not in the seed)",
+        run: ch2_robot::fig04,
+    },
+    Figure {
         id: "fig05",
         caption: "Motor current, speed and accumulator pressure from switch-on at 8 V against the charged accumulator (start-up spike and settling; model trace; the measured curve is not available in the seed)",
         run: ch2::fig05,
+    },
+    Figure {
+        id: "fig06",
+        caption: "Three-step run: (a) body height, (b) contraction of both leg pairs, (c) accumulator minus operating pressure and the line loss, (d) motor speed and current",
+        run: ch2_robot::fig06,
+    },
+    Figure {
+        id: "fig07",
+        caption: "System efficiency (eq. 33) against the number of steps, and the rise of each step",
+        run: ch2_robot::fig07,
     },
     Figure {
         id: "fig08",
@@ -151,9 +168,59 @@ pub(crate) const ALL: &[Figure] = &[
         run: ch2::fig08,
     },
     Figure {
+        id: "fig09",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid angle (25-40 deg) for robot masses of 1-5 kg",
+        run: ch2_robot::fig09,
+    },
+    Figure {
+        id: "fig10",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid angle for operating pressures of 500-1000 kPa",
+        run: ch2_robot::fig10,
+    },
+    Figure {
+        id: "fig11",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid angle for supply voltages of 5-10 V",
+        run: ch2_robot::fig11,
+    },
+    Figure {
         id: "fig12",
         caption: "Quasi-static actuator efficiency vs. contraction for braid radii of 1.5-6.5 mm: ideal and non-ideal FAM (Table 3 muscle, 689 kPa)",
         run: ch2::fig12,
+    },
+    Figure {
+        id: "fig13",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid radius (2.5-5 mm) for robot masses of 1-5 kg",
+        run: ch2_robot::fig13,
+    },
+    Figure {
+        id: "fig14",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid radius for operating pressures of 500-1000 kPa",
+        run: ch2_robot::fig14,
+    },
+    Figure {
+        id: "fig15",
+        caption: "(a) System efficiency and (b) average velocity vs. initial braid radius for supply voltages of 5-10 V",
+        run: ch2_robot::fig15,
+    },
+    Figure {
+        id: "fig16",
+        caption: "(a) System efficiency and (b) average velocity vs. pump displacement (0.01-0.1 cm^3/rev) for robot masses of 1-5 kg",
+        run: ch2_robot::fig16,
+    },
+    Figure {
+        id: "fig17",
+        caption: "(a) System efficiency and (b) average velocity vs. pump displacement for operating pressures of 500-1000 kPa",
+        run: ch2_robot::fig17,
+    },
+    Figure {
+        id: "fig18",
+        caption: "(a) System efficiency and (b) average velocity vs. pump displacement for supply voltages of 5-10 V",
+        run: ch2_robot::fig18,
+    },
+    Figure {
+        id: "fig19",
+        caption: "System efficiency maps over initial braid radius and angle for 1, 3 and 5 kg at 500 and 750 kPa (one table per panel)",
+        run: ch2_robot::fig19,
     },
     Figure {
         id: "fig20",
@@ -231,6 +298,11 @@ pub(crate) const ALL: &[Figure] = &[
         run: schematics::fig34,
     },
     Figure {
+        id: "fig35",
+        caption: "Normalised force vs. strain of the SEMU and of every AVR recruitment level at the 450 kPa source pressure",
+        run: ch4::fig35,
+    },
+    Figure {
         id: "fig36",
         caption: "Schematic: hydraulic flow diagrams, (a) SEMU with one valve, (b) AVR bundle with one valve per motor unit",
         run: schematics::fig36,
@@ -241,9 +313,79 @@ pub(crate) const ALL: &[Figure] = &[
         run: schematics::fig37,
     },
     Figure {
+        id: "fig38",
+        caption: "Time response, SEMU, continuous pump operation: prescribed path at 0.25 Hz, x_max = 0.018 m, mg/F_bl = 0.24 (position, pressures, motor speed and current)",
+        run: ch4::fig38,
+    },
+    Figure {
+        id: "fig39",
+        caption: "Time response, AVR bundle, continuous pump operation, same path and load",
+        run: ch4::fig39,
+    },
+    Figure {
         id: "fig40",
         caption: "Schematic: electrohydraulic system with intermittent pump operation (pressure switch)",
         run: schematics::fig40,
+    },
+    Figure {
+        id: "fig41",
+        caption: "Time response, SEMU, intermittent pump operation, same path and load",
+        run: ch4::fig41,
+    },
+    Figure {
+        id: "fig42",
+        caption: "Time response, AVR bundle, intermittent pump operation, same path and load",
+        run: ch4::fig42,
+    },
+    Figure {
+        id: "fig43",
+        caption: "Bandwidth limits vs. strain amplitude with the limiting regions (flow, force, stroke), mg/F_bl = 0.24",
+        run: ch4::fig43,
+    },
+    Figure {
+        id: "fig44",
+        caption: "Analytic steady-state solution against dynamic simulation (cycle efficiency vs. frequency, bandwidth), SEMU, mg/F_bl = 0.24",
+        run: ch4::fig44,
+    },
+    Figure {
+        id: "fig45",
+        caption: "Operating limits of the SEMU and the AVR bundle in the strain-frequency plane, mg/F_bl = 0.24",
+        run: ch4::fig45,
+    },
+    Figure {
+        id: "fig46",
+        caption: "(a) Maximum bandwidth and (b) cycle efficiency vs. pump displacement for three strains, mg/F_bl = 0.24",
+        run: ch4::fig46,
+    },
+    Figure {
+        id: "fig47",
+        caption: "Efficiency and bandwidth map over strain amplitude and frequency: SEMU, continuous, mg/F_bl = 0.24 (with the variable-displacement map)",
+        run: ch4::fig47,
+    },
+    Figure {
+        id: "fig48",
+        caption: "Efficiency and bandwidth map: AVR bundle, continuous, mg/F_bl = 0.24 (with the variable-displacement map)",
+        run: ch4::fig48,
+    },
+    Figure {
+        id: "fig49",
+        caption: "Efficiency and bandwidth map: SEMU, intermittent, mg/F_bl = 0.24",
+        run: ch4::fig49,
+    },
+    Figure {
+        id: "fig50",
+        caption: "Efficiency and bandwidth map: AVR bundle, intermittent, mg/F_bl = 0.24",
+        run: ch4::fig50,
+    },
+    Figure {
+        id: "fig51",
+        caption: "Efficiency and bandwidth maps at mg/F_bl = 0.54: SEMU and AVR, continuous, intermittent and variable displacement",
+        run: ch4::fig51,
+    },
+    Figure {
+        id: "fig52",
+        caption: "Efficiency and bandwidth maps at mg/F_bl = 0.035: SEMU and AVR, continuous, intermittent and variable displacement",
+        run: ch4::fig52,
     },
 ];
 

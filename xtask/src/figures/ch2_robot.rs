@@ -1,0 +1,798 @@
+//! Chapter II figures of the fully coupled climbing robot (`coupled_sim::robot`): the traces
+//! of Figs 4 and 6, efficiency against the number of steps (Fig. 7), the sensitivity studies of
+//! Figs 9–11 and 13–18, the design maps of Fig. 19, and the claims T1, T2, T4–T6, T8–T12 and
+//! T14–T21 (Fig. 5, the motor start-up with T3, is `ch2::fig05` on the supply alone).
+//!
+//! Every run uses the calibrated parameter files (`cargo xtask calibrate`: the crank length and
+//! the friction scale, from T9 and the 1 kg part of T8); everything else in these figures is
+//! validation.
+
+use coupled_sim::Scenario;
+use coupled_sim::robot::{ClimbRun, RobotModel, RobotParams};
+use sim_core::{Signal, units};
+
+use super::inputs::{linspace, load_params};
+use super::{Claim, FigureCtx, Verdict};
+use crate::XtaskError;
+use crate::climb::{ClimbPoint, Knob, ROBOT_FILES, climb_point, climb_sampled, peak_braid_angle};
+
+/// Reads the five robot files, recording each as an input of the figure.
+fn robot(ctx: &mut FigureCtx) -> Result<RobotParams, XtaskError> {
+    let fam = load_params(ctx, ROBOT_FILES[0].0, ROBOT_FILES[0].1)?;
+    let leg = load_params(ctx, ROBOT_FILES[1].0, ROBOT_FILES[1].1)?;
+    let motor = load_params(ctx, ROBOT_FILES[2].0, ROBOT_FILES[2].1)?;
+    let supply = load_params(ctx, ROBOT_FILES[3].0, ROBOT_FILES[3].1)?;
+    let setup = load_params(ctx, ROBOT_FILES[4].0, ROBOT_FILES[4].1)?;
+    Ok(RobotParams {
+        fam,
+        leg,
+        motor,
+        supply,
+        setup,
+    })
+}
+
+/// Signals of a sampled run, one row per sample.
+struct Trace {
+    rows: Vec<[f64; 8]>,
+}
+
+const TRACE_COLUMNS: [Signal; 8] = [
+    Signal::new("time", "s"),
+    Signal::new("body_height", "m"),
+    Signal::new("contraction_pair_1", "m"),
+    Signal::new("contraction_pair_2", "m"),
+    Signal::new("accumulator_minus_operating_pressure", "Pa"),
+    Signal::new("inlet_minus_accumulator_pressure", "Pa"),
+    Signal::new("shaft_speed", "rad/s"),
+    Signal::new("armature_current", "A"),
+];
+
+/// Runs the baseline for `steps` steps sampled every `dt_s` and extracts the trace.
+fn trace(params: &RobotParams, steps: u32, dt_s: f64) -> Result<(ClimbRun, Trace), XtaskError> {
+    let mut p = params.clone();
+    p.setup.gait.steps = steps;
+    // A first run finds the end time, a second samples it (runs take milliseconds).
+    let end = climb_sampled(&p, &[], &[])?.trajectory.final_t_s;
+    let n = (end / dt_s).floor() as usize;
+    let times: Vec<f64> = (0..=n).map(|k| k as f64 * dt_s).collect();
+    let run = climb_sampled(&p, &[], &times)?;
+    let model = RobotModel::new(&p).map_err(XtaskError::model)?;
+    let (theta, _, base) = model.climber_indices();
+    let (current, speed, gas) = model.supply_indices();
+    let acc = hydraulics::Accumulator::new(p.supply.accumulator.clone())?;
+    let op = p.operating_pressure_pa();
+    let climber = model.climber();
+    let mut rows = Vec::with_capacity(run.trajectory.samples.len());
+    let mut ext = vec![0.0; model.assembly().n_external()];
+    let n_model = model.assembly().n_states();
+    for s in &run.trajectory.samples {
+        let x = &s.x[..n_model];
+        let step = s.mode[coupled_sim::robot::MODE_STEP];
+        let contraction = climber.contraction_m(x[theta]);
+        let (c1, c2) = if step % 2 == 0 {
+            (contraction, 0.0)
+        } else {
+            (0.0, contraction)
+        };
+        let p_acc = acc.gauge_pressure_pa(x[gas])?;
+        model.scenario().external_inputs(s.t_s, &s.mode, &mut ext);
+        let inlet = model
+            .assembly()
+            .output(s.t_s, x, &ext, model.blocks().supply.demand, 1)?;
+        rows.push([
+            s.t_s,
+            climber.body_height_m(&x[theta..=base])?,
+            c1,
+            c2,
+            p_acc - op,
+            inlet - p_acc,
+            x[speed],
+            x[current],
+        ]);
+    }
+    Ok((run, Trace { rows }))
+}
+
+/// Fig. 4: body height over the first climbing step (model trace; the measured curve is not in
+/// the seed, so T1 and T2 are not checkable; the model's numbers are recorded).
+pub(crate) fn fig04(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let (run, trace) = trace(&p, 1, ctx.resolution(0.02, 0.002))?;
+    ctx.simulations(2);
+    ctx.table(
+        "step",
+        &TRACE_COLUMNS[..3],
+        &trace
+            .rows
+            .iter()
+            .map(|r| [r[0], r[1], r[2]])
+            .collect::<Vec<_>>(),
+    )?;
+    let step = run.steps.first().copied();
+    let rise = step.map_or(0.0, |s| s.rise_m);
+    ctx.value("step_rise", "m", rise)?;
+    ctx.value("step_duration", "s", step.map_or(0.0, |s| s.end_s))?;
+    let height_at = |t: f64| {
+        trace
+            .rows
+            .iter()
+            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+            .map_or(0.0, |r| r[1])
+    };
+    let window = (height_at(0.8) - height_at(0.2)) / 0.6;
+    ctx.value("average_velocity_0p2_to_0p8_s", "m/s", window)?;
+    ctx.claim(Claim {
+        id: "T1",
+        text: "the model predicts the robot's position at the end of one step within 1.1 % of the measured value",
+        dissertation_value: Some(1.1),
+        model_value: Some(rise),
+        unit: "m",
+        criterion: "needs the measured position (not in the seed); model_value is the model's rise over step 1".to_owned(),
+        verdict: Verdict::NotCheckable,
+        calibrated: false,
+        basis: "calibrated robot, 8 V, 689 kPa",
+    })?;
+    ctx.claim(Claim {
+        id: "T2",
+        text: "model and experiment average velocity between t = 0.2 s and 0.8 s agree within 1.5 %",
+        dissertation_value: Some(1.5),
+        model_value: Some(window),
+        unit: "m/s",
+        criterion: "needs the measured velocity (not in the seed); model_value is the model's average velocity over 0.2-0.8 s".to_owned(),
+        verdict: Verdict::NotCheckable,
+        calibrated: false,
+        basis: "calibrated robot, 8 V, 689 kPa",
+    })
+}
+
+/// Fig. 6: a three-step run: height, contraction of both pairs, accumulator pressure minus the
+/// operating pressure, motor speed and current; claims T4 and T5.
+pub(crate) fn fig06(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let (run, trace) = trace(&p, 3, ctx.resolution(0.05, 0.005))?;
+    ctx.simulations(2);
+    ctx.table("three_steps", &TRACE_COLUMNS, &trace.rows)?;
+    let op = p.operating_pressure_pa();
+    let loss = trace
+        .rows
+        .iter()
+        .map(|r| (r[5] / (r[4] + op)).abs())
+        .fold(0.0, f64::max);
+    ctx.value("largest_line_loss_fraction", "-", loss)?;
+    ctx.claim(Claim {
+        id: "T4",
+        text: "pipe and fitting losses are below 1 % of the accumulator pressure",
+        dissertation_value: Some(0.01),
+        model_value: Some(loss),
+        unit: "-",
+        criterion:
+            "largest |P_inlet - P_acc| / P_acc over the three-step run (model_value) below 0.01"
+                .to_owned(),
+        verdict: if loss < 0.01 {
+            Verdict::Holds
+        } else {
+            Verdict::DoesNotHold
+        },
+        calibrated: false,
+        basis: "k_fl = 10 (assumed; data/params/table3_supply.json)",
+    })?;
+    // T5 on step 2: the speed at the pressure minimum exceeds the speed when refilled, and the
+    // current never comes back to the start-up spike.
+    let (s2_start, s2_end) = run
+        .steps
+        .get(1)
+        .map_or((0.0, 0.0), |s| (s.start_s, s.end_s));
+    let in_step: Vec<&[f64; 8]> = trace
+        .rows
+        .iter()
+        .filter(|r| r[0] > s2_start && r[0] < s2_end)
+        .collect();
+    let lowest = in_step.iter().min_by(|a, b| a[4].total_cmp(&b[4]));
+    let speed_at_dip = lowest.map_or(0.0, |r| r[6]);
+    let speed_refilled = in_step.last().map_or(0.0, |r| r[6]);
+    let spike = trace.rows.iter().map(|r| r[7]).fold(0.0, f64::max);
+    let later = trace
+        .rows
+        .iter()
+        .filter(|r| r[0] > 0.1)
+        .map(|r| r[7])
+        .fold(0.0, f64::max);
+    let holds = speed_at_dip > speed_refilled && later < spike;
+    ctx.claim(Claim {
+        id: "T5",
+        text: "during a step the accumulator pressure drops, so torque falls and speed rises; during refill torque rises and speed falls; current fluctuations are smaller than the start-up spike",
+        dissertation_value: None,
+        model_value: Some(speed_at_dip - speed_refilled),
+        unit: "rad/s",
+        criterion: format!(
+            "step 2: shaft speed at the pressure minimum ({speed_at_dip:.2} rad/s) above the \
+             speed when refilled ({speed_refilled:.2} rad/s; model_value is the difference), and \
+             the largest current after 0.1 s ({later:.3} A) below the start-up spike ({spike:.3} A)"
+        ),
+        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
+        calibrated: false,
+        basis: "calibrated robot, 8 V, 689 kPa",
+    })
+}
+
+/// Fig. 7: system efficiency against the number of steps; claim T6.
+pub(crate) fn fig07(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let mut p = robot(ctx)?;
+    let n_steps = ctx.resolution(5, 30);
+    p.setup.gait.steps = n_steps;
+    let run = climb_sampled(&p, &[], &[])?;
+    ctx.simulations(1);
+    let model = RobotModel::new(&p).map_err(XtaskError::model)?;
+    let start = model.initial_state().map_err(XtaskError::model)?;
+    let weight = p.setup.body.mass_kg * units::STANDARD_GRAVITY;
+    let mut rows = Vec::new();
+    let mut rise = 0.0;
+    let step_events = run.trajectory.events.iter().filter(|e| {
+        e.new_mode[coupled_sim::robot::MODE_STEP] > e.old_mode[coupled_sim::robot::MODE_STEP]
+    });
+    for (k, (e, s)) in step_events.zip(&run.steps).enumerate() {
+        rise += s.rise_m;
+        let input = model
+            .ledger(&start.x, &e.x_after)
+            .map_err(XtaskError::model)?
+            .supply
+            .electrical_input_j;
+        rows.push([(k + 1) as f64, weight * rise / input, s.rise_m]);
+    }
+    ctx.table(
+        "efficiency_vs_steps",
+        &[
+            Signal::new("steps", "-"),
+            Signal::new("system_efficiency", "-"),
+            Signal::new("rise_of_step", "m"),
+        ],
+        &rows,
+    )?;
+    let rises = rows.windows(2).all(|w| w[1][1] > w[0][1]);
+    let rises_per_step: Vec<f64> = rows.iter().skip(1).map(|r| r[2]).collect();
+    let (lo, hi) = rises_per_step
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    let spread = if hi > 0.0 { (hi - lo) / hi } else { 1.0 };
+    let last = rows.last().map_or(0.0, |r| r[1]);
+    ctx.claim(Claim {
+        id: "T6",
+        text: "efficiency rises with the number of steps as the start-up current is amortised; the output work per step is constant",
+        dissertation_value: None,
+        model_value: Some(last),
+        unit: "-",
+        criterion: format!(
+            "efficiency rises at every step (rises: {rises}), and the rise of steps 2-{n_steps} \
+             varies by {spread:.2e} relative (below 1e-2); model_value is the efficiency after \
+             {n_steps} steps"
+        ),
+        verdict: if rises && spread < 1e-2 { Verdict::Holds } else { Verdict::DoesNotHold },
+        calibrated: false,
+        basis: "calibrated robot, 8 V, 689 kPa",
+    })
+}
+
+/// One sensitivity study: efficiency and velocity over `xs` for every series.
+struct Study {
+    /// Series tags and their knob.
+    series: Vec<(String, Knob)>,
+    /// x values as plotted and their knob.
+    xs: Vec<(f64, Knob)>,
+    /// `[series][x]`.
+    points: Vec<Vec<ClimbPoint>>,
+}
+
+impl Study {
+    fn run(
+        ctx: &mut FigureCtx,
+        params: &RobotParams,
+        xs: Vec<(f64, Knob)>,
+        series: Vec<(String, Knob)>,
+    ) -> Result<Study, XtaskError> {
+        let grid: Vec<(usize, usize)> = (0..series.len())
+            .flat_map(|s| (0..xs.len()).map(move |i| (s, i)))
+            .collect();
+        let flat = ctx.sweep(&grid, |&(s, i)| {
+            climb_point(params, &[series[s].1, xs[i].1])
+        })?;
+        let points = flat.chunks(xs.len()).map(<[ClimbPoint]>::to_vec).collect();
+        Ok(Study { series, xs, points })
+    }
+
+    /// Writes the `efficiency` and `velocity` tables (x column `x`, one column per series).
+    fn write(&self, ctx: &mut FigureCtx, x: Signal) -> Result<(), XtaskError> {
+        for (table, unit, pick) in [
+            (
+                "efficiency",
+                "-",
+                (|p: &ClimbPoint| p.efficiency) as fn(&ClimbPoint) -> f64,
+            ),
+            ("velocity", "m/s", |p: &ClimbPoint| p.velocity_m_per_s),
+        ] {
+            let names: Vec<String> = self
+                .series
+                .iter()
+                .map(|(tag, _)| format!("{table}_{tag}"))
+                .collect();
+            let mut columns = vec![x];
+            columns.extend(names.iter().map(|n| Signal::new(leak(n), unit)));
+            let rows: Vec<Vec<f64>> = self
+                .xs
+                .iter()
+                .enumerate()
+                .map(|(i, (xv, _))| {
+                    let mut row = vec![*xv];
+                    row.extend(self.points.iter().map(|s| pick(&s[i])));
+                    row
+                })
+                .collect();
+            ctx.table(table, &columns, &rows)?;
+        }
+        Ok(())
+    }
+
+    /// Index of the best efficiency of series `s`.
+    fn argmax(&self, s: usize, pick: fn(&ClimbPoint) -> f64) -> usize {
+        self.points[s]
+            .iter()
+            .enumerate()
+            .max_by(|a, b| pick(a.1).total_cmp(&pick(b.1)))
+            .map_or(0, |(i, _)| i)
+    }
+
+    /// Grid points where `pick` rises from one series to the next (series in the order of
+    /// their knob, so a claim "falls with voltage" counts its violations), and all such pairs.
+    fn rises_across_series(&self, pick: fn(&ClimbPoint) -> f64) -> (usize, usize) {
+        let pairs = (1..self.series.len()).flat_map(|s| (0..self.xs.len()).map(move |i| (s, i)));
+        let (mut rising, mut total) = (0, 0);
+        for (s, i) in pairs {
+            total += 1;
+            if pick(&self.points[s][i]) > pick(&self.points[s - 1][i]) {
+                rising += 1;
+            }
+        }
+        (rising, total)
+    }
+
+    fn x(&self, i: usize) -> f64 {
+        self.xs[i].0
+    }
+
+    fn peak_efficiency(&self, s: usize) -> f64 {
+        self.points[s][self.argmax(s, eff)].efficiency
+    }
+}
+
+fn eff(p: &ClimbPoint) -> f64 {
+    p.efficiency
+}
+fn vel(p: &ClimbPoint) -> f64 {
+    p.velocity_m_per_s
+}
+
+/// Column names must be `&'static str`; figure names are few and generated once per run.
+fn leak(s: &str) -> &'static str {
+    Box::leak(s.to_owned().into_boxed_str())
+}
+
+fn angle_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
+    linspace(25.0, 40.0, ctx.resolution(4, 31))
+        .map(|d| (d, Knob::BraidAngle(d * units::DEG)))
+        .collect()
+}
+fn radius_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
+    linspace(2.5, 5.0, ctx.resolution(4, 26))
+        .map(|mm| (mm * 1e-3, Knob::Radius(mm * units::MM)))
+        .collect()
+}
+fn displacement_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
+    linspace(0.01, 0.1, ctx.resolution(4, 28))
+        .map(|cc| (cc * 1e-6, Knob::Displacement(cc * units::CM3)))
+        .collect()
+}
+fn masses(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+    let all = [1.0, 2.0, 3.0, 4.0, 5.0];
+    let pick: &[f64] = ctx.resolution(&[1.0, 5.0][..], &all[..]);
+    pick.iter()
+        .map(|m| (format!("{m:.0}kg"), Knob::Mass(*m)))
+        .collect()
+}
+fn pressures(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+    let all = [500.0, 600.0, 700.0, 800.0, 900.0, 1000.0];
+    let pick: &[f64] = ctx.resolution(&[500.0, 1000.0][..], &all[..]);
+    pick.iter()
+        .map(|k| (format!("{k:.0}kpa"), Knob::Pressure(k * units::KPA)))
+        .collect()
+}
+fn voltages(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+    let all = [5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+    let pick: &[f64] = ctx.resolution(&[5.0, 10.0][..], &all[..]);
+    pick.iter()
+        .map(|v| (format!("{v:.0}v"), Knob::Voltage(*v)))
+        .collect()
+}
+
+const ANGLE: Signal = Signal::new("initial_braid_angle", "deg");
+const RADIUS: Signal = Signal::new("initial_braid_radius", "m");
+const DISPLACEMENT: Signal = Signal::new("pump_displacement", "m^3/rev");
+
+fn verdict(holds: bool) -> Verdict {
+    if holds {
+        Verdict::Holds
+    } else {
+        Verdict::DoesNotHold
+    }
+}
+
+/// Fig. 9: efficiency and velocity against α0 for 1–5 kg; claims T8, T9, T10, T21.
+pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), masses(ctx))?;
+    study.write(ctx, ANGLE)?;
+    let tol = ctx.resolution(0.05, 0.005);
+    let (peak1, _) = peak_braid_angle(&p, &[Knob::Mass(1.0)], tol)?;
+    let (peak5, _) = peak_braid_angle(&p, &[Knob::Mass(5.0)], tol)?;
+    ctx.simulations(2 * 60);
+    ctx.value("peak_angle_1kg", "deg", peak1)?;
+    ctx.value("peak_angle_5kg", "deg", peak5)?;
+    ctx.claim(Claim {
+        id: "T8",
+        text: "peak system efficiency at alpha0 = 32.6 deg for 1 kg (calibration target) and 29.8 deg for 5 kg; heavier robots have higher peak efficiency",
+        dissertation_value: Some(29.8),
+        model_value: Some(peak5),
+        unit: "deg",
+        criterion: format!(
+            "5 kg peak angle (model_value, golden-section search) within 0.5 deg of 29.8 deg; \
+             the 1 kg peak ({peak1:.3} deg) is the calibration target 32.6 deg; heavier robot \
+             has the higher peak efficiency: {}",
+            study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0)
+        ),
+        verdict: verdict(
+            (peak5 - 29.8).abs() < 0.5
+                && study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0),
+        ),
+        calibrated: true,
+        basis: "1 kg peak calibrated (friction scale); 5 kg peak and ordering are validation",
+    })?;
+    // T9: the calibrated breakaway puts zero efficiency at 36.2 deg for 5 kg.
+    let heavy = [Knob::Mass(5.0)];
+    let below = climb_point(&p, &[heavy[0], Knob::BraidAngle(36.0 * units::DEG)])?;
+    let above = climb_point(&p, &[heavy[0], Knob::BraidAngle(36.4 * units::DEG)])?;
+    ctx.simulations(2);
+    ctx.claim(Claim {
+        id: "T9",
+        text: "the 5 kg robot drops to 0 % efficiency at alpha0 = 36.2 deg (the FAM cannot contract)",
+        dissertation_value: Some(36.2),
+        model_value: Some(above.efficiency),
+        unit: "-",
+        criterion: format!(
+            "efficiency at 36.4 deg is 0 (model_value) while at 36.0 deg it is {:.2e} (> 0)",
+            below.efficiency
+        ),
+        verdict: verdict(above.efficiency == 0.0 && below.efficiency > 0.0),
+        calibrated: true,
+        basis: "calibration target (crank length from the breakaway balance)",
+    })?;
+    let n_s = study.series.len();
+    let (up, pairs) = study.rises_across_series(vel);
+    let velocity_falls = up == 0;
+    let same_peak = (0..n_s).all(|s| study.argmax(s, eff) == study.argmax(s, vel));
+    ctx.claim(Claim {
+        id: "T10",
+        text: "velocity falls with mass at every alpha0; peak velocity and peak efficiency occur at the same alpha0",
+        dissertation_value: None,
+        model_value: None,
+        unit: "-",
+        criterion: format!(
+            "on the sweep grid: velocity rises with mass at {up} of {pairs} (angle, mass step) \
+             pairs (holds if 0); argmax of velocity equals argmax of efficiency for every mass: \
+             {same_peak}"
+        ),
+        verdict: verdict(velocity_falls && same_peak),
+        calibrated: false,
+        basis: "calibrated robot, 8 V, 689 kPa",
+    })
+}
+
+/// Fig. 10: efficiency and velocity against α0 for 500–1000 kPa; claim T11.
+pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), pressures(ctx))?;
+    study.write(ctx, ANGLE)?;
+    let tol = ctx.resolution(0.05, 0.005);
+    let (lo, _) = peak_braid_angle(&p, &[Knob::Pressure(500.0 * units::KPA)], tol)?;
+    let (hi, _) = peak_braid_angle(&p, &[Knob::Pressure(1000.0 * units::KPA)], tol)?;
+    ctx.simulations(2 * 60);
+    ctx.value("peak_angle_500kpa", "deg", lo)?;
+    ctx.value("peak_angle_1000kpa", "deg", hi)?;
+    let best = (0..study.series.len())
+        .map(|s| (study.peak_efficiency(s), s))
+        .fold((f64::MIN, 0), |a, b| if b.0 > a.0 { b } else { a });
+    let lowest_best = best.1 == 0;
+    ctx.claim(Claim {
+        id: "T11",
+        text: "optimal alpha0 is 32.1 deg at 500 kPa and 32.8 deg at 1000 kPa; overall best between 32 and 33 deg; the lowest workable pressure is the most efficient",
+        dissertation_value: Some(32.1),
+        model_value: Some(lo),
+        unit: "deg",
+        criterion: format!(
+            "peak angle at 500 kPa (model_value) within 0.5 deg of 32.1 and at 1000 kPa \
+             ({hi:.3} deg) within 0.5 deg of 32.8; the lowest pressure has the highest peak \
+             efficiency: {lowest_best}"
+        ),
+        verdict: verdict((lo - 32.1).abs() < 0.5 && (hi - 32.8).abs() < 0.5 && lowest_best),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 8 V",
+    })
+}
+
+/// Fig. 11: efficiency and velocity against α0 for 5–10 V; claim T12.
+pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), voltages(ctx))?;
+    study.write(ctx, ANGLE)?;
+    let n_s = study.series.len();
+    let eff_falls = (1..n_s).all(|s| study.peak_efficiency(s) < study.peak_efficiency(s - 1));
+    let v_lo = study.points[0][study.argmax(0, vel)].velocity_m_per_s;
+    let v_hi = study.points[n_s - 1][study.argmax(n_s - 1, vel)].velocity_m_per_s;
+    let velocity_change = (v_hi - v_lo) / v_lo.max(1e-12);
+    let angle_shift = (study.x(study.argmax(n_s - 1, eff)) - study.x(study.argmax(0, eff))).abs();
+    ctx.claim(Claim {
+        id: "T12",
+        text: "voltage (5-10 V) strongly lowers efficiency, barely changes velocity, and hardly moves the alpha0 of peak efficiency",
+        dissertation_value: None,
+        model_value: Some(velocity_change),
+        unit: "-",
+        criterion: format!(
+            "peak efficiency falls with every voltage step: {eff_falls}; peak velocity changes by \
+             {velocity_change:.3} relative from 5 to 10 V (model_value; 'barely' read as below \
+             0.2); the peak-efficiency angle moves by {angle_shift:.2} deg (below 1.5 deg)"
+        ),
+        verdict: verdict(eff_falls && velocity_change.abs() < 0.2 && angle_shift < 1.5),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 689 kPa",
+    })
+}
+
+/// Fig. 13: efficiency and velocity against r0 for 1–5 kg; claim T14.
+pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), masses(ctx))?;
+    study.write(ctx, RADIUS)?;
+    let n_s = study.series.len();
+    let optimum_rises = (1..n_s).all(|s| study.argmax(s, eff) >= study.argmax(s - 1, eff));
+    let peak_rises = (1..n_s).all(|s| study.peak_efficiency(s) > study.peak_efficiency(s - 1));
+    let same_peak = (0..n_s).all(|s| study.argmax(s, eff) == study.argmax(s, vel));
+    ctx.claim(Claim {
+        id: "T14",
+        text: "radius sweep at 1-5 kg: optimal radius and peak efficiency both rise with mass; peak efficiency and peak velocity occur at the same radius",
+        dissertation_value: None,
+        model_value: Some(study.x(study.argmax(n_s - 1, eff))),
+        unit: "m",
+        criterion: format!(
+            "on the grid: optimal radius non-decreasing with mass: {optimum_rises}; peak \
+             efficiency rising with mass: {peak_rises}; same argmax for efficiency and velocity: \
+             {same_peak}; model_value is the 5 kg optimal radius"
+        ),
+        verdict: verdict(optimum_rises && peak_rises && same_peak),
+        calibrated: false,
+        basis: "calibrated robot, 30 deg, 8 V, 689 kPa; line inlet area follows r0",
+    })
+}
+
+/// Fig. 14: efficiency and velocity against r0 for 500–1000 kPa; claim T15.
+pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), pressures(ctx))?;
+    study.write(ctx, RADIUS)?;
+    let n_s = study.series.len();
+    let (small, large) = (0, study.xs.len() - 1);
+    let gain =
+        |i: usize| study.points[n_s - 1][i].velocity_m_per_s - study.points[0][i].velocity_m_per_s;
+    let helps_small_only = gain(small) > 0.0 && gain(large).abs() < gain(small).abs();
+    ctx.claim(Claim {
+        id: "T15",
+        text: "radius sweep at 500-1000 kPa: higher pressure helps velocity at small radii only; the lowest pressures fail to fully contract small FAMs",
+        dissertation_value: None,
+        model_value: Some(gain(small)),
+        unit: "m/s",
+        criterion: format!(
+            "velocity gain from 500 to 1000 kPa at the smallest radius (model_value) positive and \
+             larger than at the largest radius ({:.3e} m/s): {helps_small_only}",
+            gain(large)
+        ),
+        verdict: verdict(helps_small_only),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 30 deg, 8 V",
+    })
+}
+
+/// Fig. 15: efficiency and velocity against r0 for 5–10 V; claim T16.
+pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), voltages(ctx))?;
+    study.write(ctx, RADIUS)?;
+    let (up, pairs) = study.rises_across_series(eff);
+    ctx.claim(Claim {
+        id: "T16",
+        text: "radius sweep at 5-10 V: higher voltage is always less efficient",
+        dissertation_value: None,
+        model_value: None,
+        unit: "-",
+        criterion: format!(
+            "efficiency rises with voltage at {up} of {pairs} (radius, voltage step) pairs of the \
+             grid (holds if 0)"
+        ),
+        verdict: verdict(up == 0),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 30 deg, 689 kPa",
+    })
+}
+
+/// Fig. 16: efficiency and velocity against pump displacement for 1–5 kg; claim T17.
+pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), masses(ctx))?;
+    study.write(ctx, DISPLACEMENT)?;
+    let last = study.xs.len() - 1;
+    let interior = (0..study.series.len()).all(|s| {
+        let i = study.argmax(s, eff);
+        i > 0 && i < last
+    });
+    ctx.claim(Claim {
+        id: "T17",
+        text: "pump displacement sweep 0.01-0.1 cm^3/rev at 1-5 kg: each mass has an efficiency-optimal displacement",
+        dissertation_value: None,
+        model_value: Some(study.x(study.argmax(0, eff))),
+        unit: "m^3/rev",
+        criterion: format!(
+            "the efficiency maximum of every mass lies strictly inside the swept range: \
+             {interior}; model_value is the 1 kg optimum"
+        ),
+        verdict: verdict(interior),
+        calibrated: false,
+        basis: "calibrated robot, 30 deg, 8 V, 689 kPa",
+    })
+}
+
+/// Fig. 17: efficiency and velocity against pump displacement for 500–1000 kPa; claim T18.
+pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), pressures(ctx))?;
+    study.write(ctx, DISPLACEMENT)?;
+    let (up, pairs) = study.rises_across_series(eff);
+    ctx.claim(Claim {
+        id: "T18",
+        text: "displacement sweep at 500-1000 kPa: higher pressure lowers efficiency at every displacement",
+        dissertation_value: None,
+        model_value: None,
+        unit: "-",
+        criterion: format!(
+            "efficiency rises with pressure at {up} of {pairs} (displacement, pressure step) \
+             pairs of the grid (holds if 0)"
+        ),
+        verdict: verdict(up == 0),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 30 deg, 8 V",
+    })
+}
+
+/// Fig. 18: efficiency and velocity against pump displacement for 5–10 V; claim T19.
+pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), voltages(ctx))?;
+    study.write(ctx, DISPLACEMENT)?;
+    let n_s = study.series.len();
+    let (up, pairs) = study.rises_across_series(eff);
+    let spread = (0..study.xs.len())
+        .map(|i| {
+            let v0 = study.points[0][i].velocity_m_per_s;
+            let v1 = study.points[n_s - 1][i].velocity_m_per_s;
+            ((v1 - v0) / v0.max(1e-12)).abs()
+        })
+        .fold(0.0, f64::max);
+    ctx.claim(Claim {
+        id: "T19",
+        text: "displacement sweep at 5-10 V: velocity is insensitive to voltage; higher voltage gives lower efficiency",
+        dissertation_value: None,
+        model_value: Some(spread),
+        unit: "-",
+        criterion: format!(
+            "largest relative velocity change from 5 to 10 V over the displacements (model_value) \
+             below 0.2, and efficiency rising with voltage at {up} of {pairs} (displacement, \
+             voltage step) pairs (0 needed)"
+        ),
+        verdict: verdict(spread < 0.2 && up == 0),
+        calibrated: false,
+        basis: "calibrated robot, 1.264 kg, 30 deg, 689 kPa",
+    })
+}
+
+/// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa; claims T20, T21.
+pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let p = robot(ctx)?;
+    let angles: Vec<f64> = linspace(25.0, 40.0, ctx.resolution(3, 16)).collect();
+    let radii: Vec<f64> = linspace(2.5, 5.0, ctx.resolution(3, 11)).collect();
+    let mut best_at_corner = Vec::new();
+    for mass in [1.0, 3.0, 5.0] {
+        for kpa in [500.0, 750.0] {
+            let grid: Vec<(f64, f64)> = angles
+                .iter()
+                .flat_map(|&a| radii.iter().map(move |&r| (a, r)))
+                .collect();
+            let points = ctx.sweep(&grid, |&(a, r)| {
+                climb_point(
+                    &p,
+                    &[
+                        Knob::Mass(mass),
+                        Knob::Pressure(kpa * units::KPA),
+                        Knob::BraidAngle(a * units::DEG),
+                        Knob::Radius(r * units::MM),
+                    ],
+                )
+            })?;
+            let names: Vec<String> = radii
+                .iter()
+                .map(|r| format!("efficiency_r0_{}mm", format!("{r:.2}").replace('.', "p")))
+                .collect();
+            let mut columns = vec![ANGLE];
+            columns.extend(names.iter().map(|n| Signal::new(leak(n), "-")));
+            let rows: Vec<Vec<f64>> = angles
+                .iter()
+                .enumerate()
+                .map(|(i, &a)| {
+                    let mut row = vec![a];
+                    row.extend((0..radii.len()).map(|j| points[i * radii.len() + j].efficiency));
+                    row
+                })
+                .collect();
+            ctx.table(&format!("map_{mass:.0}kg_{kpa:.0}kpa"), &columns, &rows)?;
+            let k = points
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.efficiency.total_cmp(&b.1.efficiency))
+                .map_or(0, |(k, _)| k);
+            // The actuator-level optimum is the smallest angle and the largest radius.
+            if k == radii.len() - 1 {
+                best_at_corner.push(format!("{mass:.0} kg at {kpa:.0} kPa"));
+            }
+        }
+    }
+    let carried = best_at_corner.len();
+    let which = if best_at_corner.is_empty() {
+        "none".to_owned()
+    } else {
+        best_at_corner.join(", ")
+    };
+    ctx.claim(Claim {
+        id: "T20",
+        text: "actuator-level trends (small alpha0, large r0 are better) do not carry over to system efficiency",
+        dissertation_value: None,
+        model_value: Some(carried as f64),
+        unit: "-",
+        criterion: format!(
+            "number of the 6 maps whose best system efficiency sits at the actuator-level optimum \
+             (smallest angle, largest radius): {carried} ({which}; holds if 0)"
+        ),
+        verdict: verdict(carried == 0),
+        calibrated: false,
+        basis: "calibrated robot, 8 V; grid maps",
+    })?;
+    ctx.claim(Claim {
+        id: "T21",
+        text: "higher actuator efficiency does not necessarily mean higher system efficiency",
+        dissertation_value: None,
+        model_value: Some(carried as f64),
+        unit: "-",
+        criterion: format!(
+            "the actuator efficiency falls with alpha0 and rises with r0 (T7, T13), so it is \
+             largest at the smallest-angle, largest-radius corner of each Fig. 19 map; holds if \
+             the system efficiency peaks elsewhere in every map; it peaks at that corner in \
+             {carried} of 6 maps (model_value)"
+        ),
+        verdict: verdict(carried == 0),
+        calibrated: false,
+        basis: "calibrated robot; Figs 8, 12 and 19",
+    })
+}
