@@ -11,7 +11,8 @@ use crate::error::CliError;
 
 /// Reads `path` as TOML (`.toml`) or JSON (`.json`) into a JSON tree, then replaces every
 /// table of the form `{ include = "file" }` by the `params` object of that parameter file
-/// (`{"source": ..., "params": {...}}`, path relative to the including file; includes nest).
+/// (`{"source": ..., "params": {...}}`, path relative to the including file; includes nest),
+/// or `{ include = "file#a.b" }` by the value at `a.b` inside those `params`.
 ///
 /// # Errors
 /// [`CliError::Input`] naming the file: missing or unreadable, another extension, a syntax
@@ -78,12 +79,21 @@ fn resolve_includes(
                     ),
                 ));
             }
+            let (target, fragment) = target.split_once('#').unwrap_or((target, ""));
             let target: PathBuf = dir.join(target);
             let mut included = read_tree_nested(&target, depth + 1)?;
-            *node = match included.get_mut("params") {
+            let mut params = match included.get_mut("params") {
                 Some(params) => params.take(),
                 None => included,
             };
+            if !fragment.is_empty() {
+                params = value_at(&params, fragment)
+                    .map_err(|why| {
+                        CliError::input(file, format!("field `{at}`: include `#{fragment}`: {why}"))
+                    })?
+                    .clone();
+            }
+            *node = params;
             return Ok(());
         }
         for (key, child) in map.iter_mut() {
@@ -130,9 +140,18 @@ pub(crate) fn parse<T: DeserializeOwned>(
 /// The number at `path` (dot-separated keys, array indices as numbers) in `tree`.
 ///
 /// # Errors
-/// A message naming the first missing segment and the fields that exist there, or saying
-/// that the value there is not a number.
+/// As [`value_at`], or saying that the value there is not a number.
 pub(crate) fn number_at(tree: &Value, path: &str) -> Result<f64, String> {
+    let node = value_at(tree, path)?;
+    node.as_f64()
+        .ok_or_else(|| format!("`{path}` is {node}, not a number"))
+}
+
+/// The value at `path` (dot-separated keys, array indices as numbers) in `tree`.
+///
+/// # Errors
+/// A message naming the first missing segment and the fields that exist there.
+pub(crate) fn value_at<'a>(tree: &'a Value, path: &str) -> Result<&'a Value, String> {
     let mut node = tree;
     let mut walked = String::new();
     for segment in path.split('.') {
@@ -160,8 +179,7 @@ pub(crate) fn number_at(tree: &Value, path: &str) -> Result<f64, String> {
         walked = join(&walked, segment);
         node = next;
     }
-    node.as_f64()
-        .ok_or_else(|| format!("`{path}` is {node}, not a number"))
+    Ok(node)
 }
 
 /// Sets the number at `path` (which [`number_at`] has found).

@@ -44,6 +44,11 @@ pub(crate) const KINDS: &[Kind] = &[
         about: "the Chapter II climbing robot (coupled_sim::robot): supply, active muscle pair on Hoeken legs, gait",
         run: kinds::robot::run,
     },
+    Kind {
+        name: "tracking",
+        about: "the Chapter IV actuator (coupled_sim::tracking): a hanging mass on a SEMU or AVR bundle tracking a path; continuous, intermittent or variable-displacement pump",
+        run: kinds::tracking::run,
+    },
 ];
 
 /// Simulation settings, the `[run]` table of a scenario file.

@@ -2,6 +2,7 @@
 
 pub(crate) mod robot;
 pub(crate) mod supply;
+pub(crate) mod tracking;
 
 use crate::output::Column;
 
