@@ -457,4 +457,3 @@ fn bad_parameters_are_named() {
     let l = load(&params(Actuator::Semu, Configuration::Continuous, 0.24));
     assert!(l.stored_energy_j(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).abs() < 1e-12);
 }
-
