@@ -21,9 +21,11 @@ pub(crate) const ROBOT_FILES: [(&str, &str); 5] = [
     ("robot", "climbing_robot.json"),
 ];
 
-/// Relative tolerance of every robot run of the figures and the calibration (efficiencies to
-/// about 1e-6 relative; measured: 1e-7 and 1e-9 agree to 2e-6 on the baseline).
-pub(crate) const ROBOT_RTOL: f64 = 1e-7;
+/// Relative tolerance of every robot run of the figures and the calibration, BDF. Measured on
+/// the baseline 10-step climb against rtol 1e-10: efficiency error 2.7e-5 at 1e-5, 5.1e-7 at
+/// 1e-6, 5.4e-7 at 1e-7, 1.6e-7 at 1e-8, with 1504 / 2008 / 2745 / 3714 steps; ESDIRK34 needs
+/// 1.5-2x the time for the same error. 1e-6 keeps efficiencies to about 1e-6.
+pub(crate) const ROBOT_RTOL: f64 = 1e-6;
 
 /// Reads the five committed parameter files.
 ///
