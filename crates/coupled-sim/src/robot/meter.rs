@@ -35,8 +35,10 @@ const INPUTS: &[Signal] = &[
     Signal::new("conversion_power", "W"),
 ];
 
-/// Integrates `[friction, damping, conversion]` power into J, keeps the reset-booked losses and
-/// the quiet clock ([module docs](self)).
+/// The climb meter: integrates the climber's `[friction, damping, conversion]` power into J,
+/// holds the vent and impact losses that the gait's resets book, and runs the gait's quiet
+/// clock (`dτ/dt = 1`). A measurement: it stores and converts no energy, so its own ledger
+/// entry is zero and the climber's event losses equal vent plus impact losses.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ClimbMeter;
 

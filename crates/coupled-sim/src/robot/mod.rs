@@ -31,8 +31,8 @@
 //! System efficiency (eq. 33) `η = m g Δy / ∫ V I dt` over the run, from rest to rest; average
 //! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN).
 
-mod climber;
-mod gait;
+pub mod climber;
+pub mod gait;
 mod meter;
 
 pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
