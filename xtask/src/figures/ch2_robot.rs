@@ -54,8 +54,14 @@ fn trace(params: &RobotParams, steps: u32, dt_s: f64) -> Result<(ClimbRun, Trace
     p.setup.gait.steps = steps;
     // A first run finds the end time, a second samples it (runs take milliseconds).
     let end = climb_sampled(&p, &[], &[])?.trajectory.final_t_s;
+    // The motor's start-up spike lasts about a millisecond: sample the first 10 ms every
+    // 50 us, then every `dt_s`.
+    let startup: Vec<f64> = (0..200).map(|k| k as f64 * 5e-5).collect();
     let n = (end / dt_s).floor() as usize;
-    let times: Vec<f64> = (0..=n).map(|k| k as f64 * dt_s).collect();
+    let times: Vec<f64> = startup
+        .into_iter()
+        .chain((0..=n).map(|k| k as f64 * dt_s).filter(|&t| t >= 0.01))
+        .collect();
     let run = climb_sampled(&p, &[], &times)?;
     let model = RobotModel::new(&p).map_err(XtaskError::model)?;
     let (theta, _, base) = model.climber_indices();
