@@ -6,6 +6,7 @@ mod errors;
 mod junction;
 mod properties;
 mod reference;
+mod variable_pump;
 
 use hydraulics::{Supply, SupplyParams};
 
