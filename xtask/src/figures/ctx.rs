@@ -189,10 +189,6 @@ impl FigureCtx {
     }
 
     /// Counts `n` simulations run outside [`FigureCtx::sweep`] for the runner's summary.
-    #[allow(
-        dead_code,
-        reason = "first callers (ch2, ch4 and schematic figures) land next"
-    )]
     pub(crate) fn simulations(&mut self, n: usize) {
         self.n_simulations += n;
     }
