@@ -207,6 +207,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn includes_bring_a_files_params_or_one_table_of_them() {
+        let dir = std::env::temp_dir().join(format!("famsim-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("p.json"),
+            r#"{"source": "s", "params": {"a": {"b": 2.0}, "c": 3.0}}"#,
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("s.toml"),
+            "whole = { include = \"p.json\" }\npart = { include = \"p.json#a\" }\n",
+        )
+        .unwrap();
+        let tree = read_tree(&dir.join("s.toml")).unwrap();
+        assert_eq!(number_at(&tree, "whole.c"), Ok(3.0));
+        assert_eq!(number_at(&tree, "part.b"), Ok(2.0));
+        std::fs::write(dir.join("bad.toml"), "x = { include = \"p.json#nope\" }\n").unwrap();
+        let err = read_tree(&dir.join("bad.toml")).unwrap_err().to_string();
+        assert!(
+            err.contains("bad.toml") && err.contains("field `x`") && err.contains("nope"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn paths_read_and_set_numbers_and_name_what_is_missing() {
         let mut tree = serde_json::json!({"a": {"b": [1.0, {"c": 2.5}]}, "s": "x"});
         assert_eq!(number_at(&tree, "a.b.1.c"), Ok(2.5));
