@@ -228,7 +228,8 @@ fn force_limited_hz(
 pub struct SteadyLimit {
     /// Motor and pump at the source pressure.
     pub pump: MotorPumpPoint,
-    /// The level with the highest analytic bandwidth (ties: the smallest level).
+    /// The level with the highest analytic bandwidth (ties: the smallest level; the top level
+    /// when none can follow the stroke).
     pub best: LevelLimit,
     /// Its bandwidth \[Hz\] (0 if the stroke is infeasible for every level).
     pub bandwidth_hz: f64,
@@ -245,7 +246,8 @@ pub struct SteadyLimit {
 pub fn steady_limit(load: &TrackedLoad, pump: &MotorPumpPoint) -> Result<SteadyLimit, EvalError> {
     let levels = level_limits(load, pump)?;
     let x_max = load.params().path.amplitude_m;
-    let mut best = levels[0];
+    // The top level (all units) when no level can follow the stroke, else the fastest.
+    let mut best = levels[levels.len() - 1];
     for l in &levels {
         if l.bandwidth_hz(x_max) > best.bandwidth_hz(x_max) {
             best = *l;

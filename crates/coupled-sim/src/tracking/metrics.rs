@@ -11,10 +11,9 @@
 //!   gained by the load on its upstrokes (`m g x_max` for a perfectly tracked cycle), metered
 //!   exactly by the load block. The potential energy returned on the downstroke is vented, so
 //!   it is not counted as output.
-//! - **Sustained**: the accumulator pressure at the end of the measured window is within
-//!   `max_pressure_drift_fraction` of its value at the start (a pump that cannot keep up drains
-//!   the accumulator cycle after cycle; a 1 L accumulator would hide that for several
-//!   cycles). With intermittent pumping the energy window runs from the first to the last
+//! - **Sustained**: the accumulator loses at most `max_volume_deficit_fraction` of the cycle
+//!   volume `V_k(x_max) − V_k(0)` per measured cycle (a pump that cannot keep up drains the
+//!   accumulator cycle after cycle; a 1 L accumulator would hide that for several cycles). With intermittent pumping the energy window runs from the first to the last
 //!   switch-off after settling (the accumulator is at `P_high` at both ends, so the window is
 //!   exactly periodic and its cycle count need not be whole); with fewer than two switch-offs
 //!   the measured path cycles are used.
@@ -51,10 +50,11 @@ pub struct CycleSettings {
 pub struct BandwidthCriterion {
     /// Largest peak tracking error, as a fraction of the stroke, that still counts as tracked.
     pub max_peak_error_fraction: f64,
-    /// Largest relative fall of the accumulator pressure over the measured window that still
-    /// counts as periodic steady state (a supply that does not keep up drains the accumulator
-    /// cycle after cycle, which a short run would hide).
-    pub max_pressure_drift_fraction: f64,
+    /// Largest liquid loss of the accumulator per measured cycle, as a fraction of the cycle
+    /// volume (the fluid the recruited units draw over the stroke), that still counts as
+    /// periodic steady state: a supply that does not keep up drains the accumulator cycle after
+    /// cycle, which a short run would hide.
+    pub max_volume_deficit_fraction: f64,
     /// First frequency tried \[Hz\].
     pub start_hz: f64,
     /// Bracket limits \[Hz\]: below `min_hz` the bandwidth is reported as 0, above `max_hz` as
@@ -75,11 +75,11 @@ pub struct CycleMetrics {
     pub amplitude_m: f64,
     /// Whether the run completed (no accumulator limit, no integration failure).
     pub completed: bool,
-    /// Whether the supply kept up: the accumulator pressure at the end of the measured window
-    /// is at least `1 − max_pressure_drift_fraction` of its value at the start.
+    /// Whether the supply kept up: the liquid the accumulator lost over the measured window
+    /// is at most `max_volume_deficit_fraction` of the cycle volume per cycle.
     pub sustained: bool,
-    /// Accumulator pressure change over the measured window \[Pa\].
-    pub pressure_drift_pa: f64,
+    /// Liquid lost by the accumulator per measured cycle, over the cycle volume [-].
+    pub volume_deficit_fraction: f64,
     /// Lowest sampled accumulator pressure over the measured cycles \[Pa\].
     pub min_supply_pressure_pa: f64,
     /// Whether the path was tracked (completed, sustained and within the error criterion).
@@ -127,7 +127,7 @@ pub fn cycle_metrics(
         amplitude_m: path.amplitude_m,
         completed: false,
         sustained: false,
-        pressure_drift_pa: 0.0,
+        volume_deficit_fraction: 0.0,
         min_supply_pressure_pa: 0.0,
         tracked: false,
         peak_error_m: f64::INFINITY,
@@ -186,15 +186,14 @@ pub fn cycle_metrics(
         _ => (&first.x, &last.x, settings.measure_cycles as f64),
     };
     let ledger = model.ledger(x_a, x_b)?;
-    let pressure = |x: &[f64]| -> Result<f64, SimError> {
-        Ok(model
-            .point(t_a, x, &first.mode)?
-            .accumulator_gauge_pressure_pa)
-    };
-    let (p_a, p_b) = (pressure(x_a)?, pressure(x_b)?);
+    // Liquid the accumulator lost over the window, against what the pump must resupply.
+    let gas = model.gas_volume_index();
+    let level = x_b[model.load_index(super::STATE_LEVEL)];
+    let cycle_volume = model.load().volume_m3(path.amplitude_m, level)?;
+    let deficit = (x_b[gas] - x_a[gas]) / (cycles * cycle_volume);
     out.completed = true;
-    out.pressure_drift_pa = p_b - p_a;
-    out.sustained = p_b >= p_a * (1.0 - criterion.max_pressure_drift_fraction);
+    out.volume_deficit_fraction = deficit;
+    out.sustained = deficit <= criterion.max_volume_deficit_fraction;
     out.peak_error_m = peak;
     out.rms_error_m = (sum_sq / samples.len() as f64).sqrt();
     out.tracked = out.sustained && peak <= criterion.max_peak_error_fraction * path.amplitude_m;

@@ -36,7 +36,7 @@
 //! |---|---|---|
 //! | [`GUARD_EMPTY`], [`GUARD_FULL`] | accumulator limits | stop the run |
 //! | [`GUARD_SWITCH`] | pressure switch (intermittent only) | toggle the motor |
-//! | [`GUARD_LAND`] | moving and `x` reaches 0 | `ẋ = 0`, resting (inelastic stop) |
+//! | [`GUARD_LAND`] | moving and `x` reaches 0 | `ẋ = 0` (inelastic stop); resting unless the bundle already pulls more than `m g` |
 //! | [`GUARD_LIFTOFF`] | resting and `F > m g` | moving |
 //! | [`GUARD_RECRUIT`] | `P_req,k > ρ_up P_acc` | level `k + 1`: new units filled from the accumulator at once, released units vented |
 //! | [`GUARD_RELEASE`] | `P̂_k−1 < ρ_down P_acc` | level `k − 1` |
@@ -285,7 +285,7 @@ impl Scenario for TrackingScenario {
         &self,
         _assembly: &Assembly,
         event: EventKind,
-        _t_s: f64,
+        t_s: f64,
         x: &mut [f64],
         mode: &mut [i32],
     ) -> Result<EventAction, EvalError> {
@@ -312,7 +312,13 @@ impl Scenario for TrackingScenario {
             GUARD_LAND => {
                 x[li + STATE_POSITION] = 0.0;
                 x[li + STATE_VELOCITY] = 0.0;
-                mode[MODE_RESTING] = 1;
+                // Rest only if the bundle cannot hold the load there: a touch-down while the
+                // controller already pulls harder than the weight (a rounding-level overshoot
+                // at the bottom of the path) lifts off at once.
+                let op = self
+                    .load
+                    .operate(t_s, self.load_state(x), self.pressure(x)?, true)?;
+                mode[MODE_RESTING] = i32::from(op.force_n <= self.load.weight_n());
             }
             GUARD_LIFTOFF => mode[MODE_RESTING] = 0,
             GUARD_RECRUIT | GUARD_RELEASE => {
@@ -674,6 +680,10 @@ impl TrackingModel {
     /// The start of a run (module docs).
     pub fn initial_state(&self) -> &InitialState {
         &self.start
+    }
+    /// Global index of the accumulator's gas volume.
+    pub fn gas_volume_index(&self) -> usize {
+        self.scenario.gas_index
     }
     /// Global index of a state of the load block.
     pub fn load_index(&self, state: usize) -> usize {

@@ -324,6 +324,20 @@ fn recruitment_follows_the_load_without_chatter() {
     assert!(start[0] < 6.0);
 }
 
+/// A touch-down on the rest stop at the bottom of the path (the load reaches `x = 0` by a
+/// rounding-level overshoot while the bundle already pulls more than its weight) does not
+/// leave it resting: the slow AVR cycle is still tracked after several touch-downs.
+#[test]
+fn touch_down_at_the_bottom_does_not_stick() {
+    let c = case();
+    let mut p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    p.load.path.amplitude_m = 0.012;
+    p.load.path.frequency_hz = 0.05;
+    let m = cycle_metrics(&p, &c.cycles, &c.criterion).unwrap();
+    assert!(m.tracked, "{m:?}");
+    assert!(m.peak_error_m < 1e-6, "{m:?}");
+}
+
 /// The SEMU has the bundle's total cross-section (`r = √7 r0`, §1.10).
 #[test]
 fn semu_has_the_bundle_cross_section() {
@@ -380,15 +394,10 @@ fn analytic_limit_bounds_the_dynamic_results() {
         let bw = bandwidth(&p, &settings, &c.criterion).unwrap();
         assert!(bw.bandwidth_hz > 0.0);
         // What the dynamic criterion admits beyond the steady limit, computed independently:
-        // (a) the pressure-drift tolerance lets the accumulator lose
-        //     V_g δ P_s / (P_s + P_atm) per measured window (isothermal gas law), a fraction
-        //     of the cycle volume; (b) the accumulator may sit below P_s down to the peak
+        // (a) the sustained-supply test lets the accumulator lose a fraction of the cycle
+        //     volume per cycle; (b) the accumulator may sit below P_s down to the peak
         //     required pressure, where the motor turns faster (its exact steady state there).
-        let acc = &p.supply.accumulator;
-        let p_s = p.supply.relief.set_gauge_pressure_pa;
-        let deficit = acc.precharge_gas_volume_m3 * c.criterion.max_pressure_drift_fraction * p_s
-            / (p_s + acc.atmospheric_pressure_pa)
-            / (settings.measure_cycles as f64 * limit.best.cycle_volume_m3);
+        let deficit = c.criterion.max_volume_deficit_fraction;
         let l = load(&p);
         let mut path = p.load.path;
         path.frequency_hz = limit.bandwidth_hz;
