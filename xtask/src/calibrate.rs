@@ -177,12 +177,12 @@ fn standard_leg(base: &RobotParams, crank_m: f64) -> HoekenParams {
 /// The 1 kg efficiency peak over α0 for one friction scale.
 fn trial(base: &RobotParams, contact_ratio: f64) -> Result<Trial, XtaskError> {
     let p = calibrated(base, contact_ratio)?;
-    let (peak_angle_deg, peak_efficiency) = peak_braid_angle(&p, &[Knob::Mass(T8_MASS_KG)], 1e-3)?;
+    let peak = peak_braid_angle(&p, &[Knob::Mass(T8_MASS_KG)], 0.5, 1e-3)?;
     Ok(Trial {
         contact_ratio,
         crank_m: p.leg.crank_m,
-        peak_angle_deg,
-        peak_efficiency,
+        peak_angle_deg: peak.angle_deg,
+        peak_efficiency: peak.efficiency,
     })
 }
 

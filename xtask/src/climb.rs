@@ -169,23 +169,25 @@ pub(crate) fn breakaway_crank_m(
 }
 
 /// The initial braid angle \[deg\] in 25–40° at which the efficiency of `params` with `knobs`
-/// peaks, and the peak efficiency: a 0.5° scan (in parallel), then golden-section search to
-/// `tolerance_deg` around the best scan point (the peak is a kink where refill and contraction
-/// times cross, so no smoothness is assumed).
+/// peaks, and the peak efficiency: a scan every `scan_step_deg` (in parallel), then
+/// golden-section search to `tolerance_deg` between the best scan point's neighbours (the peak
+/// is a kink where refill and contraction times cross, so no smoothness is assumed).
 ///
 /// # Errors
 /// As [`climb`].
 pub(crate) fn peak_braid_angle(
     params: &RobotParams,
     knobs: &[Knob],
+    scan_step_deg: f64,
     tolerance_deg: f64,
-) -> Result<(f64, f64), XtaskError> {
+) -> Result<Peak, XtaskError> {
     let efficiency = |deg: f64| -> Result<f64, XtaskError> {
         let mut all = knobs.to_vec();
         all.push(Knob::BraidAngle(deg * sim_core::units::DEG));
         Ok(climb_point(params, &all)?.efficiency)
     };
-    let grid: Vec<f64> = (0..=30).map(|k| 25.0 + 0.5 * f64::from(k)).collect();
+    let n = (15.0 / scan_step_deg).round().max(2.0) as usize;
+    let grid: Vec<f64> = (0..=n).map(|k| 25.0 + 15.0 * k as f64 / n as f64).collect();
     let values: Vec<f64> = grid
         .par_iter()
         .map(|&a| efficiency(a))
@@ -202,7 +204,9 @@ pub(crate) fn peak_braid_angle(
     let phi = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
     let (mut fc, mut fd) = (efficiency(c)?, efficiency(d)?);
+    let mut runs = grid.len() + 3;
     while b - a > tolerance_deg {
+        runs += 1;
         if fc > fd {
             (b, d, fd) = (d, c, fc);
             c = b - phi * (b - a);
@@ -214,7 +218,22 @@ pub(crate) fn peak_braid_angle(
         }
     }
     let peak = 0.5 * (a + b);
-    Ok((peak, efficiency(peak)?))
+    Ok(Peak {
+        angle_deg: peak,
+        efficiency: efficiency(peak)?,
+        runs,
+    })
+}
+
+/// Where an efficiency peaks over the braid angle ([`peak_braid_angle`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Peak {
+    /// Initial braid angle of the peak \[deg\].
+    pub(crate) angle_deg: f64,
+    /// Efficiency there [-].
+    pub(crate) efficiency: f64,
+    /// Robot runs the search made.
+    pub(crate) runs: usize,
 }
 
 #[cfg(test)]

@@ -397,24 +397,21 @@ fn displacement_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
         .map(|cc| (cc * 1e-6, Knob::Displacement(cc * units::CM3)))
         .collect()
 }
-fn masses(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+fn masses() -> Vec<(String, Knob)> {
     let all = [1.0, 2.0, 3.0, 4.0, 5.0];
-    let pick: &[f64] = ctx.resolution(&[1.0, 5.0][..], &all[..]);
-    pick.iter()
+    all.iter()
         .map(|m| (format!("{m:.0}kg"), Knob::Mass(*m)))
         .collect()
 }
-fn pressures(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+fn pressures() -> Vec<(String, Knob)> {
     let all = [500.0, 600.0, 700.0, 800.0, 900.0, 1000.0];
-    let pick: &[f64] = ctx.resolution(&[500.0, 1000.0][..], &all[..]);
-    pick.iter()
+    all.iter()
         .map(|k| (format!("{k:.0}kpa"), Knob::Pressure(k * units::KPA)))
         .collect()
 }
-fn voltages(ctx: &FigureCtx) -> Vec<(String, Knob)> {
+fn voltages() -> Vec<(String, Knob)> {
     let all = [5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
-    let pick: &[f64] = ctx.resolution(&[5.0, 10.0][..], &all[..]);
-    pick.iter()
+    all.iter()
         .map(|v| (format!("{v:.0}v"), Knob::Voltage(*v)))
         .collect()
 }
@@ -434,12 +431,13 @@ fn verdict(holds: bool) -> Verdict {
 /// Fig. 9: efficiency and velocity against α0 for 1–5 kg; claims T8, T9, T10, T21.
 pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), masses(ctx))?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), masses())?;
     study.write(ctx, ANGLE)?;
-    let tol = ctx.resolution(0.05, 0.005);
-    let (peak1, _) = peak_braid_angle(&p, &[Knob::Mass(1.0)], tol)?;
-    let (peak5, _) = peak_braid_angle(&p, &[Knob::Mass(5.0)], tol)?;
-    ctx.simulations(2 * 60);
+    let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
+    let light = peak_braid_angle(&p, &[Knob::Mass(1.0)], scan, tol)?;
+    let heavy = peak_braid_angle(&p, &[Knob::Mass(5.0)], scan, tol)?;
+    ctx.simulations(light.runs + heavy.runs);
+    let (peak1, peak5) = (light.angle_deg, heavy.angle_deg);
     ctx.value("peak_angle_1kg", "deg", peak1)?;
     ctx.value("peak_angle_5kg", "deg", peak5)?;
     ctx.claim(Claim {
@@ -462,9 +460,9 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         basis: "1 kg peak calibrated (friction scale); 5 kg peak and ordering are validation",
     })?;
     // T9: the calibrated breakaway puts zero efficiency at 36.2 deg for 5 kg.
-    let heavy = [Knob::Mass(5.0)];
-    let below = climb_point(&p, &[heavy[0], Knob::BraidAngle(36.0 * units::DEG)])?;
-    let above = climb_point(&p, &[heavy[0], Knob::BraidAngle(36.4 * units::DEG)])?;
+    let five_kg = Knob::Mass(5.0);
+    let below = climb_point(&p, &[five_kg, Knob::BraidAngle(36.0 * units::DEG)])?;
+    let above = climb_point(&p, &[five_kg, Knob::BraidAngle(36.4 * units::DEG)])?;
     ctx.simulations(2);
     ctx.claim(Claim {
         id: "T9",
@@ -504,12 +502,13 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 10: efficiency and velocity against α0 for 500–1000 kPa; claim T11.
 pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), pressures(ctx))?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), pressures())?;
     study.write(ctx, ANGLE)?;
-    let tol = ctx.resolution(0.05, 0.005);
-    let (lo, _) = peak_braid_angle(&p, &[Knob::Pressure(500.0 * units::KPA)], tol)?;
-    let (hi, _) = peak_braid_angle(&p, &[Knob::Pressure(1000.0 * units::KPA)], tol)?;
-    ctx.simulations(2 * 60);
+    let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
+    let low = peak_braid_angle(&p, &[Knob::Pressure(500.0 * units::KPA)], scan, tol)?;
+    let high = peak_braid_angle(&p, &[Knob::Pressure(1000.0 * units::KPA)], scan, tol)?;
+    ctx.simulations(low.runs + high.runs);
+    let (lo, hi) = (low.angle_deg, high.angle_deg);
     ctx.value("peak_angle_500kpa", "deg", lo)?;
     ctx.value("peak_angle_1000kpa", "deg", hi)?;
     let best = (0..study.series.len())
@@ -536,7 +535,7 @@ pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 11: efficiency and velocity against α0 for 5–10 V; claim T12.
 pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), voltages(ctx))?;
+    let study = Study::run(ctx, &p, angle_axis(ctx), voltages())?;
     study.write(ctx, ANGLE)?;
     let n_s = study.series.len();
     let eff_falls = (1..n_s).all(|s| study.peak_efficiency(s) < study.peak_efficiency(s - 1));
@@ -564,7 +563,7 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 13: efficiency and velocity against r0 for 1–5 kg; claim T14.
 pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), masses(ctx))?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), masses())?;
     study.write(ctx, RADIUS)?;
     let n_s = study.series.len();
     let optimum_rises = (1..n_s).all(|s| study.argmax(s, eff) >= study.argmax(s - 1, eff));
@@ -590,7 +589,7 @@ pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 14: efficiency and velocity against r0 for 500–1000 kPa; claim T15.
 pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), pressures(ctx))?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), pressures())?;
     study.write(ctx, RADIUS)?;
     let n_s = study.series.len();
     let (small, large) = (0, study.xs.len() - 1);
@@ -617,7 +616,7 @@ pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 15: efficiency and velocity against r0 for 5–10 V; claim T16.
 pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), voltages(ctx))?;
+    let study = Study::run(ctx, &p, radius_axis(ctx), voltages())?;
     study.write(ctx, RADIUS)?;
     let (up, pairs) = study.rises_across_series(eff);
     ctx.claim(Claim {
@@ -639,7 +638,7 @@ pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 16: efficiency and velocity against pump displacement for 1–5 kg; claim T17.
 pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), masses(ctx))?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), masses())?;
     study.write(ctx, DISPLACEMENT)?;
     let last = study.xs.len() - 1;
     let interior = (0..study.series.len()).all(|s| {
@@ -665,7 +664,7 @@ pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 17: efficiency and velocity against pump displacement for 500–1000 kPa; claim T18.
 pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), pressures(ctx))?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), pressures())?;
     study.write(ctx, DISPLACEMENT)?;
     let (up, pairs) = study.rises_across_series(eff);
     ctx.claim(Claim {
@@ -687,7 +686,7 @@ pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 18: efficiency and velocity against pump displacement for 5–10 V; claim T19.
 pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), voltages(ctx))?;
+    let study = Study::run(ctx, &p, displacement_axis(ctx), voltages())?;
     study.write(ctx, DISPLACEMENT)?;
     let n_s = study.series.len();
     let (up, pairs) = study.rises_across_series(eff);
@@ -715,11 +714,13 @@ pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     })
 }
 
-/// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa; claims T20, T21.
+/// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa (radii every
+/// 0.5 mm, angles every 1°; quick mode: 3 angles); claims T20, T21.
 pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let angles: Vec<f64> = linspace(25.0, 40.0, ctx.resolution(3, 16)).collect();
-    let radii: Vec<f64> = linspace(2.5, 5.0, ctx.resolution(3, 11)).collect();
+    // The radii are the columns, the same in quick and full mode (the manifest contract).
+    let radii: Vec<f64> = linspace(2.5, 5.0, 6).collect();
     let mut best_at_corner = Vec::new();
     for mass in [1.0, 3.0, 5.0] {
         for kpa in [500.0, 750.0] {
