@@ -11,7 +11,9 @@
 //! two references' distance bounds the smallest error the table can resolve).
 //!
 //! Usage: `cargo bench -p coupled-sim --features cvode --bench work_precision -- [--quick]
-//! [--case NAME]...`. `--quick` uses three tolerances and a shorter timing budget.
+//! [--case NAME]... [--backend LABEL]... [--rtol X]`. `--quick` uses three tolerances and a
+//! shorter timing budget; `--backend` and `--rtol` restrict the measured points (for profiling
+//! one backend, e.g. under callgrind with `--toggle-collect='*time_runs*'`).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod common;
@@ -30,18 +32,24 @@ const RTOLS_QUICK: [f64; 3] = [1e-5, 1e-7, 1e-9];
 struct Options {
     quick: bool,
     cases: Vec<String>,
+    backends: Vec<String>,
+    rtol: Option<f64>,
 }
 
 fn parse_options() -> Options {
     let mut options = Options {
         quick: false,
         cases: Vec::new(),
+        backends: Vec::new(),
+        rtol: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--quick" => options.quick = true,
             "--case" => options.cases.extend(args.next()),
+            "--backend" => options.backends.extend(args.next()),
+            "--rtol" => options.rtol = args.next().and_then(|x| x.parse().ok()),
             // cargo bench passes --bench to harness-less benches.
             _ => {}
         }
@@ -84,7 +92,8 @@ fn json_number(value: f64) -> String {
 }
 
 /// Median and minimum wall time of repeated runs: at least 3, then until `budget` is spent
-/// (at most 200).
+/// (at most 200). Never inlined, so a profiler can collect inside it alone.
+#[inline(never)]
 fn time_runs(budget: Duration, mut run: impl FnMut()) -> (f64, f64, usize) {
     let mut times = Vec::new();
     let started = Instant::now();
@@ -111,11 +120,18 @@ fn measure_case(case: &Case, options: &Options) -> String {
          distance {cross_check:?}",
         case.name, reference.stats.n_steps
     );
-    let rtols: &[f64] = if options.quick { &RTOLS_QUICK } else { &RTOLS };
+    let all_rtols: &[f64] = if options.quick { &RTOLS_QUICK } else { &RTOLS };
+    let rtols: Vec<f64> = match options.rtol {
+        Some(rtol) => vec![rtol],
+        None => all_rtols.to_vec(),
+    };
     let budget = Duration::from_millis(if options.quick { 100 } else { 500 });
     let mut points = Vec::new();
-    for backend in common::backends() {
-        for &rtol in rtols {
+    let selected = common::backends()
+        .into_iter()
+        .filter(|b| options.backends.is_empty() || options.backends.iter().any(|l| l == b.label));
+    for backend in selected {
+        for &rtol in &rtols {
             let config = case.config(rtol).with_method(backend.method);
             let point = match case.run(backend.integrator, &config) {
                 Ok(run) => {
