@@ -93,12 +93,14 @@ impl Setup {
         self.supply.relief.set_gauge_pressure_pa
     }
 
-    /// Periodic-run settings: the case's, or one settling and one measured cycle in quick mode.
+    /// Periodic-run settings: the case's, or one settling and one measured cycle (at most 4 for
+    /// intermittent pumping) in quick mode.
     fn settings(&self, ctx: &FigureCtx) -> CycleSettings {
         ctx.resolution(
             CycleSettings {
                 settle_cycles: 1,
                 measure_cycles: 1,
+                max_measure_cycles: 4,
                 samples_per_cycle: 16,
                 ..self.case.cycles
             },

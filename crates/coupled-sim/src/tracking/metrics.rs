@@ -15,8 +15,9 @@
 //!   volume `V_k(x_max) − V_k(0)` per measured cycle (a pump that cannot keep up drains the
 //!   accumulator cycle after cycle; a 1 L accumulator would hide that for several cycles). With intermittent pumping the energy window runs from the first to the last
 //!   switch-off after settling (the accumulator is at `P_high` at both ends, so the window is
-//!   exactly periodic and its cycle count need not be whole); with fewer than two switch-offs
-//!   the measured path cycles are used.
+//!   exactly periodic and its cycle count need not be whole); the window is doubled (up to
+//!   `max_measure_cycles`) until it holds two switch-offs, else the measured path cycles are
+//!   used (a pump that never switches off did not keep up).
 //! - **Tracked**: the run reaches its end (no accumulator limit, no integration failure), is
 //!   sustained, and the peak error is at most `max_peak_error_fraction × x_max` (5 % by
 //!   default, gap 13).
@@ -27,7 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{TrackingModel, TrackingOutcome, TrackingParams};
+use super::{PumpOperation, TrackingModel, TrackingOutcome, TrackingParams};
 use crate::SimError;
 
 /// How a periodic run is measured.
@@ -36,8 +37,11 @@ use crate::SimError;
 pub struct CycleSettings {
     /// Periods run before measuring.
     pub settle_cycles: usize,
-    /// Periods measured.
+    /// Periods measured (at least).
     pub measure_cycles: usize,
+    /// Intermittent pumping: the measured window is doubled, up to this many periods, until it
+    /// holds two switch-offs (so the energy window is a whole number of switching cycles).
+    pub max_measure_cycles: usize,
     /// Error samples per measured period.
     pub samples_per_cycle: usize,
     /// Integrator relative tolerance.
@@ -112,6 +116,28 @@ pub fn cycle_metrics(
     settings: &CycleSettings,
     criterion: &BandwidthCriterion,
 ) -> Result<CycleMetrics, SimError> {
+    let intermittent = params.operation == PumpOperation::Intermittent;
+    let mut s = *settings;
+    loop {
+        let (m, switch_offs) = periodic_run(params, &s, criterion)?;
+        if !intermittent
+            || switch_offs >= 2
+            || !m.completed
+            || s.measure_cycles >= settings.max_measure_cycles
+        {
+            return Ok(m);
+        }
+        s.measure_cycles = (2 * s.measure_cycles).min(settings.max_measure_cycles);
+    }
+}
+
+/// One periodic run with `settings.measure_cycles` measured cycles; also returns the number
+/// of switch-offs in the measured window.
+fn periodic_run(
+    params: &TrackingParams,
+    settings: &CycleSettings,
+    criterion: &BandwidthCriterion,
+) -> Result<(CycleMetrics, usize), SimError> {
     let model = TrackingModel::new(params)?;
     let path = params.load.path;
     let period = path.period_s();
@@ -141,7 +167,7 @@ pub fn cycle_metrics(
     };
     let run = match model.run(t_end, &times, &config) {
         Ok(run) => run,
-        Err(SimError::Integration(_) | SimError::Eval(_)) => return Ok(failed),
+        Err(SimError::Integration(_) | SimError::Eval(_)) => return Ok((failed, 0)),
         Err(e) => return Err(e),
     };
     let stats = run.trajectory.stats;
@@ -153,7 +179,7 @@ pub fn cycle_metrics(
     };
     let samples = &run.trajectory.samples;
     if run.outcome != TrackingOutcome::Completed || samples.len() != times.len() {
-        return Ok(out);
+        return Ok((out, 0));
     }
     let pos = model.load_index(super::STATE_POSITION);
     let (mut peak, mut sum_sq, mut p_min) = (0.0_f64, 0.0, f64::INFINITY);
@@ -204,7 +230,7 @@ pub fn cycle_metrics(
     } else {
         0.0
     };
-    Ok(out)
+    Ok((out, offs.len()))
 }
 
 /// Result of a bandwidth search.
