@@ -274,6 +274,15 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
     }
 }
 
+/// `|residual| / input`, the measure every named ledger reports (0 when nothing flowed in).
+pub(crate) fn relative_residual(residual_j: f64, input_j: f64) -> f64 {
+    if input_j == 0.0 {
+        0.0
+    } else {
+        (residual_j / input_j).abs()
+    }
+}
+
 /// Integrates a coupled model from its initial state to `t_end_s`, sampling at
 /// `output_times_s`, with the default backend (diffsol BDF unless `config.method` says
 /// otherwise).

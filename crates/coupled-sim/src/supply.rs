@@ -531,20 +531,27 @@ pub(crate) struct SupplyMeter {
 
 impl SupplyMeter {
     fn check(u: &[f64]) -> Result<(), EvalError> {
-        for (k, v) in u.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(EvalError::OutOfDomain {
-                    subsystem: "supply_meter",
-                    quantity: METER_INPUTS[k].name,
-                    value: *v,
-                    range: Range {
-                        min: Bound::Unbounded,
-                        max: Bound::Unbounded,
-                    },
-                });
-            }
-        }
-        Ok(())
+        finite_inputs("supply_meter", METER_INPUTS, u)
+    }
+}
+
+/// Checks that every input of a meter block is finite, naming the first that is not.
+pub(crate) fn finite_inputs(
+    subsystem: &'static str,
+    inputs: &'static [Signal],
+    u: &[f64],
+) -> Result<(), EvalError> {
+    match u.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(EvalError::OutOfDomain {
+            subsystem,
+            quantity: inputs[k].name,
+            value: u[k],
+            range: Range {
+                min: Bound::Unbounded,
+                max: Bound::Unbounded,
+            },
+        }),
+        None => Ok(()),
     }
 }
 
@@ -678,11 +685,7 @@ pub struct SupplyLedger {
 impl SupplyLedger {
     /// `|residual| / electrical input` (0 when nothing flowed in).
     pub fn relative_residual(&self) -> f64 {
-        if self.electrical_input_j == 0.0 {
-            0.0
-        } else {
-            (self.residual_j / self.electrical_input_j).abs()
-        }
+        crate::hybrid::relative_residual(self.residual_j, self.electrical_input_j)
     }
 
     /// The named terms on the right-hand side of the balance, in the order of the struct.

@@ -4,9 +4,7 @@
 //! A measurement: it stores and converts no energy, so its own ledger entry is zero and the
 //! climber's event losses equal `vent_loss + impact_loss` (tested).
 
-use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, PowerFlows, Range, Signal, Subsystem,
-};
+use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
 
 /// State index: braid friction loss.
 pub(crate) const FRICTION_LOSS: usize = 0;
@@ -43,18 +41,7 @@ const INPUTS: &[Signal] = &[
 pub struct ClimbMeter;
 
 fn check(u: &[f64]) -> Result<(), EvalError> {
-    match u.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(EvalError::OutOfDomain {
-            subsystem: "climb_meter",
-            quantity: INPUTS[k].name,
-            value: u[k],
-            range: Range {
-                min: Bound::Unbounded,
-                max: Bound::Unbounded,
-            },
-        }),
-        None => Ok(()),
-    }
+    crate::supply::finite_inputs("climb_meter", INPUTS, u)
 }
 
 impl Subsystem for ClimbMeter {

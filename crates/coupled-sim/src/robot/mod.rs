@@ -184,12 +184,7 @@ impl ClimbLedger {
 
     /// `|residual| / electrical input` (0 when nothing flowed in).
     pub fn relative_residual(&self) -> f64 {
-        let input = self.supply.electrical_input_j;
-        if input == 0.0 {
-            0.0
-        } else {
-            (self.residual_j / input).abs()
-        }
+        crate::hybrid::relative_residual(self.residual_j, self.supply.electrical_input_j)
     }
 }
 

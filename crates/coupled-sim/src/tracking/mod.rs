@@ -411,11 +411,7 @@ pub struct TrackingLedger {
 impl TrackingLedger {
     /// `|residual| / electrical input` (0 when nothing flowed in).
     pub fn relative_residual(&self) -> f64 {
-        if self.electrical_input_j == 0.0 {
-            0.0
-        } else {
-            (self.residual_j / self.electrical_input_j).abs()
-        }
+        crate::hybrid::relative_residual(self.residual_j, self.electrical_input_j)
     }
 
     /// The named terms of the right-hand side of the balance.
