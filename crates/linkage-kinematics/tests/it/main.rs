@@ -174,18 +174,34 @@ fn overtravel_extends_the_stroke_by_its_allowance_only() {
     let leg = standard();
     let top = leg.params().max_crank_angle_rad;
     for angle in [0.0, 0.3, top] {
-        assert_eq!(leg.body_rise(angle).unwrap(), leg.body_rise_with_overtravel(angle).unwrap());
+        assert_eq!(
+            leg.body_rise(angle).unwrap(),
+            leg.body_rise_with_overtravel(angle).unwrap()
+        );
     }
-    let below = leg.body_rise_with_overtravel(-0.5 * OVERTRAVEL_RAD).unwrap();
+    let below = leg
+        .body_rise_with_overtravel(-0.5 * OVERTRAVEL_RAD)
+        .unwrap();
     assert!(leg.body_rise(-0.5 * OVERTRAVEL_RAD).is_err());
     // Δy(−δ) ≈ −δ Δy'(0): the rise continues through the stop with its slope (2 %: the
     // curvature term ½ δ Δy''/Δy' is about 0.6 % at δ = 0.025 rad).
     let slope0 = leg.body_rise(0.0).unwrap()[1];
-    assert!(close(below[0], -0.5 * OVERTRAVEL_RAD * slope0, 2e-2, 0.0), "{below:?}");
-    let above = leg.body_rise_with_overtravel(top + 0.5 * OVERTRAVEL_RAD).unwrap();
+    assert!(
+        close(below[0], -0.5 * OVERTRAVEL_RAD * slope0, 2e-2, 0.0),
+        "{below:?}"
+    );
+    let above = leg
+        .body_rise_with_overtravel(top + 0.5 * OVERTRAVEL_RAD)
+        .unwrap();
     assert!(above[0] > leg.body_rise(top).unwrap()[0]);
-    assert!(leg.body_rise_with_overtravel(top + 1.01 * OVERTRAVEL_RAD).is_err());
-    assert!(leg.body_rise_with_overtravel(-1.01 * OVERTRAVEL_RAD).is_err());
+    assert!(
+        leg.body_rise_with_overtravel(top + 1.01 * OVERTRAVEL_RAD)
+            .is_err()
+    );
+    assert!(
+        leg.body_rise_with_overtravel(-1.01 * OVERTRAVEL_RAD)
+            .is_err()
+    );
 }
 
 /// The committed parameter file builds a standard Hoeken leg that assembles over its 75°
@@ -202,7 +218,10 @@ fn committed_leg_parameters_build_the_documented_leg() {
     let file: sim_core::ParamFile<HoekenParams> = sim_core::ParamFile::from_json(&text).unwrap();
     let p = file.params;
     let crank = p.crank_m;
-    assert_eq!(p, HoekenParams::standard(crank, p.moment_arm_m, p.max_crank_angle_rad));
+    assert_eq!(
+        p,
+        HoekenParams::standard(crank, p.moment_arm_m, p.max_crank_angle_rad)
+    );
     let leg = HoekenLeg::new(p).unwrap();
     let [rise, _, _] = leg.body_rise(75f64.to_radians()).unwrap();
     assert!((rise / crank - 1.651).abs() < 6e-4, "{}", rise / crank);
