@@ -120,13 +120,24 @@ const SYNTHETIC: &[Figure] = &[
     },
 ];
 
+/// Every registered figure runs in quick mode, and its output has the structure of the
+/// committed data (`cargo xtask figures --quick --check`: tables, columns, inputs, drawings and
+/// the gallery's entries; quick numbers are not compared). CI relies on this test for that
+/// check rather than running the xtask binary again.
 #[test]
-fn all_registered_figures_run_in_quick_mode() {
+fn all_registered_figures_run_in_quick_mode_and_match_the_committed_structure() {
     validate_registry(ALL).unwrap();
     let root = test_dir("all-quick");
-    main(ALL, &options(&root, &[], true, false)).unwrap();
-    let manifest =
-        manifest::read_manifest(&root.join("target/figures-quick/manifest.json")).unwrap();
+    let opts = Options {
+        only: Vec::new(),
+        quick: true,
+        check: true,
+        data_dir: crate::workspace_root().join("data").join("figures"),
+        quick_dir: root.join("figures-quick"),
+        check_dir: root.join("figures-check"),
+    };
+    main(ALL, &opts).unwrap();
+    let manifest = manifest::read_manifest(&root.join("figures-check/manifest.json")).unwrap();
     let ids: Vec<&str> = manifest.figures.keys().map(String::as_str).collect();
     let registered: Vec<&str> = ALL.iter().map(|f| f.id).collect();
     assert_eq!(ids, registered);
