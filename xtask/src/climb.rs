@@ -2,11 +2,10 @@
 //! Ch. II (braid angle, radius, pump displacement, mass, pressure, voltage, contact ratio), one
 //! run reduced to its figures of merit, and the breakaway crank length of the calibration.
 
-use coupled_sim::robot::{ClimbOutcome, ClimbRun, RobotModel, RobotParams};
+use coupled_sim::robot::{ClimbRun, RobotModel, RobotParams};
 use fam_model::{Fam, ForceLaw, QuasiStaticRegime};
 use linkage_kinematics::{HoekenLeg, HoekenParams};
 use rayon::prelude::*;
-use serde::Serialize;
 use sim_core::units::STANDARD_GRAVITY;
 
 use crate::XtaskError;
@@ -46,7 +45,7 @@ pub(crate) fn read_robot() -> Result<RobotParams, XtaskError> {
 }
 
 /// One parameter of the Ch. II sensitivity studies, and its value.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Knob {
     /// Initial braid angle α0 \[rad\].
     BraidAngle(f64),
@@ -86,10 +85,6 @@ pub(crate) struct ClimbPoint {
     pub(crate) efficiency: f64,
     /// Average velocity [m/s].
     pub(crate) velocity_m_per_s: f64,
-    /// Steps completed.
-    pub(crate) steps: usize,
-    /// How the run ended.
-    pub(crate) outcome: ClimbOutcome,
 }
 
 /// Runs `params` with `knobs` applied (no samples).
@@ -97,23 +92,26 @@ pub(crate) struct ClimbPoint {
 /// # Errors
 /// [`XtaskError::Model`] if the robot cannot be built or integrated.
 pub(crate) fn climb(params: &RobotParams, knobs: &[Knob]) -> Result<ClimbRun, XtaskError> {
-    climb_sampled(params, knobs, &[])
+    run_model(&robot_model(params, knobs)?, &[])
 }
 
-/// Runs `params` with `knobs` applied, sampling at `times_s`.
+/// The robot of `params` with `knobs` applied.
 ///
 /// # Errors
-/// As [`climb`].
-pub(crate) fn climb_sampled(
-    params: &RobotParams,
-    knobs: &[Knob],
-    times_s: &[f64],
-) -> Result<ClimbRun, XtaskError> {
+/// [`XtaskError::Model`] naming the invalid parameter.
+pub(crate) fn robot_model(params: &RobotParams, knobs: &[Knob]) -> Result<RobotModel, XtaskError> {
     let mut p = params.clone();
     for k in knobs {
         k.apply(&mut p);
     }
-    let model = RobotModel::new(&p).map_err(XtaskError::model)?;
+    RobotModel::new(&p).map_err(XtaskError::model)
+}
+
+/// Runs `model` at [`ROBOT_RTOL`], sampling at `times_s`.
+///
+/// # Errors
+/// [`XtaskError::Model`] if the integrator fails.
+pub(crate) fn run_model(model: &RobotModel, times_s: &[f64]) -> Result<ClimbRun, XtaskError> {
     model
         .run(times_s, &model.default_config(ROBOT_RTOL))
         .map_err(XtaskError::model)
@@ -128,8 +126,6 @@ pub(crate) fn climb_point(params: &RobotParams, knobs: &[Knob]) -> Result<ClimbP
     Ok(ClimbPoint {
         efficiency: run.efficiency,
         velocity_m_per_s: run.average_velocity_m_per_s,
-        steps: run.steps.len(),
-        outcome: run.outcome,
     })
 }
 

@@ -8,13 +8,15 @@
 //! validation.
 
 use coupled_sim::Scenario;
-use coupled_sim::robot::{ClimbRun, RobotModel, RobotParams};
+use coupled_sim::robot::{ClimbRun, RobotParams};
 use sim_core::{Signal, units};
 
-use super::inputs::{linspace, load_params};
+use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
-use crate::climb::{ClimbPoint, Knob, ROBOT_FILES, climb_point, climb_sampled, peak_braid_angle};
+use crate::climb::{
+    ClimbPoint, Knob, ROBOT_FILES, climb_point, peak_braid_angle, robot_model, run_model,
+};
 
 /// Reads the five robot files, recording each as an input of the figure.
 fn robot(ctx: &mut FigureCtx) -> Result<RobotParams, XtaskError> {
@@ -52,8 +54,9 @@ const TRACE_COLUMNS: [Signal; 8] = [
 fn trace(params: &RobotParams, steps: u32, dt_s: f64) -> Result<(ClimbRun, Trace), XtaskError> {
     let mut p = params.clone();
     p.setup.gait.steps = steps;
+    let model = robot_model(&p, &[])?;
     // A first run finds the end time, a second samples it (runs take milliseconds).
-    let end = climb_sampled(&p, &[], &[])?.trajectory.final_t_s;
+    let end = run_model(&model, &[])?.trajectory.final_t_s;
     // The motor's start-up spike lasts about a millisecond: sample the first 10 ms every
     // 50 us, then every `dt_s`.
     let startup: Vec<f64> = (0..200).map(|k| k as f64 * 5e-5).collect();
@@ -62,8 +65,7 @@ fn trace(params: &RobotParams, steps: u32, dt_s: f64) -> Result<(ClimbRun, Trace
         .into_iter()
         .chain((0..=n).map(|k| k as f64 * dt_s).filter(|&t| t >= 0.01))
         .collect();
-    let run = climb_sampled(&p, &[], &times)?;
-    let model = RobotModel::new(&p).map_err(XtaskError::model)?;
+    let run = run_model(&model, &times)?;
     let (theta, _, base) = model.climber_indices();
     let (current, speed, gas) = model.supply_indices();
     let acc = hydraulics::Accumulator::new(p.supply.accumulator.clone())?;
@@ -227,9 +229,9 @@ pub(crate) fn fig07(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let mut p = robot(ctx)?;
     let n_steps = ctx.resolution(5, 30);
     p.setup.gait.steps = n_steps;
-    let run = climb_sampled(&p, &[], &[])?;
+    let model = robot_model(&p, &[])?;
+    let run = run_model(&model, &[])?;
     ctx.simulations(1);
-    let model = RobotModel::new(&p).map_err(XtaskError::model)?;
     let start = model.initial_state().map_err(XtaskError::model)?;
     let weight = p.setup.body.mass_kg * units::STANDARD_GRAVITY;
     let mut rows = Vec::new();
@@ -322,7 +324,7 @@ impl Study {
                 .map(|(tag, _)| format!("{table}_{tag}"))
                 .collect();
             let mut columns = vec![x];
-            columns.extend(names.iter().map(|n| Signal::new(leak(n), unit)));
+            columns.extend(names.into_iter().map(|n| column(n, unit)));
             let rows: Vec<Vec<f64>> = self
                 .xs
                 .iter()
@@ -375,11 +377,6 @@ fn eff(p: &ClimbPoint) -> f64 {
 }
 fn vel(p: &ClimbPoint) -> f64 {
     p.velocity_m_per_s
-}
-
-/// Column names must be `&'static str`; figure names are few and generated once per run.
-fn leak(s: &str) -> &'static str {
-    Box::leak(s.to_owned().into_boxed_str())
 }
 
 fn angle_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
@@ -744,7 +741,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 .map(|r| format!("efficiency_r0_{}mm", format!("{r:.2}").replace('.', "p")))
                 .collect();
             let mut columns = vec![ANGLE];
-            columns.extend(names.iter().map(|n| Signal::new(leak(n), "-")));
+            columns.extend(names.into_iter().map(|n| column(n, "-")));
             let rows: Vec<Vec<f64>> = angles
                 .iter()
                 .enumerate()

@@ -17,7 +17,7 @@ use hydraulics::SupplyParams;
 use recruitment::{Bundle, BundleParams};
 use sim_core::{Signal, units};
 
-use super::inputs::{linspace, load_params};
+use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 
@@ -200,7 +200,7 @@ pub(crate) fn fig35(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ));
     }
     for n in &names {
-        columns.push(Signal::new(leak(n.clone()), "-"));
+        columns.push(column(n.clone(), "-"));
     }
     let mut rows = Vec::new();
     for eps in linspace(0.0, eps_max, ctx.resolution(8, 71)) {
@@ -744,10 +744,10 @@ fn maps(
         })?;
         let mut columns = vec![Signal::new("frequency", "Hz")];
         for t in MAP_TAGS {
-            columns.push(Signal::new(leak(format!("efficiency_strain_{t}")), "-"));
+            columns.push(column(format!("efficiency_strain_{t}"), "-"));
         }
         for t in MAP_TAGS {
-            columns.push(Signal::new(leak(format!("tracked_strain_{t}")), "-"));
+            columns.push(column(format!("tracked_strain_{t}"), "-"));
         }
         let n = MAP_STRAINS.len();
         let rows: Vec<Vec<f64>> = freqs
@@ -804,11 +804,6 @@ fn maps(
         freqs.len()
     ));
     Ok(out)
-}
-
-/// Column names built at run time live for the whole (short) xtask process.
-fn leak(s: String) -> &'static str {
-    Box::leak(s.into_boxed_str())
 }
 
 const ALL_RUNS: [(Actuator, Configuration); 6] = [
