@@ -58,9 +58,9 @@ pub(crate) fn linspace(start: f64, end: f64, n: usize) -> impl Iterator<Item = f
     (0..n).map(move |i| start + (end - start) * i as f64 / (n - 1) as f64)
 }
 
-/// A column whose name is built at run time (one per series of a sweep). [`sim_core::Signal`] names are
-/// `&'static str`, so the name is leaked: a few hundred short strings per xtask process, which
-/// ends when the figures are written.
+/// A column whose name is built at run time (one per series of a sweep).
+/// [`sim_core::Signal`] names are `&'static str`, so the name is leaked: a few hundred short
+/// strings per xtask process, which ends when the figures are written.
 pub(crate) fn column(name: String, unit: &'static str) -> sim_core::Signal {
     sim_core::Signal::new(Box::leak(name.into_boxed_str()), unit)
 }
