@@ -9,7 +9,9 @@
 //! for that step are skipped, so the BDF history is kept. The Jacobian is always the dense one
 //! [`Shared`] computes (analytic, or the same finite difference as diffsol's), column-major.
 //! Counters are summed over re-initialisations; right-hand-side and Jacobian evaluations are
-//! counted in [`Shared`], as for diffsol.
+//! counted in [`Shared`], as for diffsol. Quadratures ([`HybridSystem::n_quadratures`]) are
+//! CVODES's pure quadratures (`CVodeQuadInit`, in the error test with our tolerances), so the
+//! Newton system and the dense LU are the dynamic states only, as in the diffsol backend.
 
 mod ffi;
 
@@ -22,7 +24,7 @@ use crate::system::HybridSystem;
 use crate::trajectory::Trajectory;
 use crate::{InitialState, Integrator};
 
-use ffi::{Callbacks, Counters, Session};
+use ffi::{Callbacks, Counters, Quadratures, Session};
 
 /// SUNDIALS CVODE (vendored 7.1 through `sundials-sys`): BDF orders 1–5, Newton, dense LU, the
 /// analytic Jacobian when the system provides one. It ignores
@@ -56,7 +58,7 @@ impl SharedCallbacks<'_, '_> {
 
 impl Callbacks for SharedCallbacks<'_, '_> {
     fn rhs(&self, t_s: f64, y: &[f64], ydot: &mut [f64]) -> c_int {
-        if self.0.eval_rhs(t_s, y, ydot, true) {
+        if self.0.eval_dynamic(t_s, y, ydot) {
             0
         } else {
             self.failure_code()
@@ -72,7 +74,19 @@ impl Callbacks for SharedCallbacks<'_, '_> {
     }
 
     fn guards(&self, t_s: f64, y: &[f64], g: &mut [f64]) -> c_int {
-        if self.0.eval_guards(t_s, y, g) { 0 } else { -1 }
+        if self.0.eval_guards_dynamic(t_s, y, g) {
+            0
+        } else {
+            -1
+        }
+    }
+
+    fn quadratures(&self, t_s: f64, y: &[f64], q_dot: &mut [f64]) -> c_int {
+        if self.0.eval_quadratures(t_s, y, q_dot) {
+            0
+        } else {
+            self.failure_code()
+        }
     }
 }
 
@@ -86,13 +100,19 @@ impl Backend for Cvode {
             failure: BackendFailure::Setup,
             state: start.x.clone(),
         };
+        let nd = driver.shared.n_dynamic;
+        let quadratures = (nd < start.x.len()).then(|| Quadratures {
+            q0: &start.x[nd..],
+            atol: &config.atol[nd..],
+        });
         let mut session = Session::new(
             &callbacks,
             start.t_s,
-            &start.x,
+            &start.x[..nd],
             config.rtol,
-            &config.atol,
+            &config.atol[..nd],
             driver.shared.n_guards,
+            quadratures,
         )
         .map_err(setup)?;
         let mut initial_step = false;
@@ -109,6 +129,7 @@ impl Backend for Cvode {
             max_steps: config.max_steps,
             t_s: start.t_s,
             y: start.x.clone(),
+            n_dynamic: nd,
             skip_until: None,
             roots: vec![0; driver.shared.n_guards],
             before_restarts: Counters::default(),
@@ -126,9 +147,11 @@ struct CvodeStepper<'c, 'd, 's> {
     t_end_s: f64,
     min_step_s: f64,
     max_steps: usize,
-    /// The end of the last step \[s\] and the state there.
+    /// The end of the last step \[s\] and the full state there (quadratures last).
     t_s: f64,
     y: Vec<f64>,
+    /// The states CVODE's Newton iteration solves for (the first ones of `y`).
+    n_dynamic: usize,
     /// After an ignored root: the end of that step; CVODE's returns up to it are skipped.
     skip_until: Option<f64>,
     roots: Vec<c_int>,
@@ -141,6 +164,14 @@ struct CvodeStepper<'c, 'd, 's> {
 }
 
 impl CvodeStepper<'_, '_, '_> {
+    /// The full state at `t_s` within the last step into `out`: CVODE's interpolant for the
+    /// dynamic states, its quadrature interpolant for the rest. Returns success.
+    fn dense_output(&self, t_s: f64, out: &mut [f64]) -> bool {
+        let (y, q) = out.split_at_mut(self.n_dynamic);
+        self.session.dky(t_s, 0, y) == ffi::CV_SUCCESS
+            && (q.is_empty() || self.session.quadrature_dky(t_s, 0, q) == ffi::CV_SUCCESS)
+    }
+
     fn state_error(&self, failure: BackendFailure) -> IntegrationError {
         IntegrationError::Backend {
             t_s: self.t_s,
@@ -165,7 +196,10 @@ impl CvodeStepper<'_, '_, '_> {
     fn after_step(&mut self) -> Result<(), IntegrationError> {
         self.skip_until = None;
         self.t_s = self.session.current_time();
-        if self.session.dky(self.t_s, 0, &mut self.y) != ffi::CV_SUCCESS {
+        let mut y = std::mem::take(&mut self.y);
+        let ok = self.dense_output(self.t_s, &mut y);
+        self.y = y;
+        if !ok {
             return Err(self.state_error(BackendFailure::Interpolation));
         }
         if self.step_capped {
@@ -190,8 +224,10 @@ impl CvodeStepper<'_, '_, '_> {
     fn step_error(&mut self, code: c_int) -> IntegrationError {
         // CVODE leaves tn and the history at the last good step.
         self.t_s = self.session.current_time();
-        let _ = self.session.dky(self.t_s, 0, &mut self.y);
-        let state = self.y.clone();
+        let mut state = self.y.clone();
+        if self.dense_output(self.t_s, &mut state) {
+            self.y.copy_from_slice(&state);
+        }
         let t_s = self.t_s;
         match code {
             ffi::CV_ERR_FAILURE => {
@@ -231,8 +267,8 @@ impl Stepper for CvodeStepper<'_, '_, '_> {
         self.t_s
     }
 
-    fn y(&self) -> &[f64] {
-        &self.y
+    fn y(&self) -> Vec<f64> {
+        self.y.clone()
     }
 
     fn initial_derivative(&mut self) -> Vec<f64> {
@@ -273,7 +309,7 @@ impl Stepper for CvodeStepper<'_, '_, '_> {
 
     fn interpolate(&self, t_s: f64) -> Result<Vec<f64>, IntegrationError> {
         let mut out = vec![0.0; self.y.len()];
-        if self.session.dky(t_s, 0, &mut out) == ffi::CV_SUCCESS {
+        if self.dense_output(t_s, &mut out) {
             Ok(out)
         } else {
             Err(self.state_error(BackendFailure::Interpolation))
@@ -296,7 +332,8 @@ impl Stepper for CvodeStepper<'_, '_, '_> {
     fn restart(&mut self, t_s: f64, x: &[f64], _dy: &[f64]) -> Result<(), IntegrationError> {
         let h_old = self.session.current_step().abs();
         self.before_restarts = self.total();
-        if self.session.reinit(t_s, x) != ffi::CV_SUCCESS {
+        let (y, q) = x.split_at(self.n_dynamic);
+        if self.session.reinit(t_s, y, q) != ffi::CV_SUCCESS {
             return Err(self.state_error(BackendFailure::Setup));
         }
         self.t_s = t_s;

@@ -5,13 +5,20 @@
 //! failure (diffsol's Newton iteration then fails and the step is retried smaller) and records
 //! the failure for the driver. diffsol is matrix-free at this interface: it asks for `J v`
 //! products, served from one cached dense Jacobian per `(t, x)`.
+//!
+//! Quadratures ([`HybridSystem::n_quadratures`]) are diffsol's integrated outputs
+//! (`integrate_out`): its BDF integrates them with the same step and order after each Newton
+//! solve, inside its error test (`out_rtol`, `out_atol` set to ours), so its Newton system and
+//! LU are the dynamic states only. The stepper's states are `y` (dynamic) followed by `g`
+//! (diffsol's name for the integrated outputs).
 
 use std::marker::PhantomData;
 
 use diffsol::error::OdeSolverError;
 use diffsol::{
     DiffsolError, NalgebraContext, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations,
-    OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon,
+    OdeEquationsImplicit, OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
+    VectorCommon,
 };
 
 use crate::config::{IntegratorConfig, Method};
@@ -47,49 +54,90 @@ impl Backend for Diffsol {
         let shared = driver.shared;
         let config = driver.config;
         let start = driver.start;
-        let setup_error = |error: DiffsolError| {
-            driver.prefer_pending(backend_error(start.t_s, start.x.clone(), &error))
-        };
-        let build = OdeBuilder::<Mat>::new()
+        let nd = shared.n_dynamic;
+        let builder = OdeBuilder::<Mat>::new()
             .t0(start.t_s)
             .rtol(config.rtol)
-            .atol(config.atol.iter().copied())
+            .atol(config.atol[..nd].iter().copied())
             .rhs_implicit(
-                move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
-                    shared.eval_rhs(t, x, y, true);
+                move |y: &[f64], _p: &[f64], t: f64, dydt: &mut [f64]| {
+                    shared.eval_dynamic(t, y, dydt);
                 },
-                move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
-                    shared.jac_mul(t, x, v, y);
+                move |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| {
+                    shared.jac_mul_dynamic(t, y, v, jv);
                 },
             )
             .root(
-                move |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
-                    shared.eval_guards(t, x, g);
+                move |y: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                    shared.eval_guards_dynamic(t, y, g);
                 },
                 shared.n_guards.max(1),
             )
             .init(
-                |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x),
-                shared.n_states,
+                |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x[..nd]),
+                nd,
+            );
+        if nd == shared.n_states {
+            return solve(driver, builder.build());
+        }
+        let with_quadratures = builder
+            .out_implicit(
+                move |y: &[f64], _p: &[f64], t: f64, dqdt: &mut [f64]| {
+                    shared.eval_quadratures(t, y, dqdt);
+                },
+                // diffsol differentiates the outputs only for sensitivities, which are never
+                // asked for here; NaN makes any other use fail loudly instead of silently.
+                |_y: &[f64], _p: &[f64], _t: f64, _v: &[f64], jv: &mut [f64]| jv.fill(f64::NAN),
+                shared.n_states - nd,
             )
-            .build();
-        let mut problem = build.map_err(setup_error)?;
-        problem.ode_options.max_number_timesteps = config.max_steps;
-        problem.ode_options.min_timestep = config.min_step_s;
+            .integrate_out(true)
+            .out_rtol(config.rtol)
+            .out_atol(config.atol[nd..].iter().copied());
+        solve(driver, with_quadratures.build())
+    }
+}
 
-        match config.method {
-            Method::Bdf => {
-                let mut solver = problem.bdf::<Lu>().map_err(setup_error)?;
-                solver.config_mut().maximum_number_timesteps = config.max_steps;
-                solver.config_mut().minimum_timestep = config.min_step_s;
-                driver.drive(&mut DiffsolStepper::new(solver, config))
-            }
-            Method::Esdirk34 => {
-                let mut solver = problem.esdirk34::<Lu>().map_err(setup_error)?;
-                solver.config_mut().maximum_number_timesteps = config.max_steps;
-                solver.config_mut().minimum_timestep = config.min_step_s;
-                driver.drive(&mut DiffsolStepper::new(solver, config))
-            }
+/// Sets the step budget of a built problem, builds the configured method's solver, sets the
+/// quadratures' initial values and runs the event layer on it.
+fn solve<Eqn>(
+    driver: &Driver<'_, '_>,
+    built: Result<OdeSolverProblem<Eqn>, DiffsolError>,
+) -> Result<Trajectory, IntegrationError>
+where
+    Eqn: OdeEquationsImplicit<T = f64, V = Vec64, M = Mat, C = NalgebraContext>,
+{
+    let config = driver.config;
+    let start = driver.start;
+    let nd = driver.shared.n_dynamic;
+    let setup_error = |error: DiffsolError| {
+        driver.prefer_pending(backend_error(start.t_s, start.x.clone(), &error))
+    };
+    let mut problem = built.map_err(setup_error)?;
+    problem.ode_options.max_number_timesteps = config.max_steps;
+    problem.ode_options.min_timestep = config.min_step_s;
+    let start_quadratures = |state: &mut diffsol::StateRefMut<'_, Vec64>| {
+        if nd < start.x.len() {
+            state
+                .g
+                .inner_mut()
+                .as_mut_slice()
+                .copy_from_slice(&start.x[nd..]);
+        }
+    };
+    match config.method {
+        Method::Bdf => {
+            let mut solver = problem.bdf::<Lu>().map_err(setup_error)?;
+            solver.config_mut().maximum_number_timesteps = config.max_steps;
+            solver.config_mut().minimum_timestep = config.min_step_s;
+            start_quadratures(&mut solver.state_mut());
+            driver.drive(&mut DiffsolStepper::new(solver, config, nd))
+        }
+        Method::Esdirk34 => {
+            let mut solver = problem.esdirk34::<Lu>().map_err(setup_error)?;
+            solver.config_mut().maximum_number_timesteps = config.max_steps;
+            solver.config_mut().minimum_timestep = config.min_step_s;
+            start_quadratures(&mut solver.state_mut());
+            driver.drive(&mut DiffsolStepper::new(solver, config, nd))
         }
     }
 }
@@ -99,6 +147,8 @@ struct DiffsolStepper<'a, Eqn, S> {
     solver: S,
     /// The order a restart begins with, for the step-size estimate (BDF 1, ESDIRK34 3).
     restart_order: usize,
+    /// Whether the last states are quadratures (diffsol's integrated outputs `g`).
+    has_quadratures: bool,
     _eqn: PhantomData<&'a Eqn>,
 }
 
@@ -108,7 +158,9 @@ where
     S: OdeSolverMethod<'a, Eqn>,
 {
     /// Wraps `solver`, whose step budget and minimum step are already set from `config`.
-    fn new(mut solver: S, config: &IntegratorConfig) -> Self {
+    /// `n_dynamic` is the number of states in diffsol's `y`; any further ones are its `g`.
+    fn new(mut solver: S, config: &IntegratorConfig, n_dynamic: usize) -> Self {
+        let has_quadratures = solver.state().g.len() > 0 && n_dynamic > 0;
         if let Some(h) = config.initial_step_s {
             *solver.state_mut().h = h;
         }
@@ -119,13 +171,14 @@ where
         Self {
             solver,
             restart_order,
+            has_quadratures,
             _eqn: PhantomData,
         }
     }
 
     fn fail(&self, error: &DiffsolError) -> IntegrationError {
         let state = self.solver.state();
-        let mut mapped = backend_error(state.t, self.y().to_vec(), error);
+        let mut mapped = backend_error(state.t, self.y(), error);
         if let IntegrationError::StepSizeTooSmall { h_s, .. } = &mut mapped {
             *h_s = state.h;
         }
@@ -142,13 +195,23 @@ where
         self.solver.state().t
     }
 
-    fn y(&self) -> &[f64] {
-        self.solver.state().y.inner().as_slice()
+    fn y(&self) -> Vec<f64> {
+        let state = self.solver.state();
+        let mut y = state.y.inner().as_slice().to_vec();
+        if self.has_quadratures {
+            y.extend_from_slice(state.g.inner().as_slice());
+        }
+        y
     }
 
     fn initial_derivative(&mut self) -> Vec<f64> {
-        // Building the solver evaluated f at t0 into dy.
-        self.solver.state().dy.inner().as_slice().to_vec()
+        // Building the solver evaluated f at t0 into dy (and the quadratures' into dg).
+        let state = self.solver.state();
+        let mut dy = state.dy.inner().as_slice().to_vec();
+        if self.has_quadratures {
+            dy.extend_from_slice(state.dg.inner().as_slice());
+        }
+        dy
     }
 
     fn step(&mut self) -> Result<StepEnd, IntegrationError> {
@@ -161,10 +224,19 @@ where
     }
 
     fn interpolate(&self, t_s: f64) -> Result<Vec<f64>, IntegrationError> {
-        self.solver
+        let mut x = self
+            .solver
             .interpolate(t_s)
-            .map(|x| x.inner().as_slice().to_vec())
-            .map_err(|e| self.fail(&e))
+            .map(|y| y.inner().as_slice().to_vec())
+            .map_err(|e| self.fail(&e))?;
+        if self.has_quadratures {
+            let g = self
+                .solver
+                .interpolate_out(t_s)
+                .map_err(|e| self.fail(&e))?;
+            x.extend_from_slice(g.inner().as_slice());
+        }
+        Ok(x)
     }
 
     fn set_stop_time(&mut self, t_s: f64) -> Result<(), IntegrationError> {
@@ -183,9 +255,23 @@ where
         let problem = self.solver.problem();
         let h_old = self.solver.state().h;
         let order = self.restart_order;
+        let has_quadratures = self.has_quadratures;
         let mut state = self.solver.state_mut();
-        state.y.inner_mut().as_mut_slice().copy_from_slice(x);
-        state.dy.inner_mut().as_mut_slice().copy_from_slice(dy);
+        let nd = state.y.len();
+        state.y.inner_mut().as_mut_slice().copy_from_slice(&x[..nd]);
+        state
+            .dy
+            .inner_mut()
+            .as_mut_slice()
+            .copy_from_slice(&dy[..nd]);
+        if has_quadratures {
+            state.g.inner_mut().as_mut_slice().copy_from_slice(&x[nd..]);
+            state
+                .dg
+                .inner_mut()
+                .as_mut_slice()
+                .copy_from_slice(&dy[nd..]);
+        }
         // Re-estimate the first step from the new derivative (Hairer–Nørsett–Wanner II.4, as
         // CVODE does on CVodeReInit) and never restart with more than the old step. A kept step
         // can be longer than the whole next phase (a ball's next flight, say): a guard that

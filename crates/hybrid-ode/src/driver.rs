@@ -8,6 +8,11 @@
 //!
 //! The rules (direction filter, reset and order-1 restart, zero-start guards, re-detection,
 //! time events, Zeno) are described in the crate documentation; they are written once, here.
+//!
+//! The driver speaks full states (quadratures included, [`HybridSystem::n_quadratures`]); a
+//! backend's Newton iteration sees only the first [`Shared::n_dynamic`] of them. Its callbacks
+//! (`*_dynamic`, [`Shared::eval_quadratures`]) take those, and [`Shared`] pads them with the
+//! quadratures of the last accepted step before calling the system.
 
 use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
@@ -90,7 +95,11 @@ struct JacCache {
 /// Everything a backend's callbacks share with the driver.
 pub(crate) struct Shared<'s> {
     pub(crate) system: &'s dyn HybridSystem,
+    /// All states, quadratures included.
     pub(crate) n_states: usize,
+    /// The states the backend's Newton iteration solves for: all but the quadratures, which
+    /// are the last `n_states - n_dynamic`.
+    pub(crate) n_dynamic: usize,
     pub(crate) n_guards: usize,
     analytic: bool,
     mode: RefCell<Vec<i32>>,
@@ -102,6 +111,15 @@ pub(crate) struct Shared<'s> {
     n_jacobian_evals: Cell<usize>,
     /// `atol_j / rtol`: the smallest size of state j the finite difference assumes.
     typical_scale: Vec<f64>,
+    /// A full state for the backend callbacks: their dynamic states, then the quadratures of
+    /// the last accepted step. Unused without quadratures.
+    padded: RefCell<Padded>,
+}
+
+/// Scratch for [`Shared`]'s padding of backend-sized vectors to full ones.
+struct Padded {
+    x: Vec<f64>,
+    dxdt: Vec<f64>,
 }
 
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
@@ -123,6 +141,7 @@ impl<'s> Shared<'s> {
         Shared {
             system,
             n_states,
+            n_dynamic: n_states - system.n_quadratures(),
             n_guards: system.n_guards(),
             analytic,
             mode: RefCell::new(start.mode.clone()),
@@ -137,11 +156,15 @@ impl<'s> Shared<'s> {
                 f0: vec![0.0; n_states],
                 x_pert: vec![0.0; n_states],
                 f_pert: vec![0.0; n_states],
-                unit: vec![0.0; n_states],
+                unit: vec![0.0; n_states - system.n_quadratures()],
             }),
             n_rhs_evals: Cell::new(0),
             n_jacobian_evals: Cell::new(0),
             typical_scale: config.atol.iter().map(|atol| atol / config.rtol).collect(),
+            padded: RefCell::new(Padded {
+                x: start.x.clone(),
+                dxdt: vec![0.0; n_states],
+            }),
         }
     }
 }
@@ -265,12 +288,14 @@ impl Shared<'_> {
         ok
     }
 
-    /// `J(t, x) v` into `out` with the cache already refreshed at `(t, x)`.
+    /// `J(t, x) v` on the dynamic states into `out`, with the cache already refreshed at the
+    /// full state `(t, x)`: `v` and `out` have [`Shared::n_dynamic`] entries (the quadratures'
+    /// columns are zero and their rows are not asked for).
     fn multiply(&self, cache: &mut JacCache, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
         let n = self.n_states;
         if self.analytic {
             for (row, out_row) in out.iter_mut().enumerate() {
-                let jac_row = &cache.jac[row * n..(row + 1) * n];
+                let jac_row = &cache.jac[row * n..row * n + v.len()];
                 *out_row = jac_row.iter().zip(v).map(|(a, b)| a * b).sum();
             }
             return;
@@ -290,8 +315,9 @@ impl Shared<'_> {
             return;
         }
         let eps = f64::EPSILON.sqrt() / v_scaled;
-        for ((xp, xi), vi) in cache.x_pert.iter_mut().zip(x).zip(v) {
-            *xp = xi + eps * vi;
+        cache.x_pert.copy_from_slice(x);
+        for (xp, vi) in cache.x_pert.iter_mut().zip(v) {
+            *xp += eps * vi;
         }
         if !self.eval_rhs(t_s, &cache.x_pert, &mut cache.f_pert, false) {
             out.fill(f64::NAN);
@@ -302,50 +328,55 @@ impl Shared<'_> {
         }
     }
 
-    /// `J(t, x) v` into `out`, from the cached analytic Jacobian or a directional difference
-    /// (diffsol's matrix-free interface). NaN-filled on failure.
-    pub(crate) fn jac_mul(&self, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
-        let mut cache = self.jac.borrow_mut();
-        if !self.refresh_jacobian(&mut cache, t_s, x) {
-            out.fill(f64::NAN);
-            return;
-        }
-        self.multiply(&mut cache, t_s, x, v, out);
+    /// `J(t, y) v` on the dynamic states `y` into `out`, from the cached analytic Jacobian or
+    /// a directional difference (diffsol's matrix-free interface). NaN-filled on failure.
+    pub(crate) fn jac_mul_dynamic(&self, t_s: f64, y: &[f64], v: &[f64], out: &mut [f64]) {
+        self.with_padded(y, |x, _| {
+            let mut cache = self.jac.borrow_mut();
+            if !self.refresh_jacobian(&mut cache, t_s, x) {
+                out.fill(f64::NAN);
+                return;
+            }
+            self.multiply(&mut cache, t_s, x, v, out);
+        });
     }
 
-    /// The dense `J(t, x)` into `out`, **column-major** (`out[col * n + row]`, as CVODE's dense
-    /// matrices store it): the analytic Jacobian transposed, or, without one, the directional
-    /// difference of [`Shared::jac_mul`] along each unit vector (the same step rule). Returns
-    /// success; a failure is recorded.
+    /// The dense Jacobian of the dynamic states, `∂f_y/∂y` at `(t, y)`, into `out`,
+    /// **column-major** (`out[col * n_dynamic + row]`, as CVODE's dense matrices store it): the
+    /// analytic Jacobian's leading block transposed, or, without one, the directional
+    /// difference of [`Shared::jac_mul_dynamic`] along each unit vector (the same step rule).
+    /// Returns success; a failure is recorded.
     #[cfg_attr(not(feature = "cvode"), allow(dead_code))]
-    pub(crate) fn dense_jacobian_col_major(&self, t_s: f64, x: &[f64], out: &mut [f64]) -> bool {
-        let mut cache = self.jac.borrow_mut();
-        let cache = &mut *cache;
-        if !self.refresh_jacobian(cache, t_s, x) {
-            return false;
-        }
-        let n = self.n_states;
-        if self.analytic {
-            for (col, out_col) in out.chunks_exact_mut(n).enumerate() {
-                for (row, entry) in out_col.iter_mut().enumerate() {
-                    *entry = cache.jac[row * n + col];
+    pub(crate) fn dense_jacobian_col_major(&self, t_s: f64, y: &[f64], out: &mut [f64]) -> bool {
+        self.with_padded(y, |x, _| {
+            let mut cache = self.jac.borrow_mut();
+            let cache = &mut *cache;
+            if !self.refresh_jacobian(cache, t_s, x) {
+                return false;
+            }
+            let (n, nd) = (self.n_states, self.n_dynamic);
+            if self.analytic {
+                for (col, out_col) in out.chunks_exact_mut(nd).enumerate() {
+                    for (row, entry) in out_col.iter_mut().enumerate() {
+                        *entry = cache.jac[row * n + col];
+                    }
+                }
+                return true;
+            }
+            let mut unit = std::mem::take(&mut cache.unit);
+            let mut ok = true;
+            for (col, out_col) in out.chunks_exact_mut(nd).enumerate() {
+                unit.fill(0.0);
+                unit[col] = 1.0;
+                self.multiply(cache, t_s, x, &unit, out_col);
+                if first_non_finite(out_col).is_some() {
+                    ok = false;
+                    break;
                 }
             }
-            return true;
-        }
-        let mut unit = std::mem::take(&mut cache.unit);
-        let mut ok = true;
-        for (col, out_col) in out.chunks_exact_mut(n).enumerate() {
-            unit.fill(0.0);
-            unit[col] = 1.0;
-            self.multiply(cache, t_s, x, &unit, out_col);
-            if first_non_finite(out_col).is_some() {
-                ok = false;
-                break;
-            }
-        }
-        cache.unit = unit;
-        ok
+            cache.unit = unit;
+            ok
+        })
     }
 
     /// Guards into `g` (one dummy constant when the system has none). Returns success; a
@@ -370,6 +401,54 @@ impl Shared<'_> {
 
     pub(crate) fn take_pending(&self) -> Option<Pending> {
         self.pending.borrow_mut().take()
+    }
+
+    /// Calls `body` with the full state for the dynamic states `y` (padded with the quadratures
+    /// of the last accepted step) and a full-length derivative buffer.
+    fn with_padded<R>(&self, y: &[f64], body: impl FnOnce(&[f64], &mut [f64]) -> R) -> R {
+        let mut padded = self.padded.borrow_mut();
+        let Padded { x, dxdt } = &mut *padded;
+        x[..self.n_dynamic].copy_from_slice(y);
+        body(x, dxdt)
+    }
+
+    /// Records the quadratures of an accepted full state `x`, for the padding.
+    pub(crate) fn note_accepted(&self, x: &[f64]) {
+        let nd = self.n_dynamic;
+        self.padded.borrow_mut().x[nd..].copy_from_slice(&x[nd..]);
+    }
+
+    /// The derivatives of the dynamic states `y` (the backend's right-hand side), counted; as
+    /// [`Shared::eval_rhs`] otherwise.
+    pub(crate) fn eval_dynamic(&self, t_s: f64, y: &[f64], dydt: &mut [f64]) -> bool {
+        if self.n_dynamic == self.n_states {
+            return self.eval_rhs(t_s, y, dydt, true);
+        }
+        self.with_padded(y, |x, dxdt| {
+            let ok = self.eval_rhs(t_s, x, dxdt, true);
+            dydt.copy_from_slice(&dxdt[..self.n_dynamic]);
+            ok
+        })
+    }
+
+    /// The derivatives of the quadratures at the dynamic states `y` (a backend's quadrature
+    /// right-hand side), counted as a right-hand-side evaluation; as [`Shared::eval_rhs`]
+    /// otherwise.
+    pub(crate) fn eval_quadratures(&self, t_s: f64, y: &[f64], dqdt: &mut [f64]) -> bool {
+        self.with_padded(y, |x, dxdt| {
+            let ok = self.eval_rhs(t_s, x, dxdt, true);
+            dqdt.copy_from_slice(&dxdt[self.n_dynamic..]);
+            ok
+        })
+    }
+
+    /// Guards at the dynamic states `y` (a backend's root function); as
+    /// [`Shared::eval_guards`] otherwise.
+    pub(crate) fn eval_guards_dynamic(&self, t_s: f64, y: &[f64], g: &mut [f64]) -> bool {
+        if self.n_dynamic == self.n_states {
+            return self.eval_guards(t_s, y, g);
+        }
+        self.with_padded(y, |x, _| self.eval_guards(t_s, x, g))
     }
 }
 fn invalid(
@@ -504,19 +583,19 @@ pub(crate) struct BackendStats {
 pub(crate) trait Stepper {
     /// The end of the last step (the start time before any step) \[s\].
     fn t(&self) -> f64;
-    /// The state at [`Stepper::t`].
-    fn y(&self) -> &[f64];
+    /// The full state at [`Stepper::t`], quadratures included.
+    fn y(&self) -> Vec<f64>;
     /// `f(t0, x0)` in the initial mode.
     fn initial_derivative(&mut self) -> Vec<f64>;
     /// One accepted step (or the report of a root found within the last one).
     fn step(&mut self) -> Result<StepEnd, IntegrationError>;
-    /// The dense output of the last step at `t_s`.
+    /// The dense output of the last step at `t_s` (the full state).
     fn interpolate(&self, t_s: f64) -> Result<Vec<f64>, IntegrationError>;
     /// Stop exactly at `t_s` (a time event or the end time).
     fn set_stop_time(&mut self, t_s: f64) -> Result<(), IntegrationError>;
     /// Moves the backend back to `t_s` within the last step, before a reset at `t_s`.
     fn rewind(&mut self, t_s: f64) -> Result<(), IntegrationError>;
-    /// Restarts from `(t_s, x)` with derivative `dy` (in the new mode) at order 1, its step
+    /// Restarts from the full state `(t_s, x)` with derivative `dy` (in the new mode) at order 1, its step
     /// re-estimated from the new derivative and capped by the step in use before the event.
     fn restart(&mut self, t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError>;
     /// A root in the last step was ignored: carry on from the end of that step, looking for no
@@ -558,6 +637,7 @@ pub(crate) fn integrate_with(
             });
         }
     };
+    check_quadratures(system, start, analytic.then_some(probe.as_slice()))?;
     let shared = Shared::new(system, analytic, start, config);
     let driver = Driver {
         shared: &shared,
@@ -567,6 +647,89 @@ pub(crate) fn integrate_with(
         output_times_s,
     };
     backend.run(&driver)
+}
+
+/// Checks [`HybridSystem::n_quadratures`]'s claim at the start: moving every quadrature by
+/// `1 + |q|` changes no other state's derivative, no guard, and the analytic Jacobian
+/// `jacobian` (row-major, if given) has zero quadrature columns in the dynamic rows.
+fn check_quadratures(
+    system: &dyn HybridSystem,
+    start: &InitialState,
+    jacobian: Option<&[f64]>,
+) -> Result<(), IntegrationError> {
+    let n = system.n_states();
+    let n_quadratures = system.n_quadratures();
+    if n_quadratures == 0 {
+        return Ok(());
+    }
+    let violation = |index: usize, requirement: &'static str| {
+        invalid(
+            "n_quadratures",
+            Some(index),
+            n_quadratures as f64,
+            requirement,
+        )
+    };
+    if n_quadratures >= n {
+        return Err(invalid(
+            "n_quadratures",
+            None,
+            n_quadratures as f64,
+            "less than n_states (at least one state is not a quadrature)",
+        ));
+    }
+    let nd = n - n_quadratures;
+    let rhs_error = |state: &[f64], source| IntegrationError::Rhs {
+        t_s: start.t_s,
+        state: state.to_vec(),
+        source,
+    };
+    let moved: Vec<f64> = start
+        .x
+        .iter()
+        .enumerate()
+        .map(|(j, &x)| if j < nd { x } else { x + 1.0 + x.abs() })
+        .collect();
+    let (mut f0, mut f1) = (vec![0.0; n], vec![0.0; n]);
+    system
+        .rhs(start.t_s, &start.x, &start.mode, &mut f0)
+        .map_err(|e| rhs_error(&start.x, e))?;
+    system
+        .rhs(start.t_s, &moved, &start.mode, &mut f1)
+        .map_err(|e| rhs_error(&moved, e))?;
+    if let Some(row) = (0..nd).find(|&i| f0[i].to_bits() != f1[i].to_bits()) {
+        return Err(violation(
+            row,
+            "no derivative of a non-quadrature state (index) may depend on a quadrature",
+        ));
+    }
+    let n_guards = system.n_guards();
+    if n_guards > 0 {
+        let (mut g0, mut g1) = (vec![0.0; n_guards], vec![0.0; n_guards]);
+        let guard_error = |state: &[f64], source| IntegrationError::Guard {
+            t_s: start.t_s,
+            state: state.to_vec(),
+            source,
+        };
+        system
+            .guards(start.t_s, &start.x, &start.mode, &mut g0)
+            .map_err(|e| guard_error(&start.x, e))?;
+        system
+            .guards(start.t_s, &moved, &start.mode, &mut g1)
+            .map_err(|e| guard_error(&moved, e))?;
+        if let Some(k) = (0..n_guards).find(|&k| g0[k].to_bits() != g1[k].to_bits()) {
+            return Err(violation(k, "no guard (index) may depend on a quadrature"));
+        }
+    }
+    if let Some(jac) = jacobian
+        && let Some(row) = (0..nd).find(|&r| jac[r * n + nd..(r + 1) * n].iter().any(|&a| a != 0.0))
+    {
+        return Err(violation(
+            row,
+            "the Jacobian row of a non-quadrature state (index) must be zero in the quadrature columns",
+        ));
+    }
+    Ok(())
 }
 
 /// The event layer of one run.
@@ -635,7 +798,7 @@ impl Driver<'_, '_> {
             }
             // At the current time the state itself, exactly; elsewhere the dense output.
             let x = if t == solver.t() {
-                solver.y().to_vec()
+                solver.y()
             } else {
                 self.backend(solver.interpolate(t))?
             };
@@ -720,6 +883,7 @@ impl Driver<'_, '_> {
                     value: f64::NAN,
                 }));
         }
+        self.shared.note_accepted(&x_after);
         self.backend(solver.restart(t_s, &x_after, &dy))?;
         // The step estimate may have evaluated f once more; a failure there only means the
         // estimate is not used (the old step is kept), the step itself will evaluate f again.
@@ -776,7 +940,7 @@ impl Driver<'_, '_> {
             samples: std::mem::take(&mut run.samples),
             events: std::mem::take(&mut run.events),
             final_t_s: solver.t(),
-            final_x: solver.y().to_vec(),
+            final_x: solver.y(),
             final_mode: self.shared.mode.borrow().clone(),
             stopped_by_event: stopped,
             stats,
@@ -987,7 +1151,7 @@ impl Driver<'_, '_> {
             n_redetections_dropped: 0,
         };
         let t0 = solver.t();
-        let x0 = solver.y().to_vec();
+        let x0 = solver.y();
         let dy0 = solver.initial_derivative();
         if let Some(pending) = self.shared.take_pending() {
             return Err(pending.into_error());
@@ -1024,7 +1188,7 @@ impl Driver<'_, '_> {
                 }
             };
             let t_new = solver.t();
-            let x_new = solver.y().to_vec();
+            let x_new = solver.y();
             if let Some((component, value)) = first_non_finite(&x_new) {
                 return Err(IntegrationError::NonFiniteState {
                     t_s: t_new,
@@ -1032,6 +1196,7 @@ impl Driver<'_, '_> {
                     value,
                 });
             }
+            self.shared.note_accepted(&x_new);
             if reason == StepEnd::StopReached {
                 // The backend has unset its stop time; `schedule` sets the next one.
                 run.stop_set = None;

@@ -13,6 +13,9 @@
 //! Jacobian $\partial f/\partial x$ (otherwise a directional finite difference is used), guard
 //! functions $g_k(t, x, q)$ with a crossing direction ([`Crossing`]), scheduled time events
 //! ([`TimeEvent`]), and a reset map applied when an event fires (new mode, possibly new state).
+//! Its last states may be declared quadratures ([`HybridSystem::n_quadratures`]: running
+//! integrals nothing reads back, an energy ledger say); both backends then integrate them
+//! outside the Newton iteration, so the linear algebra is the size of the dynamics alone.
 //! The trait speaks `f64`/`i32` slices and [`sim_core::EvalError`] only: no diffsol or nalgebra
 //! type crosses it, so a backend can be swapped without touching a model. It is object safe.
 //!

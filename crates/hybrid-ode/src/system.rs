@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 use sim_core::EvalError;
 
-/// A stiff hybrid ODE `ẋ = f(t, x, q)` with a discrete mode `q`, guards and resets.
+/// A stiff hybrid ODE `ẋ = f(t, x, q)` with a discrete mode `q`, guards and resets, whose last
+/// states may be quadratures ([`HybridSystem::n_quadratures`]).
 ///
 /// This is the only thing the integrator knows about a model. It speaks `f64` and `i32` slices
 /// only, so no linear-algebra or backend type leaks into model crates, and it is object safe, so
@@ -19,8 +20,30 @@ use sim_core::EvalError;
 /// else has a correct default: no analytic Jacobian (a directional finite difference is used), no
 /// guards, no time events, and a reset that changes nothing.
 pub trait HybridSystem {
-    /// Number of continuous states `n`.
+    /// Number of continuous states `n`, quadratures included.
     fn n_states(&self) -> usize;
+
+    /// How many of the last states are **quadratures** (default 0): running integrals
+    /// `q̇ = f_q(t, x, mode)` of the other states, which no derivative, Jacobian column or guard
+    /// reads back. An energy ledger is the typical case.
+    ///
+    /// A backend integrates quadratures outside its Newton iteration (diffsol's integrated
+    /// outputs, CVODE's `CVodeQuadInit`), so its linear algebra is done on the `n − n_q`
+    /// remaining states only, while the quadratures stay in the error test with their own
+    /// `atol` entries. Everything the system sees and returns keeps the full length `n`:
+    /// `rhs` writes every derivative, `reset` may change quadratures (an event loss added to a
+    /// ledger), samples and events hold full states. During a step the quadrature entries of
+    /// the `x` passed to `rhs`, `jacobian` and `guards` are those of the last accepted step,
+    /// not the trial values, which is why nothing may depend on them; the Jacobian's
+    /// quadrature rows are never read.
+    ///
+    /// The integrator checks the claim once at the start (perturbing the quadratures must
+    /// change no other derivative, no guard and no Jacobian column) and reports
+    /// [`IntegrationError::InvalidSetting`](crate::IntegrationError::InvalidSetting) for
+    /// `n_quadratures` otherwise. At least one state must be left that is not a quadrature.
+    fn n_quadratures(&self) -> usize {
+        0
+    }
 
     /// Right-hand side: writes `dxdt = f(t, x, q)`.
     ///

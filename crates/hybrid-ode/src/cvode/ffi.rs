@@ -1,5 +1,7 @@
 //! The only unsafe code of the crate: a small safe wrapper over SUNDIALS CVODE (BDF, Newton,
-//! dense direct linear solver) through `sundials-sys`.
+//! dense direct linear solver, optional pure quadratures) through `sundials-sys`. The library
+//! linked is CVODES, which is CVODE with quadratures (and sensitivities, unused): the same
+//! `CVode*` API and BDF code.
 //!
 //! [`Session`] owns every SUNDIALS object of one run (context, CVODE memory, vectors, dense
 //! matrix, dense linear solver) and frees them on drop. CVODE calls back into safe Rust through
@@ -15,8 +17,9 @@
 //!   while the `Session` (which owns the box) lives, and which borrows the callbacks for the
 //!   session's lifetime `'c`, so they outlive every call CVODE makes;
 //! - CVODE calls the callbacks only from within `CVode` (made from `&mut self` methods), on this
-//!   thread, with serial vectors of length `n_states` (and a root array of length `n_guards`)
-//!   that it owns and does not alias with one another during the call.
+//!   thread, with serial vectors of length `n_states` (quadrature vectors of length
+//!   `n_quadratures`, a root array of length `n_guards`) that it owns and does not alias with
+//!   one another during the call.
 #![allow(unsafe_code)]
 
 use std::any::Any;
@@ -42,6 +45,16 @@ pub(crate) trait Callbacks {
     fn jacobian_col_major(&self, t_s: f64, y: &[f64], jac: &mut [f64]) -> c_int;
     /// The guard values `g(t, y)`.
     fn guards(&self, t_s: f64, y: &[f64], g: &mut [f64]) -> c_int;
+    /// The quadratures' derivatives `q̇ = f_q(t, y)` (only called with quadratures).
+    fn quadratures(&self, t_s: f64, y: &[f64], q_dot: &mut [f64]) -> c_int;
+}
+
+/// Pure quadratures of a session: initial values and absolute tolerances (the relative one is
+/// the states'), both of length `n_quadratures`. They take part in the error test.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Quadratures<'q> {
+    pub(crate) q0: &'q [f64],
+    pub(crate) atol: &'q [f64],
 }
 
 /// A SUNDIALS constructor or setting failed while setting up a session.
@@ -62,6 +75,7 @@ struct UserData<'c, C> {
     callbacks: &'c C,
     n_states: usize,
     n_guards: usize,
+    n_quadratures: usize,
     /// A panic caught in a callback, resumed when the CVODE call returns.
     panic: RefCell<Option<Box<dyn Any + Send>>>,
 }
@@ -86,6 +100,10 @@ pub(crate) struct Session<'c, C: Callbacks> {
     /// CVODE's output vector (`yout`), also the initial value at (re)initialisation.
     y: sys::N_Vector,
     atol: sys::N_Vector,
+    /// The quadratures (CVODE's `yQ`, also their initial value at re-initialisation) and their
+    /// absolute tolerances; null without quadratures.
+    quadratures: sys::N_Vector,
+    atol_quadratures: sys::N_Vector,
     matrix: sys::SUNMatrix,
     linear_solver: sys::SUNLinearSolver,
     user: Box<UserData<'c, C>>,
@@ -130,6 +148,23 @@ unsafe extern "C" fn jacobian_trampoline<C: Callbacks>(
     }
 }
 
+unsafe extern "C" fn quadratures_trampoline<C: Callbacks>(
+    t: f64,
+    y: sys::N_Vector,
+    q_dot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: see the module doc; `q_dot` is a serial vector of length `n_quadratures`,
+    // distinct from `y`.
+    unsafe {
+        let user = &*(user_data as *const UserData<'_, C>);
+        let y = std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), user.n_states);
+        let q_dot =
+            std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(q_dot), user.n_quadratures);
+        user.guarded(|| user.callbacks.quadratures(t, y, q_dot))
+    }
+}
+
 unsafe extern "C" fn guards_trampoline<C: Callbacks>(
     t: f64,
     y: sys::N_Vector,
@@ -162,8 +197,9 @@ fn non_null<T>(_call: &'static str, pointer: *mut T) -> Result<*mut T, SetupFail
 
 impl<'c, C: Callbacks> Session<'c, C> {
     /// CVODE BDF from `(t0_s, y0)` with relative tolerance `rtol` and per-state `atol`, the
-    /// dense Jacobian from `callbacks`, and `n_guards` root functions (none if 0). CVODE's own
-    /// error messages are silenced: failures come back as return codes.
+    /// dense Jacobian from `callbacks`, `n_guards` root functions (none if 0) and, if given,
+    /// pure quadratures in the error test. CVODE's own error messages are silenced: failures
+    /// come back as return codes.
     pub(crate) fn new(
         callbacks: &'c C,
         t0_s: f64,
@@ -171,21 +207,29 @@ impl<'c, C: Callbacks> Session<'c, C> {
         rtol: f64,
         atol: &[f64],
         n_guards: usize,
+        quadratures: Option<Quadratures<'_>>,
     ) -> Result<Self, SetupFailure> {
         let n_states = y0.len();
         let length = sys::sunindextype::try_from(n_states).map_err(|_| SetupFailure)?;
         let n_roots = c_int::try_from(n_guards).map_err(|_| SetupFailure)?;
+        let n_quadratures = quadratures.map_or(0, |q| q.q0.len());
+        if quadratures.is_some_and(|q| q.atol.len() != n_quadratures || n_quadratures == 0) {
+            return Err(SetupFailure);
+        }
         let mut session = Session {
             ctx: ptr::null_mut(),
             mem: ptr::null_mut(),
             y: ptr::null_mut(),
             atol: ptr::null_mut(),
+            quadratures: ptr::null_mut(),
+            atol_quadratures: ptr::null_mut(),
             matrix: ptr::null_mut(),
             linear_solver: ptr::null_mut(),
             user: Box::new(UserData {
                 callbacks,
                 n_states,
                 n_guards,
+                n_quadratures,
                 panic: RefCell::new(None),
             }),
         };
@@ -243,6 +287,40 @@ impl<'c, C: Callbacks> Session<'c, C> {
                     sys::CVodeRootInit(session.mem, n_roots, Some(guards_trampoline::<C>)),
                 )?;
             }
+            if let Some(quadratures) = quadratures {
+                let length_q =
+                    sys::sunindextype::try_from(n_quadratures).map_err(|_| SetupFailure)?;
+                session.quadratures =
+                    non_null("N_VNew_Serial", sys::N_VNew_Serial(length_q, session.ctx))?;
+                std::slice::from_raw_parts_mut(
+                    sys::N_VGetArrayPointer(session.quadratures),
+                    n_quadratures,
+                )
+                .copy_from_slice(quadratures.q0);
+                session.atol_quadratures =
+                    non_null("N_VNew_Serial", sys::N_VNew_Serial(length_q, session.ctx))?;
+                std::slice::from_raw_parts_mut(
+                    sys::N_VGetArrayPointer(session.atol_quadratures),
+                    n_quadratures,
+                )
+                .copy_from_slice(quadratures.atol);
+                check(
+                    "CVodeQuadInit",
+                    sys::CVodeQuadInit(
+                        session.mem,
+                        Some(quadratures_trampoline::<C>),
+                        session.quadratures,
+                    ),
+                )?;
+                check(
+                    "CVodeQuadSVtolerances",
+                    sys::CVodeQuadSVtolerances(session.mem, rtol, session.atol_quadratures),
+                )?;
+                check(
+                    "CVodeSetQuadErrCon",
+                    sys::CVodeSetQuadErrCon(session.mem, 1),
+                )?;
+            }
         }
         Ok(session)
     }
@@ -267,7 +345,30 @@ impl<'c, C: Callbacks> Session<'c, C> {
     /// The `k`-th derivative of the interpolating polynomial of the last step at `t_s` into
     /// `out` (`k = 0`: the state). Valid within the last step.
     pub(crate) fn dky(&self, t_s: f64, k: c_int, out: &mut [f64]) -> c_int {
-        let n = self.user.n_states;
+        self.with_view(out, self.user.n_states, |view| {
+            // SAFETY: see the module doc; `view` is a live vector of the states' length.
+            unsafe { sys::CVodeGetDky(self.mem, t_s, k, view) }
+        })
+    }
+
+    /// As [`Session::dky`], for the quadratures (`out` of length `n_quadratures`).
+    pub(crate) fn quadrature_dky(&self, t_s: f64, k: c_int, out: &mut [f64]) -> c_int {
+        if self.quadratures.is_null() {
+            return -1;
+        }
+        self.with_view(out, self.user.n_quadratures, |view| {
+            // SAFETY: see the module doc; `view` is a live vector of the quadratures' length.
+            unsafe { sys::CVodeGetQuadDky(self.mem, t_s, k, view) }
+        })
+    }
+
+    /// Runs `call` on a serial vector that views `out`, which must have `n` entries.
+    fn with_view(
+        &self,
+        out: &mut [f64],
+        n: usize,
+        call: impl FnOnce(sys::N_Vector) -> c_int,
+    ) -> c_int {
         if out.len() != n {
             return -1;
         }
@@ -280,7 +381,7 @@ impl<'c, C: Callbacks> Session<'c, C> {
             if view.is_null() {
                 return -1;
             }
-            let code = sys::CVodeGetDky(self.mem, t_s, k, view);
+            let code = call(view);
             sys::N_VDestroy(view);
             code
         }
@@ -326,16 +427,24 @@ impl<'c, C: Callbacks> Session<'c, C> {
         unsafe { sys::CVodeSetMaxStep(self.mem, h_s) }
     }
 
-    /// `CVodeReInit` at `(t_s, y)`: order 1, history and counters reset, roots re-armed.
-    pub(crate) fn reinit(&mut self, t_s: f64, y: &[f64]) -> c_int {
-        let n = self.user.n_states;
-        if y.len() != n {
+    /// `CVodeReInit` at `(t_s, y)` (and `CVodeQuadReInit` at `q`, the quadratures, empty
+    /// without them): order 1, history and counters reset, roots re-armed.
+    pub(crate) fn reinit(&mut self, t_s: f64, y: &[f64], q: &[f64]) -> c_int {
+        let (n, n_q) = (self.user.n_states, self.user.n_quadratures);
+        if y.len() != n || q.len() != n_q {
             return -1;
         }
-        // SAFETY: see the module doc; `self.y` has `n` entries (checked against `y`).
+        // SAFETY: see the module doc; `self.y` has `n` entries and `self.quadratures` (if not
+        // null) `n_q` (both checked against the inputs).
         unsafe {
             std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(self.y), n).copy_from_slice(y);
-            sys::CVodeReInit(self.mem, t_s, self.y)
+            let code = sys::CVodeReInit(self.mem, t_s, self.y);
+            if code != CV_SUCCESS || n_q == 0 {
+                return code;
+            }
+            std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(self.quadratures), n_q)
+                .copy_from_slice(q);
+            sys::CVodeQuadReInit(self.mem, self.quadratures)
         }
     }
 
@@ -383,6 +492,12 @@ impl<C: Callbacks> Drop for Session<'_, C> {
             }
             if !self.atol.is_null() {
                 sys::N_VDestroy(self.atol);
+            }
+            if !self.atol_quadratures.is_null() {
+                sys::N_VDestroy(self.atol_quadratures);
+            }
+            if !self.quadratures.is_null() {
+                sys::N_VDestroy(self.quadratures);
             }
             if !self.y.is_null() {
                 sys::N_VDestroy(self.y);

@@ -7,6 +7,8 @@
 //! - `errors`: every failure is a clear error naming time and state (non-finite RHS, model
 //!   errors, Zeno, step budget, invalid settings).
 //! - `api`: finite-difference Jacobian fallback, serde of results, statistics.
+//! - `quadratures`: states integrated outside the Newton system, against the closed form and
+//!   against the same integrals as ordinary states; false declarations refused.
 //!
 //! Every behavioural test runs for each entry of [`SOLVERS`]: diffsol BDF and ESDIRK34, and, with
 //! `--features cvode`, SUNDIALS CVODE through the same event layer.
@@ -18,6 +20,7 @@ mod api;
 mod errors;
 mod events;
 mod problems;
+mod quadratures;
 mod reference;
 
 use hybrid_ode::{
