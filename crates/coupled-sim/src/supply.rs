@@ -81,8 +81,8 @@ use hybrid_ode::{
     Crossing, EventAction, EventKind, InitialState, IntegratorConfig, TimeEvent, Trajectory,
 };
 use hydraulics::{
-    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, MuscleDemand, PressureSwitch, Supply,
-    SupplyParams,
+    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, MuscleDemand, PressureCompensator,
+    PressureSwitch, Supply, SupplyParams, VariablePump,
 };
 use serde::{Deserialize, Serialize};
 use sim_core::{
@@ -277,19 +277,96 @@ pub struct SupplyBlocks {
     pub meter: BlockId,
 }
 
+/// The pump of a supply assembly ([`SupplyBlocks::add_with`]).
+#[derive(Debug, Clone)]
+pub(crate) enum PumpKind {
+    /// The supply's fixed-displacement pump (eq. 22).
+    Fixed,
+    /// A variable-displacement pump (`"pump"`) whose displacement fraction a pressure
+    /// compensator (`"compensator"`, added right after it) sets from the accumulator pressure.
+    Variable(VariablePump, PressureCompensator),
+}
+
+/// What draws from the accumulator node of a supply assembly, and how it is fed
+/// ([`SupplyBlocks::add_with`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Consumer<C> {
+    name: &'static str,
+    block: C,
+    pressure_input: &'static str,
+    draw_output: &'static str,
+    line: bool,
+}
+
+impl Consumer<MuscleDemand> {
+    /// The muscle demand through the supply line (eqs. 18–19), `"demand"`: fed the
+    /// accumulator pressure and the pump flow, it reports the muscle-inlet pressure at which the
+    /// meter books the hydraulic work. Its `demand_flow` input is left to the caller.
+    pub(crate) fn line(supply: &Supply) -> Consumer<MuscleDemand> {
+        Consumer {
+            name: "demand",
+            block: MuscleDemand::new(supply.line().clone()),
+            pressure_input: "accumulator_gauge_pressure",
+            draw_output: "flow",
+            line: true,
+        }
+    }
+}
+
+impl<C> Consumer<C> {
+    /// `block`, named `name`, fed straight from the accumulator with no supply line: its input
+    /// `pressure_input` reads the accumulator pressure, its output `draw_output` is the flow it
+    /// draws [m³/s], and the meter books the hydraulic work at the accumulator pressure.
+    pub(crate) fn direct(
+        name: &'static str,
+        block: C,
+        pressure_input: &'static str,
+        draw_output: &'static str,
+    ) -> Consumer<C> {
+        Consumer {
+            name,
+            block,
+            pressure_input,
+            draw_output,
+            line: false,
+        }
+    }
+}
+
 impl SupplyBlocks {
     /// Adds the supply's seven blocks to `b` and wires them as in the module docs, except the
     /// demand's `demand_flow` input, which the caller drives (an external input here, the
     /// muscles of the climbing robot in [`crate::robot`]). The motor voltage is declared
     /// external first, so its index is [`EXT_VOLTAGE`].
     pub(crate) fn add(b: &mut AssemblyBuilder, motor: &DcMotor, supply: &Supply) -> SupplyBlocks {
+        Self::add_with(b, motor, supply, PumpKind::Fixed, Consumer::line(supply)).0
+    }
+
+    /// [`SupplyBlocks::add`] with a choice of pump and consumer: adds motor, pump
+    /// (and compensator), accumulator, relief, junction, the consumer (its id in `demand`) and
+    /// the meter to `b` in this order, declares the motor voltage external (index
+    /// [`EXT_VOLTAGE`]) and wires them; returns the ids and the compensator's, if any.
+    pub(crate) fn add_with<C: EnergyAccounting + 'static>(
+        b: &mut AssemblyBuilder,
+        motor: &DcMotor,
+        supply: &Supply,
+        pump: PumpKind,
+        consumer: Consumer<C>,
+    ) -> (SupplyBlocks, Option<BlockId>) {
+        let m = b.add("motor", motor.clone());
+        let (pump, compensator) = match pump {
+            PumpKind::Fixed => (b.add("pump", supply.pump().clone()), None),
+            PumpKind::Variable(pump, compensator) => {
+                (b.add("pump", pump), Some(b.add("compensator", compensator)))
+            }
+        };
         let blocks = SupplyBlocks {
-            motor: b.add("motor", motor.clone()),
-            pump: b.add("pump", supply.pump().clone()),
+            motor: m,
+            pump,
             accumulator: b.add("accumulator", supply.accumulator().clone()),
             relief: b.add("relief", supply.relief().clone()),
             junction: b.add("junction", FlowJunction),
-            demand: b.add("demand", MuscleDemand::new(supply.line().clone())),
+            demand: b.add(consumer.name, consumer.block),
             meter: b.add(
                 "meter",
                 SupplyMeter {
@@ -298,30 +375,87 @@ impl SupplyBlocks {
             ),
         };
         let SupplyBlocks {
-            motor: m,
-            pump,
             accumulator: a,
             relief,
             junction: j,
             demand: d,
             meter,
+            ..
         } = blocks;
+        let draw = consumer.draw_output;
         b.external(m, "voltage");
         b.connect(m, "shaft_speed", pump, "shaft_speed");
         b.connect(pump, "shaft_torque", m, "load_torque");
         b.connect(a, "gauge_pressure", pump, "pressure_rise");
         b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
-        b.connect(a, "gauge_pressure", d, "accumulator_gauge_pressure");
+        b.connect(a, "gauge_pressure", d, consumer.pressure_input);
         b.connect(pump, "flow", j, "inflow");
-        b.connect(pump, "flow", d, "pump_flow");
+        if consumer.line {
+            b.connect(pump, "flow", d, "pump_flow");
+        }
         b.connect(relief, "relief_flow", j, "outflow");
-        b.connect(d, "flow", j, "outflow");
+        b.connect(d, draw, j, "outflow");
         b.connect(j, "net_inflow", a, "net_inflow");
         b.connect(m, "armature_current", meter, "armature_current");
         b.connect(m, "shaft_speed", meter, "shaft_speed");
-        b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
-        b.connect(d, "flow", meter, "muscle_flow");
-        blocks
+        if consumer.line {
+            b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
+        } else {
+            b.connect(a, "gauge_pressure", meter, "inlet_gauge_pressure");
+        }
+        b.connect(d, draw, meter, "muscle_flow");
+        if let Some(c) = compensator {
+            b.connect(a, "gauge_pressure", c, "gauge_pressure");
+            b.connect(c, "displacement_fraction", pump, "displacement_fraction");
+        }
+        (blocks, compensator)
+    }
+
+    /// The supply's own terms between two full coupled states, from the generic per-block
+    /// ledger `entries` of the same run; `compensator` is the second id [`SupplyBlocks::add_with`]
+    /// returned.
+    pub(crate) fn terms(
+        &self,
+        compensator: Option<BlockId>,
+        assembly: &Assembly,
+        motor: &DcMotor,
+        entries: &[LedgerEntry],
+        x_start: &[f64],
+        x_end: &[f64],
+    ) -> SupplyTerms {
+        let entry = |id: BlockId| &entries[id.0];
+        let meter = |k: usize| {
+            let idx = assembly.state_index(self.meter, k);
+            x_end[idx] - x_start[idx]
+        };
+        let half_sq = |block: BlockId, k: usize, c: f64| {
+            let idx = assembly.state_index(block, k);
+            0.5 * c * (x_end[idx] * x_end[idx] - x_start[idx] * x_start[idx])
+        };
+        let p = motor.params();
+        let ids = [self.motor, self.pump]
+            .into_iter()
+            .chain(compensator)
+            .chain([
+                self.accumulator,
+                self.relief,
+                self.junction,
+                self.demand,
+                self.meter,
+            ]);
+        SupplyTerms {
+            electrical_input_j: entry(self.motor).input_j,
+            copper_loss_j: meter(0),
+            viscous_loss_j: meter(1),
+            coulomb_loss_j: meter(2),
+            pump_loss_j: entry(self.pump).dissipated_j,
+            relief_loss_j: entry(self.relief).dissipated_j,
+            inductor_stored_change_j: half_sq(self.motor, 0, p.armature_inductance_h),
+            rotor_stored_change_j: half_sq(self.motor, 1, p.rotor_inertia_kg_m2),
+            gas_stored_change_j: entry(self.accumulator).stored_change_j,
+            metered_work_j: meter(3),
+            event_loss_j: ids.map(|id| entry(id).event_loss_j).sum(),
+        }
     }
 
     /// The named supply ledger between two full coupled states, from the generic per-block
@@ -334,52 +468,55 @@ impl SupplyBlocks {
         x_start: &[f64],
         x_end: &[f64],
     ) -> SupplyLedger {
-        let entry = |id: BlockId| &entries[id.0];
-        let meter = |k: usize| {
-            let idx = assembly.state_index(self.meter, k);
-            x_end[idx] - x_start[idx]
-        };
-        let (i, w) = (
-            assembly.state_index(self.motor, 0),
-            assembly.state_index(self.motor, 1),
-        );
-        let p = motor.params();
-        let half_l = 0.5 * p.armature_inductance_h;
-        let half_j = 0.5 * p.rotor_inertia_kg_m2;
-        let hydraulic_work = meter(3);
+        let t = self.terms(None, assembly, motor, &entries, x_start, x_end);
+        let demand = &entries[self.demand.0];
         let mut ledger = SupplyLedger {
-            electrical_input_j: entry(self.motor).input_j,
-            copper_loss_j: meter(0),
-            viscous_loss_j: meter(1),
-            coulomb_loss_j: meter(2),
-            pump_loss_j: entry(self.pump).dissipated_j,
-            relief_loss_j: entry(self.relief).dissipated_j,
-            line_loss_j: entry(self.demand).dissipated_j,
-            line_kinetic_flux_j: entry(self.demand).output_j - hydraulic_work,
-            inductor_stored_change_j: half_l * (x_end[i] * x_end[i] - x_start[i] * x_start[i]),
-            rotor_stored_change_j: half_j * (x_end[w] * x_end[w] - x_start[w] * x_start[w]),
-            gas_stored_change_j: entry(self.accumulator).stored_change_j,
-            hydraulic_work_delivered_j: hydraulic_work,
-            event_loss_j: [
-                self.motor,
-                self.pump,
-                self.accumulator,
-                self.relief,
-                self.junction,
-                self.demand,
-                self.meter,
-            ]
-            .iter()
-            .map(|id| entry(*id).event_loss_j)
-            .sum(),
+            electrical_input_j: t.electrical_input_j,
+            copper_loss_j: t.copper_loss_j,
+            viscous_loss_j: t.viscous_loss_j,
+            coulomb_loss_j: t.coulomb_loss_j,
+            pump_loss_j: t.pump_loss_j,
+            relief_loss_j: t.relief_loss_j,
+            line_loss_j: demand.dissipated_j,
+            line_kinetic_flux_j: demand.output_j - t.metered_work_j,
+            inductor_stored_change_j: t.inductor_stored_change_j,
+            rotor_stored_change_j: t.rotor_stored_change_j,
+            gas_stored_change_j: t.gas_stored_change_j,
+            hydraulic_work_delivered_j: t.metered_work_j,
+            event_loss_j: t.event_loss_j,
             residual_j: 0.0,
             blocks: Vec::new(),
         };
-        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
-        ledger.residual_j = ledger.electrical_input_j - explained;
+        ledger.residual_j = residual_j(ledger.electrical_input_j, &ledger.terms());
         ledger.blocks = entries;
         ledger
     }
+}
+
+/// The supply's own terms of a ledger \[J\] ([`SupplyBlocks::terms`]), shared by the supply,
+/// robot and tracking ledgers; see [`SupplyLedger`] for each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SupplyTerms {
+    pub(crate) electrical_input_j: f64,
+    pub(crate) copper_loss_j: f64,
+    pub(crate) viscous_loss_j: f64,
+    pub(crate) coulomb_loss_j: f64,
+    pub(crate) pump_loss_j: f64,
+    pub(crate) relief_loss_j: f64,
+    pub(crate) inductor_stored_change_j: f64,
+    pub(crate) rotor_stored_change_j: f64,
+    pub(crate) gas_stored_change_j: f64,
+    /// The meter's hydraulic work $\int P Q_m\,dt$, `P` the muscle-inlet pressure behind a
+    /// supply line, the accumulator's without one.
+    pub(crate) metered_work_j: f64,
+    /// The event losses of the supply's blocks (and the compensator's).
+    pub(crate) event_loss_j: f64,
+}
+
+/// What `input_j` leaves unexplained by the named right-hand-side `terms` of a ledger \[J\].
+pub(crate) fn residual_j(input_j: f64, terms: &[(&'static str, f64)]) -> f64 {
+    let explained: f64 = terms.iter().map(|(_, v)| v).sum();
+    input_j - explained
 }
 
 /// The discrete logic of a supply run (see the module docs).

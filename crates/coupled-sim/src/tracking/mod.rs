@@ -25,7 +25,10 @@
 //! unit, the tracking controller). The supply line of eq. 18–19 is left out: its loss is below
 //! 1 % of the accumulator pressure (claim T4), and it would put the line between the
 //! accumulator and every valve with no effect on the comparison. The `meter` is the supply
-//! scenario's (motor losses by name and the hydraulic work drawn by the valves).
+//! scenario's (motor losses by name and the hydraulic work drawn by the valves). The blocks are
+//! added and wired by the supply's own code (`SupplyBlocks::add_with`, with the load fed
+//! straight from the accumulator and the pump of the configuration), and the motor, pump,
+//! relief and gas terms of [`TrackingLedger`] are the supply's (`SupplyBlocks::terms`).
 //!
 //! # Modes and events
 //!
@@ -86,14 +89,14 @@ pub use load::{
 use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::{Crossing, EventAction, EventKind, InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{
-    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, PressureCompensator,
-    PressureCompensatorParams, PressureSwitch, Supply, SupplyParams, VariablePump,
+    Accumulator, AccumulatorLimit, MotorSwitch, PressureCompensator, PressureCompensatorParams,
+    PressureSwitch, Supply, SupplyParams, VariablePump,
 };
 use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError};
 
-use crate::supply::SupplyMeter;
+use crate::supply::{Consumer, PumpKind, SupplyBlocks, residual_j};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
 
 /// Index of the motor voltage in the external-input vector.
@@ -500,6 +503,8 @@ pub struct TrackingModel {
     assembly: Assembly,
     scenario: TrackingScenario,
     blocks: TrackingBlocks,
+    /// The same ids as the supply's (the load in `demand`), for its ledger terms.
+    wired: SupplyBlocks,
     motor: DcMotor,
     supply: Supply,
     params: TrackingParams,
@@ -522,56 +527,26 @@ impl TrackingModel {
         let acc = supply.accumulator().clone();
 
         let mut b = AssemblyBuilder::new();
-        let m = b.add("motor", motor.clone());
-        let (pump, compensator) = match params.operation {
-            PumpOperation::VariableDisplacement(c) => (
-                b.add("pump", VariablePump::new(params.supply.pump.clone())?),
-                Some(b.add("compensator", PressureCompensator::new(c)?)),
+        let pump = match params.operation {
+            PumpOperation::VariableDisplacement(c) => PumpKind::Variable(
+                VariablePump::new(params.supply.pump.clone())?,
+                PressureCompensator::new(c)?,
             ),
-            _ => (b.add("pump", supply.pump().clone()), None),
+            _ => PumpKind::Fixed,
         };
+        let consumer = Consumer::direct("load", load.clone(), "supply_gauge_pressure", "draw");
+        let (wired, compensator) = SupplyBlocks::add_with(&mut b, &motor, &supply, pump, consumer);
         let blocks = TrackingBlocks {
-            motor: m,
-            pump,
-            accumulator: b.add("accumulator", acc.clone()),
-            relief: b.add("relief", supply.relief().clone()),
-            junction: b.add("junction", FlowJunction),
-            load: b.add("load", load.clone()),
-            meter: b.add(
-                "meter",
-                SupplyMeter {
-                    motor: motor.clone(),
-                },
-            ),
+            motor: wired.motor,
+            pump: wired.pump,
+            accumulator: wired.accumulator,
+            relief: wired.relief,
+            junction: wired.junction,
+            load: wired.demand,
+            meter: wired.meter,
             compensator,
         };
-        let TrackingBlocks {
-            accumulator: a,
-            relief,
-            junction: j,
-            load: l,
-            meter,
-            ..
-        } = blocks;
-        b.external(m, "voltage");
-        b.external(l, "resting");
-        b.connect(m, "shaft_speed", pump, "shaft_speed");
-        b.connect(pump, "shaft_torque", m, "load_torque");
-        b.connect(a, "gauge_pressure", pump, "pressure_rise");
-        b.connect(a, "gauge_pressure", relief, "inlet_gauge_pressure");
-        b.connect(a, "gauge_pressure", l, "supply_gauge_pressure");
-        b.connect(pump, "flow", j, "inflow");
-        b.connect(relief, "relief_flow", j, "outflow");
-        b.connect(l, "draw", j, "outflow");
-        b.connect(j, "net_inflow", a, "net_inflow");
-        b.connect(m, "armature_current", meter, "armature_current");
-        b.connect(m, "shaft_speed", meter, "shaft_speed");
-        b.connect(a, "gauge_pressure", meter, "inlet_gauge_pressure");
-        b.connect(l, "draw", meter, "muscle_flow");
-        if let Some(c) = compensator {
-            b.connect(a, "gauge_pressure", c, "gauge_pressure");
-            b.connect(c, "displacement_fraction", pump, "displacement_fraction");
-        }
+        b.external(blocks.load, "resting");
         let assembly = b.build()?;
 
         let gas_index = assembly.state_index(blocks.accumulator, 0);
@@ -627,13 +602,14 @@ impl TrackingModel {
                     reason: e.to_string(),
                 })
             })?;
-            start.x[assembly.state_index(m, 0)] = ss.armature_current_a;
-            start.x[assembly.state_index(m, 1)] = ss.shaft_speed_rad_per_s;
+            start.x[assembly.state_index(blocks.motor, 0)] = ss.armature_current_a;
+            start.x[assembly.state_index(blocks.motor, 1)] = ss.shaft_speed_rad_per_s;
         }
         Ok(TrackingModel {
             assembly,
             scenario,
             blocks,
+            wired,
             motor,
             supply,
             params: params.clone(),
@@ -748,13 +724,15 @@ impl TrackingModel {
     /// [`EvalError`] if either state's strain is outside the bundle's domain.
     pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<TrackingLedger, EvalError> {
         let blocks = self.coupled().ledger(x_start, x_end);
-        let b = &self.blocks;
-        let entry = |id: BlockId| &blocks[id.0];
+        let t = self.wired.terms(
+            self.blocks.compensator,
+            &self.assembly,
+            &self.motor,
+            &blocks,
+            x_start,
+            x_end,
+        );
         let delta = |idx: usize| x_end[idx] - x_start[idx];
-        let meter = |k: usize| delta(self.assembly.state_index(b.meter, k));
-        let (i, w) = self.motor_indices();
-        let p = self.motor.params();
-        let half_sq = |idx: usize, c: f64| 0.5 * c * (x_end[idx].powi(2) - x_start[idx].powi(2));
         let load = self.load();
         let (pos, vel, lvl) = (
             self.load_index(STATE_POSITION),
@@ -764,28 +742,29 @@ impl TrackingModel {
         let elastic = load.elastic_energy_j(x_end[pos], x_end[lvl])?
             - load.elastic_energy_j(x_start[pos], x_start[lvl])?;
         let mut ledger = TrackingLedger {
-            electrical_input_j: entry(b.motor).input_j,
-            copper_loss_j: meter(0),
-            viscous_loss_j: meter(1),
-            coulomb_loss_j: meter(2),
-            pump_loss_j: entry(b.pump).dissipated_j,
-            relief_loss_j: entry(b.relief).dissipated_j,
+            electrical_input_j: t.electrical_input_j,
+            copper_loss_j: t.copper_loss_j,
+            viscous_loss_j: t.viscous_loss_j,
+            coulomb_loss_j: t.coulomb_loss_j,
+            pump_loss_j: t.pump_loss_j,
+            relief_loss_j: t.relief_loss_j,
             fill_loss_j: delta(self.load_index(STATE_FILL_LOSS)),
             vent_loss_j: delta(self.load_index(STATE_VENT_LOSS)),
-            inductor_stored_change_j: half_sq(i, p.armature_inductance_h),
-            rotor_stored_change_j: half_sq(w, p.rotor_inertia_kg_m2),
-            gas_stored_change_j: entry(b.accumulator).stored_change_j,
-            load_kinetic_change_j: half_sq(vel, load.params().mass_kg),
+            inductor_stored_change_j: t.inductor_stored_change_j,
+            rotor_stored_change_j: t.rotor_stored_change_j,
+            gas_stored_change_j: t.gas_stored_change_j,
+            load_kinetic_change_j: 0.5
+                * load.params().mass_kg
+                * (x_end[vel] * x_end[vel] - x_start[vel] * x_start[vel]),
             load_potential_change_j: load.weight_n() * delta(pos),
             elastic_stored_change_j: elastic,
-            event_loss_j: blocks.iter().map(|e| e.event_loss_j).sum(),
+            event_loss_j: t.event_loss_j,
             residual_j: 0.0,
-            valve_work_j: meter(3),
+            valve_work_j: t.metered_work_j,
             lift_work_j: delta(self.load_index(STATE_LIFT_WORK)),
             blocks: Vec::new(),
         };
-        let explained: f64 = ledger.terms().iter().map(|(_, v)| v).sum();
-        ledger.residual_j = ledger.electrical_input_j - explained;
+        ledger.residual_j = residual_j(ledger.electrical_input_j, &ledger.terms());
         ledger.blocks = blocks;
         Ok(ledger)
     }
