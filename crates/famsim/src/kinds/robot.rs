@@ -8,7 +8,7 @@ use std::path::Path;
 use coupled_sim::robot::{RobotModel, RobotParams};
 use serde_json::Value;
 
-use super::{columns, snake_case};
+use super::{columns, ledger_terms, sample_rows, snake_case};
 use crate::error::CliError;
 use crate::input;
 use crate::scenario::{RunOutput, RunSettings, model_error};
@@ -40,13 +40,9 @@ pub(crate) fn run(
     let (theta, velocity, _) = model.climber_indices();
     let (current, speed, gas) = model.supply_indices();
     let n = model.assembly().n_states();
-    let mut rows = Vec::with_capacity(run.trajectory.samples.len());
-    for s in &run.trajectory.samples {
-        let height = model
-            .climber()
-            .body_height_m(&s.x[theta..n])
-            .map_err(|e| CliError::run(file, e))?;
-        rows.push(vec![
+    let rows = sample_rows(&run.trajectory.samples, file, |s| {
+        let height = model.climber().body_height_m(&s.x[theta..n])?;
+        Ok(vec![
             s.t_s,
             height,
             s.x[velocity],
@@ -54,14 +50,10 @@ pub(crate) fn run(
             s.x[current],
             s.x[speed],
             s.x[gas],
-        ]);
-    }
+        ])
+    })?;
     let ledger = &run.ledger;
-    let mut ledger_terms = vec![(
-        "electrical_input".to_owned(),
-        ledger.supply.electrical_input_j,
-    )];
-    ledger_terms.extend(ledger.terms().iter().map(|&(n, v)| (n.to_owned(), v)));
+    let ledger_terms = ledger_terms(ledger.supply.electrical_input_j, &ledger.terms());
     Ok(RunOutput {
         columns: columns(&[
             ("time", "s"),

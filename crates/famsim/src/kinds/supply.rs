@@ -4,13 +4,12 @@
 
 use std::path::Path;
 
-use coupled_sim::supply::{SupplyModel, SupplyOutcome, SupplyScenarioParams};
+use coupled_sim::supply::{SupplyModel, SupplyOutcome};
 use serde_json::Value;
 
-use super::{columns, ratio};
+use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows};
 use crate::error::CliError;
-use crate::input;
-use crate::scenario::{RunOutput, RunSettings, model_error};
+use crate::scenario::{RunOutput, RunSettings};
 
 /// Parses, builds and runs a supply scenario.
 ///
@@ -22,25 +21,17 @@ pub(crate) fn run(
     settings: &RunSettings,
     file: &Path,
 ) -> Result<RunOutput, CliError> {
-    let params: SupplyScenarioParams = input::parse(params.clone(), file, "")?;
-    let Some(t_end_s) = settings.t_end_s else {
-        return Err(CliError::input(
-            file,
-            "missing field `run.t_end_s`: the supply runs for a fixed time, allowed (0, inf) s",
-        ));
-    };
-    let model = SupplyModel::new(&params).map_err(|e| model_error(file, e))?;
-    let times = settings.sample_times(t_end_s, file)?;
-    let config = model.default_config(settings.rtol);
-    let run = model
-        .run(t_end_s, &times, &config)
-        .map_err(|e| model_error(file, e))?;
-    let mut rows = Vec::with_capacity(run.trajectory.samples.len());
-    for s in &run.trajectory.samples {
-        let p = model
-            .point(s.t_s, &s.x, &s.mode)
-            .map_err(|e| CliError::run(file, e))?;
-        rows.push(vec![
+    let (model, run) = run_for_fixed_time(
+        params,
+        settings,
+        file,
+        "the supply runs for a fixed time",
+        SupplyModel::new,
+        |m: &SupplyModel, t_end_s, times, rtol| m.run(t_end_s, times, &m.default_config(rtol)),
+    )?;
+    let rows = sample_rows(&run.trajectory.samples, file, |s| {
+        let p = model.point(s.t_s, &s.x, &s.mode)?;
+        Ok(vec![
             p.t_s,
             p.voltage_v,
             p.armature_current_a,
@@ -51,12 +42,11 @@ pub(crate) fn run(
             p.relief_flow_m3_per_s,
             p.demand_flow_m3_per_s,
             p.inlet_gauge_pressure_pa,
-        ]);
-    }
+        ])
+    })?;
     let ledger = &run.ledger;
     let final_pressure = rows.last().map_or(0.0, |r| r[4]);
-    let mut ledger_terms = vec![("electrical_input".to_owned(), ledger.electrical_input_j)];
-    ledger_terms.extend(ledger.terms().iter().map(|&(n, v)| (n.to_owned(), v)));
+    let ledger_terms = ledger_terms(ledger.electrical_input_j, &ledger.terms());
     Ok(RunOutput {
         columns: columns(&[
             ("time", "s"),

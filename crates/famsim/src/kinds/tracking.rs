@@ -5,13 +5,12 @@
 
 use std::path::Path;
 
-use coupled_sim::tracking::{TrackingModel, TrackingOutcome, TrackingParams};
+use coupled_sim::tracking::{TrackingModel, TrackingOutcome};
 use serde_json::Value;
 
-use super::{columns, ratio};
+use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows};
 use crate::error::CliError;
-use crate::input;
-use crate::scenario::{RunOutput, RunSettings, model_error};
+use crate::scenario::{RunOutput, RunSettings};
 
 /// Parses, builds and runs a tracking scenario.
 ///
@@ -23,25 +22,17 @@ pub(crate) fn run(
     settings: &RunSettings,
     file: &Path,
 ) -> Result<RunOutput, CliError> {
-    let params: TrackingParams = input::parse(params.clone(), file, "")?;
-    let Some(t_end_s) = settings.t_end_s else {
-        return Err(CliError::input(
-            file,
-            "missing field `run.t_end_s`: a tracking run lasts a fixed time, allowed (0, inf) s",
-        ));
-    };
-    let model = TrackingModel::new(&params).map_err(|e| model_error(file, e))?;
-    let times = settings.sample_times(t_end_s, file)?;
-    let config = model.default_config(settings.rtol);
-    let run = model
-        .run(t_end_s, &times, &config)
-        .map_err(|e| model_error(file, e))?;
-    let mut rows = Vec::with_capacity(run.trajectory.samples.len());
-    for s in &run.trajectory.samples {
-        let p = model
-            .point(s.t_s, &s.x, &s.mode)
-            .map_err(|e| CliError::run(file, e))?;
-        rows.push(vec![
+    let (model, run) = run_for_fixed_time(
+        params,
+        settings,
+        file,
+        "a tracking run lasts a fixed time",
+        TrackingModel::new,
+        |m: &TrackingModel, t_end_s, times, rtol| m.run(t_end_s, times, &m.default_config(rtol)),
+    )?;
+    let rows = sample_rows(&run.trajectory.samples, file, |s| {
+        let p = model.point(s.t_s, &s.x, &s.mode)?;
+        Ok(vec![
             p.t_s,
             p.reference_m,
             p.position_m,
@@ -54,8 +45,8 @@ pub(crate) fn run(
             p.pump_flow_m3_per_s,
             p.relief_flow_m3_per_s,
             p.draw_m3_per_s,
-        ]);
-    }
+        ])
+    })?;
     // Root-mean-square and largest tracking error over the samples.
     let errors: Vec<f64> = rows.iter().map(|r| r[2] - r[1]).collect();
     let rms_error_m = if errors.is_empty() {
@@ -65,8 +56,7 @@ pub(crate) fn run(
     };
     let max_error_m = errors.iter().fold(0.0, |m: f64, e| m.max(e.abs()));
     let ledger = &run.ledger;
-    let mut ledger_terms = vec![("electrical_input".to_owned(), ledger.electrical_input_j)];
-    ledger_terms.extend(ledger.terms().iter().map(|&(n, v)| (n.to_owned(), v)));
+    let ledger_terms = ledger_terms(ledger.electrical_input_j, &ledger.terms());
     let metric = |name: &str, unit: &str, value: f64| (name.to_owned(), unit.to_owned(), value);
     Ok(RunOutput {
         columns: columns(&[
