@@ -8,19 +8,7 @@ pub(crate) fn finite(
     quantity: &'static str,
     value: f64,
 ) -> Result<f64, EvalError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(EvalError::OutOfDomain {
-            subsystem,
-            quantity,
-            value,
-            range: Range {
-                min: Bound::Unbounded,
-                max: Bound::Unbounded,
-            },
-        })
-    }
+    finite_in(subsystem, quantity, value, Bound::Unbounded)
 }
 
 /// `value` if finite and `>= 0`, else [`EvalError::OutOfDomain`].
@@ -29,17 +17,29 @@ pub(crate) fn non_negative(
     quantity: &'static str,
     value: f64,
 ) -> Result<f64, EvalError> {
-    if value.is_finite() && value >= 0.0 {
+    finite_in(subsystem, quantity, value, Bound::Inclusive(0.0))
+}
+
+/// `value` if finite and above `min` (no upper bound), else [`EvalError::OutOfDomain`]
+/// naming that range.
+fn finite_in(
+    subsystem: &'static str,
+    quantity: &'static str,
+    value: f64,
+    min: Bound,
+) -> Result<f64, EvalError> {
+    let range = Range {
+        min,
+        max: Bound::Unbounded,
+    };
+    if value.is_finite() && range.contains(value) {
         Ok(value)
     } else {
         Err(EvalError::OutOfDomain {
             subsystem,
             quantity,
             value,
-            range: Range {
-                min: Bound::Inclusive(0.0),
-                max: Bound::Unbounded,
-            },
+            range,
         })
     }
 }
