@@ -45,6 +45,15 @@ fn free_strain_or_zero(fam: &Fam, p: f64) -> Result<f64, XtaskError> {
     }
 }
 
+/// [`Verdict::Holds`] when `holds`, else [`Verdict::DoesNotHold`].
+fn verdict(holds: bool) -> Verdict {
+    if holds {
+        Verdict::Holds
+    } else {
+        Verdict::DoesNotHold
+    }
+}
+
 /// Fig. 22: free strain against initial braid angle for bladder thicknesses 0.5, 1, 2 and 3 mm
 /// (one table each), r0 = 6 mm, at pressures of 250–500 kPa.
 pub(crate) fn fig22(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
@@ -113,11 +122,7 @@ pub(crate) fn fig22(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              ({rises} rises found) and the 3 mm free strain at 450 kPa, 25 deg is below the \
              0.5 mm one (model_value is their ratio)"
         ),
-        verdict: if rises == 0 && ratio < 1.0 {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(rises == 0 && ratio < 1.0),
         calibrated: false,
         basis: "assumed bladder parameters (Table 4 missing): data/params/ch3_fam_t*.json, model E1",
     })?;
@@ -167,11 +172,7 @@ pub(crate) fn fig23(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         criterion: "largest ratio of elastic to ideal free strain over the swept angles (5-50 \
                     deg) is below 1 (model_value)"
             .to_owned(),
-        verdict: if worst_ratio < 1.0 {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(worst_ratio < 1.0),
         calibrated: false,
         basis: "assumed bladder parameters (Table 4 missing): data/params/ch3_fam_t2mm.json, \
                 ch3_fam_t3mm.json, model E1",
@@ -416,16 +417,77 @@ fn efficiency_map(
     Ok(out)
 }
 
-/// The (force, stroke) grid of Figs 26-27: 2.5-97.5 % of the bundle's blocked force and free
-/// stroke at the source pressure.
-fn map_grid(ctx: &FigureCtx, bundle: &Bundle) -> Result<(Vec<f64>, Vec<f64>), XtaskError> {
-    let all = bundle.all_recruited();
-    let f_bl = bundle.blocked_force_n(&all, SOURCE_PRESSURE_PA)?;
-    let x_free = bundle.free_strain(&all, SOURCE_PRESSURE_PA)? * bundle.initial_length_m();
-    let n = ctx.resolution(5, 40);
-    let forces = linspace(0.025 * f_bl, 0.975 * f_bl, n).collect();
-    let strokes = linspace(0.025 * x_free, 0.975 * x_free, n).collect();
-    Ok((forces, strokes))
+/// The PVR bundle, its pressures and SEMU (recorded as inputs, in this order), and both
+/// actuators' efficiency maps over the (force, stroke) grid of Figs 26-27: 2.5-97.5 % of the
+/// bundle's blocked force and free stroke at the source pressure, force-major.
+struct Maps {
+    bundle: Bundle,
+    pr: Pressures,
+    sizing: SemuSizing,
+    forces: Vec<f64>,
+    strokes: Vec<f64>,
+    pvr: Vec<Option<OperatingEfficiency>>,
+    single: Vec<Option<OperatingEfficiency>>,
+}
+
+/// A grid point both actuators of [`Maps`] reach.
+struct BothReach {
+    force_n: f64,
+    stroke_m: f64,
+    pvr: OperatingEfficiency,
+    semu: OperatingEfficiency,
+    /// The HTPMU's regime at the PVR operating point.
+    htpmu: UnitRegime,
+}
+
+impl Maps {
+    fn new(ctx: &mut FigureCtx) -> Result<Maps, XtaskError> {
+        let bundle = pvr_bundle(ctx)?;
+        let pr = pressures(ctx, &bundle)?;
+        let sizing = semu(ctx, &bundle)?;
+        let all = bundle.all_recruited();
+        let f_bl = bundle.blocked_force_n(&all, SOURCE_PRESSURE_PA)?;
+        let x_free = bundle.free_strain(&all, SOURCE_PRESSURE_PA)? * bundle.initial_length_m();
+        let n = ctx.resolution(5, 40);
+        let forces: Vec<f64> = linspace(0.025 * f_bl, 0.975 * f_bl, n).collect();
+        let strokes: Vec<f64> = linspace(0.025 * x_free, 0.975 * x_free, n).collect();
+        let pvr = efficiency_map(&bundle, &forces, &strokes)?;
+        let single = efficiency_map(&sizing.bundle, &forces, &strokes)?;
+        Ok(Maps {
+            bundle,
+            pr,
+            sizing,
+            forces,
+            strokes,
+            pvr,
+            single,
+        })
+    }
+
+    /// The grid points both actuators reach, in grid order.
+    fn both_reach(&self) -> Result<Vec<BothReach>, XtaskError> {
+        let high = high_unit(&self.bundle);
+        let l0 = self.bundle.initial_length_m();
+        let n = self.strokes.len();
+        let mut out = Vec::new();
+        for (i, (a, b)) in self.pvr.iter().zip(&self.single).enumerate() {
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            let (force_n, stroke_m) = (self.forces[i / n], self.strokes[i % n]);
+            let htpmu = self
+                .bundle
+                .evaluate_pvr(stroke_m / l0, a.required_pressure_pa)?
+                .units[high]
+                .regime;
+            out.push(BothReach {
+                force_n,
+                stroke_m,
+                pvr: *a,
+                semu: *b,
+                htpmu,
+            });
+        }
+        Ok(out)
+    }
 }
 
 fn map_rows(forces: &[f64], strokes: &[f64], map: &[Option<OperatingEfficiency>]) -> Vec<[f64; 6]> {
@@ -459,28 +521,19 @@ const MAP_COLUMNS: [(&str, &str); 6] = [
 /// Fig. 26: actuator efficiency over force-stroke space for (a) the 2-MU PVR bundle and (b)
 /// its SEMU (same blocked force and free stroke at 450 kPa). Claim T24.
 pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let bundle = pvr_bundle(ctx)?;
-    let pr = pressures(ctx, &bundle)?;
-    let sizing = semu(ctx, &bundle)?;
-    let (forces, strokes) = map_grid(ctx, &bundle)?;
-    let pvr = efficiency_map(&bundle, &forces, &strokes)?;
-    let single = efficiency_map(&sizing.bundle, &forces, &strokes)?;
+    let m = Maps::new(ctx)?;
+    let (pvr, single) = (&m.pvr, &m.single);
     let columns: Vec<Signal> = MAP_COLUMNS
         .iter()
         .map(|&(n, u)| Signal::new(n, u))
         .collect();
-    ctx.table("a_pvr", &columns, &map_rows(&forces, &strokes, &pvr))?;
-    ctx.table("b_semu", &columns, &map_rows(&forces, &strokes, &single))?;
+    ctx.table("a_pvr", &columns, &map_rows(&m.forces, &m.strokes, pvr))?;
+    ctx.table("b_semu", &columns, &map_rows(&m.forces, &m.strokes, single))?;
     // T24: compare where both reach, split by the HTPMU's regime at the PVR operating point.
-    let high = high_unit(&bundle);
-    let l0 = bundle.initial_length_m();
     let (mut below, mut below_better, mut lag, mut lag_worse) = (0, 0, 0, 0);
-    for (i, (a, b)) in pvr.iter().zip(&single).enumerate() {
-        let (Some(a), Some(b)) = (a, b) else { continue };
-        let eps = strokes[i % strokes.len()] / l0;
-        let regime = bundle.evaluate_pvr(eps, a.required_pressure_pa)?.units[high].regime;
-        let better = a.throttled_efficiency > b.throttled_efficiency;
-        match regime {
+    for p in m.both_reach()? {
+        let better = p.pvr.throttled_efficiency > p.semu.throttled_efficiency;
+        match p.htpmu {
             UnitRegime::BelowThreshold => {
                 below += 1;
                 below_better += usize::from(better);
@@ -498,8 +551,8 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             .map(|e| e.throttled_efficiency)
             .fold(0.0, f64::max)
     };
-    ctx.value("peak_efficiency_throttled_pvr", "-", peak(&pvr))?;
-    ctx.value("peak_efficiency_throttled_semu", "-", peak(&single))?;
+    ctx.value("peak_efficiency_throttled_pvr", "-", peak(pvr))?;
+    ctx.value("peak_efficiency_throttled_semu", "-", peak(single))?;
     let holds = below > 0 && lag > 0 && below_better == below && lag_worse == lag;
     ctx.claim(Claim {
         id: "T24",
@@ -518,13 +571,9 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              where the HTPMU is below threshold ({below_better} of {below}) and below SEMU at \
              every point where it is in lag ({lag_worse} of {lag}; model_value is this \
              share); HTPMU threshold {:.0} Pa",
-            pr.threshold_high_pa
+            m.pr.threshold_high_pa
         ),
-        verdict: if holds {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -538,21 +587,14 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 27: PVR − SEMU efficiency difference over the same force-stroke space, and along the
 /// operating points whose PVR pressure is exactly the HTPMU threshold. Claim T25.
 pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let bundle = pvr_bundle(ctx)?;
-    let pr = pressures(ctx, &bundle)?;
-    let sizing = semu(ctx, &bundle)?;
-    let (forces, strokes) = map_grid(ctx, &bundle)?;
-    let pvr = efficiency_map(&bundle, &forces, &strokes)?;
-    let single = efficiency_map(&sizing.bundle, &forces, &strokes)?;
-    let high = high_unit(&bundle);
+    let m = Maps::new(ctx)?;
+    let (bundle, pr, sizing) = (&m.bundle, &m.pr, &m.sizing);
     let l0 = bundle.initial_length_m();
     let mut rows = Vec::new();
     let (mut below, mut below_better) = (0, 0);
-    for (i, (a, b)) in pvr.iter().zip(&single).enumerate() {
-        let (Some(a), Some(b)) = (a, b) else { continue };
-        let (f, x) = (forces[i / strokes.len()], strokes[i % strokes.len()]);
-        let regime = bundle.evaluate_pvr(x / l0, a.required_pressure_pa)?.units[high].regime;
-        let code = match regime {
+    for p in m.both_reach()? {
+        let (a, b) = (p.pvr, p.semu);
+        let code = match p.htpmu {
             UnitRegime::BelowThreshold => {
                 below += 1;
                 below_better += usize::from(a.throttled_efficiency > b.throttled_efficiency);
@@ -562,8 +604,8 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             UnitRegime::Engaged => 2.0,
         };
         rows.push([
-            x,
-            f,
+            p.stroke_m,
+            p.force_n,
             a.throttled_efficiency - b.throttled_efficiency,
             a.integral_efficiency - b.integral_efficiency,
             code,
@@ -640,11 +682,7 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              over [{least:.4}, {worst:.4}] (model_value is the largest)",
             pr.threshold_high_pa
         ),
-        verdict: if holds {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -810,11 +848,7 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             x_max.iter().map(|x| x.0).collect::<Vec<_>>(),
             x_max.iter().map(|x| x.1).collect::<Vec<_>>()
         ),
-        verdict: if holds {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -1079,11 +1113,7 @@ pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              {cross_disp} % high-displacement and {cross_load} % high-load cycles (model_value \
              is the smaller; 100 = never)"
         ),
-        verdict: if holds {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: verdict(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
