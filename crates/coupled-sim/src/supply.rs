@@ -780,6 +780,22 @@ pub enum SupplyOutcome {
     },
 }
 
+impl SupplyOutcome {
+    /// How a run ended whose final mode carries the [`AccumulatorLimit`] code at `mode_limit`
+    /// (a limit stops the run at the trajectory's final time).
+    pub(crate) fn of(trajectory: &Trajectory, mode_limit: usize) -> SupplyOutcome {
+        match AccumulatorLimit::from_code(trajectory.final_mode[mode_limit]) {
+            Some(AccumulatorLimit::Empty) => SupplyOutcome::AccumulatorEmpty {
+                t_s: trajectory.final_t_s,
+            },
+            Some(AccumulatorLimit::Full) => SupplyOutcome::AccumulatorFull {
+                t_s: trajectory.final_t_s,
+            },
+            _ => SupplyOutcome::Completed,
+        }
+    }
+}
+
 /// The supply's energy balance over a run, every term by name \[J\].
 ///
 /// `electrical_input_j = copper + viscous + coulomb + pump + relief + line loss + line kinetic
@@ -1030,15 +1046,7 @@ impl SupplyModel {
         let trajectory = hybrid_ode::integrate(&coupled, &start, t_end_s, output_times_s, config)
             .map_err(|e| SimError::Integration(Box::new(e)))?;
         let ledger = self.ledger(&start.x, &trajectory.final_x);
-        let outcome = match AccumulatorLimit::from_code(trajectory.final_mode[MODE_LIMIT]) {
-            Some(AccumulatorLimit::Empty) => SupplyOutcome::AccumulatorEmpty {
-                t_s: trajectory.final_t_s,
-            },
-            Some(AccumulatorLimit::Full) => SupplyOutcome::AccumulatorFull {
-                t_s: trajectory.final_t_s,
-            },
-            _ => SupplyOutcome::Completed,
-        };
+        let outcome = SupplyOutcome::of(&trajectory, MODE_LIMIT);
         Ok(SupplyRun {
             trajectory,
             ledger,

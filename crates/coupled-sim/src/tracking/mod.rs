@@ -96,7 +96,7 @@ use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError};
 
-use crate::supply::{Consumer, PumpKind, SupplyBlocks, residual_j};
+use crate::supply::{Consumer, PumpKind, SupplyBlocks, SupplyOutcome, residual_j};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
 
 /// Index of the motor voltage in the external-input vector.
@@ -439,22 +439,9 @@ impl TrackingLedger {
     }
 }
 
-/// Why a tracking run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum TrackingOutcome {
-    /// The run reached its end time.
-    Completed,
-    /// The accumulator ran out of liquid at `t_s`.
-    AccumulatorEmpty {
-        /// When \[s\].
-        t_s: f64,
-    },
-    /// The gas reached its minimum volume at `t_s`.
-    AccumulatorFull {
-        /// When \[s\].
-        t_s: f64,
-    },
-}
+/// Why a tracking run ended: as a supply run, at its end time or at an accumulator limit,
+/// which stops it.
+pub type TrackingOutcome = SupplyOutcome;
 
 /// A tracking run.
 #[derive(Debug, Clone)]
@@ -702,15 +689,7 @@ impl TrackingModel {
             hybrid_ode::integrate(&coupled, &self.start, t_end_s, output_times_s, config)
                 .map_err(|e| SimError::Integration(Box::new(e)))?;
         let ledger = self.ledger(&self.start.x, &trajectory.final_x)?;
-        let outcome = match AccumulatorLimit::from_code(trajectory.final_mode[MODE_LIMIT]) {
-            Some(AccumulatorLimit::Empty) => TrackingOutcome::AccumulatorEmpty {
-                t_s: trajectory.final_t_s,
-            },
-            Some(AccumulatorLimit::Full) => TrackingOutcome::AccumulatorFull {
-                t_s: trajectory.final_t_s,
-            },
-            _ => TrackingOutcome::Completed,
-        };
+        let outcome = SupplyOutcome::of(&trajectory, MODE_LIMIT);
         Ok(TrackingRun {
             trajectory,
             ledger,

@@ -85,6 +85,17 @@ pub(crate) fn ratio(numerator: f64, denominator: f64) -> f64 {
     }
 }
 
+/// The outcome name of a supply or tracking run.
+pub(crate) fn supply_outcome(outcome: coupled_sim::supply::SupplyOutcome) -> String {
+    use coupled_sim::supply::SupplyOutcome;
+    match outcome {
+        SupplyOutcome::Completed => "completed",
+        SupplyOutcome::AccumulatorEmpty { .. } => "accumulator_empty",
+        SupplyOutcome::AccumulatorFull { .. } => "accumulator_full",
+    }
+    .to_owned()
+}
+
 /// `CannotLift` → `cannot_lift`: an enum variant's `Debug` name as a snake-case outcome.
 pub(crate) fn snake_case(camel: &str) -> String {
     let mut out = String::with_capacity(camel.len() + 4);

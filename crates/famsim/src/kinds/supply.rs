@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
-use coupled_sim::supply::{SupplyModel, SupplyOutcome};
+use coupled_sim::supply::SupplyModel;
 use serde_json::Value;
 
-use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows};
+use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows, supply_outcome};
 use crate::error::CliError;
 use crate::scenario::{RunOutput, RunSettings};
 
@@ -100,11 +100,6 @@ pub(crate) fn run(
             ),
         ],
         ledger: ledger_terms,
-        outcome: match run.outcome {
-            SupplyOutcome::Completed => "completed",
-            SupplyOutcome::AccumulatorEmpty { .. } => "accumulator_empty",
-            SupplyOutcome::AccumulatorFull { .. } => "accumulator_full",
-        }
-        .to_owned(),
+        outcome: supply_outcome(run.outcome),
     })
 }

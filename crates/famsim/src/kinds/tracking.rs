@@ -5,10 +5,10 @@
 
 use std::path::Path;
 
-use coupled_sim::tracking::{TrackingModel, TrackingOutcome};
+use coupled_sim::tracking::TrackingModel;
 use serde_json::Value;
 
-use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows};
+use super::{columns, ledger_terms, ratio, run_for_fixed_time, sample_rows, supply_outcome};
 use crate::error::CliError;
 use crate::scenario::{RunOutput, RunSettings};
 
@@ -89,11 +89,6 @@ pub(crate) fn run(
             metric("ledger_relative_residual", "-", ledger.relative_residual()),
         ],
         ledger: ledger_terms,
-        outcome: match run.outcome {
-            TrackingOutcome::Completed => "completed",
-            TrackingOutcome::AccumulatorEmpty { .. } => "accumulator_empty",
-            TrackingOutcome::AccumulatorFull { .. } => "accumulator_full",
-        }
-        .to_owned(),
+        outcome: supply_outcome(run.outcome),
     })
 }
