@@ -18,6 +18,10 @@
 //! so that for each block `E_b(T) − E_b(0) = W_in − W_out − W_diss − W_event` holds up to the
 //! integration error ([`LedgerEntry::residual_j`]). `W_event` is the energy a reset removes (a
 //! muscle vented to the tank, a leg stopped by a hard stop); it is a named loss, not a leak.
+//!
+//! The ledger states are declared quadratures ([`HybridSystem::n_quadratures`]): nothing reads
+//! them back, so the integrator keeps them out of its Newton system (its LU is the assembly's
+//! size, 13-16 states for the robot instead of 52) while they stay in its error test.
 
 use hybrid_ode::{
     Crossing, EventAction, EventKind, HybridSystem, InitialState, IntegratorConfig, Jacobian,
@@ -193,6 +197,10 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
         self.assembly.n_states() + LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks()
     }
 
+    fn n_quadratures(&self) -> usize {
+        LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks()
+    }
+
     fn rhs(&self, t_s: f64, x: &[f64], mode: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError> {
         let n = self.assembly.n_states();
         let scratch = &mut *self.scratch.borrow_mut();
@@ -210,10 +218,8 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
     }
 
     /// The model block is the assembly's exact Jacobian ([`Assembly::jacobian`]). The ledger
-    /// rows are left zero on purpose: the ledger integrals are pure quadratures that no model
-    /// state depends on, so omitting `∂(power)/∂x` only makes Newton's iteration on those rows a
-    /// modified Newton (it converges once the model states have), and costs no power-flow
-    /// evaluations. The ledger's accuracy is set by the error test on its states, not by this.
+    /// rows are left zero: the ledger states are quadratures, whose Jacobian rows the
+    /// integrator never reads.
     fn jacobian(
         &self,
         t_s: f64,
