@@ -523,19 +523,91 @@ pub(crate) fn residual_j(input_j: f64, terms: &[(&'static str, f64)]) -> f64 {
 #[derive(Debug, Clone)]
 pub struct SupplyScenario {
     operation: Operation,
-    voltage_v: f64,
+    logic: SupplyLogic,
     edges: Vec<(f64, f64)>,
-    switch: PressureSwitch,
-    accumulator: Accumulator,
-    gas_index: usize,
     initial_gauge_pressure_pa: f64,
 }
 
-impl SupplyScenario {
+/// The supply's own discrete logic, shared by the scenarios built on it: the motor voltage
+/// through the pressure switch (mode entry [`MODE_MOTOR`]), the guards [`GUARD_EMPTY`],
+/// [`GUARD_FULL`] and [`GUARD_SWITCH`] and their resets (module docs, "Modes").
+#[derive(Debug, Clone)]
+pub(crate) struct SupplyLogic {
+    pub(crate) switch: PressureSwitch,
+    pub(crate) accumulator: Accumulator,
+    /// Supply voltage while the switch is on \[V\].
+    pub(crate) voltage_v: f64,
+    /// Global index of the accumulator's gas volume.
+    pub(crate) gas_index: usize,
+    /// Mode entry of the [`AccumulatorLimit`] code.
+    pub(crate) mode_limit: usize,
+}
+
+impl SupplyLogic {
     fn motor_state(mode: &[i32]) -> MotorSwitch {
         MotorSwitch::from_code(mode[MODE_MOTOR]).unwrap_or(MotorSwitch::Off)
     }
 
+    /// Motor voltage in the mode \[V\].
+    pub(crate) fn voltage_v(&self, mode: &[i32]) -> f64 {
+        self.switch
+            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
+    }
+
+    /// Sets the guards [`GUARD_EMPTY`], [`GUARD_FULL`] and [`GUARD_SWITCH`] of `g` at state `x`;
+    /// the switch guard is a constant 1 unless `intermittent`.
+    ///
+    /// # Errors
+    /// The accumulator's [`EvalError`] for a gas volume outside its domain (intermittent only).
+    pub(crate) fn guards(
+        &self,
+        x: &[f64],
+        mode: &[i32],
+        intermittent: bool,
+        g: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let v_g = x[self.gas_index];
+        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
+        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
+        g[GUARD_SWITCH] = if intermittent {
+            self.switch.guard_pa(
+                Self::motor_state(mode),
+                self.accumulator.gauge_pressure_pa(v_g)?,
+            )
+        } else {
+            1.0
+        };
+        Ok(())
+    }
+
+    /// The reset of one of these guards (`None` for another guard): an accumulator limit is
+    /// recorded in the mode and stops the run; the switch toggles the motor.
+    pub(crate) fn reset(&self, guard: usize, mode: &mut [i32]) -> Option<EventAction> {
+        match guard {
+            GUARD_EMPTY => {
+                mode[self.mode_limit] = AccumulatorLimit::Empty.code();
+                Some(EventAction::Stop)
+            }
+            GUARD_FULL => {
+                mode[self.mode_limit] = AccumulatorLimit::Full.code();
+                Some(EventAction::Stop)
+            }
+            GUARD_SWITCH => {
+                // Toggle rather than re-test the pressure: the root is located only to the
+                // tolerance, so `next_state` could see a pressure a hair inside the band.
+                let next = match Self::motor_state(mode) {
+                    MotorSwitch::On => MotorSwitch::Off,
+                    MotorSwitch::Off => MotorSwitch::On,
+                };
+                mode[MODE_MOTOR] = next.code();
+                Some(EventAction::Continue)
+            }
+            _ => None,
+        }
+    }
+}
+
+impl SupplyScenario {
     /// Demand in the mode's segment [m³/s].
     pub fn demand_m3_per_s(&self, mode: &[i32]) -> f64 {
         let passed = usize::try_from(mode[MODE_DEMAND]).unwrap_or(0);
@@ -547,8 +619,7 @@ impl SupplyScenario {
 
     /// Motor voltage in the mode \[V\].
     pub fn voltage_v(&self, mode: &[i32]) -> f64 {
-        self.switch
-            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
+        self.logic.voltage_v(mode)
     }
 
     /// The pump operation.
@@ -561,7 +632,10 @@ impl Scenario for SupplyScenario {
     fn initial_mode(&self) -> Vec<i32> {
         let motor = match self.operation {
             Operation::Continuous => MotorSwitch::On,
-            Operation::Intermittent => self.switch.initial_state(self.initial_gauge_pressure_pa),
+            Operation::Intermittent => self
+                .logic
+                .switch
+                .initial_state(self.initial_gauge_pressure_pa),
         };
         let passed = self.edges.iter().filter(|e| e.0 <= 0.0).count();
         vec![
@@ -588,17 +662,8 @@ impl Scenario for SupplyScenario {
         mode: &[i32],
         g: &mut [f64],
     ) -> Result<(), EvalError> {
-        let v_g = x[self.gas_index];
-        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
-        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
-        g[GUARD_SWITCH] = match self.operation {
-            Operation::Continuous => 1.0,
-            Operation::Intermittent => self.switch.guard_pa(
-                Self::motor_state(mode),
-                self.accumulator.gauge_pressure_pa(v_g)?,
-            ),
-        };
-        Ok(())
+        let intermittent = self.operation == Operation::Intermittent;
+        self.logic.guards(x, mode, intermittent, g)
     }
 
     fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing {
@@ -624,24 +689,10 @@ impl Scenario for SupplyScenario {
                 mode[MODE_DEMAND] = i32::try_from(k + 1).unwrap_or(i32::MAX);
                 Ok(EventAction::Continue)
             }
-            EventKind::Guard(GUARD_EMPTY) => {
-                mode[MODE_LIMIT] = AccumulatorLimit::Empty.code();
-                Ok(EventAction::Stop)
-            }
-            EventKind::Guard(GUARD_FULL) => {
-                mode[MODE_LIMIT] = AccumulatorLimit::Full.code();
-                Ok(EventAction::Stop)
-            }
-            EventKind::Guard(_) => {
-                // Toggle rather than re-test the pressure: the root is located only to the
-                // tolerance, so `next_state` could see a pressure a hair inside the band.
-                let next = match Self::motor_state(mode) {
-                    MotorSwitch::On => MotorSwitch::Off,
-                    MotorSwitch::Off => MotorSwitch::On,
-                };
-                mode[MODE_MOTOR] = next.code();
-                Ok(EventAction::Continue)
-            }
+            EventKind::Guard(guard) => Ok(self
+                .logic
+                .reset(guard, mode)
+                .unwrap_or(EventAction::Continue)),
         }
     }
 }
@@ -953,11 +1004,14 @@ impl SupplyModel {
 
         let scenario = SupplyScenario {
             operation: params.operation,
-            voltage_v: params.voltage_v,
+            logic: SupplyLogic {
+                switch: supply.pressure_switch().clone(),
+                accumulator: acc.clone(),
+                voltage_v: params.voltage_v,
+                gas_index: assembly.state_index(blocks.accumulator, 0),
+                mode_limit: MODE_LIMIT,
+            },
             edges: params.demand.edges(),
-            switch: supply.pressure_switch().clone(),
-            accumulator: acc.clone(),
-            gas_index: assembly.state_index(blocks.accumulator, 0),
             initial_gauge_pressure_pa,
         };
         Ok(SupplyModel {

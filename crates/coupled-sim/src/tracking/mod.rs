@@ -89,14 +89,14 @@ pub use load::{
 use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::{Crossing, EventAction, EventKind, InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{
-    Accumulator, AccumulatorLimit, MotorSwitch, PressureCompensator, PressureCompensatorParams,
-    PressureSwitch, Supply, SupplyParams, VariablePump,
+    AccumulatorLimit, MotorSwitch, PressureCompensator, PressureCompensatorParams, Supply,
+    SupplyParams, VariablePump,
 };
 use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError};
 
-use crate::supply::{Consumer, PumpKind, SupplyBlocks, SupplyOutcome, residual_j};
+use crate::supply::{Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, residual_j};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
 
 /// Index of the motor voltage in the external-input vector.
@@ -104,19 +104,19 @@ pub const EXT_VOLTAGE: usize = 0;
 /// Index of the `resting` flag in the external-input vector.
 pub const EXT_RESTING: usize = 1;
 
-/// Mode entry: [`MotorSwitch`] code.
-pub const MODE_MOTOR: usize = 0;
+/// Mode entry: [`MotorSwitch`] code (the supply's).
+pub const MODE_MOTOR: usize = crate::supply::MODE_MOTOR;
 /// Mode entry: [`AccumulatorLimit`] code.
 pub const MODE_LIMIT: usize = 1;
 /// Mode entry: 1 while the load rests on the stop, 0 while it moves.
 pub const MODE_RESTING: usize = 2;
 
-/// Guard: accumulator empty of liquid.
-pub const GUARD_EMPTY: usize = 0;
-/// Guard: accumulator full.
-pub const GUARD_FULL: usize = 1;
-/// Guard: pressure switch (intermittent operation).
-pub const GUARD_SWITCH: usize = 2;
+/// Guard: accumulator empty of liquid (the supply's).
+pub const GUARD_EMPTY: usize = crate::supply::GUARD_EMPTY;
+/// Guard: accumulator full (the supply's).
+pub const GUARD_FULL: usize = crate::supply::GUARD_FULL;
+/// Guard: pressure switch (intermittent operation; the supply's).
+pub const GUARD_SWITCH: usize = crate::supply::GUARD_SWITCH;
 /// Guard: the load lands on the rest stop.
 pub const GUARD_LAND: usize = 3;
 /// Guard: the load lifts off the rest stop.
@@ -194,11 +194,8 @@ pub struct TrackingBlocks {
 #[derive(Debug, Clone)]
 pub struct TrackingScenario {
     operation: PumpOperation,
-    voltage_v: f64,
-    switch: PressureSwitch,
-    accumulator: Accumulator,
+    logic: SupplyLogic,
     load: TrackedLoad,
-    gas_index: usize,
     load_index: usize,
     initial_motor: MotorSwitch,
     initial_resting: bool,
@@ -206,18 +203,15 @@ pub struct TrackingScenario {
 }
 
 impl TrackingScenario {
-    fn motor_state(mode: &[i32]) -> MotorSwitch {
-        MotorSwitch::from_code(mode[MODE_MOTOR]).unwrap_or(MotorSwitch::Off)
-    }
-
     /// Motor voltage in the mode \[V\].
     pub fn voltage_v(&self, mode: &[i32]) -> f64 {
-        self.switch
-            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
+        self.logic.voltage_v(mode)
     }
 
     fn pressure(&self, x: &[f64]) -> Result<f64, EvalError> {
-        self.accumulator.gauge_pressure_pa(x[self.gas_index])
+        self.logic
+            .accumulator
+            .gauge_pressure_pa(x[self.logic.gas_index])
     }
 
     fn load_state<'x>(&self, x: &'x [f64]) -> &'x [f64] {
@@ -251,14 +245,9 @@ impl Scenario for TrackingScenario {
         mode: &[i32],
         g: &mut [f64],
     ) -> Result<(), EvalError> {
-        let v_g = x[self.gas_index];
         let p_acc = self.pressure(x)?;
-        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
-        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
-        g[GUARD_SWITCH] = match self.operation {
-            PumpOperation::Intermittent => self.switch.guard_pa(Self::motor_state(mode), p_acc),
-            _ => 1.0,
-        };
+        let intermittent = matches!(self.operation, PumpOperation::Intermittent);
+        self.logic.guards(x, mode, intermittent, g)?;
         let s = self.load_state(x);
         let resting = mode[MODE_RESTING] == 1;
         let op = self.load.operate(t_s, s, p_acc, resting)?;
@@ -295,23 +284,11 @@ impl Scenario for TrackingScenario {
         let EventKind::Guard(guard) = event else {
             return Ok(EventAction::Continue);
         };
+        if let Some(action) = self.logic.reset(guard, mode) {
+            return Ok(action);
+        }
         let li = self.load_index;
         match guard {
-            GUARD_EMPTY => {
-                mode[MODE_LIMIT] = AccumulatorLimit::Empty.code();
-                return Ok(EventAction::Stop);
-            }
-            GUARD_FULL => {
-                mode[MODE_LIMIT] = AccumulatorLimit::Full.code();
-                return Ok(EventAction::Stop);
-            }
-            GUARD_SWITCH => {
-                let next = match Self::motor_state(mode) {
-                    MotorSwitch::On => MotorSwitch::Off,
-                    MotorSwitch::Off => MotorSwitch::On,
-                };
-                mode[MODE_MOTOR] = next.code();
-            }
             GUARD_LAND => {
                 x[li + STATE_POSITION] = 0.0;
                 x[li + STATE_VELOCITY] = 0.0;
@@ -333,7 +310,7 @@ impl Scenario for TrackingScenario {
                 };
                 let fill = self.fill_volume_m3(x[li + STATE_POSITION], old, new)?;
                 x[li + STATE_LEVEL] = new;
-                x[self.gas_index] += fill;
+                x[self.logic.gas_index] += fill;
             }
             _ => {}
         }
@@ -562,11 +539,14 @@ impl TrackingModel {
         };
         let scenario = TrackingScenario {
             operation: params.operation,
-            voltage_v: params.voltage_v,
-            switch: supply.pressure_switch().clone(),
-            accumulator: acc.clone(),
+            logic: SupplyLogic {
+                switch: supply.pressure_switch().clone(),
+                accumulator: acc.clone(),
+                voltage_v: params.voltage_v,
+                gas_index,
+                mode_limit: MODE_LIMIT,
+            },
             load,
-            gas_index,
             load_index,
             initial_motor,
             initial_resting,
@@ -642,7 +622,7 @@ impl TrackingModel {
     }
     /// Global index of the accumulator's gas volume.
     pub fn gas_volume_index(&self) -> usize {
-        self.scenario.gas_index
+        self.scenario.logic.gas_index
     }
     /// Global index of a state of the load block.
     pub fn load_index(&self, state: usize) -> usize {
@@ -663,7 +643,7 @@ impl TrackingModel {
         let mut model = vec![rtol; self.assembly.n_states()];
         let (_, w) = self.motor_indices();
         model[w] = rtol * 500.0;
-        model[self.scenario.gas_index] =
+        model[self.scenario.logic.gas_index] =
             rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
         model[self.load_index(STATE_POSITION)] = rtol * 1e-3;
         model[self.load_index(STATE_VELOCITY)] = rtol * 1e-2;
