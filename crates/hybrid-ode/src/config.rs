@@ -1,4 +1,4 @@
-//! Integrator settings: method, tolerances, step budget, event-layer limits.
+//! Integrator settings: backend, method, tolerances, step budget, event-layer limits.
 
 use serde::{Deserialize, Serialize};
 
@@ -14,13 +14,29 @@ pub enum Method {
     Esdirk34,
 }
 
+/// Which backend [`integrate`](crate::integrate) runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BackendKind {
+    /// [`Diffsol`](crate::Diffsol) with [`IntegratorConfig::method`] (the default).
+    #[default]
+    Diffsol,
+    /// SUNDIALS CVODE's BDF (`Cvode`, which ignores [`IntegratorConfig::method`]). Needs the
+    /// crate's `cvode` feature; without it a run asking for it fails with
+    /// [`IntegrationError::BackendNotBuilt`](crate::IntegrationError::BackendNotBuilt).
+    Cvode,
+}
+
 /// Settings of one integration run.
 ///
 /// Construct with [`IntegratorConfig::new`], which fills the numerical settings with the
 /// documented defaults, then adjust public fields.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IntegratorConfig {
-    /// Time-stepping method (default: [`Method::Bdf`]).
+    /// The backend [`integrate`](crate::integrate) runs (default: [`BackendKind::Diffsol`]).
+    /// The backend types themselves ([`Diffsol`](crate::Diffsol), `Cvode`) ignore it.
+    #[serde(default)]
+    pub backend: BackendKind,
+    /// Time-stepping method of the diffsol backend (default: [`Method::Bdf`]).
     pub method: Method,
     /// Relative tolerance [-]. Must be finite and in (0, 1).
     pub rtol: f64,
@@ -68,6 +84,7 @@ impl IntegratorConfig {
     /// other field takes its documented default. Values are checked when a run starts.
     pub fn new(rtol: f64, atol: Vec<f64>) -> Self {
         Self {
+            backend: BackendKind::Diffsol,
             method: Method::Bdf,
             rtol,
             atol,
@@ -82,6 +99,12 @@ impl IntegratorConfig {
     /// The same settings with another method.
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+
+    /// The same settings with another backend.
+    pub fn with_backend(mut self, backend: BackendKind) -> Self {
+        self.backend = backend;
         self
     }
 }

@@ -22,6 +22,15 @@ pub enum IntegrationError {
         /// What it must satisfy.
         requirement: &'static str,
     },
+    /// [`IntegratorConfig::backend`](crate::IntegratorConfig) names a backend this build does
+    /// not have.
+    #[error("backend {backend:?} is not built: enable hybrid-ode's `{feature}` feature")]
+    BackendNotBuilt {
+        /// The backend asked for.
+        backend: crate::BackendKind,
+        /// The cargo feature that builds it.
+        feature: &'static str,
+    },
     /// A vector of the wrong length (initial state, `atol`).
     #[error("`{name}` has length {found}, expected {expected}")]
     WrongLength {

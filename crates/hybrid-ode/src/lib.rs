@@ -192,11 +192,13 @@ pub trait Integrator {
     ) -> Result<Trajectory, IntegrationError>;
 }
 
-/// Integrates with the default backend, [`Diffsol`]. See [`Integrator::integrate`].
+/// Integrates with the backend [`IntegratorConfig::backend`] names ([`Diffsol`] by default).
+/// See [`Integrator::integrate`].
 ///
 /// # Errors
 ///
-/// See [`IntegrationError`].
+/// See [`IntegrationError`]; [`BackendKind::Cvode`] without the `cvode` feature is
+/// [`IntegrationError::BackendNotBuilt`].
 pub fn integrate(
     system: &dyn HybridSystem,
     start: &InitialState,
@@ -204,10 +206,19 @@ pub fn integrate(
     output_times_s: &[f64],
     config: &IntegratorConfig,
 ) -> Result<Trajectory, IntegrationError> {
-    Diffsol.integrate(system, start, t_end_s, output_times_s, config)
+    match config.backend {
+        BackendKind::Diffsol => Diffsol.integrate(system, start, t_end_s, output_times_s, config),
+        #[cfg(feature = "cvode")]
+        BackendKind::Cvode => Cvode.integrate(system, start, t_end_s, output_times_s, config),
+        #[cfg(not(feature = "cvode"))]
+        BackendKind::Cvode => Err(IntegrationError::BackendNotBuilt {
+            backend: BackendKind::Cvode,
+            feature: "cvode",
+        }),
+    }
 }
 
-pub use config::{IntegratorConfig, Method, ZenoGuard};
+pub use config::{BackendKind, IntegratorConfig, Method, ZenoGuard};
 #[cfg(feature = "cvode")]
 pub use cvode::Cvode;
 pub use diffsol_backend::Diffsol;

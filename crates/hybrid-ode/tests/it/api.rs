@@ -2,8 +2,8 @@
 //! results and settings, statistics; and a check of the test problems' analytic Jacobians.
 
 use hybrid_ode::{
-    Diffsol, HybridSystem, InitialState, Integrator, IntegratorConfig, Jacobian, Method, Stats,
-    Trajectory,
+    BackendKind, Diffsol, HybridSystem, InitialState, Integrator, IntegratorConfig, Jacobian,
+    Method, Stats, Trajectory,
 };
 
 use crate::SOLVERS;
@@ -244,4 +244,43 @@ fn results_and_settings_round_trip_through_json() {
             serde_json::from_str(&serde_json::to_string(&config).unwrap()).unwrap();
         assert_eq!(back, config);
     }
+}
+
+/// `integrate` runs the backend the configuration names: the same trajectory as calling that
+/// backend directly; CVODE without the `cvode` feature is a clear error, not a silent diffsol.
+#[test]
+fn integrate_follows_the_configured_backend() {
+    let start = InitialState {
+        t_s: 0.0,
+        x: vec![1.0, 0.0, 0.0],
+        mode: vec![],
+    };
+    let robertson = Robertson {
+        analytic: true,
+        with_roots: false,
+    };
+    let config = IntegratorConfig::new(1e-6, vec![1e-8, 1e-12, 1e-8]);
+    let default = hybrid_ode::integrate(&robertson, &start, 10.0, &[], &config).unwrap();
+    let direct = Diffsol
+        .integrate(&robertson, &start, 10.0, &[], &config)
+        .unwrap();
+    assert_eq!(default, direct);
+    let cvode_config = config.clone().with_backend(BackendKind::Cvode);
+    let result = hybrid_ode::integrate(&robertson, &start, 10.0, &[], &cvode_config);
+    #[cfg(feature = "cvode")]
+    {
+        let cvode = hybrid_ode::Cvode
+            .integrate(&robertson, &start, 10.0, &[], &config)
+            .unwrap();
+        assert_eq!(result.unwrap(), cvode);
+        assert_ne!(cvode, direct);
+    }
+    #[cfg(not(feature = "cvode"))]
+    assert!(matches!(
+        result,
+        Err(hybrid_ode::IntegrationError::BackendNotBuilt {
+            backend: BackendKind::Cvode,
+            feature: "cvode"
+        })
+    ));
 }
