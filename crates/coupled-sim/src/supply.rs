@@ -411,6 +411,26 @@ impl SupplyBlocks {
         (blocks, compensator)
     }
 
+    /// Global indices of the armature current and the shaft speed in `assembly`'s states.
+    pub(crate) fn motor_indices(&self, assembly: &Assembly) -> (usize, usize) {
+        (
+            assembly.state_index(self.motor, 0),
+            assembly.state_index(self.motor, 1),
+        )
+    }
+
+    /// Absolute-tolerance scales of `assembly`'s states for relative tolerance `rtol`: `rtol`
+    /// times 500 rad/s for the shaft speed and the charge gas volume of `supply` for the gas
+    /// volume, `rtol` (1 A, 1 J, ...) for every other state.
+    pub(crate) fn state_scales(&self, assembly: &Assembly, supply: &Supply, rtol: f64) -> Vec<f64> {
+        let mut model = vec![rtol; assembly.n_states()];
+        let (_, w) = self.motor_indices(assembly);
+        model[w] = rtol * 500.0;
+        model[assembly.state_index(self.accumulator, 0)] =
+            rtol * supply.accumulator().params().precharge_gas_volume_m3;
+        model
+    }
+
     /// The supply's own terms between two full coupled states, from the generic per-block
     /// ledger `entries` of the same run; `compensator` is the second id [`SupplyBlocks::add_with`]
     /// returned.
@@ -1057,10 +1077,7 @@ impl SupplyModel {
 
     /// Global indices of the armature current and the shaft speed.
     pub fn motor_indices(&self) -> (usize, usize) {
-        (
-            self.assembly.state_index(self.blocks.motor, 0),
-            self.assembly.state_index(self.blocks.motor, 1),
-        )
+        self.blocks.motor_indices(&self.assembly)
     }
 
     /// The start of a run: motor at rest, accumulator at the initial pressure, zero ledger.
@@ -1073,12 +1090,7 @@ impl SupplyModel {
     /// BDF with relative tolerance `rtol` and absolute tolerances `rtol` times each state's
     /// scale (1 A, 500 rad/s, the charge gas volume, 1 J for the meters and the ledger).
     pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
-        let mut model = vec![rtol; self.assembly.n_states()];
-        let (i, w) = self.motor_indices();
-        model[i] = rtol;
-        model[w] = rtol * 500.0;
-        model[self.gas_volume_index()] =
-            rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
+        let model = self.blocks.state_scales(&self.assembly, &self.supply, rtol);
         let coupled = self.coupled();
         IntegratorConfig::new(rtol, coupled.atol(&model, rtol))
     }

@@ -630,21 +630,14 @@ impl TrackingModel {
     }
     /// Global indices of armature current and shaft speed.
     pub fn motor_indices(&self) -> (usize, usize) {
-        (
-            self.assembly.state_index(self.blocks.motor, 0),
-            self.assembly.state_index(self.blocks.motor, 1),
-        )
+        self.wired.motor_indices(&self.assembly)
     }
 
     /// BDF with relative tolerance `rtol` and absolute tolerances scaled per state (1 A,
     /// 500 rad/s, the charge gas volume, 1 mm and 10 mm/s for the load, 1 J for meters and
     /// the ledger).
     pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
-        let mut model = vec![rtol; self.assembly.n_states()];
-        let (_, w) = self.motor_indices();
-        model[w] = rtol * 500.0;
-        model[self.scenario.logic.gas_index] =
-            rtol * self.supply.accumulator().params().precharge_gas_volume_m3;
+        let mut model = self.wired.state_scales(&self.assembly, &self.supply, rtol);
         model[self.load_index(STATE_POSITION)] = rtol * 1e-3;
         model[self.load_index(STATE_VELOCITY)] = rtol * 1e-2;
         let coupled = self.coupled();
