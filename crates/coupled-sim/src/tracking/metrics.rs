@@ -26,6 +26,7 @@
 //!   `hi/lo ≤ 1 + rel_tol`; the answer is the highest tracked frequency found. This assumes
 //!   tracking fails above one frequency and holds below it.
 
+use hybrid_ode::BackendKind;
 use serde::{Deserialize, Serialize};
 
 use super::{PumpOperation, TrackingModel, TrackingOutcome, TrackingParams};
@@ -46,6 +47,9 @@ pub struct CycleSettings {
     pub samples_per_cycle: usize,
     /// Integrator relative tolerance.
     pub rtol: f64,
+    /// Integrator backend (default diffsol; CVODE for the cross-check of the two).
+    #[serde(default)]
+    pub backend: BackendKind,
 }
 
 /// The tracking criterion and the bandwidth search.
@@ -147,7 +151,9 @@ fn periodic_run(
     let times: Vec<f64> = (0..=n)
         .map(|k| t_a + (t_end - t_a) * k as f64 / n as f64)
         .collect();
-    let config = model.default_config(settings.rtol);
+    let config = model
+        .default_config(settings.rtol)
+        .with_backend(settings.backend);
     let failed = CycleMetrics {
         frequency_hz: path.frequency_hz,
         amplitude_m: path.amplitude_m,

@@ -2,6 +2,8 @@
 #![allow(clippy::unwrap_used)]
 
 mod assembly;
+#[cfg(feature = "cvode")]
+mod backends;
 mod hybrid;
 mod robot;
 mod supply;

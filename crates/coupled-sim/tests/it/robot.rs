@@ -38,7 +38,7 @@ const SETUP_JSON: &str = include_str!(concat!(
 /// The tolerance for the ledger test.
 const RTOL: f64 = 1e-8;
 
-fn baseline() -> RobotParams {
+pub(crate) fn baseline() -> RobotParams {
     RobotParams::from_json(FAM_JSON, LEG_JSON, MOTOR_JSON, SUPPLY_JSON, SETUP_JSON).unwrap()
 }
 

@@ -49,7 +49,7 @@ const ALL: [(Actuator, Configuration); 6] = [
     (Actuator::Avr, Configuration::VariableDisplacement),
 ];
 
-fn case() -> TrackingCase {
+pub(crate) fn case() -> TrackingCase {
     TrackingCase::from_json(CASE_JSON).unwrap()
 }
 
@@ -59,7 +59,11 @@ fn bundle_params() -> BundleParams {
         .params
 }
 
-fn params(actuator: Actuator, configuration: Configuration, load_ratio: f64) -> TrackingParams {
+pub(crate) fn params(
+    actuator: Actuator,
+    configuration: Configuration,
+    load_ratio: f64,
+) -> TrackingParams {
     let motor = DcMotorParams::from_json(MOTOR_JSON).unwrap();
     let supply = SupplyParams::from_json(SUPPLY_JSON).unwrap();
     case()
