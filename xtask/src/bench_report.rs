@@ -75,6 +75,9 @@ pub(crate) struct CaseMeasurements {
     pub(crate) name: String,
     pub(crate) figure_rtol: f64,
     pub(crate) n_states: usize,
+    /// Of `n_states`, the quadratures (the energy ledger), kept out of the Newton system.
+    #[serde(default)]
+    pub(crate) n_quadratures: usize,
     pub(crate) reference: Reference,
     pub(crate) points: Vec<Point>,
 }
@@ -282,10 +285,12 @@ pub(crate) fn markdown(report: &Report) -> String {
     }
     for case in &report.measurements.cases {
         md.push_str(&format!(
-            "## {} ({} states, figure rtol {:e})\n\nReference: {} at rtol {:e}; CVODE at that \
-             tolerance differs from it by {} (scaled).\n\n",
+            "## {} ({} states, {} of them quadratures outside the Newton system, figure rtol \
+             {:e})\n\nReference: {} at rtol {:e}; CVODE at that tolerance differs from it by {} \
+             (scaled).\n\n",
             case.name,
             case.n_states,
+            case.n_quadratures,
             case.figure_rtol,
             case.reference.backend,
             case.reference.rtol,
@@ -454,6 +459,7 @@ mod tests {
             name: "toy".to_owned(),
             figure_rtol: 1e-6,
             n_states: 2,
+            n_quadratures: 0,
             reference: Reference {
                 backend: "diffsol_bdf".to_owned(),
                 rtol: 1e-11,

@@ -178,12 +178,14 @@ fn measure_case(case: &Case, options: &Options) -> String {
         })
         .collect();
     format!(
-        "{{\"name\": \"{}\", \"figure_rtol\": {:e}, \"n_states\": {}, \"reference\": \
+        "{{\"name\": \"{}\", \"figure_rtol\": {:e}, \"n_states\": {}, \"n_quadratures\": {}, \
+         \"reference\": \
          {{\"backend\": \"diffsol_bdf\", \"rtol\": {REFERENCE_RTOL:e}, \"final_t_s\": {}, \
          \"cvode_distance\": {}}}, \"methods\": {{{}}}, \"points\": [\n    {}\n  ]}}",
         case.name,
         case.rtol,
         scales.len(),
+        case.with_system(|system| system.n_quadratures()),
         json_number(reference.final_t_s),
         cross_check.map_or("null".to_owned(), json_number),
         methods.join(", "),
