@@ -294,9 +294,13 @@ impl Shared<'_> {
     fn multiply(&self, cache: &mut JacCache, t_s: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
         let n = self.n_states;
         if self.analytic {
-            for (row, out_row) in out.iter_mut().enumerate() {
-                let jac_row = &cache.jac[row * n..row * n + v.len()];
-                *out_row = jac_row.iter().zip(v).map(|(a, b)| a * b).sum();
+            // Column by column, skipping zero entries of v: diffsol builds its dense Jacobian
+            // from the n products J e_j, each of which then costs one column, not the matrix.
+            out.fill(0.0);
+            for (col, &v_col) in v.iter().enumerate().filter(|(_, v_col)| **v_col != 0.0) {
+                for (row, out_row) in out.iter_mut().enumerate() {
+                    *out_row += cache.jac[row * n + col] * v_col;
+                }
             }
             return;
         }
