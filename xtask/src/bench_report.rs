@@ -112,7 +112,7 @@ pub(crate) struct Point {
 }
 
 /// Solver counters of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PointStats {
     pub(crate) n_steps: usize,
     pub(crate) n_rejected_steps: usize,
@@ -190,14 +190,24 @@ fn point_at<'a>(case: &'a CaseMeasurements, backend: &str, rtol: f64) -> Option<
         .find(|p| p.backend == backend && (p.rtol / rtol - 1.0).abs() < 1e-9)
 }
 
+/// The backends of a case's points, in the order they first appear (the harness measures them
+/// in turns, so their points interleave).
+fn backends(case: &CaseMeasurements) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for p in &case.points {
+        if !out.contains(&p.backend.as_str()) {
+            out.push(&p.backend);
+        }
+    }
+    out
+}
+
 /// The ratios of every non-CVODE backend to CVODE, case by case.
 pub(crate) fn ratios(measurements: &Measurements) -> Vec<Ratio> {
     let mut out = Vec::new();
     for case in &measurements.cases {
         let cvode = curve(case, CVODE);
-        let mut backends: Vec<&str> = case.points.iter().map(|p| p.backend.as_str()).collect();
-        backends.dedup();
-        for backend in backends.into_iter().filter(|b| *b != CVODE) {
+        for backend in backends(case).into_iter().filter(|b| *b != CVODE) {
             let own = curve(case, backend);
             let matched: Vec<f64> = cvode
                 .iter()
@@ -300,7 +310,10 @@ pub(crate) fn markdown(report: &Report) -> String {
             "| backend | rtol | error | time [ms] | steps | rejected | rhs evals | jacobian evals | LU factorisations | events |\n\
              |---|---|---|---|---|---|---|---|---|---|\n",
         );
-        for p in &case.points {
+        let by_backend = backends(case)
+            .into_iter()
+            .flat_map(|b| case.points.iter().filter(move |p| p.backend == b));
+        for p in by_backend {
             match (&p.failed, p.stats) {
                 (Some(why), _) => md.push_str(&format!(
                     "| {} | {:e} | failed: {} | | | | | | | |\n",
@@ -437,7 +450,7 @@ mod tests {
             time_median_s: Some(time),
             time_min_s: Some(time),
             runs: Some(3),
-            stats: None,
+            stats: Some(Default::default()),
             failed: None,
         }
     }
@@ -466,11 +479,12 @@ mod tests {
                 final_t_s: Some(1.0),
                 cvode_distance: Some(1e-12),
             },
+            // Interleaved by tolerance, as the harness measures them.
             points: vec![
                 point("diffsol_bdf", 1e-4, 1e-4, 2e-3),
-                point("diffsol_bdf", 1e-6, 1e-6, 8e-3),
                 point("cvode_bdf", 1e-4, 1e-4, 1e-3),
                 point("cvode_bdf", 1e-5, 1e-5, 2e-3),
+                point("diffsol_bdf", 1e-6, 1e-6, 8e-3),
                 point("cvode_bdf", 1e-6, 1e-6, 4e-3),
                 point("cvode_bdf", 1e-7, 1e-7, 8e-3),
             ],
@@ -496,6 +510,14 @@ mod tests {
             measurements,
         });
         assert!(md.contains("| toy | diffsol_bdf | 2.00 (2.00–2.00, 3) | 2.00"));
+        // The per-case table lists each backend's points together.
+        let rows: Vec<&str> = md
+            .lines()
+            .filter(|l| l.starts_with("| diffsol_bdf | "))
+            .collect();
+        assert_eq!(rows.len(), 2);
+        let first_cvode = md.find("| cvode_bdf | 1e-4").unwrap();
+        assert!(md.find("| diffsol_bdf | 1e-6").unwrap() < first_cvode);
         assert!(md.contains("**12.0 s**"));
     }
 

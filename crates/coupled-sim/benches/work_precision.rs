@@ -1,7 +1,9 @@
 //! Work-precision harness (not criterion): for each scenario case, every backend (diffsol BDF,
 //! diffsol ESDIRK34 and, with `--features cvode`, CVODE's BDF) runs over a range of tolerances;
 //! each run's error is measured against a tight-tolerance reference and its wall time is the
-//! median of repeated runs, all in the same process. Prints one JSON document on stdout
+//! median of repeated runs, all in the same process, the backends taking turns at each tolerance
+//! (so a slow drift of the machine's speed does not favour whichever is measured first: timing
+//! each backend's curve in one block moved ratios by up to 40 %). Prints one JSON document on stdout
 //! (progress on stderr), which `cargo xtask bench-report` turns into the comparison table.
 //!
 //! Error of a run: the scaled max-norm of its final state against the reference's,
@@ -127,11 +129,12 @@ fn measure_case(case: &Case, options: &Options) -> String {
     };
     let budget = Duration::from_millis(if options.quick { 100 } else { 500 });
     let mut points = Vec::new();
-    let selected = common::backends()
+    let selected: Vec<_> = common::backends()
         .into_iter()
-        .filter(|b| options.backends.is_empty() || options.backends.iter().any(|l| l == b.label));
-    for backend in selected {
-        for &rtol in &rtols {
+        .filter(|b| options.backends.is_empty() || options.backends.iter().any(|l| l == b.label))
+        .collect();
+    for &rtol in &rtols {
+        for backend in &selected {
             let config = case.config(rtol).with_method(backend.method);
             let point = match case.run(backend.integrator, &config) {
                 Ok(run) => {
