@@ -100,11 +100,7 @@ struct Trend {
 
 impl Trend {
     fn verdict(&self) -> Verdict {
-        if self.ideal_deviation < 1e-9 && self.free_strain_falls && self.peak_falls {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        }
+        Verdict::of(self.ideal_deviation < 1e-9 && self.free_strain_falls && self.peak_falls)
     }
 }
 

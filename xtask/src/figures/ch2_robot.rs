@@ -177,11 +177,7 @@ pub(crate) fn fig06(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         criterion:
             "largest |P_inlet - P_acc| / P_acc over the three-step run (model_value) below 0.01"
                 .to_owned(),
-        verdict: if loss < 0.01 {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: Verdict::of(loss < 0.01),
         calibrated: false,
         basis: "k_fl = 10 (assumed; data/params/table3_supply.json)",
     })?;
@@ -218,7 +214,7 @@ pub(crate) fn fig06(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              speed when refilled ({speed_refilled:.2} rad/s; model_value is the difference), and \
              the largest current after 0.1 s ({later:.3} A) below the start-up spike ({spike:.3} A)"
         ),
-        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
+        verdict: Verdict::of(holds),
         calibrated: false,
         basis: "calibrated robot, 8 V, 689 kPa",
     })
@@ -275,7 +271,7 @@ pub(crate) fn fig07(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              varies by {spread:.2e} relative (below 1e-2); model_value is the efficiency after \
              {n_steps} steps"
         ),
-        verdict: if rises && spread < 1e-2 { Verdict::Holds } else { Verdict::DoesNotHold },
+        verdict: Verdict::of(rises && spread < 1e-2),
         calibrated: false,
         basis: "calibrated robot, 8 V, 689 kPa",
     })
@@ -417,14 +413,6 @@ const ANGLE: Signal = Signal::new("initial_braid_angle", "deg");
 const RADIUS: Signal = Signal::new("initial_braid_radius", "m");
 const DISPLACEMENT: Signal = Signal::new("pump_displacement", "m^3/rev");
 
-fn verdict(holds: bool) -> Verdict {
-    if holds {
-        Verdict::Holds
-    } else {
-        Verdict::DoesNotHold
-    }
-}
-
 /// Fig. 9: efficiency and velocity against α0 for 1–5 kg; claims T8, T9, T10, T21.
 pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
@@ -449,7 +437,7 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              has the higher peak efficiency: {}",
             study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0)
         ),
-        verdict: verdict(
+        verdict: Verdict::of(
             (peak5 - 29.8).abs() < 0.5
                 && study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0),
         ),
@@ -471,7 +459,7 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "efficiency at 36.4 deg is 0 (model_value) while at 36.0 deg it is {:.2e} (> 0)",
             below.efficiency
         ),
-        verdict: verdict(above.efficiency == 0.0 && below.efficiency > 0.0),
+        verdict: Verdict::of(above.efficiency == 0.0 && below.efficiency > 0.0),
         calibrated: true,
         basis: "calibration target (crank length from the breakaway balance)",
     })?;
@@ -490,7 +478,7 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              pairs (holds if 0); argmax of velocity equals argmax of efficiency for every mass: \
              {same_peak}"
         ),
-        verdict: verdict(velocity_falls && same_peak),
+        verdict: Verdict::of(velocity_falls && same_peak),
         calibrated: false,
         basis: "calibrated robot, 8 V, 689 kPa",
     })
@@ -523,7 +511,7 @@ pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              ({hi:.3} deg) within 0.5 deg of 32.8; the lowest pressure has the highest peak \
              efficiency: {lowest_best}"
         ),
-        verdict: verdict((lo - 32.1).abs() < 0.5 && (hi - 32.8).abs() < 0.5 && lowest_best),
+        verdict: Verdict::of((lo - 32.1).abs() < 0.5 && (hi - 32.8).abs() < 0.5 && lowest_best),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 8 V",
     })
@@ -551,7 +539,7 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              {velocity_change:.3} relative from 5 to 10 V (model_value; 'barely' read as below \
              0.2); the peak-efficiency angle moves by {angle_shift:.2} deg (below 1.5 deg)"
         ),
-        verdict: verdict(eff_falls && velocity_change.abs() < 0.2 && angle_shift < 1.5),
+        verdict: Verdict::of(eff_falls && velocity_change.abs() < 0.2 && angle_shift < 1.5),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 689 kPa",
     })
@@ -577,7 +565,7 @@ pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              efficiency rising with mass: {peak_rises}; same argmax for efficiency and velocity: \
              {same_peak}; model_value is the 5 kg optimal radius"
         ),
-        verdict: verdict(optimum_rises && peak_rises && same_peak),
+        verdict: Verdict::of(optimum_rises && peak_rises && same_peak),
         calibrated: false,
         basis: "calibrated robot, 30 deg, 8 V, 689 kPa; line inlet area follows r0",
     })
@@ -604,7 +592,7 @@ pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              larger than at the largest radius ({:.3e} m/s): {helps_small_only}",
             gain(large)
         ),
-        verdict: verdict(helps_small_only),
+        verdict: Verdict::of(helps_small_only),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 30 deg, 8 V",
     })
@@ -626,7 +614,7 @@ pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "efficiency rises with voltage at {up} of {pairs} (radius, voltage step) pairs of the \
              grid (holds if 0)"
         ),
-        verdict: verdict(up == 0),
+        verdict: Verdict::of(up == 0),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 30 deg, 689 kPa",
     })
@@ -652,7 +640,7 @@ pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "the efficiency maximum of every mass lies strictly inside the swept range: \
              {interior}; model_value is the 1 kg optimum"
         ),
-        verdict: verdict(interior),
+        verdict: Verdict::of(interior),
         calibrated: false,
         basis: "calibrated robot, 30 deg, 8 V, 689 kPa",
     })
@@ -674,7 +662,7 @@ pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "efficiency rises with pressure at {up} of {pairs} (displacement, pressure step) \
              pairs of the grid (holds if 0)"
         ),
-        verdict: verdict(up == 0),
+        verdict: Verdict::of(up == 0),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 30 deg, 8 V",
     })
@@ -705,7 +693,7 @@ pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              below 0.2, and efficiency rising with voltage at {up} of {pairs} (displacement, \
              voltage step) pairs (0 needed)"
         ),
-        verdict: verdict(spread < 0.2 && up == 0),
+        verdict: Verdict::of(spread < 0.2 && up == 0),
         calibrated: false,
         basis: "calibrated robot, 1.264 kg, 30 deg, 689 kPa",
     })
@@ -779,7 +767,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "number of the 6 maps whose best system efficiency sits at the actuator-level optimum \
              (smallest angle, largest radius): {carried} ({which}; holds if 0)"
         ),
-        verdict: verdict(carried == 0),
+        verdict: Verdict::of(carried == 0),
         calibrated: false,
         basis: "calibrated robot, 8 V; grid maps",
     })?;
@@ -795,7 +783,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              the system efficiency peaks elsewhere in every map; it peaks at that corner in \
              {carried} of 6 maps (model_value)"
         ),
-        verdict: verdict(carried == 0),
+        verdict: Verdict::of(carried == 0),
         calibrated: false,
         basis: "calibrated robot; Figs 8, 12 and 19",
     })

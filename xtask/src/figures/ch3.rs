@@ -45,15 +45,6 @@ fn free_strain_or_zero(fam: &Fam, p: f64) -> Result<f64, XtaskError> {
     }
 }
 
-/// [`Verdict::Holds`] when `holds`, else [`Verdict::DoesNotHold`].
-fn verdict(holds: bool) -> Verdict {
-    if holds {
-        Verdict::Holds
-    } else {
-        Verdict::DoesNotHold
-    }
-}
-
 /// Fig. 22: free strain against initial braid angle for bladder thicknesses 0.5, 1, 2 and 3 mm
 /// (one table each), r0 = 6 mm, at pressures of 250–500 kPa.
 pub(crate) fn fig22(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
@@ -122,7 +113,7 @@ pub(crate) fn fig22(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              ({rises} rises found) and the 3 mm free strain at 450 kPa, 25 deg is below the \
              0.5 mm one (model_value is their ratio)"
         ),
-        verdict: verdict(rises == 0 && ratio < 1.0),
+        verdict: Verdict::of(rises == 0 && ratio < 1.0),
         calibrated: false,
         basis: "assumed bladder parameters (Table 4 missing): data/params/ch3_fam_t*.json, model E1",
     })?;
@@ -172,7 +163,7 @@ pub(crate) fn fig23(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         criterion: "largest ratio of elastic to ideal free strain over the swept angles (5-50 \
                     deg) is below 1 (model_value)"
             .to_owned(),
-        verdict: verdict(worst_ratio < 1.0),
+        verdict: Verdict::of(worst_ratio < 1.0),
         calibrated: false,
         basis: "assumed bladder parameters (Table 4 missing): data/params/ch3_fam_t2mm.json, \
                 ch3_fam_t3mm.json, model E1",
@@ -573,7 +564,7 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              share); HTPMU threshold {:.0} Pa",
             m.pr.threshold_high_pa
         ),
-        verdict: verdict(holds),
+        verdict: Verdict::of(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -682,7 +673,7 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              over [{least:.4}, {worst:.4}] (model_value is the largest)",
             pr.threshold_high_pa
         ),
-        verdict: verdict(holds),
+        verdict: Verdict::of(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -848,7 +839,7 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             x_max.iter().map(|x| x.0).collect::<Vec<_>>(),
             x_max.iter().map(|x| x.1).collect::<Vec<_>>()
         ),
-        verdict: verdict(holds),
+        verdict: Verdict::of(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;
@@ -1113,7 +1104,7 @@ pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              {cross_disp} % high-displacement and {cross_load} % high-load cycles (model_value \
              is the smaller; 100 = never)"
         ),
-        verdict: verdict(holds),
+        verdict: Verdict::of(holds),
         calibrated: false,
         basis: RECRUITMENT_BASIS,
     })?;

@@ -338,11 +338,7 @@ pub(crate) fn fig38(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              peak error {:.2e} of x_max (criterion 5 %), supply sustained: {}",
             fraction, m.sustained
         ),
-        verdict: if m.tracked {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: Verdict::of(m.tracked),
         calibrated: false,
         basis: "pump displacement sized so the SEMU's flow limit at 0.018 m is just above \
                 0.25 Hz (data/params/ch4_supply.json); bundle, motor and controller assumed \
@@ -455,11 +451,7 @@ pub(crate) fn fig43(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              is stroke-limited there (its largest strain at 450 kPa is below 15 %)",
             s.case.load_ratios
         ),
-        verdict: if feasible == 3 && n_loads == 3 {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: Verdict::of(feasible == 3 && n_loads == 3),
         calibrated: false,
         basis: "loads from the captions; F_bl of the SEMU at 450 kPa (data/params/ch4_avr_bundle.json)",
     })?;
@@ -566,11 +558,7 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              accumulator pressure: {bound_ok}",
             criterion.rel_tol, bws[1].bandwidth_hz, limit.bandwidth_hz
         ),
-        verdict: if close && bound_ok {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: Verdict::of(close && bound_ok),
         calibrated: false,
         basis: "assumed bundle, supply and controller (data/params/ch4_*.json); motor Table 3",
     })?;
@@ -943,11 +931,7 @@ pub(crate) fn fig52(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              sanity target with different hardware",
             bw.bandwidth_hz
         ),
-        verdict: if tracks && gain_close {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
+        verdict: Verdict::of(tracks && gain_close),
         calibrated: false,
         basis: "Chapter IV assumptions (data/params/ch4_*.json); the paper's hardware and \
                 controller are not available (abstract only)",

@@ -315,6 +315,17 @@ pub(crate) enum Verdict {
     NotCheckable,
 }
 
+impl Verdict {
+    /// [`Verdict::Holds`] if `holds`, else [`Verdict::DoesNotHold`]: a checkable claim's verdict.
+    pub(crate) fn of(holds: bool) -> Verdict {
+        if holds {
+            Verdict::Holds
+        } else {
+            Verdict::DoesNotHold
+        }
+    }
+}
+
 /// One claim's verdict, as recorded by `FigureCtx::claim`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
