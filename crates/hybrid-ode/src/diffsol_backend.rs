@@ -109,35 +109,40 @@ where
     let config = driver.config;
     let start = driver.start;
     let nd = driver.shared.n_dynamic;
+    let has_quadratures = nd < start.x.len();
     let setup_error = |error: DiffsolError| {
         driver.prefer_pending(backend_error(start.t_s, start.x.clone(), &error))
     };
     let mut problem = built.map_err(setup_error)?;
     problem.ode_options.max_number_timesteps = config.max_steps;
     problem.ode_options.min_timestep = config.min_step_s;
-    let start_quadratures = |state: &mut diffsol::StateRefMut<'_, Vec64>| {
-        if nd < start.x.len() {
-            state
-                .g
-                .inner_mut()
-                .as_mut_slice()
-                .copy_from_slice(&start.x[nd..]);
-        }
+    // diffsol starts its integrated outputs at zero. (Any `state_mut` makes it restart at
+    // order 1 with its root finder re-armed, which is where a first step is anyway.)
+    let start_quadratures = |state: diffsol::StateRefMut<'_, Vec64>| {
+        state
+            .g
+            .inner_mut()
+            .as_mut_slice()
+            .copy_from_slice(&start.x[nd..]);
     };
     match config.method {
         Method::Bdf => {
             let mut solver = problem.bdf::<Lu>().map_err(setup_error)?;
             solver.config_mut().maximum_number_timesteps = config.max_steps;
             solver.config_mut().minimum_timestep = config.min_step_s;
-            start_quadratures(&mut solver.state_mut());
-            driver.drive(&mut DiffsolStepper::new(solver, config, nd))
+            if has_quadratures {
+                start_quadratures(solver.state_mut());
+            }
+            driver.drive(&mut DiffsolStepper::new(solver, config, has_quadratures))
         }
         Method::Esdirk34 => {
             let mut solver = problem.esdirk34::<Lu>().map_err(setup_error)?;
             solver.config_mut().maximum_number_timesteps = config.max_steps;
             solver.config_mut().minimum_timestep = config.min_step_s;
-            start_quadratures(&mut solver.state_mut());
-            driver.drive(&mut DiffsolStepper::new(solver, config, nd))
+            if has_quadratures {
+                start_quadratures(solver.state_mut());
+            }
+            driver.drive(&mut DiffsolStepper::new(solver, config, has_quadratures))
         }
     }
 }
@@ -158,9 +163,8 @@ where
     S: OdeSolverMethod<'a, Eqn>,
 {
     /// Wraps `solver`, whose step budget and minimum step are already set from `config`.
-    /// `n_dynamic` is the number of states in diffsol's `y`; any further ones are its `g`.
-    fn new(mut solver: S, config: &IntegratorConfig, n_dynamic: usize) -> Self {
-        let has_quadratures = solver.state().g.len() > 0 && n_dynamic > 0;
+    /// With `has_quadratures` the last states are diffsol's integrated outputs `g`.
+    fn new(mut solver: S, config: &IntegratorConfig, has_quadratures: bool) -> Self {
         if let Some(h) = config.initial_step_s {
             *solver.state_mut().h = h;
         }

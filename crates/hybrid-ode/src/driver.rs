@@ -599,8 +599,9 @@ pub(crate) trait Stepper {
     fn set_stop_time(&mut self, t_s: f64) -> Result<(), IntegrationError>;
     /// Moves the backend back to `t_s` within the last step, before a reset at `t_s`.
     fn rewind(&mut self, t_s: f64) -> Result<(), IntegrationError>;
-    /// Restarts from the full state `(t_s, x)` with derivative `dy` (in the new mode) at order 1, its step
-    /// re-estimated from the new derivative and capped by the step in use before the event.
+    /// Restarts from the full state `(t_s, x)` with derivative `dy` (in the new mode) at order
+    /// 1, its step re-estimated from the new derivative and capped by the step in use before the
+    /// event.
     fn restart(&mut self, t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError>;
     /// A root in the last step was ignored: carry on from the end of that step, looking for no
     /// further roots in it (the driver has searched it already).
@@ -704,7 +705,8 @@ fn check_quadratures(
     if let Some(row) = (0..nd).find(|&i| f0[i].to_bits() != f1[i].to_bits()) {
         return Err(violation(
             row,
-            "no derivative of a non-quadrature state (index) may depend on a quadrature",
+            "a count of last states that no other state's derivative depends on (index: the \
+             first state whose derivative moved with the quadratures)",
         ));
     }
     let n_guards = system.n_guards();
@@ -722,7 +724,11 @@ fn check_quadratures(
             .guards(start.t_s, &moved, &start.mode, &mut g1)
             .map_err(|e| guard_error(&moved, e))?;
         if let Some(k) = (0..n_guards).find(|&k| g0[k].to_bits() != g1[k].to_bits()) {
-            return Err(violation(k, "no guard (index) may depend on a quadrature"));
+            return Err(violation(
+                k,
+                "a count of last states that no guard depends on (index: the first guard that \
+                 moved with the quadratures)",
+            ));
         }
     }
     if let Some(jac) = jacobian
@@ -730,7 +736,8 @@ fn check_quadratures(
     {
         return Err(violation(
             row,
-            "the Jacobian row of a non-quadrature state (index) must be zero in the quadrature columns",
+            "a count of last states whose Jacobian columns are zero in the other states' rows \
+             (index: the first row that is not)",
         ));
     }
     Ok(())
