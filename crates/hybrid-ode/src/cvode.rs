@@ -26,8 +26,9 @@ use crate::{InitialState, Integrator};
 
 use ffi::{Callbacks, Counters, Quadratures, Session};
 
-/// SUNDIALS CVODE (vendored 7.1 through `sundials-sys`): BDF orders 1–5, Newton, dense LU, the
-/// analytic Jacobian when the system provides one. It ignores
+/// SUNDIALS CVODE (vendored 7.1 through `sundials-sys`, linked as CVODES for its quadratures):
+/// BDF orders 1–5, Newton, dense LU, the analytic Jacobian when the system provides one, pure
+/// quadratures for [`HybridSystem::n_quadratures`]. It ignores
 /// [`IntegratorConfig::method`](crate::IntegratorConfig): it is always CVODE's BDF.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Cvode;

@@ -74,8 +74,9 @@
 //! cumulative over the whole run; diffsol's default of 5000 is far too small).
 //!
 //! `Cvode` (cargo feature `cvode`, off by default: building it needs cmake and libclang) runs
-//! SUNDIALS CVODE 7.1 (vendored by `sundials-sys`): BDF orders 1–5, Newton with the dense direct
-//! solver, the same dense Jacobian (analytic when provided), CVODE's root finding on every
+//! SUNDIALS CVODE 7.1 (vendored by `sundials-sys`; the CVODES library, which adds the pure
+//! quadratures used for [`HybridSystem::n_quadratures`]): BDF orders 1–5, Newton with the dense
+//! direct solver, the same dense Jacobian (analytic when provided), CVODE's root finding on every
 //! guard, and the same event layer, so the direction filter, resets, order-1 restarts
 //! (`CVodeReInit`), re-detection and Zeno rules are identical. It ignores
 //! [`IntegratorConfig::method`]. It is the cross-check and the benchmark baseline.
