@@ -163,9 +163,11 @@ proptest! {
         prop_assert!(close(f.dforce_dpressure_m2, by_pressure, FD_RTOL, FD_RTOL * scale / p));
         prop_assert!(close(f.dforce_dvelocity_n_s_per_m, by_velocity, 1e-5, 1e-5 * scale / 1e-2));
         prop_assert!(f.force_n * slip.sign() >= 0.0);
-        // Far from v = 0 the regularised sign is exactly ±1, so both forms agree.
+        // The regularised form is the sliding force times its sign tanh(|ẋ|/v_ε), which is not
+        // exactly 1 below |ẋ| ≈ 19 v_ε (1 − tanh(10) = 4e-9 at the smallest speed drawn).
         let smooth = friction.force(&g, eps, p, v).unwrap().force_n;
-        prop_assert!(close(f.force_n, smooth, 1e-12, 1e-12 * scale));
+        let regularised_sign = (speed / 1e-4).tanh();
+        prop_assert!(close(f.force_n * regularised_sign, smooth, 1e-12, 1e-12 * scale));
         let at_rest = friction.sliding_force(&g, eps, p, 0.0, slip).unwrap().force_n;
         prop_assert!(close(at_rest * slip.sign(), capacity, 1e-12, 1e-12 * scale));
     }
