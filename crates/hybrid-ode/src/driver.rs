@@ -138,10 +138,12 @@ impl<'s> Shared<'s> {
         config: &IntegratorConfig,
     ) -> Self {
         let n_states = system.n_states();
+        // `check_quadratures` has run: fewer quadratures than states.
+        let n_dynamic = n_states - system.n_quadratures();
         Shared {
             system,
             n_states,
-            n_dynamic: n_states - system.n_quadratures(),
+            n_dynamic,
             n_guards: system.n_guards(),
             analytic,
             mode: RefCell::new(start.mode.clone()),
@@ -156,7 +158,7 @@ impl<'s> Shared<'s> {
                 f0: vec![0.0; n_states],
                 x_pert: vec![0.0; n_states],
                 f_pert: vec![0.0; n_states],
-                unit: vec![0.0; n_states - system.n_quadratures()],
+                unit: vec![0.0; n_dynamic],
             }),
             n_rhs_evals: Cell::new(0),
             n_jacobian_evals: Cell::new(0),

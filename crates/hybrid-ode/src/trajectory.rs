@@ -68,7 +68,8 @@ pub struct Stats {
     pub n_jacobian_evals: usize,
     /// LU factorisations of the Newton matrix (diffsol's linear-solver setups).
     pub n_lu_factorizations: usize,
-    /// Right-hand-side evaluations made for the integrator (not counting finite differences).
+    /// Right-hand-side evaluations made for the integrator (not counting finite differences;
+    /// the quadratures' evaluations, one per Newton solve, included).
     pub n_rhs_evals: usize,
     /// Events applied (guard and time events).
     pub n_events: usize,
