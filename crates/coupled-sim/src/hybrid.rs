@@ -289,26 +289,21 @@ pub(crate) fn relative_residual(residual_j: f64, input_j: f64) -> f64 {
     }
 }
 
-/// Integrates a coupled model from its initial state to `t_end_s`, sampling at
-/// `output_times_s`, with the default backend (diffsol BDF unless `config.method` says
-/// otherwise).
+/// Integrates a coupled model from `start` (for example [`Coupled::initial_state`] with the
+/// model's own initial conditions written in) to `t_end_s`, sampling at `output_times_s`, with
+/// the backend and method `config` names. Every model's run goes through here.
 ///
 /// # Errors
 /// [`SimError::Integration`], naming the time and state where integration failed.
 pub fn simulate<S: Scenario>(
     coupled: &Coupled<'_, S>,
+    start: &InitialState,
     t_end_s: f64,
     output_times_s: &[f64],
     config: &IntegratorConfig,
 ) -> Result<Trajectory, SimError> {
-    hybrid_ode::integrate(
-        coupled,
-        &coupled.initial_state(),
-        t_end_s,
-        output_times_s,
-        config,
-    )
-    .map_err(|e| SimError::Integration(Box::new(e)))
+    hybrid_ode::integrate(coupled, start, t_end_s, output_times_s, config)
+        .map_err(|e| SimError::Integration(Box::new(e)))
 }
 
 /// Why a coupled simulation failed.
@@ -320,6 +315,9 @@ pub enum SimError {
     /// A parameter set was invalid.
     #[error(transparent)]
     Param(#[from] sim_core::ParamError),
+    /// The discrete logic could not be composed.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
     /// A model evaluation failed outside the integrator (initial conditions, post-processing).
     #[error(transparent)]
     Eval(#[from] EvalError),

@@ -9,7 +9,7 @@
 //! # Assembly
 //!
 //! Seven blocks wired by signal name ([`SupplyModel::new`]); the two external inputs are the
-//! motor voltage (index [`EXT_VOLTAGE`]) and the muscle demand (index [`EXT_DEMAND`]):
+//! motor voltage and the muscle demand, each driven by a component of the scenario:
 //!
 //! ```text
 //! voltage ─► motor.voltage            motor.shaft_speed ─► pump.shaft_speed
@@ -38,28 +38,26 @@
 //!   per-block ledger of [`Coupled`] only keeps each block's total loss). It stores and
 //!   converts no energy.
 //!
-//! # Modes (the mode vector)
+//! # Discrete logic (components)
 //!
-//! `mode[`[`MODE_MOTOR`]`]` is the [`MotorSwitch`] code, `mode[`[`MODE_DEMAND`]`]` the number of
-//! demand step edges passed, `mode[`[`MODE_LIMIT`]`]` the [`AccumulatorLimit`] code.
+//! The scenario is composed of [`crate::components`]: `accumulator_limits`, then the motor
+//! voltage (`voltage`, a constant, or `pressure_switch`), then `demand` (a [`Schedule`] of the
+//! demand's step edges, so the integrator never steps across a discontinuity);
+//! [`ComposedScenario::mode_names`] and [`ComposedScenario::guard_names`] list the result.
 //!
-//! - [`Operation::Continuous`]: the motor is always on at the supply voltage; the continuous
-//!   relief valve bypasses the surplus, so once charged the accumulator sits inside the relief's
-//!   regulation range $[p_{set}, p_{set} + \Delta p_{reg}]$ (the narrow band of
+//! - [`PumpOperation::Continuous`]: the motor is always on at the supply voltage; the
+//!   continuous relief valve bypasses the surplus, so once charged the accumulator sits inside
+//!   the relief's regulation range $[p_{set}, p_{set} + \Delta p_{reg}]$ (the narrow band of
 //!   `table3_supply.json` rather than the ideal limit, for the stiff solver).
-//! - [`Operation::Intermittent`]: the [`PressureSwitch`] applies the supply voltage below
-//!   $P_{low}$ and 0 V above $P_{high}$ (guard [`GUARD_SWITCH`], falling crossings only, so the
-//!   hysteresis band cannot chatter; the reset toggles the switch, robust to the root's
-//!   rounding). 0 V means the switch shorts the armature (the voltage source reads 0), so the
-//!   back-EMF brakes the rotor; the ideal pump has no check valve, and the regularised Coulomb
-//!   friction lets the pressure back-drive it at a creep speed
-//!   $\omega_s\,\mathrm{artanh}(\tau_p/\tau_c)$ (about −0.4 rad/s, −1.5 mm³/s, for Table 3).
-//!   The switch starts on if the initial pressure is at or below $P_{low}$, else off.
-//! - **Accumulator limits.** Guards [`GUARD_EMPTY`] ($V_{acc} - V_g$) and [`GUARD_FULL`]
-//!   ($V_g - V_{g,min}$) stop the run (falling crossings) with the limit in the mode; the run
-//!   then ends with [`SupplyOutcome::AccumulatorEmpty`] or [`SupplyOutcome::AccumulatorFull`]
-//!   and a closed ledger up to the stop, never NaN (past a limit the accumulator would refuse
-//!   flow that the demand still draws, and the energy balance would no longer mean anything).
+//! - [`PumpOperation::Intermittent`]: a [`PressureSwitchControl`] applies the supply voltage
+//!   below $P_{low}$ and 0 V above $P_{high}$. 0 V means the switch shorts the armature (the
+//!   voltage source reads 0), so the back-EMF brakes the rotor; the ideal pump has no check
+//!   valve, and the regularised Coulomb friction lets the pressure back-drive it at a creep
+//!   speed $\omega_s\,\mathrm{artanh}(\tau_p/\tau_c)$ (about −0.4 rad/s, −1.5 mm³/s, for
+//!   Table 3).
+//! - **Accumulator limits** ([`AccumulatorLimits`]) stop the run; it then ends with
+//!   [`SupplyOutcome::AccumulatorEmpty`] or [`SupplyOutcome::AccumulatorFull`] and a closed
+//!   ledger up to the stop, never NaN.
 //!
 //! # Pressures
 //!
@@ -77,12 +75,10 @@
 use dc_motor::{
     DcMotor, DcMotorParams, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad,
 };
-use hybrid_ode::{
-    Crossing, EventAction, EventKind, InitialState, IntegratorConfig, TimeEvent, Trajectory,
-};
+use hybrid_ode::{InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{
-    Accumulator, AccumulatorLimit, FlowJunction, MotorSwitch, MuscleDemand, PressureCompensator,
-    PressureSwitch, Supply, SupplyParams, VariablePump,
+    AccumulatorLimit, FlowJunction, MuscleDemand, PressureCompensator, Supply, SupplyParams,
+    VariablePump,
 };
 use serde::{Deserialize, Serialize};
 use sim_core::{
@@ -90,37 +86,40 @@ use sim_core::{
     Subsystem,
 };
 
-use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
+use crate::components::{AccumulatorLimits, PressureSwitchControl, Schedule};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder, ScenarioError};
+use crate::{
+    Assembly, AssemblyBuilder, BlockId, Coupled, ExternalId, LedgerEntry, Scenario, SimError,
+};
 
 /// Supply voltage of the prototype robot (Table 3) \[V\].
 pub const TABLE3_VOLTAGE_V: f64 = 8.0;
 
-/// Index of the motor voltage in the external-input vector.
-pub const EXT_VOLTAGE: usize = 0;
-/// Index of the muscle demand flow in the external-input vector.
-pub const EXT_DEMAND: usize = 1;
-
-/// Mode entry: [`MotorSwitch`] code (1 on, 0 off).
-pub const MODE_MOTOR: usize = 0;
-/// Mode entry: number of demand step edges passed.
-pub const MODE_DEMAND: usize = 1;
-/// Mode entry: [`AccumulatorLimit`] code (0 normal, 1 empty, 2 full).
-pub const MODE_LIMIT: usize = 2;
-
-/// Guard: accumulator empty of liquid.
-pub const GUARD_EMPTY: usize = 0;
-/// Guard: accumulator full (gas at its minimum volume).
-pub const GUARD_FULL: usize = 1;
-/// Guard: pressure switch (intermittent operation; a constant 1 in continuous operation).
-pub const GUARD_SWITCH: usize = 2;
-
-/// How the pump is run.
+/// How the pump is run, in every scenario (files spell it in snake case: `"continuous"`,
+/// `"intermittent"`, `"variable_displacement"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Operation {
+#[serde(rename_all = "snake_case")]
+pub enum PumpOperation {
     /// Motor always on; the relief valve bypasses the surplus flow.
     Continuous,
-    /// A pressure switch turns the motor on at $P_{low}$ and off at $P_{high}$.
+    /// A pressure switch turns the motor on at $P_{low}$ and off at $P_{high}$
+    /// ([`PressureSwitchControl`]).
     Intermittent,
+    /// Motor always on; a pressure compensator sets the displacement of a variable pump
+    /// (the Chapter IV tracking scenario).
+    VariableDisplacement,
+}
+
+impl PumpOperation {
+    /// The file spelling: `continuous`, `intermittent`, `variable_displacement`.
+    pub fn label(self) -> &'static str {
+        match self {
+            PumpOperation::Continuous => "continuous",
+            PumpOperation::Intermittent => "intermittent",
+            PumpOperation::VariableDisplacement => "variable_displacement",
+        }
+    }
 }
 
 /// One rectangular step of muscle flow: `flow_m3_per_s` from `start_s` to `end_s`.
@@ -228,7 +227,7 @@ pub struct SupplyScenarioParams {
     /// Supply voltage applied while the motor is on \[V\] (Table 3: 8 V).
     pub voltage_v: f64,
     /// Continuous or intermittent pumping.
-    pub operation: Operation,
+    pub operation: PumpOperation,
     /// The muscle-flow demand.
     pub demand: DemandProfile,
     /// Accumulator gauge pressure at `t = 0` \[Pa\]; `None`: the charge point (Table 3:
@@ -251,7 +250,7 @@ impl SupplyScenarioParams {
             motor: DcMotorParams::from_json(motor_json)?,
             supply: SupplyParams::from_json(supply_json)?,
             voltage_v,
-            operation: Operation::Continuous,
+            operation: PumpOperation::Continuous,
             demand: DemandProfile::none(),
             initial_gauge_pressure_pa: None,
         })
@@ -275,6 +274,8 @@ pub struct SupplyBlocks {
     pub demand: BlockId,
     /// Loss meter (`"meter"`).
     pub meter: BlockId,
+    /// The motor's voltage input (external: the scenario drives it).
+    pub voltage: ExternalId,
 }
 
 /// The pump of a supply assembly ([`SupplyBlocks::add_with`]).
@@ -337,15 +338,16 @@ impl SupplyBlocks {
     /// Adds the supply's seven blocks to `b` and wires them as in the module docs, except the
     /// demand's `demand_flow` input, which the caller drives (an external input here, the
     /// muscles of the climbing robot in [`crate::robot`]). The motor voltage is declared
-    /// external first, so its index is [`EXT_VOLTAGE`].
+    /// external ([`SupplyBlocks::voltage`]).
     pub(crate) fn add(b: &mut AssemblyBuilder, motor: &DcMotor, supply: &Supply) -> SupplyBlocks {
         Self::add_with(b, motor, supply, PumpKind::Fixed, Consumer::line(supply)).0
     }
 
     /// [`SupplyBlocks::add`] with a choice of pump and consumer: adds motor, pump
     /// (and compensator), accumulator, relief, junction, the consumer (its id in `demand`) and
-    /// the meter to `b` in this order, declares the motor voltage external (index
-    /// [`EXT_VOLTAGE`]) and wires them; returns the ids and the compensator's, if any.
+    /// the meter to `b` in this order, declares the motor voltage external
+    /// ([`SupplyBlocks::voltage`]) and wires them; returns the ids and the compensator's, if
+    /// any.
     pub(crate) fn add_with<C: EnergyAccounting + 'static>(
         b: &mut AssemblyBuilder,
         motor: &DcMotor,
@@ -354,6 +356,7 @@ impl SupplyBlocks {
         consumer: Consumer<C>,
     ) -> (SupplyBlocks, Option<BlockId>) {
         let m = b.add("motor", motor.clone());
+        let voltage = b.external(m, "voltage");
         let (pump, compensator) = match pump {
             PumpKind::Fixed => (b.add("pump", supply.pump().clone()), None),
             PumpKind::Variable(pump, compensator) => {
@@ -373,6 +376,7 @@ impl SupplyBlocks {
                     motor: motor.clone(),
                 },
             ),
+            voltage,
         };
         let SupplyBlocks {
             accumulator: a,
@@ -383,7 +387,6 @@ impl SupplyBlocks {
             ..
         } = blocks;
         let draw = consumer.draw_output;
-        b.external(m, "voltage");
         b.connect(m, "shaft_speed", pump, "shaft_speed");
         b.connect(pump, "shaft_torque", m, "load_torque");
         b.connect(a, "gauge_pressure", pump, "pressure_rise");
@@ -539,181 +542,62 @@ pub(crate) fn residual_j(input_j: f64, terms: &[(&'static str, f64)]) -> f64 {
     input_j - explained
 }
 
-/// The discrete logic of a supply run (see the module docs).
-#[derive(Debug, Clone)]
-pub struct SupplyScenario {
-    operation: Operation,
-    logic: SupplyLogic,
-    edges: Vec<(f64, f64)>,
-    initial_gauge_pressure_pa: f64,
+/// The mode slots of the supply's discrete logic ([`SupplyLogic::add`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SupplySlots {
+    /// The [`AccumulatorLimits`] slot: which limit stopped the run, if any.
+    pub limit: ModeSlot,
+    /// The [`PressureSwitchControl`] slot (intermittent operation only).
+    pub motor_switch: Option<ModeSlot>,
 }
 
-/// The supply's own discrete logic, shared by the scenarios built on it: the motor voltage
-/// through the pressure switch (mode entry [`MODE_MOTOR`]), the guards [`GUARD_EMPTY`],
-/// [`GUARD_FULL`] and [`GUARD_SWITCH`] and their resets (module docs, "Modes").
-#[derive(Debug, Clone)]
-pub(crate) struct SupplyLogic {
-    pub(crate) switch: PressureSwitch,
-    pub(crate) accumulator: Accumulator,
-    /// Supply voltage while the switch is on \[V\].
-    pub(crate) voltage_v: f64,
+/// The supply's own discrete logic, shared by the scenarios built on it.
+pub(crate) struct SupplyLogic<'s> {
+    pub(crate) supply: &'s Supply,
     /// Global index of the accumulator's gas volume.
     pub(crate) gas_index: usize,
-    /// Mode entry of the [`AccumulatorLimit`] code.
-    pub(crate) mode_limit: usize,
+    /// The motor's voltage input.
+    pub(crate) voltage: ExternalId,
+    /// Supply voltage while the motor is on \[V\].
+    pub(crate) voltage_v: f64,
+    /// Accumulator gauge pressure at the start \[Pa\] (sets the switch's initial state).
+    pub(crate) initial_gauge_pressure_pa: f64,
 }
 
-impl SupplyLogic {
-    fn motor_state(mode: &[i32]) -> MotorSwitch {
-        MotorSwitch::from_code(mode[MODE_MOTOR]).unwrap_or(MotorSwitch::Off)
-    }
-
-    /// Motor voltage in the mode \[V\].
-    pub(crate) fn voltage_v(&self, mode: &[i32]) -> f64 {
-        self.switch
-            .motor_voltage_v(Self::motor_state(mode), self.voltage_v)
-    }
-
-    /// Sets the guards [`GUARD_EMPTY`], [`GUARD_FULL`] and [`GUARD_SWITCH`] of `g` at state `x`;
-    /// the switch guard is a constant 1 unless `intermittent`.
+impl SupplyLogic<'_> {
+    /// Adds the accumulator limits (component `accumulator_limits`) and the motor voltage:
+    /// through the pressure switch for intermittent operation (`pressure_switch`), constant
+    /// otherwise (`voltage`). The limits' guards come first, then the switch's.
     ///
     /// # Errors
-    /// The accumulator's [`EvalError`] for a gas volume outside its domain (intermittent only).
-    pub(crate) fn guards(
+    /// A [`ScenarioError`] from the builder.
+    pub(crate) fn add(
         &self,
-        x: &[f64],
-        mode: &[i32],
-        intermittent: bool,
-        g: &mut [f64],
-    ) -> Result<(), EvalError> {
-        let v_g = x[self.gas_index];
-        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
-        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
-        g[GUARD_SWITCH] = if intermittent {
-            self.switch.guard_pa(
-                Self::motor_state(mode),
-                self.accumulator.gauge_pressure_pa(v_g)?,
-            )
-        } else {
-            1.0
+        sb: &mut ScenarioBuilder,
+        operation: PumpOperation,
+    ) -> Result<SupplySlots, ScenarioError> {
+        let acc = self.supply.accumulator();
+        let limit = AccumulatorLimits::add(sb, "accumulator_limits", acc.clone(), self.gas_index)?;
+        let motor_switch = match operation {
+            PumpOperation::Intermittent => Some(PressureSwitchControl::add(
+                sb,
+                "pressure_switch",
+                self.supply.pressure_switch().clone(),
+                acc.clone(),
+                self.gas_index,
+                self.voltage,
+                self.voltage_v,
+                self.initial_gauge_pressure_pa,
+            )?),
+            PumpOperation::Continuous | PumpOperation::VariableDisplacement => {
+                Schedule::constant(sb, "voltage", self.voltage, self.voltage_v)?;
+                None
+            }
         };
-        Ok(())
-    }
-
-    /// The reset of one of these guards (`None` for another guard): an accumulator limit is
-    /// recorded in the mode and stops the run; the switch toggles the motor.
-    pub(crate) fn reset(&self, guard: usize, mode: &mut [i32]) -> Option<EventAction> {
-        match guard {
-            GUARD_EMPTY => {
-                mode[self.mode_limit] = AccumulatorLimit::Empty.code();
-                Some(EventAction::Stop)
-            }
-            GUARD_FULL => {
-                mode[self.mode_limit] = AccumulatorLimit::Full.code();
-                Some(EventAction::Stop)
-            }
-            GUARD_SWITCH => {
-                // Toggle rather than re-test the pressure: the root is located only to the
-                // tolerance, so `next_state` could see a pressure a hair inside the band.
-                let next = match Self::motor_state(mode) {
-                    MotorSwitch::On => MotorSwitch::Off,
-                    MotorSwitch::Off => MotorSwitch::On,
-                };
-                mode[MODE_MOTOR] = next.code();
-                Some(EventAction::Continue)
-            }
-            _ => None,
-        }
-    }
-}
-
-impl SupplyScenario {
-    /// Demand in the mode's segment [m³/s].
-    pub fn demand_m3_per_s(&self, mode: &[i32]) -> f64 {
-        let passed = usize::try_from(mode[MODE_DEMAND]).unwrap_or(0);
-        passed
-            .checked_sub(1)
-            .and_then(|k| self.edges.get(k))
-            .map_or(0.0, |e| e.1)
-    }
-
-    /// Motor voltage in the mode \[V\].
-    pub fn voltage_v(&self, mode: &[i32]) -> f64 {
-        self.logic.voltage_v(mode)
-    }
-
-    /// The pump operation.
-    pub fn operation(&self) -> Operation {
-        self.operation
-    }
-}
-
-impl Scenario for SupplyScenario {
-    fn initial_mode(&self) -> Vec<i32> {
-        let motor = match self.operation {
-            Operation::Continuous => MotorSwitch::On,
-            Operation::Intermittent => self
-                .logic
-                .switch
-                .initial_state(self.initial_gauge_pressure_pa),
-        };
-        let passed = self.edges.iter().filter(|e| e.0 <= 0.0).count();
-        vec![
-            motor.code(),
-            i32::try_from(passed).unwrap_or(i32::MAX),
-            AccumulatorLimit::Normal.code(),
-        ]
-    }
-
-    fn external_inputs(&self, _t_s: f64, mode: &[i32], external: &mut [f64]) {
-        external[EXT_VOLTAGE] = self.voltage_v(mode);
-        external[EXT_DEMAND] = self.demand_m3_per_s(mode);
-    }
-
-    fn n_guards(&self) -> usize {
-        3
-    }
-
-    fn guards(
-        &self,
-        _assembly: &Assembly,
-        _t_s: f64,
-        x: &[f64],
-        mode: &[i32],
-        g: &mut [f64],
-    ) -> Result<(), EvalError> {
-        let intermittent = self.operation == Operation::Intermittent;
-        self.logic.guards(x, mode, intermittent, g)
-    }
-
-    fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing {
-        Crossing::Falling
-    }
-
-    fn next_time_event(&self, t_s: f64, mode: &[i32]) -> Option<TimeEvent> {
-        let k = usize::try_from(mode[MODE_DEMAND]).ok()?;
-        let (t, _) = *self.edges.get(k)?;
-        (t > t_s).then_some(TimeEvent { t_s: t, id: k })
-    }
-
-    fn reset(
-        &self,
-        _assembly: &Assembly,
-        event: EventKind,
-        _t_s: f64,
-        _x: &mut [f64],
-        mode: &mut [i32],
-    ) -> Result<EventAction, EvalError> {
-        match event {
-            EventKind::Time(k) => {
-                mode[MODE_DEMAND] = i32::try_from(k + 1).unwrap_or(i32::MAX);
-                Ok(EventAction::Continue)
-            }
-            EventKind::Guard(guard) => Ok(self
-                .logic
-                .reset(guard, mode)
-                .unwrap_or(EventAction::Continue)),
-        }
+        Ok(SupplySlots {
+            limit,
+            motor_switch,
+        })
     }
 }
 
@@ -852,17 +736,17 @@ pub enum SupplyOutcome {
 }
 
 impl SupplyOutcome {
-    /// How a run ended whose final mode carries the [`AccumulatorLimit`] code at `mode_limit`
-    /// (a limit stops the run at the trajectory's final time).
-    pub(crate) fn of(trajectory: &Trajectory, mode_limit: usize) -> SupplyOutcome {
-        match AccumulatorLimit::from_code(trajectory.final_mode[mode_limit]) {
-            Some(AccumulatorLimit::Empty) => SupplyOutcome::AccumulatorEmpty {
+    /// How a run ended whose final mode carries the [`AccumulatorLimits`] slot `limit` (a
+    /// limit stops the run at the trajectory's final time).
+    pub(crate) fn of(trajectory: &Trajectory, limit: ModeSlot) -> SupplyOutcome {
+        match AccumulatorLimits::limit(limit, &trajectory.final_mode) {
+            AccumulatorLimit::Empty => SupplyOutcome::AccumulatorEmpty {
                 t_s: trajectory.final_t_s,
             },
-            Some(AccumulatorLimit::Full) => SupplyOutcome::AccumulatorFull {
+            AccumulatorLimit::Full => SupplyOutcome::AccumulatorFull {
                 t_s: trajectory.final_t_s,
             },
-            _ => SupplyOutcome::Completed,
+            AccumulatorLimit::Normal => SupplyOutcome::Completed,
         }
     }
 }
@@ -984,7 +868,10 @@ pub struct SupplyRun {
 /// The assembled supply and its scenario. Build it with [`SupplyModel::new`].
 pub struct SupplyModel {
     assembly: Assembly,
-    scenario: SupplyScenario,
+    scenario: ComposedScenario,
+    slots: SupplySlots,
+    voltage: ExternalId,
+    demand: ExternalId,
     blocks: SupplyBlocks,
     motor: DcMotor,
     supply: Supply,
@@ -1017,26 +904,41 @@ impl SupplyModel {
         };
         let initial_gauge_pressure_pa = acc.gauge_pressure_pa(initial_gas_volume_m3)?;
 
+        if params.operation == PumpOperation::VariableDisplacement {
+            return Err(ParamError::Inconsistent {
+                name: "operation",
+                value: 0.0,
+                reason: "the supply kind runs a fixed-displacement pump (\"continuous\" or \
+                         \"intermittent\"); variable displacement needs the tracking kind's \
+                         pressure compensator"
+                    .into(),
+            }
+            .into());
+        }
+
         let mut b = AssemblyBuilder::new();
         let blocks = SupplyBlocks::add(&mut b, &motor, &supply);
-        b.external(blocks.demand, "demand_flow");
+        let voltage = blocks.voltage;
+        let demand = b.external(blocks.demand, "demand_flow");
         let assembly = b.build()?;
 
-        let scenario = SupplyScenario {
-            operation: params.operation,
-            logic: SupplyLogic {
-                switch: supply.pressure_switch().clone(),
-                accumulator: acc.clone(),
-                voltage_v: params.voltage_v,
-                gas_index: assembly.state_index(blocks.accumulator, 0),
-                mode_limit: MODE_LIMIT,
-            },
-            edges: params.demand.edges(),
+        let mut sb = ScenarioBuilder::new(&assembly);
+        let slots = SupplyLogic {
+            supply: &supply,
+            gas_index: assembly.state_index(blocks.accumulator, 0),
+            voltage,
+            voltage_v: params.voltage_v,
             initial_gauge_pressure_pa,
-        };
+        }
+        .add(&mut sb, params.operation)?;
+        Schedule::add(&mut sb, "demand", demand, 0.0, params.demand.edges())?;
+        let scenario = sb.build()?;
         Ok(SupplyModel {
             assembly,
             scenario,
+            slots,
+            voltage,
+            demand,
             blocks,
             motor,
             supply,
@@ -1049,8 +951,16 @@ impl SupplyModel {
         &self.assembly
     }
     /// The scenario (discrete part).
-    pub fn scenario(&self) -> &SupplyScenario {
+    pub fn scenario(&self) -> &ComposedScenario {
         &self.scenario
+    }
+    /// The mode slots of the supply's logic.
+    pub fn slots(&self) -> SupplySlots {
+        self.slots
+    }
+    /// The external inputs: `(motor voltage, muscle demand)`.
+    pub fn inputs(&self) -> (ExternalId, ExternalId) {
+        (self.voltage, self.demand)
     }
     /// The block ids.
     pub fn blocks(&self) -> SupplyBlocks {
@@ -1066,7 +976,7 @@ impl SupplyModel {
     }
 
     /// The hybrid system the integrator sees.
-    pub fn coupled(&self) -> Coupled<'_, SupplyScenario> {
+    pub fn coupled(&self) -> Coupled<'_, ComposedScenario> {
         Coupled::new(&self.assembly, &self.scenario)
     }
 
@@ -1109,10 +1019,9 @@ impl SupplyModel {
     ) -> Result<SupplyRun, SimError> {
         let start = self.initial_state();
         let coupled = self.coupled();
-        let trajectory = hybrid_ode::integrate(&coupled, &start, t_end_s, output_times_s, config)
-            .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let trajectory = crate::simulate(&coupled, &start, t_end_s, output_times_s, config)?;
         let ledger = self.ledger(&start.x, &trajectory.final_x);
-        let outcome = SupplyOutcome::of(&trajectory, MODE_LIMIT);
+        let outcome = SupplyOutcome::of(&trajectory, self.slots.limit);
         Ok(SupplyRun {
             trajectory,
             ledger,
@@ -1141,15 +1050,127 @@ impl SupplyModel {
         let (i, w) = self.motor_indices();
         Ok(SupplyPoint {
             t_s,
-            voltage_v: ext[EXT_VOLTAGE],
+            voltage_v: ext[self.voltage.0],
             armature_current_a: x[i],
             shaft_speed_rad_per_s: x[w],
             accumulator_gauge_pressure_pa: out(b.accumulator, 0)?,
             gas_volume_m3: x[self.gas_volume_index()],
             pump_flow_m3_per_s: out(b.pump, 0)?,
             relief_flow_m3_per_s: out(b.relief, 0)?,
-            demand_flow_m3_per_s: ext[EXT_DEMAND],
+            demand_flow_m3_per_s: ext[self.demand.0],
             inlet_gauge_pressure_pa: out(b.demand, 1)?,
+        })
+    }
+}
+
+impl SupplyOutcome {
+    /// Snake-case name: `completed`, `accumulator_empty`, `accumulator_full`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SupplyOutcome::Completed => "completed",
+            SupplyOutcome::AccumulatorEmpty { .. } => "accumulator_empty",
+            SupplyOutcome::AccumulatorFull { .. } => "accumulator_full",
+        }
+    }
+}
+
+const SUPPLY_COLUMNS: &[Signal] = &[
+    Signal::new("time", "s"),
+    Signal::new("voltage", "V"),
+    Signal::new("armature_current", "A"),
+    Signal::new("shaft_speed", "rad/s"),
+    Signal::new("accumulator_gauge_pressure", "Pa"),
+    Signal::new("gas_volume", "m^3"),
+    Signal::new("pump_flow", "m^3/s"),
+    Signal::new("relief_flow", "m^3/s"),
+    Signal::new("demand_flow", "m^3/s"),
+    Signal::new("inlet_gauge_pressure", "Pa"),
+];
+
+impl SupplyPoint {
+    /// The point as a row of [`Model::columns`].
+    fn row(&self) -> Vec<f64> {
+        vec![
+            self.t_s,
+            self.voltage_v,
+            self.armature_current_a,
+            self.shaft_speed_rad_per_s,
+            self.accumulator_gauge_pressure_pa,
+            self.gas_volume_m3,
+            self.pump_flow_m3_per_s,
+            self.relief_flow_m3_per_s,
+            self.demand_flow_m3_per_s,
+            self.inlet_gauge_pressure_pa,
+        ]
+    }
+}
+
+/// The supply as a [`Model`]: metrics are the supply efficiency (hydraulic work delivered over
+/// electrical input), the electrical input, the hydraulic work delivered, the relief loss, the
+/// final accumulator pressure, the end time and the ledger's relative residual.
+impl Model for SupplyModel {
+    type Params = SupplyScenarioParams;
+
+    fn build(params: &SupplyScenarioParams) -> Result<SupplyModel, SimError> {
+        SupplyModel::new(params)
+    }
+
+    fn columns(&self) -> &'static [Signal] {
+        SUPPLY_COLUMNS
+    }
+
+    fn main_traces(&self) -> &'static [&'static str] {
+        &[
+            "armature_current",
+            "shaft_speed",
+            "accumulator_gauge_pressure",
+            "demand_flow",
+        ]
+    }
+
+    fn end_time(&self) -> EndTime {
+        EndTime::Given
+    }
+
+    fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError> {
+        let config = self.default_config(settings.rtol);
+        let run = self.run(settings.t_end_s, &settings.output_times_s, &config)?;
+        let tr = &run.trajectory;
+        let rows = tr
+            .samples
+            .iter()
+            .map(|s| Ok(self.point(s.t_s, &s.x, &s.mode)?.row()))
+            .collect::<Result<Vec<_>, EvalError>>()?;
+        let end = self.point(tr.final_t_s, &tr.final_x, &tr.final_mode)?;
+        let l = &run.ledger;
+        let metrics = vec![
+            Metric::new(
+                "efficiency",
+                "-",
+                ratio(l.hydraulic_work_delivered_j, l.electrical_input_j),
+            ),
+            Metric::new("electrical_input", "J", l.electrical_input_j),
+            Metric::new(
+                "hydraulic_work_delivered",
+                "J",
+                l.hydraulic_work_delivered_j,
+            ),
+            Metric::new("relief_loss", "J", l.relief_loss_j),
+            Metric::new(
+                "final_accumulator_gauge_pressure",
+                "Pa",
+                end.accumulator_gauge_pressure_pa,
+            ),
+            Metric::new("end_time", "s", tr.final_t_s),
+            Metric::new("ledger_relative_residual", "-", l.relative_residual()),
+        ];
+        Ok(Run {
+            rows,
+            metrics,
+            ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
+            blocks: l.blocks.clone(),
+            outcome: run.outcome.name(),
+            trajectory: run.trajectory,
         })
     }
 }

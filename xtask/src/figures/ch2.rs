@@ -172,7 +172,7 @@ fn efficiency_curves(
 /// the dissertation's measured curve is not in the seed.
 pub(crate) fn fig05(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     use coupled_sim::supply::{
-        DemandProfile, Operation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
+        DemandProfile, PumpOperation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
     };
 
     let motor: dc_motor::DcMotorParams = load_params(ctx, "motor", "table3_motor.json")?;
@@ -181,7 +181,7 @@ pub(crate) fn fig05(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         motor,
         supply,
         voltage_v: TABLE3_VOLTAGE_V,
-        operation: Operation::Continuous,
+        operation: PumpOperation::Continuous,
         demand: DemandProfile::none(),
         initial_gauge_pressure_pa: None,
     };

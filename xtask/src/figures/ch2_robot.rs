@@ -76,7 +76,7 @@ fn trace(params: &RobotParams, steps: u32, dt_s: f64) -> Result<(ClimbRun, Trace
     let n_model = model.assembly().n_states();
     for s in &run.trajectory.samples {
         let x = &s.x[..n_model];
-        let step = s.mode[coupled_sim::robot::MODE_STEP];
+        let step = model.gait().slots().step.get(&s.mode);
         let contraction = climber.contraction_m(x[theta]);
         let (c1, c2) = if step % 2 == 0 {
             (contraction, 0.0)
@@ -232,9 +232,12 @@ pub(crate) fn fig07(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let weight = p.setup.body.mass_kg * units::STANDARD_GRAVITY;
     let mut rows = Vec::new();
     let mut rise = 0.0;
-    let step_events = run.trajectory.events.iter().filter(|e| {
-        e.new_mode[coupled_sim::robot::MODE_STEP] > e.old_mode[coupled_sim::robot::MODE_STEP]
-    });
+    let step = model.gait().slots().step;
+    let step_events = run
+        .trajectory
+        .events
+        .iter()
+        .filter(|e| step.get(&e.new_mode) > step.get(&e.old_mode));
     for (k, (e, s)) in step_events.zip(&run.steps).enumerate() {
         rise += s.rise_m;
         let input = model

@@ -10,7 +10,7 @@ use coupled_sim::tracking::metrics::{
     BandwidthCriterion, CycleMetrics, CycleSettings, bandwidth, cycle_metrics,
 };
 use coupled_sim::tracking::{
-    Actuator, Configuration, TrackedLoad, TrackingCase, TrackingModel, TrackingParams,
+    Actuator, PumpOperation, TrackedLoad, TrackingCase, TrackingModel, TrackingParams,
 };
 use dc_motor::{DcMotor, DcMotorParams};
 use hydraulics::SupplyParams;
@@ -49,7 +49,7 @@ impl Setup {
     fn params(
         &self,
         actuator: Actuator,
-        configuration: Configuration,
+        configuration: PumpOperation,
         ratio: f64,
         strain: f64,
         frequency_hz: f64,
@@ -73,7 +73,7 @@ impl Setup {
     fn nominal(
         &self,
         actuator: Actuator,
-        configuration: Configuration,
+        configuration: PumpOperation,
     ) -> Result<TrackingParams, XtaskError> {
         let path = self.case.path;
         self.params(
@@ -153,24 +153,19 @@ fn flag(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
-fn label(actuator: Actuator, configuration: Configuration) -> String {
+fn label(actuator: Actuator, configuration: PumpOperation) -> String {
     let a = match actuator {
         Actuator::Semu => "semu",
         Actuator::Avr => "avr",
     };
-    let c = match configuration {
-        Configuration::Continuous => "continuous",
-        Configuration::Intermittent => "intermittent",
-        Configuration::VariableDisplacement => "variable_displacement",
-    };
-    format!("{a}_{c}")
+    format!("{a}_{}", configuration.label())
 }
 
 /// Fig. 35: normalised force `F / F_bl,SEMU` against strain at the source pressure for the
 /// SEMU and every AVR recruitment level.
 pub(crate) fn fig35(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let s = setup(ctx)?;
-    let p = s.nominal(Actuator::Avr, Configuration::Continuous)?;
+    let p = s.nominal(Actuator::Avr, PumpOperation::Continuous)?;
     let avr = tracked_load(&p)?;
     let semu =
         Bundle::new(coupled_sim::tracking::semu_params(&s.bundle).map_err(XtaskError::model)?)?;
@@ -243,7 +238,7 @@ pub(crate) fn fig35(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 fn time_response(
     ctx: &mut FigureCtx,
     actuator: Actuator,
-    configuration: Configuration,
+    configuration: PumpOperation,
 ) -> Result<CycleMetrics, XtaskError> {
     let s = setup(ctx)?;
     let p = s.nominal(actuator, configuration)?;
@@ -324,7 +319,7 @@ fn time_response(
 
 /// Fig. 38: SEMU, continuous pumping, nominal path; claim T28.
 pub(crate) fn fig38(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let m = time_response(ctx, Actuator::Semu, Configuration::Continuous)?;
+    let m = time_response(ctx, Actuator::Semu, PumpOperation::Continuous)?;
     let fraction = m.peak_error_m / m.amplitude_m;
     ctx.claim(Claim {
         id: "T28",
@@ -348,17 +343,17 @@ pub(crate) fn fig38(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 
 /// Fig. 39: the AVR counterpart of Fig. 38.
 pub(crate) fn fig39(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    time_response(ctx, Actuator::Avr, Configuration::Continuous).map(|_| ())
+    time_response(ctx, Actuator::Avr, PumpOperation::Continuous).map(|_| ())
 }
 
 /// Fig. 41: SEMU, intermittent pumping.
 pub(crate) fn fig41(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    time_response(ctx, Actuator::Semu, Configuration::Intermittent).map(|_| ())
+    time_response(ctx, Actuator::Semu, PumpOperation::Intermittent).map(|_| ())
 }
 
 /// Fig. 42: AVR, intermittent pumping.
 pub(crate) fn fig42(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    time_response(ctx, Actuator::Avr, Configuration::Intermittent).map(|_| ())
+    time_response(ctx, Actuator::Avr, PumpOperation::Intermittent).map(|_| ())
 }
 
 /// The analytic limit of `actuator` at `strain` and load `ratio`.
@@ -369,7 +364,7 @@ fn analytic_at(
     strain: f64,
     pump: &MotorPumpPoint,
 ) -> Result<(LevelLimit, f64, f64), XtaskError> {
-    let p = s.params(actuator, Configuration::Continuous, ratio, strain, 0.25)?;
+    let p = s.params(actuator, PumpOperation::Continuous, ratio, strain, 0.25)?;
     let limit = steady_limit(&tracked_load(&p)?, pump)?;
     Ok((limit.best, limit.bandwidth_hz, limit.efficiency_bound))
 }
@@ -475,14 +470,14 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let s = setup(ctx)?;
     let pump = s.source_pump()?;
     ctx.input("pump", &pump)?;
-    let base = s.nominal(Actuator::Semu, Configuration::Continuous)?;
+    let base = s.nominal(Actuator::Semu, PumpOperation::Continuous)?;
     let load = tracked_load(&base)?;
     let limit = steady_limit(&load, &pump)?;
     let w = load.weight_n() * base.load.path.amplitude_m;
     let freqs: Vec<f64> = ctx.resolution(vec![0.1, 0.25], linspace(0.05, 0.35, 7).collect());
     let (settings, criterion) = (s.settings(ctx), s.criterion(ctx));
-    let confs = [Configuration::Continuous, Configuration::Intermittent];
-    let points: Vec<(f64, Configuration)> = freqs
+    let confs = [PumpOperation::Continuous, PumpOperation::Intermittent];
+    let points: Vec<(f64, PumpOperation)> = freqs
         .iter()
         .flat_map(|&f| confs.iter().map(move |&c| (f, c)))
         .collect();
@@ -602,7 +597,7 @@ pub(crate) fn fig45(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         .flat_map(|&e| [(e, Actuator::Semu), (e, Actuator::Avr)])
         .collect();
     let bws = ctx.sweep(&points, |&(eps, a)| {
-        let p = s.params(a, Configuration::Continuous, ratio, eps, 0.25)?;
+        let p = s.params(a, PumpOperation::Continuous, ratio, eps, 0.25)?;
         bandwidth(&p, &settings, &criterion).map_err(XtaskError::model)
     })?;
     let rows: Vec<[f64; 3]> = bw_strains
@@ -711,7 +706,7 @@ struct MapResult {
 fn maps(
     ctx: &mut FigureCtx,
     s: &Setup,
-    runs: &[(Actuator, Configuration)],
+    runs: &[(Actuator, PumpOperation)],
     ratio: f64,
 ) -> Result<Vec<MapResult>, XtaskError> {
     let pump = s.source_pump()?;
@@ -794,13 +789,13 @@ fn maps(
     Ok(out)
 }
 
-const ALL_RUNS: [(Actuator, Configuration); 6] = [
-    (Actuator::Semu, Configuration::Continuous),
-    (Actuator::Avr, Configuration::Continuous),
-    (Actuator::Semu, Configuration::Intermittent),
-    (Actuator::Avr, Configuration::Intermittent),
-    (Actuator::Semu, Configuration::VariableDisplacement),
-    (Actuator::Avr, Configuration::VariableDisplacement),
+const ALL_RUNS: [(Actuator, PumpOperation); 6] = [
+    (Actuator::Semu, PumpOperation::Continuous),
+    (Actuator::Avr, PumpOperation::Continuous),
+    (Actuator::Semu, PumpOperation::Intermittent),
+    (Actuator::Avr, PumpOperation::Intermittent),
+    (Actuator::Semu, PumpOperation::VariableDisplacement),
+    (Actuator::Avr, PumpOperation::VariableDisplacement),
 ];
 
 /// Fig. 47: SEMU, continuous, mg/F_bl = 0.24 (with the variable-displacement SEMU map, which
@@ -812,8 +807,8 @@ pub(crate) fn fig47(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ctx,
         &s,
         &[
-            (Actuator::Semu, Configuration::Continuous),
-            (Actuator::Semu, Configuration::VariableDisplacement),
+            (Actuator::Semu, PumpOperation::Continuous),
+            (Actuator::Semu, PumpOperation::VariableDisplacement),
         ],
         ratio,
     )
@@ -828,8 +823,8 @@ pub(crate) fn fig48(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ctx,
         &s,
         &[
-            (Actuator::Avr, Configuration::Continuous),
-            (Actuator::Avr, Configuration::VariableDisplacement),
+            (Actuator::Avr, PumpOperation::Continuous),
+            (Actuator::Avr, PumpOperation::VariableDisplacement),
         ],
         ratio,
     )
@@ -843,7 +838,7 @@ pub(crate) fn fig49(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     maps(
         ctx,
         &s,
-        &[(Actuator::Semu, Configuration::Intermittent)],
+        &[(Actuator::Semu, PumpOperation::Intermittent)],
         ratio,
     )
     .map(|_| ())
@@ -856,7 +851,7 @@ pub(crate) fn fig50(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     maps(
         ctx,
         &s,
-        &[(Actuator::Avr, Configuration::Intermittent)],
+        &[(Actuator::Avr, PumpOperation::Intermittent)],
         ratio,
     )
     .map(|_| ())
@@ -900,7 +895,7 @@ pub(crate) fn fig52(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     // AVR with variable displacement at 16 % strain.
     let p = s.params(
         Actuator::Avr,
-        Configuration::VariableDisplacement,
+        PumpOperation::VariableDisplacement,
         ratio,
         0.16,
         0.25,

@@ -22,7 +22,7 @@ use std::path::Path;
 
 use coupled_sim::Assembly;
 use coupled_sim::robot::{RobotModel, RobotParams, RobotSetup};
-use coupled_sim::tracking::{Actuator, Configuration, TrackingCase, TrackingModel};
+use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase, TrackingModel};
 use dc_motor::DcMotorParams;
 use hydraulics::SupplyParams;
 use linkage_kinematics::{HoekenLeg, HoekenParams, LegPose};
@@ -655,7 +655,7 @@ fn tracking_model(
     ctx: &mut FigureCtx,
     files: &mut Option<Ch4Files>,
     actuator: Actuator,
-    configuration: Configuration,
+    configuration: PumpOperation,
 ) -> Result<TrackingModel, XtaskError> {
     if files.is_none() {
         *files = Some(Ch4Files {
@@ -747,7 +747,7 @@ pub(crate) fn fig34(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             Actuator::Avr,
         ),
     ] {
-        let model = tracking_model(ctx, &mut files, actuator, Configuration::Continuous)?;
+        let model = tracking_model(ctx, &mut files, actuator, PumpOperation::Continuous)?;
         let mut d = Diagram {
             title: title.to_owned(),
             blocks: vec![("load".to_owned(), Origin::Model)],
@@ -780,7 +780,7 @@ pub(crate) fn fig36(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ("SEMU, one valve", Actuator::Semu),
         ("AVR bundle, one valve per motor unit", Actuator::Avr),
     ] {
-        let model = tracking_model(ctx, &mut files, actuator, Configuration::Continuous)?;
+        let model = tracking_model(ctx, &mut files, actuator, PumpOperation::Continuous)?;
         let mut d = Diagram::from_assembly(title, model.assembly());
         expand_load(&mut d, &units(&model));
         panels.push(d);
@@ -792,7 +792,7 @@ pub(crate) fn fig36(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// accumulator, valve, FAM, mass), the SEMU case.
 pub(crate) fn fig37(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.note(CH4_NOTE);
-    let model = tracking_model(ctx, &mut None, Actuator::Semu, Configuration::Continuous)?;
+    let model = tracking_model(ctx, &mut None, Actuator::Semu, PumpOperation::Continuous)?;
     let mut d = Diagram::from_assembly(
         "continuous pump operation (relief valve bypasses the surplus)",
         model.assembly(),
@@ -806,10 +806,10 @@ pub(crate) fn fig37(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 pub(crate) fn fig40(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.note(CH4_NOTE);
     ctx.note(
-        "the pressure switch is the tracking scenario's discrete logic (guard GUARD_SWITCH, \
+        "the pressure switch is the tracking scenario's discrete logic (component `pressure_switch`, \
          hydraulics::PressureSwitch), drawn as scenario blocks in place of the external voltage",
     );
-    let model = tracking_model(ctx, &mut None, Actuator::Semu, Configuration::Intermittent)?;
+    let model = tracking_model(ctx, &mut None, Actuator::Semu, PumpOperation::Intermittent)?;
     let mut d = Diagram::from_assembly(
         "intermittent pump operation (pressure switch)",
         model.assembly(),

@@ -12,9 +12,9 @@
 
 use coupled_sim::robot::{RobotModel, RobotParams};
 use coupled_sim::supply::{
-    DemandProfile, DemandStep, Operation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
+    DemandProfile, DemandStep, PumpOperation, SupplyModel, SupplyScenarioParams, TABLE3_VOLTAGE_V,
 };
-use coupled_sim::tracking::{Actuator, Configuration, TrackingCase, TrackingModel};
+use coupled_sim::tracking::{Actuator, TrackingCase, TrackingModel};
 use dc_motor::DcMotorParams;
 use hybrid_ode::{
     Diffsol, HybridSystem, InitialState, IntegrationError, Integrator, IntegratorConfig, Method,
@@ -187,7 +187,7 @@ pub(crate) fn supply_startup() -> Case {
 /// about half the pump flow: off, on, off, on, off within 10 s.
 pub(crate) fn supply_intermittent() -> Case {
     let mut p = supply_params();
-    p.operation = Operation::Intermittent;
+    p.operation = PumpOperation::Intermittent;
     p.initial_gauge_pressure_pa = Some(0.915 * p.supply.accumulator.precharge_gauge_pressure_pa);
     p.demand = DemandProfile {
         steps: vec![DemandStep {
@@ -262,7 +262,7 @@ pub(crate) fn tracking_cycle() -> Case {
             &supply,
             &bundle,
             Actuator::Avr,
-            Configuration::Continuous,
+            PumpOperation::Continuous,
             case.nominal_load_ratio,
         )
         .unwrap();

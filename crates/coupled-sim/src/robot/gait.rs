@@ -1,7 +1,7 @@
 //! The climbing robot's discrete logic: stick–slip of the active legs, the mechanical stops,
 //! and the gait rule that ends a step and starts the next.
 //!
-//! # Motion (mode entry [`MODE_MOTION`], a [`Motion`] code)
+//! # Motion (mode slot `gait.motion`, a [`Motion`] code)
 //!
 //! A Karnopp stick–slip model on the body force of [`Climber::drive`]: net force `D` (muscles
 //! minus springs, weight included, no friction) and static capacity `C` (`f = f_s`), with a
@@ -20,7 +20,7 @@
 //! with speed, the leg creeps towards `D = C` with a velocity that decays exponentially, and
 //! without a band the integrator's rounding would make `v` cross zero again and again.
 //!
-//! # Gait rule (mode entries [`MODE_QUIET`], [`MODE_STEP`])
+//! # Gait rule (mode slots `gait.quiet`, `gait.step`)
 //!
 //! Diagonal pairs are actuated alternately; at `t = 0` the voltage is applied and pair 1 is
 //! pressurised from the charged accumulator. With `v_rest`, `t_dwell` and `r` from
@@ -40,50 +40,17 @@
 //!    (the robot cannot lift: [`ClimbOutcome::CannotLift`]), or at an accumulator limit, or at
 //!    [`GaitParams::max_duration_s`].
 
-use hybrid_ode::{Crossing, EventAction, EventKind};
+use hybrid_ode::{Crossing, EventAction};
 use hydraulics::Accumulator;
 use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError, validate};
 
 use super::climber::{Climber, Drive};
-use crate::supply::EXT_VOLTAGE;
-use crate::{Assembly, BlockId, Scenario};
-
-/// Index of the stick–slip input in the external-input vector.
-pub const EXT_SLIP: usize = 1;
-
-/// Mode entry: the [`Motion`] code.
-pub const MODE_MOTION: usize = 0;
-/// Mode entry: the [`Quiet`] code.
-pub const MODE_QUIET: usize = 1;
-/// Mode entry: steps completed so far.
-pub const MODE_STEP: usize = 2;
-/// Mode entry: the [`ClimbOutcome`] code (0 while running).
-pub const MODE_OUTCOME: usize = 3;
-
-/// Guard: breakaway upwards (`D − C`, rising).
-pub const GUARD_BREAK_UP: usize = 0;
-/// Guard: breakaway downwards (`D + C`, falling).
-pub const GUARD_BREAK_DOWN: usize = 1;
-/// Guard: the body velocity reaches zero while sliding.
-pub const GUARD_HALT: usize = 2;
-/// Guard: the upper stop.
-pub const GUARD_UPPER_STOP: usize = 3;
-/// Guard: the lower stop.
-pub const GUARD_LOWER_STOP: usize = 4;
-/// Guard: the contraction rate falls below the rest speed.
-pub const GUARD_SLOW: usize = 5;
-/// Guard: the contraction rate rises above the rest speed.
-pub const GUARD_FAST: usize = 6;
-/// Guard: the quiet clock reaches the dwell time.
-pub const GUARD_DWELL: usize = 7;
-/// Guard: the accumulator reaches the refill pressure.
-pub const GUARD_REFILLED: usize = 8;
-/// Guard: the accumulator is empty of liquid.
-pub const GUARD_EMPTY: usize = 9;
-/// Guard: the accumulator gas is at its minimum volume.
-pub const GUARD_FULL: usize = 10;
-const N_GUARDS: usize = 11;
+use crate::scenario::{
+    Component, Context, GuardId, InputId, Inputs, LocalEvent, ModeSlot, ResetContext,
+    ScenarioBuilder, ScenarioError,
+};
+use crate::{BlockId, ExternalId};
 
 /// How the active legs move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -233,34 +200,117 @@ pub(crate) struct GaitIndices {
     pub demand: BlockId,
 }
 
-/// The climbing robot's [`Scenario`] ([module docs](self)).
-#[derive(Debug, Clone)]
-pub struct GaitScenario {
-    pub(crate) climber: Climber,
-    pub(crate) accumulator: Accumulator,
-    pub(crate) gait: GaitParams,
-    pub(crate) voltage_v: f64,
-    pub(crate) operating_pressure_pa: f64,
-    pub(crate) at: GaitIndices,
+/// The gait's mode slots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GaitSlots {
+    /// The [`Motion`] code.
+    pub motion: ModeSlot,
+    /// The [`Quiet`] code.
+    pub quiet: ModeSlot,
+    /// Steps completed so far.
+    pub step: ModeSlot,
+    /// The [`ClimbOutcome`] code the gait decided (0 while running).
+    pub outcome: ModeSlot,
 }
 
-impl GaitScenario {
-    fn external(&self, mode: &[i32]) -> [f64; 2] {
-        let mut ext = [0.0; 2];
-        ext[EXT_VOLTAGE] = self.voltage_v;
-        ext[EXT_SLIP] = Motion::from_code(mode[MODE_MOTION]).slip_input();
-        ext
+/// The gait's guards, in local numbering.
+#[derive(Debug, Clone, Copy)]
+struct GaitGuards {
+    break_up: GuardId,
+    break_down: GuardId,
+    halt: GuardId,
+    upper_stop: GuardId,
+    lower_stop: GuardId,
+    slow: GuardId,
+    fast: GuardId,
+    dwell: GuardId,
+    refilled: GuardId,
+}
+
+/// The climbing robot's discrete logic as one [`Component`] ([module docs](self)): it drives
+/// the climber's `slip` input. Stick–slip, the two stops and the gait rule share the motion
+/// and quiet modes (a stop ends a slide, a halt starts the dwell), so they are one component;
+/// the accumulator limits are the reusable [`crate::components::AccumulatorLimits`].
+#[derive(Debug, Clone)]
+pub struct Gait {
+    climber: Climber,
+    accumulator: Accumulator,
+    gait: GaitParams,
+    operating_pressure_pa: f64,
+    at: GaitIndices,
+    slots: GaitSlots,
+    guards: GaitGuards,
+    slip: InputId,
+}
+
+/// The muscle pressure at a state and mode (the muscle inlet's output, evaluated through the
+/// context the gait is in).
+type Pressure<'p> = &'p dyn Fn(&[f64], &[i32]) -> Result<f64, EvalError>;
+
+impl Gait {
+    /// Adds the gait as component `gait`; returns a copy of it (for
+    /// [`Gait::start_step`] at the start of a run and its [`Gait::slots`]).
+    ///
+    /// # Errors
+    /// A [`ScenarioError`] from the builder.
+    pub(crate) fn add(
+        builder: &mut ScenarioBuilder,
+        climber: Climber,
+        accumulator: Accumulator,
+        gait: GaitParams,
+        operating_pressure_pa: f64,
+        at: GaitIndices,
+        slip: ExternalId,
+    ) -> Result<Gait, ScenarioError> {
+        let mut d = builder.component("gait")?;
+        let slots = GaitSlots {
+            motion: d.mode_slot("motion", Motion::AtLowerStop.code())?,
+            quiet: d.mode_slot("quiet", Quiet::Moving as i32)?,
+            step: d.mode_slot("step", 0)?,
+            outcome: d.mode_slot("outcome", ClimbOutcome::Running as i32)?,
+        };
+        let guards = GaitGuards {
+            break_up: d.guard("break_up", Crossing::Rising)?,
+            break_down: d.guard("break_down", Crossing::Falling)?,
+            halt: d.guard("halt", Crossing::Falling)?,
+            upper_stop: d.guard("upper_stop", Crossing::Rising)?,
+            lower_stop: d.guard("lower_stop", Crossing::Falling)?,
+            slow: d.guard("slow", Crossing::Rising)?,
+            fast: d.guard("fast", Crossing::Rising)?,
+            dwell: d.guard("dwell", Crossing::Rising)?,
+            refilled: d.guard("refilled", Crossing::Rising)?,
+        };
+        let gait = Gait {
+            climber,
+            accumulator,
+            gait,
+            operating_pressure_pa,
+            at,
+            slots,
+            guards,
+            slip: d.input(slip)?,
+        };
+        d.finish(gait.clone());
+        Ok(gait)
     }
 
-    fn drive(
-        &self,
-        assembly: &Assembly,
-        t_s: f64,
-        x: &[f64],
-        mode: &[i32],
-    ) -> Result<Drive, EvalError> {
-        let p = assembly.output(t_s, x, &self.external(mode), self.at.demand, 1)?;
-        self.climber.drive(x[self.at.theta], p.max(0.0))
+    /// The mode slots.
+    pub fn slots(&self) -> GaitSlots {
+        self.slots
+    }
+
+    /// The gait constants.
+    pub fn params(&self) -> &GaitParams {
+        &self.gait
+    }
+
+    fn motion(&self, mode: &[i32]) -> Motion {
+        Motion::from_code(self.slots.motion.get(mode))
+    }
+
+    fn drive(&self, x: &[f64], mode: &[i32], pressure: Pressure<'_>) -> Result<Drive, EvalError> {
+        self.climber
+            .drive(x[self.at.theta], pressure(x, mode)?.max(0.0))
     }
 
     fn refilled_margin_pa(&self, x: &[f64]) -> Result<f64, EvalError> {
@@ -276,8 +326,8 @@ impl GaitScenario {
 
     /// Marks the leg quiet (starting the dwell clock) unless it already is.
     fn become_quiet(&self, x: &mut [f64], mode: &mut [i32]) {
-        if Quiet::from_code(mode[MODE_QUIET]) == Quiet::Moving {
-            mode[MODE_QUIET] = Quiet::Quiet as i32;
+        if Quiet::from_code(self.slots.quiet.get(mode)) == Quiet::Moving {
+            self.slots.quiet.set(mode, Quiet::Quiet as i32);
             x[self.at.clock] = 0.0;
         }
     }
@@ -300,191 +350,161 @@ impl GaitScenario {
     }
 
     /// Starts a step from θ3 = 0 at rest, quiet, in the motion the pressure allows.
-    pub(crate) fn start_step(
-        &self,
-        assembly: &Assembly,
-        t_s: f64,
-        x: &mut [f64],
-        mode: &mut [i32],
-    ) -> Result<(), EvalError> {
-        x[self.at.theta] = 0.0;
-        x[self.at.velocity] = 0.0;
-        x[self.at.clock] = 0.0;
-        mode[MODE_MOTION] = Motion::AtLowerStop.code();
-        mode[MODE_QUIET] = Quiet::Quiet as i32;
-        let motion = self.rest_motion(self.drive(assembly, t_s, x, mode)?, Motion::AtLowerStop);
-        mode[MODE_MOTION] = motion.code();
+    ///
+    /// # Errors
+    /// An [`EvalError`] from the muscle pressure or the climber.
+    pub(crate) fn start_step(&self, cx: &mut ResetContext<'_>) -> Result<(), EvalError> {
+        cx.x[self.at.theta] = 0.0;
+        cx.x[self.at.velocity] = 0.0;
+        cx.x[self.at.clock] = 0.0;
+        self.slots.motion.set(cx.mode, Motion::AtLowerStop.code());
+        self.slots.quiet.set(cx.mode, Quiet::Quiet as i32);
+        let drive = self.drive(cx.x, cx.mode, &|x, mode| {
+            cx.output_at(x, mode, self.at.demand, 1)
+        })?;
+        let motion = self.rest_motion(drive, Motion::AtLowerStop);
+        self.slots.motion.set(cx.mode, motion.code());
         Ok(())
     }
 
+    /// The motion a leg at rest in `at` takes up at the state and mode of `cx`.
+    fn rest_motion_now(&self, cx: &ResetContext<'_>, at: Motion) -> Result<Motion, EvalError> {
+        let drive = self.drive(cx.x, cx.mode, &|x, mode| {
+            cx.output_at(x, mode, self.at.demand, 1)
+        })?;
+        Ok(self.rest_motion(drive, at))
+    }
+
     /// Ends the step: vent the old pair, move the claws, start the next step or stop.
-    fn end_step(
-        &self,
-        assembly: &Assembly,
-        t_s: f64,
-        x: &mut [f64],
-        mode: &mut [i32],
-    ) -> Result<EventAction, EvalError> {
-        let theta = x[self.at.theta];
+    fn end_step(&self, cx: &mut ResetContext<'_>) -> Result<EventAction, EvalError> {
+        let theta = cx.x[self.at.theta];
         let rise = self.climber.leg().body_rise_with_overtravel(theta)?[0];
-        x[self.at.vent_loss] += self.climber.spring_energy_j(theta);
-        self.halt(x);
-        x[self.at.base] += rise;
-        mode[MODE_STEP] += 1;
+        cx.x[self.at.vent_loss] += self.climber.spring_energy_j(theta);
+        self.halt(cx.x);
+        cx.x[self.at.base] += rise;
+        let step = self.slots.step.get(cx.mode) + 1;
+        self.slots.step.set(cx.mode, step);
         if theta <= 0.0 {
-            mode[MODE_OUTCOME] = ClimbOutcome::CannotLift as i32;
+            self.slots
+                .outcome
+                .set(cx.mode, ClimbOutcome::CannotLift as i32);
             return Ok(EventAction::Stop);
         }
-        if mode[MODE_STEP] >= i32::try_from(self.gait.steps).unwrap_or(i32::MAX) {
-            x[self.at.theta] = 0.0;
-            mode[MODE_OUTCOME] = ClimbOutcome::Completed as i32;
+        if step >= i32::try_from(self.gait.steps).unwrap_or(i32::MAX) {
+            cx.x[self.at.theta] = 0.0;
+            self.slots
+                .outcome
+                .set(cx.mode, ClimbOutcome::Completed as i32);
             return Ok(EventAction::Stop);
         }
-        self.start_step(assembly, t_s, x, mode)?;
+        self.start_step(cx)?;
         Ok(EventAction::Continue)
     }
 }
 
-impl Scenario for GaitScenario {
-    fn initial_mode(&self) -> Vec<i32> {
-        vec![
-            Motion::AtLowerStop.code(),
-            Quiet::Moving as i32,
-            0,
-            ClimbOutcome::Running as i32,
-        ]
+impl Component for Gait {
+    fn inputs(&self, _t_s: f64, mode: &[i32], inputs: &mut Inputs<'_>) {
+        inputs.set(self.slip, self.motion(mode).slip_input());
     }
 
-    fn external_inputs(&self, _t_s: f64, mode: &[i32], external: &mut [f64]) {
-        external.copy_from_slice(&self.external(mode));
-    }
-
-    fn n_guards(&self) -> usize {
-        N_GUARDS
-    }
-
-    fn guards(
-        &self,
-        assembly: &Assembly,
-        t_s: f64,
-        x: &[f64],
-        mode: &[i32],
-        g: &mut [f64],
-    ) -> Result<(), EvalError> {
-        let motion = Motion::from_code(mode[MODE_MOTION]);
-        let quiet = Quiet::from_code(mode[MODE_QUIET]);
+    fn guards(&self, cx: &Context<'_>, g: &mut [f64]) -> Result<(), EvalError> {
+        let gd = &self.guards;
+        let (x, mode) = (cx.x, cx.mode);
+        let motion = self.motion(mode);
+        let quiet = Quiet::from_code(self.slots.quiet.get(mode));
         let sliding = matches!(motion, Motion::Contracting | Motion::Extending);
         // Constants for inactive guards: −1 never rises through 0, +1 never falls through it.
-        g.copy_from_slice(&[-1.0, 1.0, 1.0, -1.0, 1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0]);
+        g.copy_from_slice(&[-1.0, 1.0, 1.0, -1.0, 1.0, -1.0, -1.0, -1.0, -1.0]);
         if matches!(
             motion,
             Motion::AtLowerStop | Motion::Held | Motion::AtUpperStop
         ) {
-            let drive = self.drive(assembly, t_s, x, mode)?;
+            let drive = self.drive(x, mode, &|_, _| cx.output(self.at.demand, 1))?;
             let capacity = drive.static_capacity_n + self.band_n();
             if motion != Motion::AtUpperStop {
-                g[GUARD_BREAK_UP] = drive.net_force_n - capacity;
+                g[gd.break_up.local()] = drive.net_force_n - capacity;
             }
             if motion != Motion::AtLowerStop {
-                g[GUARD_BREAK_DOWN] = drive.net_force_n + capacity;
+                g[gd.break_down.local()] = drive.net_force_n + capacity;
             }
         }
         let theta = x[self.at.theta];
         let slip = motion.slip_input();
         if sliding {
-            g[GUARD_HALT] = x[self.at.velocity];
+            g[gd.halt.local()] = x[self.at.velocity];
             let rate = slip * self.climber.contraction_rate_m_per_s(&x[self.at.theta..])?;
             match quiet {
-                Quiet::Moving => g[GUARD_SLOW] = self.gait.rest_speed_m_per_s - rate,
-                _ => g[GUARD_FAST] = rate - self.gait.rest_speed_m_per_s,
+                Quiet::Moving => g[gd.slow.local()] = self.gait.rest_speed_m_per_s - rate,
+                _ => g[gd.fast.local()] = rate - self.gait.rest_speed_m_per_s,
             }
         }
         if motion == Motion::Contracting {
-            g[GUARD_UPPER_STOP] = theta - self.climber.leg().params().max_crank_angle_rad;
+            g[gd.upper_stop.local()] = theta - self.climber.leg().params().max_crank_angle_rad;
         }
         if motion == Motion::Extending {
-            g[GUARD_LOWER_STOP] = theta;
+            g[gd.lower_stop.local()] = theta;
         }
         if quiet == Quiet::Quiet {
-            g[GUARD_DWELL] = x[self.at.clock] - self.gait.dwell_s;
+            g[gd.dwell.local()] = x[self.at.clock] - self.gait.dwell_s;
         }
         if quiet == Quiet::Settled {
-            g[GUARD_REFILLED] = self.refilled_margin_pa(x)?;
+            g[gd.refilled.local()] = self.refilled_margin_pa(x)?;
         }
-        let v_g = x[self.at.gas];
-        g[GUARD_EMPTY] = self.accumulator.empty_guard_m3(v_g);
-        g[GUARD_FULL] = self.accumulator.full_guard_m3(v_g);
         Ok(())
     }
 
-    fn guard_direction(&self, guard_idx: usize, mode: &[i32]) -> Crossing {
-        match guard_idx {
-            GUARD_HALT if Motion::from_code(mode[MODE_MOTION]) == Motion::Extending => {
-                Crossing::Rising
-            }
-            GUARD_BREAK_DOWN | GUARD_HALT | GUARD_LOWER_STOP | GUARD_EMPTY | GUARD_FULL => {
-                Crossing::Falling
-            }
-            _ => Crossing::Rising,
-        }
+    fn direction(&self, guard: GuardId, mode: &[i32]) -> Option<Crossing> {
+        (guard == self.guards.halt && self.motion(mode) == Motion::Extending)
+            .then_some(Crossing::Rising)
     }
 
     fn reset(
         &self,
-        assembly: &Assembly,
-        event: EventKind,
-        t_s: f64,
-        x: &mut [f64],
-        mode: &mut [i32],
+        event: LocalEvent,
+        cx: &mut ResetContext<'_>,
     ) -> Result<EventAction, EvalError> {
-        let EventKind::Guard(guard) = event else {
+        let LocalEvent::Guard(guard) = event else {
             return Ok(EventAction::Continue);
         };
-        match guard {
-            GUARD_BREAK_UP => mode[MODE_MOTION] = Motion::Contracting.code(),
-            GUARD_BREAK_DOWN => mode[MODE_MOTION] = Motion::Extending.code(),
-            GUARD_HALT => {
-                let next = self.rest_motion(self.drive(assembly, t_s, x, mode)?, Motion::Held);
-                if next == Motion::Held {
-                    self.halt(x);
-                    self.become_quiet(x, mode);
-                }
-                mode[MODE_MOTION] = next.code();
+        let gd = &self.guards;
+        let slots = &self.slots;
+        if guard == gd.break_up {
+            slots.motion.set(cx.mode, Motion::Contracting.code());
+        } else if guard == gd.break_down {
+            slots.motion.set(cx.mode, Motion::Extending.code());
+        } else if guard == gd.halt {
+            let next = self.rest_motion_now(cx, Motion::Held)?;
+            if next == Motion::Held {
+                self.halt(cx.x);
+                self.become_quiet(cx.x, cx.mode);
             }
-            GUARD_UPPER_STOP | GUARD_LOWER_STOP => {
-                let (stop, limit) = if guard == GUARD_UPPER_STOP {
-                    (
-                        Motion::AtUpperStop,
-                        self.climber.leg().params().max_crank_angle_rad,
-                    )
-                } else {
-                    (Motion::AtLowerStop, 0.0)
-                };
-                self.halt(x);
-                x[self.at.theta] = limit;
-                self.become_quiet(x, mode);
-                mode[MODE_MOTION] = stop.code();
-                let next = self.rest_motion(self.drive(assembly, t_s, x, mode)?, stop);
-                mode[MODE_MOTION] = next.code();
+            slots.motion.set(cx.mode, next.code());
+        } else if guard == gd.upper_stop || guard == gd.lower_stop {
+            let (stop, limit) = if guard == gd.upper_stop {
+                (
+                    Motion::AtUpperStop,
+                    self.climber.leg().params().max_crank_angle_rad,
+                )
+            } else {
+                (Motion::AtLowerStop, 0.0)
+            };
+            self.halt(cx.x);
+            cx.x[self.at.theta] = limit;
+            self.become_quiet(cx.x, cx.mode);
+            slots.motion.set(cx.mode, stop.code());
+            let next = self.rest_motion_now(cx, stop)?;
+            slots.motion.set(cx.mode, next.code());
+        } else if guard == gd.slow {
+            self.become_quiet(cx.x, cx.mode);
+        } else if guard == gd.fast {
+            slots.quiet.set(cx.mode, Quiet::Moving as i32);
+        } else if guard == gd.dwell {
+            if self.refilled_margin_pa(cx.x)? >= 0.0 {
+                return self.end_step(cx);
             }
-            GUARD_SLOW => self.become_quiet(x, mode),
-            GUARD_FAST => mode[MODE_QUIET] = Quiet::Moving as i32,
-            GUARD_DWELL => {
-                if self.refilled_margin_pa(x)? >= 0.0 {
-                    return self.end_step(assembly, t_s, x, mode);
-                }
-                mode[MODE_QUIET] = Quiet::Settled as i32;
-            }
-            GUARD_REFILLED => return self.end_step(assembly, t_s, x, mode),
-            GUARD_EMPTY => {
-                mode[MODE_OUTCOME] = ClimbOutcome::AccumulatorEmpty as i32;
-                return Ok(EventAction::Stop);
-            }
-            GUARD_FULL => {
-                mode[MODE_OUTCOME] = ClimbOutcome::AccumulatorFull as i32;
-                return Ok(EventAction::Stop);
-            }
-            _ => {}
+            slots.quiet.set(cx.mode, Quiet::Settled as i32);
+        } else if guard == gd.refilled {
+            return self.end_step(cx);
         }
         Ok(EventAction::Continue)
     }

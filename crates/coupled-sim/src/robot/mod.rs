@@ -14,7 +14,8 @@
 //! ```
 //!
 //! [`Climber`] is the active pair and the body (one degree of freedom, stick–slip friction);
-//! [`GaitScenario`] is the discrete logic (stops, stick–slip transitions, the gait rule). The
+//! [`Gait`] is the discrete logic (stops, stick–slip transitions, the gait rule), composed
+//! with a constant `voltage` and the [`crate::components::AccumulatorLimits`]. The
 //! valves are ideal and instantaneous, as in the dissertation's validation: the active muscles
 //! see the line pressure, the vented pair is at zero gauge pressure and at rest.
 //!
@@ -36,21 +37,20 @@ pub mod gait;
 mod meter;
 
 pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
-pub use gait::{
-    ClimbOutcome, EXT_SLIP, GUARD_BREAK_DOWN, GUARD_BREAK_UP, GUARD_DWELL, GUARD_EMPTY, GUARD_FAST,
-    GUARD_FULL, GUARD_HALT, GUARD_LOWER_STOP, GUARD_REFILLED, GUARD_SLOW, GUARD_UPPER_STOP,
-    GaitParams, GaitScenario, MODE_MOTION, MODE_OUTCOME, MODE_QUIET, MODE_STEP, Motion, Quiet,
-};
+pub use gait::{ClimbOutcome, Gait, GaitParams, GaitSlots, Motion, Quiet};
 pub use meter::ClimbMeter;
 
 use dc_motor::{DcMotor, DcMotorParams};
 use fam_model::{Fam, FamParams};
 use hybrid_ode::{EventKind, InitialState, IntegratorConfig, Trajectory};
-use hydraulics::{Supply, SupplyParams};
+use hydraulics::{AccumulatorLimit, Supply, SupplyParams};
 use linkage_kinematics::{HoekenLeg, HoekenParams};
 use serde::{Deserialize, Serialize};
-use sim_core::{ParamError, ParamFile};
+use sim_core::{EvalError, ParamError, ParamFile, Signal};
 
+use crate::components::{AccumulatorLimits, Schedule};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows};
+use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use crate::supply::{SupplyBlocks, SupplyLedger};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, SimError};
 use gait::GaitIndices;
@@ -221,7 +221,11 @@ pub struct RobotBlocks {
 /// The assembled robot and its gait. Build it with [`RobotModel::new`].
 pub struct RobotModel {
     assembly: Assembly,
-    scenario: GaitScenario,
+    scenario: ComposedScenario,
+    gait: Gait,
+    limit: ModeSlot,
+    at: GaitIndices,
+    climber: Climber,
     blocks: RobotBlocks,
     motor: DcMotor,
     supply: Supply,
@@ -246,7 +250,7 @@ impl RobotModel {
         let supply_blocks = SupplyBlocks::add(&mut b, &motor, &supply);
         let c = b.add("climber", climber.clone());
         let meter = b.add("climb_meter", ClimbMeter);
-        b.external(c, "slip");
+        let slip = b.external(c, "slip");
         b.connect(c, "muscle_flow", supply_blocks.demand, "demand_flow");
         b.connect(
             supply_blocks.demand,
@@ -273,17 +277,37 @@ impl RobotModel {
             impact_loss: assembly.state_index(meter, meter::IMPACT_LOSS),
             demand: supply_blocks.demand,
         };
-        let scenario = GaitScenario {
-            climber,
-            accumulator: supply.accumulator().clone(),
-            gait: params.setup.gait,
-            voltage_v: params.setup.voltage_v,
-            operating_pressure_pa: params.operating_pressure_pa(),
+        // The gait's guards come first, then the limits' (the integrator's guard order).
+        let mut sb = ScenarioBuilder::new(&assembly);
+        let gait = Gait::add(
+            &mut sb,
+            climber.clone(),
+            supply.accumulator().clone(),
+            params.setup.gait,
+            params.operating_pressure_pa(),
             at,
-        };
+            slip,
+        )?;
+        Schedule::constant(
+            &mut sb,
+            "voltage",
+            supply_blocks.voltage,
+            params.setup.voltage_v,
+        )?;
+        let limit = AccumulatorLimits::add(
+            &mut sb,
+            "accumulator_limits",
+            supply.accumulator().clone(),
+            at.gas,
+        )?;
+        let scenario = sb.build()?;
         Ok(RobotModel {
             assembly,
             scenario,
+            gait,
+            limit,
+            at,
+            climber,
             blocks,
             motor,
             supply,
@@ -294,9 +318,13 @@ impl RobotModel {
     pub fn assembly(&self) -> &Assembly {
         &self.assembly
     }
-    /// The gait (discrete part).
-    pub fn scenario(&self) -> &GaitScenario {
+    /// The discrete part: the gait, the voltage and the accumulator limits.
+    pub fn scenario(&self) -> &ComposedScenario {
         &self.scenario
+    }
+    /// The gait component (its mode slots and constants).
+    pub fn gait(&self) -> &Gait {
+        &self.gait
     }
     /// The block ids.
     pub fn blocks(&self) -> RobotBlocks {
@@ -304,16 +332,16 @@ impl RobotModel {
     }
     /// The active pair and body.
     pub fn climber(&self) -> &Climber {
-        &self.scenario.climber
+        &self.climber
     }
     /// The hybrid system the integrator sees.
-    pub fn coupled(&self) -> Coupled<'_, GaitScenario> {
+    pub fn coupled(&self) -> Coupled<'_, ComposedScenario> {
         Coupled::new(&self.assembly, &self.scenario)
     }
 
     /// Global indices of `(crank angle, body velocity, step base height)`.
     pub fn climber_indices(&self) -> (usize, usize, usize) {
-        let at = &self.scenario.at;
+        let at = &self.at;
         (at.theta, at.velocity, at.base)
     }
 
@@ -323,7 +351,7 @@ impl RobotModel {
         (
             self.assembly.state_index(s.motor, 0),
             self.assembly.state_index(s.motor, 1),
-            self.scenario.at.gas,
+            self.at.gas,
         )
     }
 
@@ -334,9 +362,11 @@ impl RobotModel {
     pub fn initial_state(&self) -> Result<InitialState, SimError> {
         let mut start = self.coupled().initial_state();
         let n = self.assembly.n_states();
-        start.x[self.scenario.at.gas] = self.supply.accumulator().params().precharge_gas_volume_m3;
-        self.scenario
-            .start_step(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode)?;
+        start.x[self.at.gas] = self.supply.accumulator().params().precharge_gas_volume_m3;
+        let mut cx =
+            self.scenario
+                .reset_context(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode);
+        self.gait.start_step(&mut cx)?;
         Ok(start)
     }
 
@@ -365,11 +395,16 @@ impl RobotModel {
     ) -> Result<ClimbRun, SimError> {
         let start = self.initial_state()?;
         let coupled = self.coupled();
-        let t_end = self.scenario.gait.max_duration_s;
-        let trajectory = hybrid_ode::integrate(&coupled, &start, t_end, output_times_s, config)
-            .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let t_end = self.gait.params().max_duration_s;
+        let trajectory = crate::simulate(&coupled, &start, t_end, output_times_s, config)?;
         let outcome = if trajectory.stopped_by_event {
-            ClimbOutcome::from_code(trajectory.final_mode[MODE_OUTCOME])
+            match AccumulatorLimits::limit(self.limit, &trajectory.final_mode) {
+                AccumulatorLimit::Empty => ClimbOutcome::AccumulatorEmpty,
+                AccumulatorLimit::Full => ClimbOutcome::AccumulatorFull,
+                AccumulatorLimit::Normal => {
+                    ClimbOutcome::from_code(self.gait.slots().outcome.get(&trajectory.final_mode))
+                }
+            }
         } else {
             ClimbOutcome::Timeout
         };
@@ -377,8 +412,8 @@ impl RobotModel {
         let ledger = self.ledger(&start.x, &trajectory.final_x)?;
         let n = self.assembly.n_states();
         let climber = self.climber();
-        let total_rise_m = climber.body_height_m(&trajectory.final_x[self.scenario.at.theta..n])?
-            - climber.body_height_m(&start.x[self.scenario.at.theta..n])?;
+        let total_rise_m = climber.body_height_m(&trajectory.final_x[self.at.theta..n])?
+            - climber.body_height_m(&start.x[self.at.theta..n])?;
         let input = ledger.supply.electrical_input_j;
         let efficiency = if input > 0.0 {
             climber.weight_n() * total_rise_m / input
@@ -401,16 +436,17 @@ impl RobotModel {
         })
     }
 
-    /// The completed steps of a trajectory: every event that advanced [`MODE_STEP`].
+    /// The completed steps of a trajectory: every event that advanced the gait's step slot.
     fn steps(&self, trajectory: &Trajectory) -> Vec<StepRecord> {
-        let base = self.scenario.at.base;
+        let base = self.at.base;
+        let step = self.gait.slots().step;
         let mut start_s = 0.0;
         trajectory
             .events
             .iter()
             .filter(|e| {
                 matches!(e.event, EventKind::Guard(_))
-                    && e.new_mode[MODE_STEP] > e.old_mode[MODE_STEP]
+                    && step.get(&e.new_mode) > step.get(&e.old_mode)
             })
             .map(|e| {
                 let record = StepRecord {
@@ -438,7 +474,7 @@ impl RobotModel {
             let idx = self.assembly.state_index(self.blocks.meter, k);
             x_end[idx] - x_start[idx]
         };
-        let at = &self.scenario.at;
+        let at = &self.at;
         let c = self.climber();
         let n = self.assembly.n_states();
         let height = |x: &[f64]| c.body_height_m(&x[at.theta..n]);
@@ -464,5 +500,105 @@ impl RobotModel {
             .sum();
         ledger.residual_j = ledger.supply.electrical_input_j - explained;
         Ok(ledger)
+    }
+}
+
+impl ClimbOutcome {
+    /// Snake-case name: `completed`, `cannot_lift`, `accumulator_empty`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            ClimbOutcome::Running => "running",
+            ClimbOutcome::Completed => "completed",
+            ClimbOutcome::CannotLift => "cannot_lift",
+            ClimbOutcome::AccumulatorEmpty => "accumulator_empty",
+            ClimbOutcome::AccumulatorFull => "accumulator_full",
+            ClimbOutcome::Timeout => "timeout",
+        }
+    }
+}
+
+const ROBOT_COLUMNS: &[Signal] = &[
+    Signal::new("time", "s"),
+    Signal::new("body_height", "m"),
+    Signal::new("body_velocity", "m/s"),
+    Signal::new("crank_angle", "rad"),
+    Signal::new("armature_current", "A"),
+    Signal::new("shaft_speed", "rad/s"),
+    Signal::new("gas_volume", "m^3"),
+];
+
+/// The climbing robot as a [`Model`]: it runs until its gait stops it (at most
+/// [`GaitParams::max_duration_s`]); metrics are the system efficiency (eq. 33), the average
+/// velocity, the total rise, the steps completed, the electrical input, the end time and the
+/// ledger's relative residual.
+impl Model for RobotModel {
+    type Params = RobotParams;
+
+    fn build(params: &RobotParams) -> Result<RobotModel, SimError> {
+        RobotModel::new(params)
+    }
+
+    fn columns(&self) -> &'static [Signal] {
+        ROBOT_COLUMNS
+    }
+
+    fn main_traces(&self) -> &'static [&'static str] {
+        &[
+            "body_height",
+            "crank_angle",
+            "armature_current",
+            "gas_volume",
+        ]
+    }
+
+    fn end_time(&self) -> EndTime {
+        EndTime::Own {
+            max_s: self.gait.params().max_duration_s,
+        }
+    }
+
+    fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError> {
+        let run = self.run(
+            &settings.output_times_s,
+            &self.default_config(settings.rtol),
+        )?;
+        let (theta, velocity, _) = self.climber_indices();
+        let (current, speed, gas) = self.supply_indices();
+        let n = self.assembly.n_states();
+        let rows = run
+            .trajectory
+            .samples
+            .iter()
+            .map(|s| {
+                Ok(vec![
+                    s.t_s,
+                    self.climber.body_height_m(&s.x[theta..n])?,
+                    s.x[velocity],
+                    s.x[theta],
+                    s.x[current],
+                    s.x[speed],
+                    s.x[gas],
+                ])
+            })
+            .collect::<Result<Vec<_>, EvalError>>()?;
+        let l = &run.ledger;
+        let input = l.supply.electrical_input_j;
+        let metrics = vec![
+            Metric::new("efficiency", "-", run.efficiency),
+            Metric::new("average_velocity", "m/s", run.average_velocity_m_per_s),
+            Metric::new("total_rise", "m", run.total_rise_m),
+            Metric::new("steps", "-", run.steps.len() as f64),
+            Metric::new("electrical_input", "J", input),
+            Metric::new("end_time", "s", run.trajectory.final_t_s),
+            Metric::new("ledger_relative_residual", "-", l.relative_residual()),
+        ];
+        Ok(Run {
+            rows,
+            metrics,
+            ledger: ledger_rows("electrical_input", input, &l.terms()),
+            blocks: l.supply.blocks.clone(),
+            outcome: run.outcome.name(),
+            trajectory: run.trajectory,
+        })
     }
 }

@@ -56,17 +56,17 @@ pub const STOP_TOLERANCE_M: f64 = 1e-6;
 pub const MAX_UNITS: usize = 8;
 
 /// Index of the position state.
-pub const STATE_POSITION: usize = 0;
+pub(crate) const STATE_POSITION: usize = 0;
 /// Index of the velocity state.
-pub const STATE_VELOCITY: usize = 1;
+pub(crate) const STATE_VELOCITY: usize = 1;
 /// Index of the recruitment-level state (zero derivative; changed by resets).
-pub const STATE_LEVEL: usize = 2;
+pub(crate) const STATE_LEVEL: usize = 2;
 /// Index of the fill-throttling loss meter \[J\].
-pub const STATE_FILL_LOSS: usize = 3;
+pub(crate) const STATE_FILL_LOSS: usize = 3;
 /// Index of the vent loss meter \[J\].
-pub const STATE_VENT_LOSS: usize = 4;
+pub(crate) const STATE_VENT_LOSS: usize = 4;
 /// Index of the lift-work meter $\int m g \max(\dot x, 0)\,dt$ \[J\].
-pub const STATE_LIFT_WORK: usize = 5;
+pub(crate) const STATE_LIFT_WORK: usize = 5;
 
 const STATES: &[Signal] = &[
     Signal::new("position", "m"),
@@ -76,6 +76,8 @@ const STATES: &[Signal] = &[
     Signal::new("vent_loss", "J"),
     Signal::new("lift_work", "J"),
 ];
+/// Number of the load block's states.
+pub(crate) const N_STATES: usize = STATES.len();
 const INPUTS: &[Signal] = &[
     Signal::new("supply_gauge_pressure", "Pa"),
     Signal::new("resting", "-"),

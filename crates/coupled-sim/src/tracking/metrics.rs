@@ -187,7 +187,7 @@ fn periodic_run(
     if run.outcome != TrackingOutcome::Completed || samples.len() != times.len() {
         return Ok((out, 0));
     }
-    let pos = model.load_index(super::STATE_POSITION);
+    let pos = model.position_index();
     let (mut peak, mut sum_sq, mut p_min) = (0.0_f64, 0.0, f64::INFINITY);
     for s in samples {
         let e = s.x[pos] - path.reference(s.t_s).0;
@@ -203,14 +203,19 @@ fn periodic_run(
     let (first, last) = (&samples[0], &samples[samples.len() - 1]);
     // Intermittent pumping: measure the energy between the first and the last switch-off in
     // the window, where the accumulator is at P_high both times (exactly periodic).
+    let switch = model
+        .scenario()
+        .guard_index("pressure_switch", "switch")
+        .map(hybrid_ode::EventKind::Guard);
+    let motor = model.slots().motor_switch;
     let offs: Vec<&hybrid_ode::EventRecord> = run
         .trajectory
         .events
         .iter()
         .filter(|e| {
             e.t_s > t_a
-                && e.event == hybrid_ode::EventKind::Guard(super::GUARD_SWITCH)
-                && e.new_mode[super::MODE_MOTOR] == hydraulics::MotorSwitch::Off.code()
+                && Some(e.event) == switch
+                && motor.is_some_and(|m| m.get(&e.new_mode) == hydraulics::MotorSwitch::Off.code())
         })
         .collect();
     let (x_a, x_b, cycles) = match (offs.first(), offs.last()) {
@@ -220,7 +225,7 @@ fn periodic_run(
     let ledger = model.ledger(x_a, x_b)?;
     // Liquid the accumulator lost over the window, against what the pump must resupply.
     let gas = model.gas_volume_index();
-    let level = x_b[model.load_index(super::STATE_LEVEL)];
+    let level = x_b[model.level_index()];
     let cycle_volume = model.load().volume_m3(path.amplitude_m, level)?;
     let deficit = (x_b[gas] - x_a[gas]) / (cycles * cycle_volume);
     out.completed = true;

@@ -30,19 +30,21 @@
 //! straight from the accumulator and the pump of the configuration), and the motor, pump,
 //! relief and gas terms of [`TrackingLedger`] are the supply's (`SupplyBlocks::terms`).
 //!
-//! # Modes and events
+//! # Modes and events (components)
 //!
-//! Mode vector: `[`[`MODE_MOTOR`]` (MotorSwitch), `[`MODE_LIMIT`]` (AccumulatorLimit),
-//! `[`MODE_RESTING`]` (0 moving, 1 on the rest stop)]`. Guards, all falling crossings:
+//! The scenario is composed of the supply's `accumulator_limits`, the motor voltage
+//! (`voltage`, or `pressure_switch` in intermittent operation), and two components of its
+//! own, `rest_stop` (mode slot `resting`: 0 moving, 1 on the rest stop) and `recruitment`.
+//! Guards, all falling crossings:
 //!
 //! | guard | condition | reset |
 //! |---|---|---|
-//! | [`GUARD_EMPTY`], [`GUARD_FULL`] | accumulator limits | stop the run |
-//! | [`GUARD_SWITCH`] | pressure switch (intermittent only) | toggle the motor |
-//! | [`GUARD_LAND`] | moving and `x` reaches 0 | `ẋ = 0` (inelastic stop); resting unless the bundle already pulls more than `m g` |
-//! | [`GUARD_LIFTOFF`] | resting and `F > m g` | moving |
-//! | [`GUARD_RECRUIT`] | `P_req,k > ρ_up P_acc` | level `k + 1`: new units filled from the accumulator at once, released units vented |
-//! | [`GUARD_RELEASE`] | `P̂_k−1 < ρ_down P_acc` | level `k − 1` |
+//! | `accumulator_limits.empty`, `.full` | accumulator limits | stop the run |
+//! | `pressure_switch.switch` | pressure switch (intermittent only) | toggle the motor |
+//! | `rest_stop.land` | moving and `x` reaches 0 | `ẋ = 0` (inelastic stop); resting unless the bundle already pulls more than `m g` |
+//! | `rest_stop.liftoff` | resting and `F > m g` | moving |
+//! | `recruitment.recruit` | `P_req,k > ρ_up P_acc` | level `k + 1`: new units filled from the accumulator at once, released units vented |
+//! | `recruitment.release` | `P̂_k−1 < ρ_down P_acc` | level `k − 1` |
 //!
 //! Recruitment is planned by inverse dynamics: `P̂_k` is the peak feedforward pressure of
 //! level `k` along the whole reference path (the load exactly on it), and the run starts at
@@ -78,77 +80,36 @@
 
 pub mod analytic;
 mod load;
+mod logic;
 pub mod metrics;
 
+pub use crate::supply::PumpOperation;
 pub use load::{
-    ControllerParams, LoadParams, MAX_UNITS, Operating, PathParams, STATE_FILL_LOSS, STATE_LEVEL,
-    STATE_LIFT_WORK, STATE_POSITION, STATE_VELOCITY, STATE_VENT_LOSS, STOP_TOLERANCE_M,
-    TrackedLoad, ValveRegime,
+    ControllerParams, LoadParams, MAX_UNITS, Operating, PathParams, STOP_TOLERANCE_M, TrackedLoad,
+    ValveRegime,
 };
 
 use dc_motor::{DcMotor, DcMotorParams};
-use hybrid_ode::{Crossing, EventAction, EventKind, InitialState, IntegratorConfig, Trajectory};
+use hybrid_ode::{InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{
-    AccumulatorLimit, MotorSwitch, PressureCompensator, PressureCompensatorParams, Supply,
-    SupplyParams, VariablePump,
+    PressureCompensator, PressureCompensatorParams, Supply, SupplyParams, VariablePump,
 };
 use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
-use sim_core::{EvalError, ParamError};
+use sim_core::{EvalError, ParamError, Signal};
 
-use crate::supply::{Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, residual_j};
-use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
-
-/// Index of the motor voltage in the external-input vector.
-pub const EXT_VOLTAGE: usize = 0;
-/// Index of the `resting` flag in the external-input vector.
-pub const EXT_RESTING: usize = 1;
-
-/// Mode entry: [`MotorSwitch`] code (the supply's).
-pub const MODE_MOTOR: usize = crate::supply::MODE_MOTOR;
-/// Mode entry: [`AccumulatorLimit`] code.
-pub const MODE_LIMIT: usize = 1;
-/// Mode entry: 1 while the load rests on the stop, 0 while it moves.
-pub const MODE_RESTING: usize = 2;
-
-/// Guard: accumulator empty of liquid (the supply's).
-pub const GUARD_EMPTY: usize = crate::supply::GUARD_EMPTY;
-/// Guard: accumulator full (the supply's).
-pub const GUARD_FULL: usize = crate::supply::GUARD_FULL;
-/// Guard: pressure switch (intermittent operation; the supply's).
-pub const GUARD_SWITCH: usize = crate::supply::GUARD_SWITCH;
-/// Guard: the load lands on the rest stop.
-pub const GUARD_LAND: usize = 3;
-/// Guard: the load lifts off the rest stop.
-pub const GUARD_LIFTOFF: usize = 4;
-/// Guard: recruit the next level.
-pub const GUARD_RECRUIT: usize = 5;
-/// Guard: release to the level below.
-pub const GUARD_RELEASE: usize = 6;
-const N_GUARDS: usize = 7;
-
-/// How the pump is run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PumpOperation {
-    /// Motor always on; the relief valve bypasses the surplus.
-    Continuous,
-    /// A pressure switch turns the motor on at `P_low` and off at `P_high`.
-    Intermittent,
-    /// Motor always on; a pressure compensator sets the pump displacement.
-    VariableDisplacement(PressureCompensatorParams),
-}
-
-impl PumpOperation {
-    /// Short name: `continuous`, `intermittent`, `variable_displacement`.
-    pub fn label(&self) -> &'static str {
-        match self {
-            PumpOperation::Continuous => "continuous",
-            PumpOperation::Intermittent => "intermittent",
-            PumpOperation::VariableDisplacement(_) => "variable_displacement",
-        }
-    }
-}
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::scenario::{ComposedScenario, ScenarioBuilder};
+use crate::supply::{
+    Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, SupplySlots, residual_j,
+};
+use crate::{
+    Assembly, AssemblyBuilder, BlockId, Coupled, ExternalId, LedgerEntry, Scenario, SimError,
+};
+use load::{
+    STATE_FILL_LOSS, STATE_LEVEL, STATE_LIFT_WORK, STATE_POSITION, STATE_VELOCITY, STATE_VENT_LOSS,
+};
+use logic::{LoadState, RecruitmentLadder, RestStop};
 
 /// Everything a tracking run needs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,6 +128,10 @@ pub struct TrackingParams {
     pub voltage_v: f64,
     /// Pump configuration.
     pub operation: PumpOperation,
+    /// The pressure compensator of [`PumpOperation::VariableDisplacement`] (required there,
+    /// ignored otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensator: Option<PressureCompensatorParams>,
 }
 
 /// Block ids of the tracking assembly.
@@ -188,159 +153,6 @@ pub struct TrackingBlocks {
     pub meter: BlockId,
     /// Pressure compensator (variable displacement only).
     pub compensator: Option<BlockId>,
-}
-
-/// The discrete logic of a tracking run (module docs).
-#[derive(Debug, Clone)]
-pub struct TrackingScenario {
-    operation: PumpOperation,
-    logic: SupplyLogic,
-    load: TrackedLoad,
-    load_index: usize,
-    initial_motor: MotorSwitch,
-    initial_resting: bool,
-    peak_pressure_pa: Vec<f64>,
-}
-
-impl TrackingScenario {
-    /// Motor voltage in the mode \[V\].
-    pub fn voltage_v(&self, mode: &[i32]) -> f64 {
-        self.logic.voltage_v(mode)
-    }
-
-    fn pressure(&self, x: &[f64]) -> Result<f64, EvalError> {
-        self.logic
-            .accumulator
-            .gauge_pressure_pa(x[self.logic.gas_index])
-    }
-
-    fn load_state<'x>(&self, x: &'x [f64]) -> &'x [f64] {
-        &x[self.load_index..self.load_index + 6]
-    }
-}
-
-impl Scenario for TrackingScenario {
-    fn initial_mode(&self) -> Vec<i32> {
-        vec![
-            self.initial_motor.code(),
-            AccumulatorLimit::Normal.code(),
-            i32::from(self.initial_resting),
-        ]
-    }
-
-    fn external_inputs(&self, _t_s: f64, mode: &[i32], external: &mut [f64]) {
-        external[EXT_VOLTAGE] = self.voltage_v(mode);
-        external[EXT_RESTING] = f64::from(mode[MODE_RESTING]);
-    }
-
-    fn n_guards(&self) -> usize {
-        N_GUARDS
-    }
-
-    fn guards(
-        &self,
-        _assembly: &Assembly,
-        t_s: f64,
-        x: &[f64],
-        mode: &[i32],
-        g: &mut [f64],
-    ) -> Result<(), EvalError> {
-        let p_acc = self.pressure(x)?;
-        let intermittent = matches!(self.operation, PumpOperation::Intermittent);
-        self.logic.guards(x, mode, intermittent, g)?;
-        let s = self.load_state(x);
-        let resting = mode[MODE_RESTING] == 1;
-        let op = self.load.operate(t_s, s, p_acc, resting)?;
-        let weight = self.load.weight_n();
-        g[GUARD_LAND] = if resting { 1.0 } else { s[STATE_POSITION] };
-        g[GUARD_LIFTOFF] = if resting { weight - op.force_n } else { 1.0 };
-        let c = &self.load.params().controller;
-        let level = s[STATE_LEVEL].round();
-        let top = (self.load.ladder().len() - 1) as f64;
-        g[GUARD_RECRUIT] = if level < top {
-            c.recruit_up_fraction * p_acc - op.required_pressure_pa
-        } else {
-            1.0
-        };
-        g[GUARD_RELEASE] = match (level as usize).checked_sub(1) {
-            Some(below) => self.peak_pressure_pa[below] - c.recruit_down_fraction * p_acc,
-            None => 1.0,
-        };
-        Ok(())
-    }
-
-    fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> Crossing {
-        Crossing::Falling
-    }
-
-    fn reset(
-        &self,
-        _assembly: &Assembly,
-        event: EventKind,
-        t_s: f64,
-        x: &mut [f64],
-        mode: &mut [i32],
-    ) -> Result<EventAction, EvalError> {
-        let EventKind::Guard(guard) = event else {
-            return Ok(EventAction::Continue);
-        };
-        if let Some(action) = self.logic.reset(guard, mode) {
-            return Ok(action);
-        }
-        let li = self.load_index;
-        match guard {
-            GUARD_LAND => {
-                x[li + STATE_POSITION] = 0.0;
-                x[li + STATE_VELOCITY] = 0.0;
-                // Rest only if the bundle cannot hold the load there: a touch-down while the
-                // controller already pulls harder than the weight (a rounding-level overshoot
-                // at the bottom of the path) lifts off at once.
-                let op = self
-                    .load
-                    .operate(t_s, self.load_state(x), self.pressure(x)?, true)?;
-                mode[MODE_RESTING] = i32::from(op.force_n <= self.load.weight_n());
-            }
-            GUARD_LIFTOFF => mode[MODE_RESTING] = 0,
-            GUARD_RECRUIT | GUARD_RELEASE => {
-                let old = x[li + STATE_LEVEL].round();
-                let new = if guard == GUARD_RECRUIT {
-                    old + 1.0
-                } else {
-                    old - 1.0
-                };
-                let fill = self.fill_volume_m3(x[li + STATE_POSITION], old, new)?;
-                x[li + STATE_LEVEL] = new;
-                x[self.logic.gas_index] += fill;
-            }
-            _ => {}
-        }
-        Ok(EventAction::Continue)
-    }
-}
-
-impl TrackingScenario {
-    /// Fluid drawn from the accumulator when the level changes from `old` to `new` at
-    /// `position_m`: the volume of the units recruited in `new` but not in `old` \[m³\]
-    /// (units released are vented to the tank).
-    fn fill_volume_m3(&self, position_m: f64, old: f64, new: f64) -> Result<f64, EvalError> {
-        let ladder = self.load.ladder();
-        let (o, n) = (old as usize, new as usize);
-        let recruited: Vec<bool> = (0..ladder[n].n_units())
-            .map(|i| ladder[n].is_recruited(i) && !ladder[o].is_recruited(i))
-            .collect();
-        if recruited.iter().all(|r| !r) {
-            return Ok(0.0);
-        }
-        let only_new = recruitment::RecruitmentState::new(recruited);
-        let units = self.load.bundle().units();
-        let eps = position_m / self.load.bundle().initial_length_m();
-        let p_eng = units[0].engagement_pressure_pa(eps, recruitment::LagModel::SlackBraid)?;
-        Ok(self
-            .load
-            .bundle()
-            .evaluate_state(eps, &only_new, p_eng)?
-            .volume_m3)
-    }
 }
 
 /// The energy balance of a tracking run, every term by name \[J\].
@@ -465,7 +277,13 @@ pub struct TrackingPoint {
 /// The assembled tracking system and its scenario.
 pub struct TrackingModel {
     assembly: Assembly,
-    scenario: TrackingScenario,
+    scenario: ComposedScenario,
+    slots: SupplySlots,
+    resting: crate::scenario::ModeSlot,
+    voltage: ExternalId,
+    load: TrackedLoad,
+    gas_index: usize,
+    load_index: usize,
     blocks: TrackingBlocks,
     /// The same ids as the supply's (the load in `demand`), for its ledger terms.
     wired: SupplyBlocks,
@@ -491,11 +309,20 @@ impl TrackingModel {
         let acc = supply.accumulator().clone();
 
         let mut b = AssemblyBuilder::new();
-        let pump = match params.operation {
-            PumpOperation::VariableDisplacement(c) => PumpKind::Variable(
+        let pump = match (params.operation, params.compensator) {
+            (PumpOperation::VariableDisplacement, Some(c)) => PumpKind::Variable(
                 VariablePump::new(params.supply.pump.clone())?,
                 PressureCompensator::new(c)?,
             ),
+            (PumpOperation::VariableDisplacement, None) => {
+                return Err(ParamError::Inconsistent {
+                    name: "compensator",
+                    value: 0.0,
+                    reason: "operation \"variable_displacement\" needs a pressure compensator"
+                        .into(),
+                }
+                .into());
+            }
             _ => PumpKind::Fixed,
         };
         let consumer = Consumer::direct("load", load.clone(), "supply_gauge_pressure", "draw");
@@ -510,7 +337,7 @@ impl TrackingModel {
             meter: wired.meter,
             compensator,
         };
-        b.external(blocks.load, "resting");
+        let resting_input = b.external(blocks.load, "resting");
         let assembly = b.build()?;
 
         let gas_index = assembly.state_index(blocks.accumulator, 0);
@@ -526,32 +353,30 @@ impl TrackingModel {
             .position(|&p| p <= up)
             .unwrap_or(peak_pressure_pa.len() - 1);
         let force0 = {
-            let mut s = [0.0; 6];
+            let mut s = [0.0; load::N_STATES];
             s[STATE_LEVEL] = level as f64;
             load.operate(0.0, &s, p_source, false)?.force_n
         };
         let initial_resting = force0 <= load.weight_n();
         let continuous = !matches!(params.operation, PumpOperation::Intermittent);
-        let initial_motor = if continuous {
-            MotorSwitch::On
-        } else {
-            supply.pressure_switch().initial_state(p_source)
-        };
-        let scenario = TrackingScenario {
-            operation: params.operation,
-            logic: SupplyLogic {
-                switch: supply.pressure_switch().clone(),
-                accumulator: acc.clone(),
-                voltage_v: params.voltage_v,
-                gas_index,
-                mode_limit: MODE_LIMIT,
-            },
-            load,
+        let mut sb = ScenarioBuilder::new(&assembly);
+        let slots = SupplyLogic {
+            supply: &supply,
+            gas_index,
+            voltage: wired.voltage,
+            voltage_v: params.voltage_v,
+            initial_gauge_pressure_pa: p_source,
+        }
+        .add(&mut sb, params.operation)?;
+        let at = LoadState {
+            load: load.clone(),
+            accumulator: acc.clone(),
+            gas_index,
             load_index,
-            initial_motor,
-            initial_resting,
-            peak_pressure_pa,
         };
+        let resting = RestStop::add(&mut sb, at.clone(), resting_input, initial_resting)?;
+        RecruitmentLadder::add(&mut sb, at, resting, peak_pressure_pa)?;
+        let scenario = sb.build()?;
         let mut start = Coupled::new(&assembly, &scenario).initial_state();
         start.x[gas_index] = acc.params().precharge_gas_volume_m3;
         start.x[load_index + STATE_LEVEL] = level as f64;
@@ -575,6 +400,12 @@ impl TrackingModel {
         Ok(TrackingModel {
             assembly,
             scenario,
+            slots,
+            resting,
+            voltage: wired.voltage,
+            load,
+            gas_index,
+            load_index,
             blocks,
             wired,
             motor,
@@ -589,8 +420,12 @@ impl TrackingModel {
         &self.assembly
     }
     /// The scenario.
-    pub fn scenario(&self) -> &TrackingScenario {
+    pub fn scenario(&self) -> &ComposedScenario {
         &self.scenario
+    }
+    /// The mode slots of the supply's logic.
+    pub fn slots(&self) -> SupplySlots {
+        self.slots
     }
     /// The block ids.
     pub fn blocks(&self) -> TrackingBlocks {
@@ -598,7 +433,7 @@ impl TrackingModel {
     }
     /// The actuator block.
     pub fn load(&self) -> &TrackedLoad {
-        &self.scenario.load
+        &self.load
     }
     /// The validated motor.
     pub fn motor(&self) -> &DcMotor {
@@ -613,7 +448,7 @@ impl TrackingModel {
         &self.params
     }
     /// The hybrid system the integrator sees.
-    pub fn coupled(&self) -> Coupled<'_, TrackingScenario> {
+    pub fn coupled(&self) -> Coupled<'_, ComposedScenario> {
         Coupled::new(&self.assembly, &self.scenario)
     }
     /// The start of a run (module docs).
@@ -622,11 +457,23 @@ impl TrackingModel {
     }
     /// Global index of the accumulator's gas volume.
     pub fn gas_volume_index(&self) -> usize {
-        self.scenario.logic.gas_index
+        self.gas_index
+    }
+    /// Global index of the load's position \[m\].
+    pub fn position_index(&self) -> usize {
+        self.load_index + STATE_POSITION
+    }
+    /// Global index of the load's velocity \[m/s\].
+    pub fn velocity_index(&self) -> usize {
+        self.load_index + STATE_VELOCITY
+    }
+    /// Global index of the recruitment level (changed by resets only).
+    pub fn level_index(&self) -> usize {
+        self.load_index + STATE_LEVEL
     }
     /// Global index of a state of the load block.
-    pub fn load_index(&self, state: usize) -> usize {
-        self.scenario.load_index + state
+    fn load_index(&self, state: usize) -> usize {
+        self.load_index + state
     }
     /// Global indices of armature current and shaft speed.
     pub fn motor_indices(&self) -> (usize, usize) {
@@ -658,11 +505,9 @@ impl TrackingModel {
         config: &IntegratorConfig,
     ) -> Result<TrackingRun, SimError> {
         let coupled = self.coupled();
-        let trajectory =
-            hybrid_ode::integrate(&coupled, &self.start, t_end_s, output_times_s, config)
-                .map_err(|e| SimError::Integration(Box::new(e)))?;
+        let trajectory = crate::simulate(&coupled, &self.start, t_end_s, output_times_s, config)?;
         let ledger = self.ledger(&self.start.x, &trajectory.final_x)?;
-        let outcome = SupplyOutcome::of(&trajectory, MODE_LIMIT);
+        let outcome = SupplyOutcome::of(&trajectory, self.slots.limit);
         Ok(TrackingRun {
             trajectory,
             ledger,
@@ -734,10 +579,10 @@ impl TrackingModel {
         let out = |block: BlockId, k: usize| self.assembly.output(t_s, x, &ext, block, k);
         let (i, w) = self.motor_indices();
         let p_acc = out(b.accumulator, 0)?;
-        let s = self.scenario.load_state(x);
+        let s = &x[self.load_index..self.load_index + load::N_STATES];
         let op = self
             .load()
-            .operate(t_s, s, p_acc, mode[MODE_RESTING] == 1)?;
+            .operate(t_s, s, p_acc, self.resting.get(mode) == 1)?;
         let level = s[STATE_LEVEL].round() as usize;
         let state = &self.load().ladder()[level];
         let recruited: u32 = self
@@ -757,7 +602,7 @@ impl TrackingModel {
             muscle_gauge_pressure_pa: op.pressure_pa,
             required_gauge_pressure_pa: op.required_pressure_pa,
             recruited_muscles: f64::from(recruited),
-            voltage_v: ext[EXT_VOLTAGE],
+            voltage_v: ext[self.voltage.0],
             armature_current_a: x[i],
             shaft_speed_rad_per_s: x[w],
             pump_flow_m3_per_s: out(b.pump, 0)?,
@@ -798,18 +643,6 @@ pub enum Actuator {
     Semu,
     /// The AVR bundle, one valve per motor unit.
     Avr,
-}
-
-/// Which pump configuration supplies it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Configuration {
-    /// [`PumpOperation::Continuous`].
-    Continuous,
-    /// [`PumpOperation::Intermittent`].
-    Intermittent,
-    /// [`PumpOperation::VariableDisplacement`] with the case's compensator.
-    VariableDisplacement,
 }
 
 /// The Chapter IV case of `data/params/ch4_tracking.json`: path, loads, controller, pump
@@ -858,7 +691,7 @@ impl TrackingCase {
         Ok(semu.blocked_force_n(&semu.all_recruited(), source_pressure_pa)?)
     }
 
-    /// The run parameters of `actuator` and `configuration` at load `load_ratio`, with the
+    /// The run parameters of `actuator` and `operation` at load `load_ratio`, with the
     /// mass `load_ratio F_bl,SEMU / g` (`F_bl` at the relief set pressure) and the nominal
     /// path.
     ///
@@ -870,7 +703,7 @@ impl TrackingCase {
         supply: &SupplyParams,
         bundle: &BundleParams,
         actuator: Actuator,
-        configuration: Configuration,
+        operation: PumpOperation,
         load_ratio: f64,
     ) -> Result<TrackingParams, SimError> {
         let p_source = supply.relief.set_gauge_pressure_pa;
@@ -889,13 +722,117 @@ impl TrackingCase {
                 controller: self.controller,
             },
             voltage_v: self.voltage_v,
-            operation: match configuration {
-                Configuration::Continuous => PumpOperation::Continuous,
-                Configuration::Intermittent => PumpOperation::Intermittent,
-                Configuration::VariableDisplacement => {
-                    PumpOperation::VariableDisplacement(self.compensator)
-                }
-            },
+            operation,
+            compensator: (operation == PumpOperation::VariableDisplacement)
+                .then_some(self.compensator),
+        })
+    }
+}
+
+const TRACKING_COLUMNS: &[Signal] = &[
+    Signal::new("time", "s"),
+    Signal::new("reference_position", "m"),
+    Signal::new("position", "m"),
+    Signal::new("accumulator_gauge_pressure", "Pa"),
+    Signal::new("muscle_gauge_pressure", "Pa"),
+    Signal::new("recruited_muscles", "-"),
+    Signal::new("voltage", "V"),
+    Signal::new("armature_current", "A"),
+    Signal::new("shaft_speed", "rad/s"),
+    Signal::new("pump_flow", "m^3/s"),
+    Signal::new("relief_flow", "m^3/s"),
+    Signal::new("valve_draw", "m^3/s"),
+];
+
+impl TrackingPoint {
+    /// The point as a row of [`Model::columns`].
+    fn row(&self) -> Vec<f64> {
+        vec![
+            self.t_s,
+            self.reference_m,
+            self.position_m,
+            self.accumulator_gauge_pressure_pa,
+            self.muscle_gauge_pressure_pa,
+            self.recruited_muscles,
+            self.voltage_v,
+            self.armature_current_a,
+            self.shaft_speed_rad_per_s,
+            self.pump_flow_m3_per_s,
+            self.relief_flow_m3_per_s,
+            self.draw_m3_per_s,
+        ]
+    }
+}
+
+/// The tracking scenario as a [`Model`], for a given time: metrics are the efficiency (lift
+/// work over electrical input over the whole run, from rest), the root-mean-square and largest
+/// tracking error over the samples, the lift work, the electrical input, the end time and the
+/// ledger's relative residual. The cycle efficiency at periodic steady state is
+/// [`metrics::cycle_metrics`].
+impl Model for TrackingModel {
+    type Params = TrackingParams;
+
+    fn build(params: &TrackingParams) -> Result<TrackingModel, SimError> {
+        TrackingModel::new(params)
+    }
+
+    fn columns(&self) -> &'static [Signal] {
+        TRACKING_COLUMNS
+    }
+
+    fn main_traces(&self) -> &'static [&'static str] {
+        &[
+            "position",
+            "muscle_gauge_pressure",
+            "recruited_muscles",
+            "armature_current",
+        ]
+    }
+
+    fn end_time(&self) -> EndTime {
+        EndTime::Given
+    }
+
+    fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError> {
+        let config = self.default_config(settings.rtol);
+        let run = self.run(settings.t_end_s, &settings.output_times_s, &config)?;
+        let points = run
+            .trajectory
+            .samples
+            .iter()
+            .map(|s| self.point(s.t_s, &s.x, &s.mode))
+            .collect::<Result<Vec<_>, EvalError>>()?;
+        let errors: Vec<f64> = points
+            .iter()
+            .map(|p| p.position_m - p.reference_m)
+            .collect();
+        let rms_error_m = if errors.is_empty() {
+            0.0
+        } else {
+            (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt()
+        };
+        let max_error_m = errors.iter().fold(0.0, |m: f64, e| m.max(e.abs()));
+        let l = &run.ledger;
+        let metrics = vec![
+            Metric::new(
+                "efficiency",
+                "-",
+                ratio(l.lift_work_j, l.electrical_input_j),
+            ),
+            Metric::new("rms_tracking_error", "m", rms_error_m),
+            Metric::new("max_tracking_error", "m", max_error_m),
+            Metric::new("lift_work", "J", l.lift_work_j),
+            Metric::new("electrical_input", "J", l.electrical_input_j),
+            Metric::new("end_time", "s", run.trajectory.final_t_s),
+            Metric::new("ledger_relative_residual", "-", l.relative_residual()),
+        ];
+        Ok(Run {
+            rows: points.iter().map(TrackingPoint::row).collect(),
+            metrics,
+            ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
+            blocks: l.blocks.clone(),
+            outcome: run.outcome.name(),
+            trajectory: run.trajectory,
         })
     }
 }

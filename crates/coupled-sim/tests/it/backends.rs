@@ -5,7 +5,7 @@
 
 use coupled_sim::robot::RobotModel;
 use coupled_sim::tracking::metrics::{CycleSettings, bandwidth, cycle_metrics};
-use coupled_sim::tracking::{Actuator, Configuration};
+use coupled_sim::tracking::{Actuator, PumpOperation};
 use hybrid_ode::BackendKind;
 
 /// The baseline robot's ten-step climb at rtol 1e-8: efficiency, average velocity and the
@@ -47,7 +47,7 @@ fn both_backends_give_the_robots_efficiency() {
 #[test]
 fn both_backends_give_the_ch4_efficiency_and_bandwidth() {
     let case = crate::tracking::case();
-    let p = crate::tracking::params(Actuator::Semu, Configuration::Continuous, 0.24);
+    let p = crate::tracking::params(Actuator::Semu, PumpOperation::Continuous, 0.24);
     let on = |backend| CycleSettings {
         backend,
         ..case.cycles

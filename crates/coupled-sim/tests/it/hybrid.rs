@@ -74,7 +74,14 @@ fn time_event_guard_and_reset_give_the_closed_form_and_the_ledger_closes() {
     let scenario = PushToWall { force_n: f };
     let coupled = Coupled::new(&assembly, &scenario);
     let config = IntegratorConfig::new(1e-10, coupled.atol(&[1e-12, 1e-12], 1e-12));
-    let run = simulate(&coupled, 10.0, &[0.25, 1.0], &config).unwrap();
+    let run = simulate(
+        &coupled,
+        &coupled.initial_state(),
+        10.0,
+        &[0.25, 1.0],
+        &config,
+    )
+    .unwrap();
     // Closed form: at rest until 0.5 s, then x = a (t − 0.5)²/2 with a = F/m reaches 1 m at
     // t = 0.5 + sqrt(2/a) = 1.5 s, with speed a·1 = 2 m/s, i.e. 4 J of kinetic energy lost.
     assert_eq!(run.events.len(), 2);

@@ -6,6 +6,7 @@ mod assembly;
 mod backends;
 mod hybrid;
 mod robot;
+mod scenario;
 mod supply;
 mod toys;
 mod tracking;

@@ -2,10 +2,7 @@
 //! Jacobian and power balance, stops and stick–slip, the gait rule, a robot that cannot lift,
 //! and the energy ledger over random valid robots.
 
-use coupled_sim::robot::{
-    ClimbOutcome, ClimbRun, Climber, GUARD_DWELL, GUARD_UPPER_STOP, MODE_STEP, Motion, RobotModel,
-    RobotParams,
-};
+use coupled_sim::robot::{ClimbOutcome, ClimbRun, Climber, Motion, RobotModel, RobotParams};
 use fam_model::Fam;
 use hybrid_ode::EventKind;
 use linkage_kinematics::HoekenLeg;
@@ -136,8 +133,10 @@ fn baseline_gait_obeys_its_rule() {
     let gait = p.setup.gait;
     let (_, _, gas) = model.supply_indices();
     let acc = hydraulics::Accumulator::new(p.supply.accumulator).unwrap();
+    let step = model.gait().slots().step;
+    let dwell_guard = model.scenario().guard_index("gait", "dwell").unwrap();
     for e in r.trajectory.events.iter() {
-        if e.new_mode[MODE_STEP] > e.old_mode[MODE_STEP] {
+        if step.get(&e.new_mode) > step.get(&e.old_mode) {
             let pressure = acc.gauge_pressure_pa(e.x_before[gas]).unwrap();
             assert!(
                 pressure >= gait.refill_pressure_ratio * 689e3 * (1.0 - 1e-9),
@@ -149,7 +148,7 @@ fn baseline_gait_obeys_its_rule() {
                 .events
                 .iter()
                 .rev()
-                .find(|d| d.t_s <= e.t_s && d.event == EventKind::Guard(GUARD_DWELL));
+                .find(|d| d.t_s <= e.t_s && d.event == EventKind::Guard(dwell_guard));
             assert!(dwell.is_some_and(|d| d.t_s >= e.t_s - 10.0));
         }
     }
@@ -190,13 +189,15 @@ fn the_upper_stop_holds_the_leg_and_books_the_impact() {
     p.setup.gait.steps = 1;
     let (model, r) = run(&p, 1e-7);
     assert_eq!(r.outcome, ClimbOutcome::Completed);
+    let upper_stop = model.scenario().guard_index("gait", "upper_stop").unwrap();
     let stop = r
         .trajectory
         .events
         .iter()
-        .find(|e| e.event == EventKind::Guard(GUARD_UPPER_STOP))
+        .find(|e| e.event == EventKind::Guard(upper_stop))
         .unwrap();
-    assert_eq!(stop.new_mode[0], Motion::AtUpperStop.code());
+    let motion = model.gait().slots().motion;
+    assert_eq!(motion.get(&stop.new_mode), Motion::AtUpperStop.code());
     let (theta, v, _) = model.climber_indices();
     assert_eq!(stop.x_after[theta], p.leg.max_crank_angle_rad);
     assert_eq!(stop.x_after[v], 0.0);

@@ -6,8 +6,8 @@
 use std::f64::consts::TAU;
 
 use coupled_sim::supply::{
-    DemandProfile, DemandStep, EXT_DEMAND, EXT_VOLTAGE, MODE_MOTOR, Operation, SupplyModel,
-    SupplyOutcome, SupplyRun, SupplyScenarioParams, TABLE3_VOLTAGE_V,
+    DemandProfile, DemandStep, PumpOperation, SupplyModel, SupplyOutcome, SupplyRun,
+    SupplyScenarioParams, TABLE3_VOLTAGE_V,
 };
 use hybrid_ode::EventKind;
 use proptest::prelude::*;
@@ -180,7 +180,7 @@ fn relief_holds_its_set_pressure_within_its_range_and_the_gas_law_holds_along_th
 #[test]
 fn intermittent_pumping_switches_at_the_band_edges() {
     let mut params = table3_params();
-    params.operation = Operation::Intermittent;
+    params.operation = PumpOperation::Intermittent;
     let step = |start_s: f64| DemandStep {
         start_s,
         end_s: start_s + 0.5,
@@ -193,6 +193,7 @@ fn intermittent_pumping_switches_at_the_band_edges() {
     assert_eq!(run.outcome, SupplyOutcome::Completed);
     let sw = &params.supply.pressure_switch;
     let (p_low, p_high) = (sw.low_gauge_pressure_pa, sw.high_gauge_pressure_pa);
+    let motor = model.slots().motor_switch.unwrap().index();
     let switches: Vec<_> = run
         .trajectory
         .events
@@ -202,17 +203,11 @@ fn intermittent_pumping_switches_at_the_band_edges() {
     // Off at the start (charged), on when the second draw crosses P_low, off at P_high.
     assert_eq!(switches.len(), 2, "{:?}", run.trajectory.events);
     assert_eq!(
-        (
-            switches[0].old_mode[MODE_MOTOR],
-            switches[0].new_mode[MODE_MOTOR]
-        ),
+        (switches[0].old_mode[motor], switches[0].new_mode[motor]),
         (0, 1)
     );
     assert_eq!(
-        (
-            switches[1].old_mode[MODE_MOTOR],
-            switches[1].new_mode[MODE_MOTOR]
-        ),
+        (switches[1].old_mode[motor], switches[1].new_mode[motor]),
         (1, 0)
     );
     let p_on = gauge_pressure(&model, &switches[0].x_before);
@@ -246,7 +241,7 @@ fn intermittent_pumping_switches_at_the_band_edges() {
     // While the motor is off the pressure stays inside the band, except for the small
     // overshoot while the rotor coasts down after switch-off (the pump still delivers).
     let mut overshoot: f64 = 0.0;
-    for s in samples.iter().filter(|s| s.mode[MODE_MOTOR] == 0) {
+    for s in samples.iter().filter(|s| s.mode[motor] == 0) {
         let p = gauge_pressure(&model, &s.x);
         overshoot = overshoot.max(p - p_high);
         assert!(
@@ -331,8 +326,9 @@ fn assembled_jacobian_matches_central_differences() {
         x[w] = speed;
         x[g] = gas;
         let mut ext = [0.0; 2];
-        ext[EXT_VOLTAGE] = 8.0;
-        ext[EXT_DEMAND] = demand;
+        let (voltage, demand_input) = model.inputs();
+        ext[voltage.0] = 8.0;
+        ext[demand_input.0] = demand;
         let mut jac = vec![0.0; n * n];
         a.jacobian(0.0, &x, &ext, &mut jac).unwrap();
         // Step scale per state: 1 (A, rad/s, J), the charge gas volume for the accumulator.
@@ -413,7 +409,7 @@ proptest! {
         if intermittent {
             // Off at the start; the draw crosses P_low (at most 0.5 cm³ below 0.915 P_op),
             // so the motor starts during the run.
-            p.operation = Operation::Intermittent;
+            p.operation = PumpOperation::Intermittent;
             p.initial_gauge_pressure_pa = Some(0.915 * p_op);
         }
         p.demand = DemandProfile::single(demand_start_s, 0.4, demand_volume_m3);

@@ -9,8 +9,7 @@ use coupled_sim::SimError;
 use coupled_sim::tracking::analytic::{level_limits, motor_pump_point, steady_limit};
 use coupled_sim::tracking::metrics::{CycleSettings, bandwidth, cycle_metrics};
 use coupled_sim::tracking::{
-    Actuator, Configuration, GUARD_RECRUIT, GUARD_RELEASE, GUARD_SWITCH, STATE_LEVEL,
-    STATE_POSITION, STATE_VELOCITY, TrackedLoad, TrackingCase, TrackingModel, TrackingOutcome,
+    Actuator, PumpOperation, TrackedLoad, TrackingCase, TrackingModel, TrackingOutcome,
     TrackingParams, TrackingRun, ValveRegime, semu_params,
 };
 use dc_motor::{DcMotor, DcMotorParams};
@@ -18,6 +17,11 @@ use hybrid_ode::EventKind;
 use hydraulics::SupplyParams;
 use recruitment::{Bundle, BundleParams};
 use sim_core::{EnergyAccounting, ParamError, Subsystem};
+
+/// The index of the load block's state `name` (from its signal table).
+fn state(load: &TrackedLoad, name: &str) -> usize {
+    load.states().iter().position(|s| s.name == name).unwrap()
+}
 
 const MOTOR_JSON: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -40,13 +44,13 @@ const CASE_JSON: &str = include_str!(concat!(
 /// integration error of the quadratures is about rtol times the number of periods).
 const RTOL: f64 = 1e-8;
 
-const ALL: [(Actuator, Configuration); 6] = [
-    (Actuator::Semu, Configuration::Continuous),
-    (Actuator::Semu, Configuration::Intermittent),
-    (Actuator::Semu, Configuration::VariableDisplacement),
-    (Actuator::Avr, Configuration::Continuous),
-    (Actuator::Avr, Configuration::Intermittent),
-    (Actuator::Avr, Configuration::VariableDisplacement),
+const ALL: [(Actuator, PumpOperation); 6] = [
+    (Actuator::Semu, PumpOperation::Continuous),
+    (Actuator::Semu, PumpOperation::Intermittent),
+    (Actuator::Semu, PumpOperation::VariableDisplacement),
+    (Actuator::Avr, PumpOperation::Continuous),
+    (Actuator::Avr, PumpOperation::Intermittent),
+    (Actuator::Avr, PumpOperation::VariableDisplacement),
 ];
 
 pub(crate) fn case() -> TrackingCase {
@@ -61,7 +65,7 @@ fn bundle_params() -> BundleParams {
 
 pub(crate) fn params(
     actuator: Actuator,
-    configuration: Configuration,
+    configuration: PumpOperation,
     load_ratio: f64,
 ) -> TrackingParams {
     let motor = DcMotorParams::from_json(MOTOR_JSON).unwrap();
@@ -97,7 +101,7 @@ fn load(p: &TrackingParams) -> TrackedLoad {
 /// and `Q = (dV/dε) ẋ / l0`, evaluated independently by `Bundle::evaluate_state`.
 #[test]
 fn block_force_and_flow_are_the_bundles() {
-    let p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    let p = params(Actuator::Avr, PumpOperation::Continuous, 0.24);
     let l = load(&p);
     let l0 = l.bundle().initial_length_m();
     for (t, pos, vel, level) in [
@@ -128,7 +132,7 @@ fn block_force_and_flow_are_the_bundles() {
 /// valve regime and while filling or venting.
 #[test]
 fn block_power_balance() {
-    let p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    let p = params(Actuator::Avr, PumpOperation::Continuous, 0.24);
     let l = load(&p);
     for (t, x, p_s) in [
         (0.3, [0.004, 0.01, 5.0, 0.0, 0.0, 0.0], 450e3), // tracking, filling
@@ -164,7 +168,7 @@ fn block_power_balance() {
 /// quadratures, left zero by design).
 #[test]
 fn block_partials_match_finite_differences() {
-    let p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    let p = params(Actuator::Avr, PumpOperation::Continuous, 0.24);
     let l = load(&p);
     struct Sink(Vec<(char, usize, usize, f64)>);
     impl sim_core::JacobianSink for Sink {
@@ -190,7 +194,7 @@ fn block_partials_match_finite_differences() {
             l.eval_derivatives(t, x, &[p, 0.0], &mut d).unwrap();
             let mut y = [0.0];
             l.eval_outputs(t, x, &[p, 0.0], &mut y).unwrap();
-            (d[STATE_VELOCITY], y[0])
+            (d[state(&l, "velocity")], y[0])
         };
         for (kind, row, col, value) in sink.0 {
             let (h, fd) = match kind {
@@ -206,7 +210,7 @@ fn block_partials_match_finite_differences() {
                     xm[col] -= h;
                     let (a, b) = (eval(&xp, p_s), eval(&xm, p_s));
                     let pick = |v: (f64, f64)| if kind == 'y' { v.1 } else { v.0 };
-                    if kind == 'x' && row == STATE_POSITION {
+                    if kind == 'x' && row == state(&l, "position") {
                         (h, if col == 1 { 1.0 } else { 0.0 })
                     } else {
                         (h, (pick(a) - pick(b)) / (2.0 * h))
@@ -228,7 +232,7 @@ fn block_partials_match_finite_differences() {
 fn nominal_path_is_tracked_and_useful_work_is_m_g_xmax() {
     let c = case();
     for actuator in [Actuator::Semu, Actuator::Avr] {
-        let p = params(actuator, Configuration::Continuous, c.nominal_load_ratio);
+        let p = params(actuator, PumpOperation::Continuous, c.nominal_load_ratio);
         let m = cycle_metrics(&p, &c.cycles, &c.criterion).unwrap();
         assert!(m.tracked && m.completed, "{m:?}");
         // The exact inverse leaves integration error only (rtol 1e-6 on a 18 mm stroke).
@@ -265,7 +269,7 @@ fn ledger_closes_for_every_configuration() {
         }
         // Useful work is part of the potential energy metered, never more than the input.
         assert!(l.lift_work_j > 0.0 && l.lift_work_j < l.electrical_input_j);
-        if configuration != Configuration::Continuous {
+        if configuration != PumpOperation::Continuous {
             assert!(
                 l.relief_loss_j < 1e-3 * l.electrical_input_j,
                 "{:?}",
@@ -278,19 +282,21 @@ fn ledger_closes_for_every_configuration() {
 /// Intermittent pumping switches the motor exactly at the band edges (405 and 450 kPa).
 #[test]
 fn pressure_switch_at_band_edges() {
-    let p = params(Actuator::Semu, Configuration::Intermittent, 0.24);
+    let p = params(Actuator::Semu, PumpOperation::Intermittent, 0.24);
     let (model, r) = run(&p, 12.0, 4);
     let band = &p.supply.pressure_switch;
+    let switch_guard = model.scenario().guard_index("pressure_switch", "switch");
+    let motor = model.slots().motor_switch.unwrap();
     let switches: Vec<_> = r
         .trajectory
         .events
         .iter()
-        .filter(|e| e.event == EventKind::Guard(GUARD_SWITCH))
+        .filter(|e| Some(e.event) == switch_guard.map(EventKind::Guard))
         .collect();
     assert!(switches.len() >= 2, "{} switch events", switches.len());
     for e in switches {
         let pt = model.point(e.t_s, &e.x_before, &e.old_mode).unwrap();
-        let edge = if e.new_mode[0] == 1 {
+        let edge = if motor.get(&e.new_mode) == 1 {
             band.low_gauge_pressure_pa
         } else {
             band.high_gauge_pressure_pa
@@ -309,15 +315,20 @@ fn pressure_switch_at_band_edges() {
 fn recruitment_follows_the_load_without_chatter() {
     let mut start = Vec::new();
     for ratio in case().load_ratios {
-        let p = params(Actuator::Avr, Configuration::Intermittent, ratio);
+        let p = params(Actuator::Avr, PumpOperation::Intermittent, ratio);
         let (model, r) = run(&p, 12.0, 4);
-        let level = model.initial_state().x[model.load_index(STATE_LEVEL)];
+        let level = model.initial_state().x[model.level_index()];
+        let scenario = model.scenario();
+        let ladder = [
+            scenario.guard_index("recruitment", "recruit"),
+            scenario.guard_index("recruitment", "release"),
+        ];
         start.push(level);
         let changes = r
             .trajectory
             .events
             .iter()
-            .filter(|e| matches!(e.event, EventKind::Guard(g) if g == GUARD_RECRUIT || g == GUARD_RELEASE))
+            .filter(|e| matches!(e.event, EventKind::Guard(g) if ladder.contains(&Some(g))))
             .count();
         assert!(
             changes <= 6,
@@ -334,7 +345,7 @@ fn recruitment_follows_the_load_without_chatter() {
 #[test]
 fn touch_down_at_the_bottom_does_not_stick() {
     let c = case();
-    let mut p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    let mut p = params(Actuator::Avr, PumpOperation::Continuous, 0.24);
     p.load.path.amplitude_m = 0.012;
     p.load.path.frequency_hz = 0.05;
     let m = cycle_metrics(&p, &c.cycles, &c.criterion).unwrap();
@@ -429,7 +440,7 @@ fn analytic_limit_bounds_the_dynamic_results() {
         );
     }
     // Flow limit by hand for the SEMU: the steady pump flow over the cycle volume.
-    let p = params(Actuator::Semu, Configuration::Continuous, 0.24);
+    let p = params(Actuator::Semu, PumpOperation::Continuous, 0.24);
     let l = load(&p);
     let levels = level_limits(&l, &pump).unwrap();
     let dv = l.volume_m3(p.load.path.amplitude_m, 0.0).unwrap();
@@ -439,7 +450,7 @@ fn analytic_limit_bounds_the_dynamic_results() {
 /// Bad parameters are named.
 #[test]
 fn bad_parameters_are_named() {
-    let mut p = params(Actuator::Semu, Configuration::Continuous, 0.24);
+    let mut p = params(Actuator::Semu, PumpOperation::Continuous, 0.24);
     p.load.mass_kg = -1.0;
     assert!(matches!(
         TrackingModel::new(&p),
@@ -448,7 +459,7 @@ fn bad_parameters_are_named() {
             ..
         }))
     ));
-    let mut p = params(Actuator::Semu, Configuration::Continuous, 0.24);
+    let mut p = params(Actuator::Semu, PumpOperation::Continuous, 0.24);
     p.load.path.amplitude_m = 0.1;
     assert!(matches!(
         TrackingModel::new(&p),
@@ -457,7 +468,7 @@ fn bad_parameters_are_named() {
             ..
         }))
     ));
-    let mut p = params(Actuator::Avr, Configuration::Continuous, 0.24);
+    let mut p = params(Actuator::Avr, PumpOperation::Continuous, 0.24);
     p.actuator.units[1].muscle.force_law = p.actuator.units[0].muscle.force_law.clone();
     p.actuator.units[1].muscle.geometry.initial_braid_radius_m = 0.005;
     assert!(matches!(
@@ -467,6 +478,6 @@ fn bad_parameters_are_named() {
             ..
         }))
     ));
-    let l = load(&params(Actuator::Semu, Configuration::Continuous, 0.24));
+    let l = load(&params(Actuator::Semu, PumpOperation::Continuous, 0.24));
     assert!(l.stored_energy_j(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).abs() < 1e-12);
 }
