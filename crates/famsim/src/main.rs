@@ -18,11 +18,11 @@
 
 mod error;
 mod input;
-mod kinds;
 mod muscle;
 mod output;
 mod plot;
 mod run;
+mod runner;
 mod scenario;
 mod sweep;
 

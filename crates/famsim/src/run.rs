@@ -16,7 +16,8 @@ use serde::Serialize;
 use crate::error::CliError;
 use crate::output::{self, Outputs};
 use crate::plot;
-use crate::scenario::{RunOutput, Scenario};
+use crate::runner::RunOutput;
+use crate::scenario::Scenario;
 
 /// The file that marks a `famsim run` output directory.
 pub(crate) const MARKER: &str = "summary.json";

@@ -318,6 +318,16 @@ fn bad_input_names_the_file_and_field_exits_2_and_writes_nothing() {
         &["rtol.toml", "run.rtol", "[1e-12, 1e-2]"],
     );
 
+    // The old spelling of an enumeration is refused, naming the new one.
+    let spelling = edited_scenario(&dir, "spelling.toml", |t| {
+        t.replace("operation = \"continuous\"", "operation = \"Continuous\"")
+    });
+    rejects(
+        &["run", path(&spelling), "--out", o],
+        &out,
+        &["spelling.toml", "operation", "Continuous", "`continuous`"],
+    );
+
     let kind = edited_scenario(&dir, "kind.toml", |t| {
         t.replace("kind = \"supply\"", "kind = \"submarine\"")
     });
