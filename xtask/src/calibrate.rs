@@ -1,11 +1,14 @@
 //! `cargo xtask calibrate`: fits exactly two unknowns of the climbing robot to exactly two
 //! published numbers (issue 5), and writes them into the parameter files.
 //!
+//! The science is the library's `coupled_sim::robot::study::calibrate`; this command supplies
+//! the targets and writes the results.
+//!
 //! 1. **Mechanical advantage at the start of a step**, the ratio of crank length `L` to muscle
 //!    moment arm `r5` (standard Hoeken proportions and `r5` kept), from the 5 kg robot no longer
 //!    lifting at α0 = 36.2° (Fig. 9a, claim T9): the breakaway force balance at θ3 = 0 and the
 //!    operating pressure, static friction included, is solved in closed form for `L`
-//!    ([`crate::climb::breakaway_crank_m`]).
+//!    (`coupled_sim::robot::study::breakaway_crank_m`).
 //! 2. **Braid-friction scale** `1/κ_c` (eq. 12, the "estimated ratio of the muscle's lateral
 //!    self-surface contact"), from the 1 kg robot's efficiency peak at α0 = 32.6° (Fig. 9a,
 //!    claim T8): for each trial `1/κ_c`, `L` follows from step 1, the 1 kg efficiency is
@@ -20,16 +23,15 @@
 //! `friction.contact_ratio` of `data/params/table3_fam.json` (their `source` notes say so), and
 //! `data/calibration.json` (targets, fitted values, what the model gives at the targets).
 
-use coupled_sim::robot::RobotParams;
+use coupled_sim::robot::study::{self, CalibrationTargets, PeakSearch, calibrate};
 use fam_model::FamParams;
 use linkage_kinematics::HoekenParams;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use sim_core::ParamFile;
-use sim_core::units::DEG;
 
 use crate::XtaskError;
-use crate::climb::{Knob, breakaway_crank_m, peak_braid_angle, read_robot};
+use crate::climb::{ROBOT_RTOL, Rayon, read_robot};
 
 /// Claim T9: the 5 kg robot's efficiency reaches zero at this initial braid angle \[deg\].
 const T9_ZERO_EFFICIENCY_DEG: f64 = 36.2;
@@ -83,45 +85,50 @@ struct Trial {
     peak_efficiency: f64,
 }
 
+impl From<&study::Trial> for Trial {
+    fn from(t: &study::Trial) -> Trial {
+        Trial {
+            contact_ratio: t.contact_ratio,
+            crank_m: t.crank_m,
+            peak_angle_deg: t.peak_angle_deg,
+            peak_efficiency: t.peak_efficiency,
+        }
+    }
+}
+
+/// The targets of issue 5 (claims T9 and T8) and the search settings.
+fn targets() -> Result<CalibrationTargets, XtaskError> {
+    Ok(CalibrationTargets {
+        zero_efficiency_angle_deg: T9_ZERO_EFFICIENCY_DEG,
+        zero_efficiency_mass_kg: T9_MASS_KG,
+        peak_angle_deg: T8_PEAK_DEG,
+        peak_mass_kg: T8_MASS_KG,
+        contact_ratio_bracket: CONTACT_RATIO_BRACKET,
+        peak_tolerance_deg: PEAK_TOLERANCE_DEG,
+        search: PeakSearch::new(25.0, 40.0, 0.5, 1e-3).map_err(XtaskError::model)?,
+        rtol: ROBOT_RTOL,
+    })
+}
+
 /// Runs the calibration and writes the files.
 ///
 /// # Errors
-/// Any model, I/O or JSON error, or [`XtaskError::Invalid`] if the target is outside what the
-/// bracket of friction scales can reach.
+/// Any model, I/O or JSON error, including the library's error if the target is outside what
+/// the bracket of friction scales can reach.
 pub(crate) fn main() -> Result<(), XtaskError> {
     let base = read_robot()?;
-    let mut search = Vec::new();
-    let (mut lo, mut hi) = CONTACT_RATIO_BRACKET;
-    let at_lo = trial(&base, lo)?;
-    let at_hi = trial(&base, hi)?;
-    search.extend([at_lo, at_hi]);
-    if !(at_lo.peak_angle_deg > T8_PEAK_DEG && at_hi.peak_angle_deg < T8_PEAK_DEG) {
-        return Err(XtaskError::Invalid(format!(
-            "the 1 kg peak moves from {} deg to {} deg over contact ratios {lo}..{hi}: the \
-             target {T8_PEAK_DEG} deg is not bracketed",
-            at_lo.peak_angle_deg, at_hi.peak_angle_deg
-        )));
-    }
-    let best = loop {
-        let mid = trial(&base, 0.5 * (lo + hi))?;
+    let fit = calibrate(&base, &targets()?, &mut Rayon).map_err(XtaskError::model)?;
+    for t in &fit.search {
         eprintln!(
             "calibrate: 1/kappa_c = {:.6}, L = {:.4} mm: 1 kg peak at {:.4} deg",
-            mid.contact_ratio,
-            mid.crank_m * 1e3,
-            mid.peak_angle_deg
+            t.contact_ratio,
+            t.crank_m * 1e3,
+            t.peak_angle_deg
         );
-        search.push(mid);
-        if (mid.peak_angle_deg - T8_PEAK_DEG).abs() < PEAK_TOLERANCE_DEG || hi - lo < 1e-6 {
-            break mid;
-        }
-        if mid.peak_angle_deg > T8_PEAK_DEG {
-            lo = mid.contact_ratio;
-        } else {
-            hi = mid.contact_ratio;
-        }
-    };
+    }
+    let best = fit.best;
     let r5 = base.leg.moment_arm_m;
-    write_leg(&base, best.crank_m)?;
+    write_leg(&fit.params.leg, r5)?;
     write_contact_ratio(best.contact_ratio)?;
     let record = Record {
         command: "cargo xtask calibrate",
@@ -139,7 +146,7 @@ pub(crate) fn main() -> Result<(), XtaskError> {
             peak_efficiency_angle_1kg_deg: best.peak_angle_deg,
             peak_efficiency_1kg: best.peak_efficiency,
         },
-        search,
+        search: fit.search.iter().map(Trial::from).collect(),
     };
     let path = crate::workspace_root()
         .join("data")
@@ -155,51 +162,20 @@ pub(crate) fn main() -> Result<(), XtaskError> {
     Ok(())
 }
 
-/// The robot with friction scale `contact_ratio` and the crank length that puts the 5 kg
-/// breakaway at 36.2°.
-fn calibrated(base: &RobotParams, contact_ratio: f64) -> Result<RobotParams, XtaskError> {
-    let mut p = base.clone();
-    if let Some(f) = p.fam.friction.as_mut() {
-        f.contact_ratio = contact_ratio;
-    }
-    let crank = breakaway_crank_m(&p, T9_ZERO_EFFICIENCY_DEG * DEG, T9_MASS_KG)?;
-    p.leg = standard_leg(base, crank);
-    Ok(p)
-}
-
-fn standard_leg(base: &RobotParams, crank_m: f64) -> HoekenParams {
-    let mut leg =
-        HoekenParams::standard(crank_m, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
-    leg.branch = base.leg.branch;
-    leg
-}
-
-/// The 1 kg efficiency peak over α0 for one friction scale.
-fn trial(base: &RobotParams, contact_ratio: f64) -> Result<Trial, XtaskError> {
-    let p = calibrated(base, contact_ratio)?;
-    let peak = peak_braid_angle(&p, &[Knob::Mass(T8_MASS_KG)], 0.5, 1e-3)?;
-    Ok(Trial {
-        contact_ratio,
-        crank_m: p.leg.crank_m,
-        peak_angle_deg: peak.angle_deg,
-        peak_efficiency: peak.efficiency,
-    })
-}
-
 const CALIBRATED: &str = " CALIBRATED by `cargo xtask calibrate`";
 
-/// Rewrites the link lengths of `hoeken_leg.json` (standard proportions of `crank_m`).
-fn write_leg(base: &RobotParams, crank_m: f64) -> Result<(), XtaskError> {
-    let leg = standard_leg(base, crank_m);
+/// Rewrites the link lengths of `hoeken_leg.json` (the calibrated standard leg).
+fn write_leg(leg: &HoekenParams, moment_arm_m: f64) -> Result<(), XtaskError> {
+    let crank_m = leg.crank_m;
     update_param_file::<HoekenParams>("hoeken_leg.json", |params| {
-        *params = leg;
+        *params = *leg;
         format!(
             "{CALIBRATED} (issue 5): crank L = {:.4} mm (L/r5 = {:.4}) so that the 5 kg robot \
              exactly fails to break away at alpha0 = {T9_ZERO_EFFICIENCY_DEG} deg and the \
              operating pressure, static braid friction included (claim T9); see \
              data/calibration.json and docs/reproduction.md.",
             crank_m * 1e3,
-            crank_m / base.leg.moment_arm_m
+            crank_m / moment_arm_m
         )
     })
 }

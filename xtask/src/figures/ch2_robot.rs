@@ -8,15 +8,14 @@
 //! validation.
 
 use coupled_sim::Scenario;
+use coupled_sim::robot::study::{Knob, Merit, PointMap, Study};
 use coupled_sim::robot::{ClimbRun, RobotParams};
 use sim_core::{Signal, units};
 
 use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
-use crate::climb::{
-    ClimbPoint, Knob, ROBOT_FILES, climb_point, peak_braid_angle, robot_model, run_model,
-};
+use crate::climb::{ROBOT_FILES, ROBOT_RTOL, climb_point, peak_braid_angle, robot_model, run_model};
 
 /// Reads the five robot files, recording each as an input of the figure.
 fn robot(ctx: &mut FigureCtx) -> Result<RobotParams, XtaskError> {
@@ -277,102 +276,61 @@ pub(crate) fn fig07(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     })
 }
 
-/// One sensitivity study: efficiency and velocity over `xs` for every series.
-struct Study {
-    /// Series tags and their knob.
-    series: Vec<(String, Knob)>,
-    /// x values as plotted and their knob.
-    xs: Vec<(f64, Knob)>,
-    /// `[series][x]`.
-    points: Vec<Vec<ClimbPoint>>,
+/// The library's studies through [`FigureCtx::sweep`] (rayon, a progress bar, the simulation
+/// count).
+struct CtxMap<'a>(&'a mut FigureCtx);
+
+impl PointMap for CtxMap<'_> {
+    fn map<P: Sync, R: Send>(&mut self, points: &[P], f: &(dyn Fn(&P) -> R + Sync)) -> Vec<R> {
+        // `sweep` only fails with an error of `f`, and this `f` has none: the library checks
+        // that every point came back.
+        self.0.sweep(points, |p| Ok(f(p))).unwrap_or_default()
+    }
 }
 
-impl Study {
-    fn run(
-        ctx: &mut FigureCtx,
-        params: &RobotParams,
-        xs: Vec<(f64, Knob)>,
-        series: Vec<(String, Knob)>,
-    ) -> Result<Study, XtaskError> {
-        let grid: Vec<(usize, usize)> = (0..series.len())
-            .flat_map(|s| (0..xs.len()).map(move |i| (s, i)))
+/// Runs a [`Study`] of `params` at [`ROBOT_RTOL`] through `ctx`.
+fn study(
+    ctx: &mut FigureCtx,
+    params: &RobotParams,
+    xs: Vec<(f64, Knob)>,
+    series: Vec<(String, Knob)>,
+) -> Result<Study, XtaskError> {
+    Study::run(params, xs, series, ROBOT_RTOL, &mut CtxMap(ctx)).map_err(XtaskError::model)
+}
+
+/// Writes a study's `efficiency` and `velocity` tables (x column `x`, one column per series).
+fn write(study: &Study, ctx: &mut FigureCtx, x: Signal) -> Result<(), XtaskError> {
+    for (table, unit, merit) in [
+        ("efficiency", "-", Merit::Efficiency),
+        ("velocity", "m/s", Merit::Velocity),
+    ] {
+        let names: Vec<String> = study
+            .series()
+            .iter()
+            .map(|(tag, _)| format!("{table}_{tag}"))
             .collect();
-        let flat = ctx.sweep(&grid, |&(s, i)| {
-            climb_point(params, &[series[s].1, xs[i].1])
-        })?;
-        let points = flat.chunks(xs.len()).map(<[ClimbPoint]>::to_vec).collect();
-        Ok(Study { series, xs, points })
-    }
-
-    /// Writes the `efficiency` and `velocity` tables (x column `x`, one column per series).
-    fn write(&self, ctx: &mut FigureCtx, x: Signal) -> Result<(), XtaskError> {
-        for (table, unit, pick) in [
-            (
-                "efficiency",
-                "-",
-                (|p: &ClimbPoint| p.efficiency) as fn(&ClimbPoint) -> f64,
-            ),
-            ("velocity", "m/s", |p: &ClimbPoint| p.velocity_m_per_s),
-        ] {
-            let names: Vec<String> = self
-                .series
-                .iter()
-                .map(|(tag, _)| format!("{table}_{tag}"))
-                .collect();
-            let mut columns = vec![x];
-            columns.extend(names.into_iter().map(|n| column(n, unit)));
-            let rows: Vec<Vec<f64>> = self
-                .xs
-                .iter()
-                .enumerate()
-                .map(|(i, (xv, _))| {
-                    let mut row = vec![*xv];
-                    row.extend(self.points.iter().map(|s| pick(&s[i])));
-                    row
-                })
-                .collect();
-            ctx.table(table, &columns, &rows)?;
-        }
-        Ok(())
-    }
-
-    /// Index of the best efficiency of series `s`.
-    fn argmax(&self, s: usize, pick: fn(&ClimbPoint) -> f64) -> usize {
-        self.points[s]
+        let mut columns = vec![x];
+        columns.extend(names.into_iter().map(|n| column(n, unit)));
+        let rows: Vec<Vec<f64>> = study
+            .xs()
             .iter()
             .enumerate()
-            .max_by(|a, b| pick(a.1).total_cmp(&pick(b.1)))
-            .map_or(0, |(i, _)| i)
+            .map(|(i, (xv, _))| {
+                let mut row = vec![*xv];
+                row.extend(study.points().iter().map(|s| merit.of(&s[i])));
+                row
+            })
+            .collect();
+        ctx.table(table, &columns, &rows)?;
     }
-
-    /// Grid points where `pick` rises from one series to the next (series in the order of
-    /// their knob, so a claim "falls with voltage" counts its violations), and all such pairs.
-    fn rises_across_series(&self, pick: fn(&ClimbPoint) -> f64) -> (usize, usize) {
-        let pairs = (1..self.series.len()).flat_map(|s| (0..self.xs.len()).map(move |i| (s, i)));
-        let (mut rising, mut total) = (0, 0);
-        for (s, i) in pairs {
-            total += 1;
-            if pick(&self.points[s][i]) > pick(&self.points[s - 1][i]) {
-                rising += 1;
-            }
-        }
-        (rising, total)
-    }
-
-    fn x(&self, i: usize) -> f64 {
-        self.xs[i].0
-    }
-
-    fn peak_efficiency(&self, s: usize) -> f64 {
-        self.points[s][self.argmax(s, eff)].efficiency
-    }
+    Ok(())
 }
 
-fn eff(p: &ClimbPoint) -> f64 {
-    p.efficiency
-}
-fn vel(p: &ClimbPoint) -> f64 {
-    p.velocity_m_per_s
+/// The radius studies' robot: the line's inlet area follows r0 (`setup.overrides.inlet_area_m2`
+/// dropped, so [`RobotParams::resolve`] derives `π r0²`), as in Figs 13–15 and 19.
+fn inlet_follows_radius(mut params: RobotParams) -> RobotParams {
+    params.setup.overrides.inlet_area_m2 = None;
+    params
 }
 
 fn angle_axis(ctx: &FigureCtx) -> Vec<(f64, Knob)> {
@@ -416,13 +374,13 @@ const DISPLACEMENT: Signal = Signal::new("pump_displacement", "m^3/rev");
 /// Fig. 9: efficiency and velocity against α0 for 1–5 kg; claims T8, T9, T10, T21.
 pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), masses())?;
-    study.write(ctx, ANGLE)?;
+    let study = study(ctx, &p, angle_axis(ctx), masses())?;
+    write(&study, ctx, ANGLE)?;
     let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
     let light = peak_braid_angle(&p, &[Knob::Mass(1.0)], scan, tol)?;
     let heavy = peak_braid_angle(&p, &[Knob::Mass(5.0)], scan, tol)?;
-    ctx.simulations(light.runs + heavy.runs);
-    let (peak1, peak5) = (light.angle_deg, heavy.angle_deg);
+    ctx.simulations(light.evaluations + heavy.evaluations);
+    let (peak1, peak5) = (light.at, heavy.at);
     ctx.value("peak_angle_1kg", "deg", peak1)?;
     ctx.value("peak_angle_5kg", "deg", peak5)?;
     ctx.claim(Claim {
@@ -435,11 +393,11 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "5 kg peak angle (model_value, golden-section search) within 0.5 deg of 29.8 deg; \
              the 1 kg peak ({peak1:.3} deg) is the calibration target 32.6 deg; heavier robot \
              has the higher peak efficiency: {}",
-            study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0)
+            study.peak_efficiency(study.series().len() - 1) > study.peak_efficiency(0)
         ),
         verdict: Verdict::of(
             (peak5 - 29.8).abs() < 0.5
-                && study.peak_efficiency(study.series.len() - 1) > study.peak_efficiency(0),
+                && study.peak_efficiency(study.series().len() - 1) > study.peak_efficiency(0),
         ),
         calibrated: true,
         basis: "1 kg peak calibrated (friction scale); 5 kg peak and ordering are validation",
@@ -463,10 +421,10 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         calibrated: true,
         basis: "calibration target (crank length from the breakaway balance)",
     })?;
-    let n_s = study.series.len();
-    let (up, pairs) = study.rises_across_series(vel);
+    let n_s = study.series().len();
+    let (up, pairs) = study.rises_across_series(Merit::Velocity);
     let velocity_falls = up == 0;
-    let same_peak = (0..n_s).all(|s| study.argmax(s, eff) == study.argmax(s, vel));
+    let same_peak = (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
     ctx.claim(Claim {
         id: "T10",
         text: "velocity falls with mass at every alpha0; peak velocity and peak efficiency occur at the same alpha0",
@@ -487,16 +445,16 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 10: efficiency and velocity against α0 for 500–1000 kPa; claim T11.
 pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), pressures())?;
-    study.write(ctx, ANGLE)?;
+    let study = study(ctx, &p, angle_axis(ctx), pressures())?;
+    write(&study, ctx, ANGLE)?;
     let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
     let low = peak_braid_angle(&p, &[Knob::Pressure(500.0 * units::KPA)], scan, tol)?;
     let high = peak_braid_angle(&p, &[Knob::Pressure(1000.0 * units::KPA)], scan, tol)?;
-    ctx.simulations(low.runs + high.runs);
-    let (lo, hi) = (low.angle_deg, high.angle_deg);
+    ctx.simulations(low.evaluations + high.evaluations);
+    let (lo, hi) = (low.at, high.at);
     ctx.value("peak_angle_500kpa", "deg", lo)?;
     ctx.value("peak_angle_1000kpa", "deg", hi)?;
-    let best = (0..study.series.len())
+    let best = (0..study.series().len())
         .map(|s| (study.peak_efficiency(s), s))
         .fold((f64::MIN, 0), |a, b| if b.0 > a.0 { b } else { a });
     let lowest_best = best.1 == 0;
@@ -520,14 +478,14 @@ pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 11: efficiency and velocity against α0 for 5–10 V; claim T12.
 pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, angle_axis(ctx), voltages())?;
-    study.write(ctx, ANGLE)?;
-    let n_s = study.series.len();
+    let study = study(ctx, &p, angle_axis(ctx), voltages())?;
+    write(&study, ctx, ANGLE)?;
+    let n_s = study.series().len();
     let eff_falls = (1..n_s).all(|s| study.peak_efficiency(s) < study.peak_efficiency(s - 1));
-    let v_lo = study.points[0][study.argmax(0, vel)].velocity_m_per_s;
-    let v_hi = study.points[n_s - 1][study.argmax(n_s - 1, vel)].velocity_m_per_s;
+    let v_lo = study.points()[0][study.argmax(0, Merit::Velocity)].velocity_m_per_s;
+    let v_hi = study.points()[n_s - 1][study.argmax(n_s - 1, Merit::Velocity)].velocity_m_per_s;
     let velocity_change = (v_hi - v_lo) / v_lo.max(1e-12);
-    let angle_shift = (study.x(study.argmax(n_s - 1, eff)) - study.x(study.argmax(0, eff))).abs();
+    let angle_shift = (study.x(study.argmax(n_s - 1, Merit::Efficiency)) - study.x(study.argmax(0, Merit::Efficiency))).abs();
     ctx.claim(Claim {
         id: "T12",
         text: "voltage (5-10 V) strongly lowers efficiency, barely changes velocity, and hardly moves the alpha0 of peak efficiency",
@@ -547,18 +505,18 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 
 /// Fig. 13: efficiency and velocity against r0 for 1–5 kg; claim T14.
 pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), masses())?;
-    study.write(ctx, RADIUS)?;
-    let n_s = study.series.len();
-    let optimum_rises = (1..n_s).all(|s| study.argmax(s, eff) >= study.argmax(s - 1, eff));
+    let p = inlet_follows_radius(robot(ctx)?);
+    let study = study(ctx, &p, radius_axis(ctx), masses())?;
+    write(&study, ctx, RADIUS)?;
+    let n_s = study.series().len();
+    let optimum_rises = (1..n_s).all(|s| study.argmax(s, Merit::Efficiency) >= study.argmax(s - 1, Merit::Efficiency));
     let peak_rises = (1..n_s).all(|s| study.peak_efficiency(s) > study.peak_efficiency(s - 1));
-    let same_peak = (0..n_s).all(|s| study.argmax(s, eff) == study.argmax(s, vel));
+    let same_peak = (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
     ctx.claim(Claim {
         id: "T14",
         text: "radius sweep at 1-5 kg: optimal radius and peak efficiency both rise with mass; peak efficiency and peak velocity occur at the same radius",
         dissertation_value: None,
-        model_value: Some(study.x(study.argmax(n_s - 1, eff))),
+        model_value: Some(study.x(study.argmax(n_s - 1, Merit::Efficiency))),
         unit: "m",
         criterion: format!(
             "on the grid: optimal radius non-decreasing with mass: {optimum_rises}; peak \
@@ -573,13 +531,13 @@ pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 
 /// Fig. 14: efficiency and velocity against r0 for 500–1000 kPa; claim T15.
 pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), pressures())?;
-    study.write(ctx, RADIUS)?;
-    let n_s = study.series.len();
-    let (small, large) = (0, study.xs.len() - 1);
+    let p = inlet_follows_radius(robot(ctx)?);
+    let study = study(ctx, &p, radius_axis(ctx), pressures())?;
+    write(&study, ctx, RADIUS)?;
+    let n_s = study.series().len();
+    let (small, large) = (0, study.xs().len() - 1);
     let gain =
-        |i: usize| study.points[n_s - 1][i].velocity_m_per_s - study.points[0][i].velocity_m_per_s;
+        |i: usize| study.points()[n_s - 1][i].velocity_m_per_s - study.points()[0][i].velocity_m_per_s;
     let helps_small_only = gain(small) > 0.0 && gain(large).abs() < gain(small).abs();
     ctx.claim(Claim {
         id: "T15",
@@ -600,10 +558,10 @@ pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 
 /// Fig. 15: efficiency and velocity against r0 for 5–10 V; claim T16.
 pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, radius_axis(ctx), voltages())?;
-    study.write(ctx, RADIUS)?;
-    let (up, pairs) = study.rises_across_series(eff);
+    let p = inlet_follows_radius(robot(ctx)?);
+    let study = study(ctx, &p, radius_axis(ctx), voltages())?;
+    write(&study, ctx, RADIUS)?;
+    let (up, pairs) = study.rises_across_series(Merit::Efficiency);
     ctx.claim(Claim {
         id: "T16",
         text: "radius sweep at 5-10 V: higher voltage is always less efficient",
@@ -623,18 +581,18 @@ pub(crate) fn fig15(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 16: efficiency and velocity against pump displacement for 1–5 kg; claim T17.
 pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), masses())?;
-    study.write(ctx, DISPLACEMENT)?;
-    let last = study.xs.len() - 1;
-    let interior = (0..study.series.len()).all(|s| {
-        let i = study.argmax(s, eff);
+    let study = study(ctx, &p, displacement_axis(ctx), masses())?;
+    write(&study, ctx, DISPLACEMENT)?;
+    let last = study.xs().len() - 1;
+    let interior = (0..study.series().len()).all(|s| {
+        let i = study.argmax(s, Merit::Efficiency);
         i > 0 && i < last
     });
     ctx.claim(Claim {
         id: "T17",
         text: "pump displacement sweep 0.01-0.1 cm^3/rev at 1-5 kg: each mass has an efficiency-optimal displacement",
         dissertation_value: None,
-        model_value: Some(study.x(study.argmax(0, eff))),
+        model_value: Some(study.x(study.argmax(0, Merit::Efficiency))),
         unit: "m^3/rev",
         criterion: format!(
             "the efficiency maximum of every mass lies strictly inside the swept range: \
@@ -649,9 +607,9 @@ pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 17: efficiency and velocity against pump displacement for 500–1000 kPa; claim T18.
 pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), pressures())?;
-    study.write(ctx, DISPLACEMENT)?;
-    let (up, pairs) = study.rises_across_series(eff);
+    let study = study(ctx, &p, displacement_axis(ctx), pressures())?;
+    write(&study, ctx, DISPLACEMENT)?;
+    let (up, pairs) = study.rises_across_series(Merit::Efficiency);
     ctx.claim(Claim {
         id: "T18",
         text: "displacement sweep at 500-1000 kPa: higher pressure lowers efficiency at every displacement",
@@ -671,14 +629,14 @@ pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 18: efficiency and velocity against pump displacement for 5–10 V; claim T19.
 pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
-    let study = Study::run(ctx, &p, displacement_axis(ctx), voltages())?;
-    study.write(ctx, DISPLACEMENT)?;
-    let n_s = study.series.len();
-    let (up, pairs) = study.rises_across_series(eff);
-    let spread = (0..study.xs.len())
+    let study = study(ctx, &p, displacement_axis(ctx), voltages())?;
+    write(&study, ctx, DISPLACEMENT)?;
+    let n_s = study.series().len();
+    let (up, pairs) = study.rises_across_series(Merit::Efficiency);
+    let spread = (0..study.xs().len())
         .map(|i| {
-            let v0 = study.points[0][i].velocity_m_per_s;
-            let v1 = study.points[n_s - 1][i].velocity_m_per_s;
+            let v0 = study.points()[0][i].velocity_m_per_s;
+            let v1 = study.points()[n_s - 1][i].velocity_m_per_s;
             ((v1 - v0) / v0.max(1e-12)).abs()
         })
         .fold(0.0, f64::max);
@@ -702,7 +660,7 @@ pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa (radii every
 /// 0.5 mm, angles every 1°; quick mode: 3 angles); claims T20, T21.
 pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let p = robot(ctx)?;
+    let p = inlet_follows_radius(robot(ctx)?);
     let angles: Vec<f64> = linspace(25.0, 40.0, ctx.resolution(3, 16)).collect();
     // The radii are the columns, the same in quick and full mode (the manifest contract).
     let radii: Vec<f64> = linspace(2.5, 5.0, 6).collect();

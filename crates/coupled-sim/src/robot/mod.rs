@@ -32,8 +32,10 @@
 //! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN).
 
 pub mod climber;
+mod derived;
 pub mod gait;
 mod meter;
+pub mod study;
 
 pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
 pub use gait::{
@@ -41,6 +43,7 @@ pub use gait::{
     GUARD_FULL, GUARD_HALT, GUARD_LOWER_STOP, GUARD_REFILLED, GUARD_SLOW, GUARD_UPPER_STOP,
     GaitParams, GaitScenario, MODE_MOTION, MODE_OUTCOME, MODE_QUIET, MODE_STEP, Motion, Quiet,
 };
+pub use derived::SupplyOverrides;
 pub use meter::ClimbMeter;
 
 use dc_motor::{DcMotor, DcMotorParams};
@@ -65,6 +68,14 @@ pub struct RobotSetup {
     pub gait: GaitParams,
     /// Supply voltage \[V\] (Table 3: 8 V), applied at `t = 0` and held.
     pub voltage_v: f64,
+    /// Operating pressure `P_op` \[Pa\], gauge (Table 3: 689 kPa), from which the supply's
+    /// charge, relief and switch pressures follow ([`RobotParams::resolve`]); absent: the
+    /// supply file's accumulator charge pressure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operating_pressure_pa: Option<f64>,
+    /// Explicit values for what otherwise follows `r0` and `P_op` (absent: all derived).
+    #[serde(default)]
+    pub overrides: SupplyOverrides,
 }
 
 /// Everything a climbing run needs.
@@ -104,21 +115,6 @@ impl RobotParams {
         })
     }
 
-    /// The operating pressure `P_op` \[Pa\]: the accumulator's charge pressure.
-    pub fn operating_pressure_pa(&self) -> f64 {
-        self.supply.accumulator.precharge_gauge_pressure_pa
-    }
-
-    /// Moves the operating point to `pressure_pa` (the pressure studies, Figs 10, 14, 17): the
-    /// accumulator is charged to it and the relief set to it, with the regulation range kept
-    /// at the same fraction of the set pressure.
-    pub fn set_operating_pressure(&mut self, pressure_pa: f64) {
-        let relief = &mut self.supply.relief;
-        let band = relief.regulation_range_pa / relief.set_gauge_pressure_pa;
-        relief.set_gauge_pressure_pa = pressure_pa;
-        relief.regulation_range_pa = band * pressure_pa;
-        self.supply.accumulator.precharge_gauge_pressure_pa = pressure_pa;
-    }
 }
 
 /// One completed step.
@@ -228,12 +224,14 @@ pub struct RobotModel {
 }
 
 impl RobotModel {
-    /// Validates every parameter and assembles the robot (see the module docs).
+    /// Resolves the derived couplings ([`RobotParams::resolve`]), validates every parameter
+    /// and assembles the robot (see the module docs).
     ///
     /// # Errors
     /// [`SimError::Param`] naming the first invalid parameter (muscle, leg, body, gait,
     /// motor, supply, or a non-positive voltage); [`SimError::Build`] if the wiring fails.
     pub fn new(params: &RobotParams) -> Result<RobotModel, SimError> {
+        let params = &params.resolve()?;
         let fam = Fam::new(params.fam.clone())?;
         let leg = HoekenLeg::new(params.leg)?;
         let climber = Climber::new(fam, leg, params.setup.body)?;

@@ -6,6 +6,7 @@ mod assembly;
 mod backends;
 mod hybrid;
 mod robot;
+mod study;
 mod supply;
 mod toys;
 mod tracking;
