@@ -2,9 +2,7 @@
 //! robot run, and the library's studies (`coupled_sim::robot::study`) at that tolerance on
 //! rayon's pool.
 
-use coupled_sim::robot::study::{
-    self, ClimbPoint, Knob, Peak, PeakSearch, PointMap, with_knobs,
-};
+use coupled_sim::robot::study::{self, ClimbPoint, Knob, Peak, PeakSearch, PointMap, with_knobs};
 use coupled_sim::robot::{ClimbRun, RobotModel, RobotParams};
 use rayon::prelude::*;
 

@@ -45,7 +45,10 @@ fn read_csv(file: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// The values of `path`'s axis in a committed spec, picked at `indices`.
 fn axis(spec: &toml::Value, path: &str, indices: &[usize]) -> Vec<f64> {
     let grid = spec["grid"].as_array().unwrap();
-    let axis = grid.iter().find(|a| a["path"].as_str() == Some(path)).unwrap();
+    let axis = grid
+        .iter()
+        .find(|a| a["path"].as_str() == Some(path))
+        .unwrap();
     let values = axis["values"].as_array().unwrap();
     indices
         .iter()
@@ -59,7 +62,11 @@ fn sweep(name: &str, scenario: &str, axes: &[(&str, Vec<f64>)]) -> (Vec<String>,
     let dir = scratch(name);
     let mut spec = format!(
         "scenario = {:?}\n",
-        root().join("data/scenarios").join(scenario).to_str().unwrap()
+        root()
+            .join("data/scenarios")
+            .join(scenario)
+            .to_str()
+            .unwrap()
     );
     for (path, values) in axes {
         let values: Vec<String> = values.iter().map(|v| format!("{v:?}")).collect();
@@ -112,8 +119,7 @@ fn assert_close(a: f64, b: f64, what: &str) {
 #[test]
 fn radius_and_angle_sweep_equals_the_fig19_map() {
     let spec: toml::Value = toml::from_str(
-        &std::fs::read_to_string(root().join("data/scenarios/sweep_robot_fig19_map.toml"))
-            .unwrap(),
+        &std::fs::read_to_string(root().join("data/scenarios/sweep_robot_fig19_map.toml")).unwrap(),
     )
     .unwrap();
     let (rows_i, cols_j) = ([0, 7, 15], [0, 2, 5]);
@@ -138,7 +144,11 @@ fn radius_and_angle_sweep_equals_the_fig19_map() {
             let row = &rows[a * cols_j.len() + r];
             let expected = map[i][j + 1];
             lifted += usize::from(expected > 0.0);
-            assert_close(row[eff], expected, &format!("alpha0 row {i}, r0 column {j}"));
+            assert_close(
+                row[eff],
+                expected,
+                &format!("alpha0 row {i}, r0 column {j}"),
+            );
         }
     }
     // The subset must test the physics, not only robots that cannot lift.
@@ -181,7 +191,11 @@ fn pressure_sweep_equals_fig10() {
             let row = &rows[s * rows_i.len() + a];
             let what = format!("{} kPa, row {i}", pressures[s] / 1e3);
             assert!(efficiency[i][k + 1] > 0.0, "{what}: the figure point lifts");
-            assert_close(row[eff], efficiency[i][k + 1], &format!("efficiency {what}"));
+            assert_close(
+                row[eff],
+                efficiency[i][k + 1],
+                &format!("efficiency {what}"),
+            );
             assert_close(row[vel], velocity[i][k + 1], &format!("velocity {what}"));
         }
     }

@@ -1,6 +1,8 @@
 //! Bundles of fluidic artificial muscles (dissertation Chapter III, reused by Chapter IV):
 //! passive variable recruitment (PVR), active recruitment states, the single equivalent motor
-//! unit (SEMU), operating-point efficiencies and quasi-static inverse dynamics.
+//! unit (SEMU), operating-point efficiencies and quasi-static inverse dynamics, and the
+//! Chapter III studies built on them: efficiency maps over force–stroke space, PVR against its
+//! SEMU ([`Maps`], [`efficiency_map`]), and the case study's missions ([`CaseStudy`]).
 //!
 //! Sources: Chapman (2018), Chapter III (text missing; titles and captions only) and
 //! `shared/docs/model-reconstruction.md` §§1.5, 1.9, 1.10, 2.5, 2.6, gaps 1, 10, 11. The muscle
@@ -127,20 +129,24 @@
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod bundle;
+mod case_study;
 mod efficiency;
 mod error;
 mod inverse;
+mod maps;
 mod params;
 mod semu;
 mod solve;
 mod unit;
 
 pub use bundle::{Bundle, BundleEval, RecruitmentState};
+pub use case_study::CaseStudy;
 pub use efficiency::{
     OperatingEfficiency, OperatingPoint, integral_efficiency, throttled_efficiency,
 };
 pub use error::RecruitmentError;
 pub use inverse::{Cycle, CycleResult, HistorySample, Mission, MissionSettings};
+pub use maps::{BothReach, Maps, efficiency_map, high_threshold_unit};
 pub use params::{BundleParams, LagModel, ResistiveParams, UnitParams};
 pub use semu::{SemuSizing, size_semu};
 pub use unit::{MotorUnit, UnitEval, UnitRegime};

@@ -15,7 +15,9 @@ use sim_core::{Signal, units};
 use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
-use crate::climb::{ROBOT_FILES, ROBOT_RTOL, climb_point, peak_braid_angle, robot_model, run_model};
+use crate::climb::{
+    ROBOT_FILES, ROBOT_RTOL, climb_point, peak_braid_angle, robot_model, run_model,
+};
 
 /// Reads the five robot files, recording each as an input of the figure.
 fn robot(ctx: &mut FigureCtx) -> Result<RobotParams, XtaskError> {
@@ -424,7 +426,8 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let n_s = study.series().len();
     let (up, pairs) = study.rises_across_series(Merit::Velocity);
     let velocity_falls = up == 0;
-    let same_peak = (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
+    let same_peak =
+        (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
     ctx.claim(Claim {
         id: "T10",
         text: "velocity falls with mass at every alpha0; peak velocity and peak efficiency occur at the same alpha0",
@@ -485,7 +488,9 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let v_lo = study.points()[0][study.argmax(0, Merit::Velocity)].velocity_m_per_s;
     let v_hi = study.points()[n_s - 1][study.argmax(n_s - 1, Merit::Velocity)].velocity_m_per_s;
     let velocity_change = (v_hi - v_lo) / v_lo.max(1e-12);
-    let angle_shift = (study.x(study.argmax(n_s - 1, Merit::Efficiency)) - study.x(study.argmax(0, Merit::Efficiency))).abs();
+    let angle_shift = (study.x(study.argmax(n_s - 1, Merit::Efficiency))
+        - study.x(study.argmax(0, Merit::Efficiency)))
+    .abs();
     ctx.claim(Claim {
         id: "T12",
         text: "voltage (5-10 V) strongly lowers efficiency, barely changes velocity, and hardly moves the alpha0 of peak efficiency",
@@ -509,9 +514,11 @@ pub(crate) fn fig13(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let study = study(ctx, &p, radius_axis(ctx), masses())?;
     write(&study, ctx, RADIUS)?;
     let n_s = study.series().len();
-    let optimum_rises = (1..n_s).all(|s| study.argmax(s, Merit::Efficiency) >= study.argmax(s - 1, Merit::Efficiency));
+    let optimum_rises = (1..n_s)
+        .all(|s| study.argmax(s, Merit::Efficiency) >= study.argmax(s - 1, Merit::Efficiency));
     let peak_rises = (1..n_s).all(|s| study.peak_efficiency(s) > study.peak_efficiency(s - 1));
-    let same_peak = (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
+    let same_peak =
+        (0..n_s).all(|s| study.argmax(s, Merit::Efficiency) == study.argmax(s, Merit::Velocity));
     ctx.claim(Claim {
         id: "T14",
         text: "radius sweep at 1-5 kg: optimal radius and peak efficiency both rise with mass; peak efficiency and peak velocity occur at the same radius",
@@ -536,8 +543,9 @@ pub(crate) fn fig14(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     write(&study, ctx, RADIUS)?;
     let n_s = study.series().len();
     let (small, large) = (0, study.xs().len() - 1);
-    let gain =
-        |i: usize| study.points()[n_s - 1][i].velocity_m_per_s - study.points()[0][i].velocity_m_per_s;
+    let gain = |i: usize| {
+        study.points()[n_s - 1][i].velocity_m_per_s - study.points()[0][i].velocity_m_per_s
+    };
     let helps_small_only = gain(small) > 0.0 && gain(large).abs() < gain(small).abs();
     ctx.claim(Claim {
         id: "T15",

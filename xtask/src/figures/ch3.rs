@@ -1,9 +1,10 @@
-//! Chapter III figures: the elastic-bladder muscle of the recruitment bundles (model E1).
+//! Chapter III figures: the elastic-bladder muscle of the recruitment bundles (model E1), and the
+//! recruitment studies of `recruitment` (`Maps`, `CaseStudy`) assembled into figures.
 
 use fam_model::{Fam, FamParams, ForceLaw, ForceLawParams, QuasiStaticActuator};
 use recruitment::{
-    Bundle, BundleParams, Cycle, MissionSettings, OperatingEfficiency, OperatingPoint, SemuSizing,
-    UnitRegime,
+    Bundle, BundleParams, CaseStudy, Maps, MissionSettings, OperatingEfficiency, OperatingPoint,
+    SemuSizing, UnitRegime, high_threshold_unit,
 };
 use sim_core::{EvalError, Signal, units};
 
@@ -234,17 +235,17 @@ fn pvr_bundle(ctx: &mut FigureCtx) -> Result<Bundle, XtaskError> {
     Ok(Bundle::new(params)?)
 }
 
-/// Index of the high-threshold unit (the last to be recruited).
-fn high_unit(bundle: &Bundle) -> usize {
-    let th = bundle.threshold_pressures_pa();
-    (0..th.len()).fold(0, |best, i| if th[i] > th[best] { i } else { best })
-}
-
 /// The SEMU of the bundle at the source pressure, with its solved geometry recorded.
 fn semu(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<SemuSizing, XtaskError> {
     let sizing = bundle
         .single_equivalent(SOURCE_PRESSURE_PA)
         .map_err(XtaskError::model)?;
+    record_semu(ctx, &sizing)?;
+    Ok(sizing)
+}
+
+/// Records the solved SEMU geometry.
+fn record_semu(ctx: &mut FigureCtx, sizing: &SemuSizing) -> Result<(), XtaskError> {
     ctx.value(
         "semu_initial_braid_radius",
         "m",
@@ -254,8 +255,7 @@ fn semu(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<SemuSizing, XtaskError> 
         "semu_initial_braid_angle",
         "rad",
         sizing.muscle.geometry.initial_braid_angle_rad,
-    )?;
-    Ok(sizing)
+    )
 }
 
 /// Thresholds and the lag pressure at [`LAG_STRAIN`], recorded as values.
@@ -269,7 +269,7 @@ fn pressures(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<Pressures, XtaskErr
     let th = bundle.threshold_pressures_pa();
     let out = Pressures {
         threshold_low_pa: th.iter().copied().fold(f64::INFINITY, f64::min),
-        threshold_high_pa: th[high_unit(bundle)],
+        threshold_high_pa: th[high_threshold_unit(bundle)],
         lag_pa: bundle.lag_pressure_pa(LAG_STRAIN)?,
     };
     ctx.value("threshold_pressure_ltpmu", "Pa", out.threshold_low_pa)?;
@@ -283,7 +283,7 @@ fn pressures(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<Pressures, XtaskErr
 pub(crate) fn fig21(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let pr = pressures(ctx, &bundle)?;
-    let high = high_unit(&bundle);
+    let high = high_threshold_unit(&bundle);
     let stages = [
         0.5 * (pr.threshold_low_pa + pr.threshold_high_pa),
         0.5 * (pr.threshold_high_pa + pr.lag_pa),
@@ -385,100 +385,16 @@ pub(crate) fn fig25(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     Ok(())
 }
 
-/// One efficiency map over (stroke, force) for a bundle: rows of feasible points.
-fn efficiency_map(
-    bundle: &Bundle,
-    forces: &[f64],
-    strokes: &[f64],
-) -> Result<Vec<Option<OperatingEfficiency>>, XtaskError> {
-    let all = bundle.all_recruited();
-    let mut out = Vec::new();
-    for &force_n in forces {
-        for &stroke_m in strokes {
-            let point = OperatingPoint { force_n, stroke_m };
-            out.push(
-                match bundle.operating_efficiency(&all, point, SOURCE_PRESSURE_PA) {
-                    Ok(e) => Some(e),
-                    Err(EvalError::NoSolution { .. }) => None,
-                    Err(e) => return Err(e.into()),
-                },
-            );
-        }
-    }
-    Ok(out)
-}
-
-/// The PVR bundle, its pressures and SEMU (recorded as inputs, in this order), and both
-/// actuators' efficiency maps over the (force, stroke) grid of Figs 26-27: 2.5-97.5 % of the
-/// bundle's blocked force and free stroke at the source pressure, force-major.
-struct Maps {
-    bundle: Bundle,
-    pr: Pressures,
-    sizing: SemuSizing,
-    forces: Vec<f64>,
-    strokes: Vec<f64>,
-    pvr: Vec<Option<OperatingEfficiency>>,
-    single: Vec<Option<OperatingEfficiency>>,
-}
-
-/// A grid point both actuators of [`Maps`] reach.
-struct BothReach {
-    force_n: f64,
-    stroke_m: f64,
-    pvr: OperatingEfficiency,
-    semu: OperatingEfficiency,
-    /// The HTPMU's regime at the PVR operating point.
-    htpmu: UnitRegime,
-}
-
-impl Maps {
-    fn new(ctx: &mut FigureCtx) -> Result<Maps, XtaskError> {
-        let bundle = pvr_bundle(ctx)?;
-        let pr = pressures(ctx, &bundle)?;
-        let sizing = semu(ctx, &bundle)?;
-        let all = bundle.all_recruited();
-        let f_bl = bundle.blocked_force_n(&all, SOURCE_PRESSURE_PA)?;
-        let x_free = bundle.free_strain(&all, SOURCE_PRESSURE_PA)? * bundle.initial_length_m();
-        let n = ctx.resolution(5, 40);
-        let forces: Vec<f64> = linspace(0.025 * f_bl, 0.975 * f_bl, n).collect();
-        let strokes: Vec<f64> = linspace(0.025 * x_free, 0.975 * x_free, n).collect();
-        let pvr = efficiency_map(&bundle, &forces, &strokes)?;
-        let single = efficiency_map(&sizing.bundle, &forces, &strokes)?;
-        Ok(Maps {
-            bundle,
-            pr,
-            sizing,
-            forces,
-            strokes,
-            pvr,
-            single,
-        })
-    }
-
-    /// The grid points both actuators reach, in grid order.
-    fn both_reach(&self) -> Result<Vec<BothReach>, XtaskError> {
-        let high = high_unit(&self.bundle);
-        let l0 = self.bundle.initial_length_m();
-        let n = self.strokes.len();
-        let mut out = Vec::new();
-        for (i, (a, b)) in self.pvr.iter().zip(&self.single).enumerate() {
-            let (Some(a), Some(b)) = (a, b) else { continue };
-            let (force_n, stroke_m) = (self.forces[i / n], self.strokes[i % n]);
-            let htpmu = self
-                .bundle
-                .evaluate_pvr(stroke_m / l0, a.required_pressure_pa)?
-                .units[high]
-                .regime;
-            out.push(BothReach {
-                force_n,
-                stroke_m,
-                pvr: *a,
-                semu: *b,
-                htpmu,
-            });
-        }
-        Ok(out)
-    }
+/// The PVR bundle, its pressures and SEMU (recorded as inputs and values, in this order), and
+/// both actuators' efficiency maps over the (force, stroke) grid of Figs 26-27
+/// ([`recruitment::Maps`]).
+fn maps(ctx: &mut FigureCtx) -> Result<(Maps, Pressures), XtaskError> {
+    let bundle = pvr_bundle(ctx)?;
+    let pr = pressures(ctx, &bundle)?;
+    let n = ctx.resolution(5, 40);
+    let maps = Maps::new(bundle, SOURCE_PRESSURE_PA, n).map_err(XtaskError::model)?;
+    record_semu(ctx, &maps.sizing)?;
+    Ok((maps, pr))
 }
 
 fn map_rows(forces: &[f64], strokes: &[f64], map: &[Option<OperatingEfficiency>]) -> Vec<[f64; 6]> {
@@ -512,7 +428,7 @@ const MAP_COLUMNS: [(&str, &str); 6] = [
 /// Fig. 26: actuator efficiency over force-stroke space for (a) the 2-MU PVR bundle and (b)
 /// its SEMU (same blocked force and free stroke at 450 kPa). Claim T24.
 pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let m = Maps::new(ctx)?;
+    let (m, pr) = maps(ctx)?;
     let (pvr, single) = (&m.pvr, &m.single);
     let columns: Vec<Signal> = MAP_COLUMNS
         .iter()
@@ -522,7 +438,7 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.table("b_semu", &columns, &map_rows(&m.forces, &m.strokes, single))?;
     // T24: compare where both reach, split by the HTPMU's regime at the PVR operating point.
     let (mut below, mut below_better, mut lag, mut lag_worse) = (0, 0, 0, 0);
-    for p in m.both_reach()? {
+    for p in m.both_reach().map_err(XtaskError::model)? {
         let better = p.pvr.throttled_efficiency > p.semu.throttled_efficiency;
         match p.htpmu {
             UnitRegime::BelowThreshold => {
@@ -562,7 +478,7 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
              where the HTPMU is below threshold ({below_better} of {below}) and below SEMU at \
              every point where it is in lag ({lag_worse} of {lag}; model_value is this \
              share); HTPMU threshold {:.0} Pa",
-            m.pr.threshold_high_pa
+            pr.threshold_high_pa
         ),
         verdict: Verdict::of(holds),
         calibrated: false,
@@ -578,12 +494,12 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 /// Fig. 27: PVR − SEMU efficiency difference over the same force-stroke space, and along the
 /// operating points whose PVR pressure is exactly the HTPMU threshold. Claim T25.
 pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let m = Maps::new(ctx)?;
-    let (bundle, pr, sizing) = (&m.bundle, &m.pr, &m.sizing);
+    let (m, pr) = maps(ctx)?;
+    let (bundle, pr, sizing) = (&m.bundle, &pr, &m.sizing);
     let l0 = bundle.initial_length_m();
     let mut rows = Vec::new();
     let (mut below, mut below_better) = (0, 0);
-    for p in m.both_reach()? {
+    for p in m.both_reach().map_err(XtaskError::model)? {
         let (a, b) = (p.pvr, p.semu);
         let code = match p.htpmu {
             UnitRegime::BelowThreshold => {
@@ -686,7 +602,7 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 pub(crate) fn fig28(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let pr = pressures(ctx, &bundle)?;
-    let high = high_unit(&bundle);
+    let high = high_threshold_unit(&bundle);
     let low = bundle.lowest_threshold_unit();
     let all = bundle.all_recruited();
     let free = bundle.free_strain(&all, SOURCE_PRESSURE_PA)?;
@@ -723,38 +639,14 @@ pub(crate) fn fig28(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     Ok(())
 }
 
-/// Table 5 as assumed in `data/params/ch3_case_study.json`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CaseStudy {
-    /// Low, mid and high load as fractions of the PVR blocked force at the source [-].
-    load_fractions_of_blocked_force: [f64; 3],
-    /// Low, mid and high strain [-].
-    strains: [f64; 3],
-    /// Duration of one cycle \[s\].
-    cycle_period_s: f64,
-    /// History samples per cycle [-].
-    samples_per_cycle: usize,
-    /// Fig 30: strain level of each cycle at the low load.
-    varying_displacement_strain_levels: Vec<usize>,
-    /// Fig 31: load level of each cycle at the low strain.
-    varying_load_load_levels: Vec<usize>,
-}
-
-impl CaseStudy {
-    fn load(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<(CaseStudy, [f64; 3]), XtaskError> {
-        let case: CaseStudy = load_params(ctx, "case_study", "ch3_case_study.json")?;
-        let f_bl = bundle.blocked_force_n(&bundle.all_recruited(), SOURCE_PRESSURE_PA)?;
-        let loads = case.load_fractions_of_blocked_force.map(|f| f * f_bl);
-        Ok((case, loads))
-    }
-
-    fn level<T: Copy>(levels: &[T; 3], idx: usize) -> Result<T, XtaskError> {
-        levels
-            .get(idx)
-            .copied()
-            .ok_or_else(|| XtaskError::Invalid(format!("case study level {idx} is not 0, 1 or 2")))
-    }
+/// Table 5 as assumed in `data/params/ch3_case_study.json`, recorded as input `case_study`, and
+/// its three loads on `bundle` at the source pressure.
+fn case_study(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<(CaseStudy, [f64; 3]), XtaskError> {
+    let case: CaseStudy = load_params(ctx, "case_study", "ch3_case_study.json")?;
+    let loads = case
+        .loads_n(bundle, SOURCE_PRESSURE_PA)
+        .map_err(XtaskError::model)?;
+    Ok((case, loads))
 }
 
 /// Fig. 29: constant-force actuation at the three case-study loads: applied pressure and
@@ -762,7 +654,7 @@ impl CaseStudy {
 pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let sizing = semu(ctx, &bundle)?;
-    let (_, loads) = CaseStudy::load(ctx, &bundle)?;
+    let (_, loads) = case_study(ctx, &bundle)?;
     let (all, s_all) = (bundle.all_recruited(), sizing.bundle.all_recruited());
     let l0 = bundle.initial_length_m();
     let mut x_max = Vec::new();
@@ -852,25 +744,10 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 fn mission_figure(ctx: &mut FigureCtx, varying_load: bool) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let sizing = semu(ctx, &bundle)?;
-    let (case, loads) = CaseStudy::load(ctx, &bundle)?;
-    let l0 = bundle.initial_length_m();
-    let levels = if varying_load {
-        &case.varying_load_load_levels
-    } else {
-        &case.varying_displacement_strain_levels
-    };
-    let mut cycles = Vec::new();
-    for &level in levels {
-        let (load_n, strain) = if varying_load {
-            (CaseStudy::level(&loads, level)?, case.strains[0])
-        } else {
-            (loads[0], CaseStudy::level(&case.strains, level)?)
-        };
-        cycles.push(Cycle {
-            load_n,
-            stroke_m: strain * l0,
-        });
-    }
+    let (case, _) = case_study(ctx, &bundle)?;
+    let cycles = case
+        .mission(&bundle, SOURCE_PRESSURE_PA, varying_load)
+        .map_err(XtaskError::model)?;
     let settings = MissionSettings {
         source_pressure_pa: SOURCE_PRESSURE_PA,
         cycle_period_s: case.cycle_period_s,
@@ -981,7 +858,7 @@ pub(crate) fn fig31(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 pub(crate) fn fig32(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let sizing = semu(ctx, &bundle)?;
-    let (case, loads) = CaseStudy::load(ctx, &bundle)?;
+    let (case, loads) = case_study(ctx, &bundle)?;
     let l0 = bundle.initial_length_m();
     let mut points = Vec::new();
     for &strain in &case.strains {
@@ -1022,7 +899,7 @@ pub(crate) fn fig32(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
 pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let sizing = semu(ctx, &bundle)?;
-    let (case, loads) = CaseStudy::load(ctx, &bundle)?;
+    let (case, loads) = case_study(ctx, &bundle)?;
     let l0 = bundle.initial_length_m();
     // (work, source energy) of one cycle at (load, strain) for each actuator.
     let cycle = |b: &Bundle, load: f64, strain: f64| -> Result<(f64, f64), XtaskError> {

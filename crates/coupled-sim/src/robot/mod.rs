@@ -38,12 +38,12 @@ mod meter;
 pub mod study;
 
 pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
+pub use derived::SupplyOverrides;
 pub use gait::{
     ClimbOutcome, EXT_SLIP, GUARD_BREAK_DOWN, GUARD_BREAK_UP, GUARD_DWELL, GUARD_EMPTY, GUARD_FAST,
     GUARD_FULL, GUARD_HALT, GUARD_LOWER_STOP, GUARD_REFILLED, GUARD_SLOW, GUARD_UPPER_STOP,
     GaitParams, GaitScenario, MODE_MOTION, MODE_OUTCOME, MODE_QUIET, MODE_STEP, Motion, Quiet,
 };
-pub use derived::SupplyOverrides;
 pub use meter::ClimbMeter;
 
 use dc_motor::{DcMotor, DcMotorParams};
@@ -114,7 +114,6 @@ impl RobotParams {
             setup: ParamFile::<RobotSetup>::from_json(setup_json)?.params,
         })
     }
-
 }
 
 /// One completed step.

@@ -4,12 +4,12 @@
 //! balance, the peak search on functions with a known maximum, a study against its single
 //! runs, and the calibration's bracketing and recovery of a known friction scale.
 
+use coupled_sim::SimError;
 use coupled_sim::robot::study::{
     CalibrationTargets, Knob, Merit, PeakSearch, PointMap, Sequential, Study, StudyError,
     breakaway_crank_m, calibrate, calibrated, climb_point, find_peak, peak_braid_angle,
 };
 use coupled_sim::robot::{Climber, RobotModel, RobotParams};
-use coupled_sim::SimError;
 use fam_model::Fam;
 use linkage_kinematics::{HoekenLeg, HoekenParams};
 use sim_core::ParamError;
@@ -107,11 +107,19 @@ fn bad_couplings_are_named_errors() {
 #[test]
 fn knobs_set_their_path_and_reject_bad_values() {
     let cases: [(Knob, fn(&RobotParams) -> f64); 6] = [
-        (Knob::BraidAngle(0.5), |p| p.fam.geometry.initial_braid_angle_rad),
-        (Knob::Radius(4e-3), |p| p.fam.geometry.initial_braid_radius_m),
-        (Knob::Displacement(3e-8), |p| p.supply.pump.displacement_m3_per_rev),
+        (Knob::BraidAngle(0.5), |p| {
+            p.fam.geometry.initial_braid_angle_rad
+        }),
+        (Knob::Radius(4e-3), |p| {
+            p.fam.geometry.initial_braid_radius_m
+        }),
+        (Knob::Displacement(3e-8), |p| {
+            p.supply.pump.displacement_m3_per_rev
+        }),
         (Knob::Mass(2.0), |p| p.setup.body.mass_kg),
-        (Knob::Pressure(7e5), |p| p.setup.operating_pressure_pa.unwrap_or(0.0)),
+        (Knob::Pressure(7e5), |p| {
+            p.setup.operating_pressure_pa.unwrap_or(0.0)
+        }),
         (Knob::Voltage(6.0), |p| p.setup.voltage_v),
     ];
     for (knob, read) in cases {
@@ -119,7 +127,11 @@ fn knobs_set_their_path_and_reject_bad_values() {
         knob.apply(&mut p).unwrap();
         assert_eq!(read(&p), knob.value(), "{knob:?}");
         let head = knob.path().split('.').next().unwrap();
-        assert!(["fam", "supply", "setup"].contains(&head), "{}", knob.path());
+        assert!(
+            ["fam", "supply", "setup"].contains(&head),
+            "{}",
+            knob.path()
+        );
     }
     let mut p = baseline();
     let e = Knob::Mass(f64::INFINITY).apply(&mut p).unwrap_err();
@@ -188,13 +200,19 @@ fn peak_search_finds_known_maxima() {
     }
     let search = PeakSearch::new(25.0, 40.0, 1.5, 1e-4).unwrap();
     for (top, f) in [
-        (31.7, (|x: f64| Ok(-(x - 31.7) * (x - 31.7))) as fn(f64) -> Result<f64, StudyError>),
+        (
+            31.7,
+            (|x: f64| Ok(-(x - 31.7) * (x - 31.7))) as fn(f64) -> Result<f64, StudyError>,
+        ),
         (38.95, |x: f64| Ok(1.0 - (x - 38.95).abs())),
         (25.2, |x: f64| Ok(-(x - 25.2).abs())),
     ] {
         let peak = find_peak(&search, &f, &mut Reversed).unwrap();
         assert!((peak.at - top).abs() < 1e-4, "{top}: {peak:?}");
-        assert!((peak.value - f(top).unwrap()).abs() < 1e-4, "{top}: {peak:?}");
+        assert!(
+            (peak.value - f(top).unwrap()).abs() < 1e-4,
+            "{top}: {peak:?}"
+        );
         assert_eq!(search.scan_points().len(), 11);
         assert!(peak.evaluations > 11);
     }
@@ -203,10 +221,22 @@ fn peak_search_finds_known_maxima() {
 /// Bad search settings and a map that drops points are named errors.
 #[test]
 fn peak_search_bad_input_is_an_error() {
-    assert_eq!(name_of(&PeakSearch::new(40.0, 25.0, 1.0, 0.1).unwrap_err()), "hi");
-    assert_eq!(name_of(&PeakSearch::new(f64::NAN, 40.0, 1.0, 0.1).unwrap_err()), "lo");
-    assert_eq!(name_of(&PeakSearch::new(25.0, 40.0, 0.0, 0.1).unwrap_err()), "scan_step");
-    assert_eq!(name_of(&PeakSearch::new(25.0, 40.0, 1.0, -1.0).unwrap_err()), "tolerance");
+    assert_eq!(
+        name_of(&PeakSearch::new(40.0, 25.0, 1.0, 0.1).unwrap_err()),
+        "hi"
+    );
+    assert_eq!(
+        name_of(&PeakSearch::new(f64::NAN, 40.0, 1.0, 0.1).unwrap_err()),
+        "lo"
+    );
+    assert_eq!(
+        name_of(&PeakSearch::new(25.0, 40.0, 0.0, 0.1).unwrap_err()),
+        "scan_step"
+    );
+    assert_eq!(
+        name_of(&PeakSearch::new(25.0, 40.0, 1.0, -1.0).unwrap_err()),
+        "tolerance"
+    );
     struct Lossy;
     impl PointMap for Lossy {
         fn map<P: Sync, R: Send>(&mut self, _: &[P], _: &(dyn Fn(&P) -> R + Sync)) -> Vec<R> {
@@ -216,7 +246,10 @@ fn peak_search_bad_input_is_an_error() {
     let search = PeakSearch::new(25.0, 40.0, 5.0, 0.1).unwrap();
     assert!(matches!(
         find_peak(&search, &|x| Ok(x), &mut Lossy),
-        Err(StudyError::MapLength { expected: 4, got: 0 })
+        Err(StudyError::MapLength {
+            expected: 4,
+            got: 0
+        })
     ));
 }
 
@@ -224,8 +257,14 @@ fn peak_search_bad_input_is_an_error() {
 #[test]
 fn study_runs_its_grid_and_rejects_an_empty_one() {
     let p = short(2);
-    let xs = vec![(30.0, Knob::BraidAngle(30.0 * DEG)), (34.0, Knob::BraidAngle(34.0 * DEG))];
-    let series = vec![("1kg".to_owned(), Knob::Mass(1.0)), ("3kg".to_owned(), Knob::Mass(3.0))];
+    let xs = vec![
+        (30.0, Knob::BraidAngle(30.0 * DEG)),
+        (34.0, Knob::BraidAngle(34.0 * DEG)),
+    ];
+    let series = vec![
+        ("1kg".to_owned(), Knob::Mass(1.0)),
+        ("3kg".to_owned(), Knob::Mass(3.0)),
+    ];
     assert!(matches!(
         Study::run(&p, Vec::new(), series.clone(), 1e-6, &mut Sequential),
         Err(StudyError::EmptyGrid { what: "xs" })
@@ -236,7 +275,10 @@ fn study_runs_its_grid_and_rejects_an_empty_one() {
     ));
     assert!(matches!(
         Study::run(&p, xs.clone(), series.clone(), f64::NAN, &mut Sequential),
-        Err(StudyError::Param(ParamError::OutOfRange { name: "rtol", .. }))
+        Err(StudyError::Param(ParamError::OutOfRange {
+            name: "rtol",
+            ..
+        }))
     ));
     let study = Study::run(&p, xs.clone(), series.clone(), 1e-6, &mut Sequential).unwrap();
     for (s, (_, m)) in series.iter().enumerate() {

@@ -35,7 +35,10 @@ pub fn breakaway_crank_m(
     let mut fam_params = params.fam.clone();
     fam_params.geometry.initial_braid_angle_rad = alpha0_rad;
     let fam = Fam::new(fam_params)?;
-    let p = validate::positive("setup.operating_pressure_pa", params.operating_pressure_pa())?;
+    let p = validate::positive(
+        "setup.operating_pressure_pa",
+        params.operating_pressure_pa(),
+    )?;
     let force_n = fam.force_law().force_n(0.0, p)?;
     let holding_n = match fam.friction() {
         Some(f) => f.quasi_static_force_n(fam.geometry(), 0.0, p, QuasiStaticRegime::Static)?,

@@ -86,7 +86,8 @@ pub fn calibrated(
         targets.zero_efficiency_angle_deg * sim_core::units::DEG,
         targets.zero_efficiency_mass_kg,
     )?;
-    let mut leg = HoekenParams::standard(crank, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
+    let mut leg =
+        HoekenParams::standard(crank, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
     leg.branch = base.leg.branch;
     p.leg = leg;
     Ok(p)
