@@ -66,11 +66,20 @@ impl RobotParams {
             .unwrap_or(self.supply.accumulator.precharge_gauge_pressure_pa)
     }
 
-    /// The parameters with every derived coupling resolved (module docs of this file's
-    /// module, `coupled_sim::robot`'s `derived`): the supply's inlet area, charge, relief and
-    /// switch pressures set from `r0` and `P_op` unless [`RobotParams::setup`]'s
-    /// `overrides` name them, and `setup.operating_pressure_pa` made explicit.
-    /// [`super::RobotModel::new`] calls it; nothing else derives these values.
+    /// The parameters with every derived coupling resolved, and `setup.operating_pressure_pa`
+    /// made explicit. [`super::RobotModel::new`] calls it; nothing else derives these values.
+    ///
+    /// | supply field | follows (unless [`SupplyOverrides`] names it) | source |
+    /// |---|---|---|
+    /// | `line.inlet_area_m2` | `π r0²` | Table 3, `A_m,inlet = π r0²` |
+    /// | `accumulator.precharge_gauge_pressure_pa` | `P_op` | Table 3, `P_acc,i = P_op` |
+    /// | `relief.set_gauge_pressure_pa` | `P_op` | Ch. II: the bypass keeps `P_acc` at most `P_op` |
+    /// | `relief.regulation_range_pa` | the supply file's range/set fraction × the set pressure | assumed 1 % |
+    /// | `pressure_switch.high_gauge_pressure_pa` | `P_op` | gap 13 |
+    /// | `pressure_switch.low_gauge_pressure_pa` | the supply file's low/high fraction × the high pressure | gap 13 (0.9) |
+    ///
+    /// `P_op` is [`RobotParams::operating_pressure_pa`]. The supply file's own values of these
+    /// six fields are what the supply alone runs; the robot reads only the two fractions.
     ///
     /// # Errors
     /// [`ParamError::OutOfRange`] naming `setup.operating_pressure_pa`, an override, or the

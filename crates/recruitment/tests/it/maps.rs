@@ -26,8 +26,8 @@ fn efficiency_map_covers_the_grid_and_marks_reach() {
     let all = bundle.all_recruited();
     let f_bl = bundle.blocked_force_n(&all, SOURCE_PA).unwrap();
     let x_free = bundle.free_strain(&all, SOURCE_PA).unwrap() * bundle.initial_length_m();
-    let forces = [0.1 * f_bl, 0.5 * f_bl, 1.2 * f_bl];
-    let strokes = [0.2 * x_free, 0.6 * x_free];
+    let forces = [0.05 * f_bl, 0.1 * f_bl, 1.2 * f_bl];
+    let strokes = [0.1 * x_free, 0.3 * x_free];
     let map = efficiency_map(&bundle, &forces, &strokes, SOURCE_PA).unwrap();
     assert_eq!(map.len(), 6);
     assert!(
