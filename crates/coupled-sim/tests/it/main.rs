@@ -7,6 +7,7 @@ mod backends;
 mod hybrid;
 mod robot;
 mod scenario;
+mod study;
 mod supply;
 mod toys;
 mod tracking;
