@@ -95,6 +95,8 @@ fn every_example_scenario_runs_and_closes_its_ledger() {
         ran,
         [
             "climbing_robot.toml",
+            "climbing_robot_figures.toml",
+            "climbing_robot_map.toml",
             "supply_continuous.toml",
             "supply_intermittent.json",
             "tracking_avr_continuous.toml",
