@@ -106,7 +106,8 @@ fn bad_couplings_are_named_errors() {
 /// finite with that path.
 #[test]
 fn knobs_set_their_path_and_reject_bad_values() {
-    let cases: [(Knob, fn(&RobotParams) -> f64); 6] = [
+    type Read = fn(&RobotParams) -> f64;
+    let cases: [(Knob, Read); 6] = [
         (Knob::BraidAngle(0.5), |p| {
             p.fam.geometry.initial_braid_angle_rad
         }),
