@@ -102,14 +102,12 @@ fn bad_couplings_are_named_errors() {
     );
 }
 
-/// Reads the field a knob sets.
-type Field = fn(&RobotParams) -> f64;
-
 /// Each knob sets the field its path names, and rejects a value that is not positive and
 /// finite with that path.
 #[test]
 fn knobs_set_their_path_and_reject_bad_values() {
-    let cases: [(Knob, Field); 6] = [
+    type Read = fn(&RobotParams) -> f64;
+    let cases: [(Knob, Read); 6] = [
         (Knob::BraidAngle(0.5), |p| {
             p.fam.geometry.initial_braid_angle_rad
         }),
