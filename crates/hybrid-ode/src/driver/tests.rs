@@ -1,7 +1,7 @@
 //! Unit tests of the event-layer rules that no closed-form problem triggers deterministically.
 #![allow(clippy::unwrap_used)]
 
-use super::is_redundant_redetection;
+use super::rules::is_redundant_redetection;
 use crate::system::EventKind;
 use crate::trajectory::EventRecord;
 
