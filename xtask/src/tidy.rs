@@ -18,12 +18,14 @@ use crate::XtaskError;
 /// Every workspace crate and its layer.
 pub(crate) const LAYERS: &[(&str, u8)] = &[
     ("sim-core", 0),
-    ("hybrid-ode", 0),
     ("fam-model", 1),
     ("hydraulics", 1),
     ("dc-motor", 1),
     ("linkage-kinematics", 1),
     ("recruitment", 1),
+    // The integrator knows no physics but stands on sim-core's `EvalError`; no layer-1 crate
+    // uses it (coupled-sim, layer 2, is its one client).
+    ("hybrid-ode", 1),
     ("coupled-sim", 2),
     ("xtask", 3),
     ("famsim", 3),
@@ -32,7 +34,6 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.
 /// An allowed exception is one line here (and one row in docs/ARCHITECTURE.md).
 pub(crate) const EXCEPTIONS: &[(&str, &str)] = &[
-    ("hybrid-ode", "sim-core"),
     // A bundle is made of muscles: recruitment sums fam-model's force laws (docs/ARCHITECTURE.md).
     ("recruitment", "fam-model"),
 ];
