@@ -3,7 +3,8 @@
 use crate::params::DcMotor;
 use crate::relations::{MotorLosses, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad};
 use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, PowerFlows, Range, Signal, Subsystem,
+    Bound, EnergyAccounting, EvalError, JacobianSink, PowerChannel, PowerFlows, Range, Signal,
+    Subsystem,
 };
 
 /// Name used in errors and wiring.
@@ -24,6 +25,12 @@ pub const OUTPUTS: &[Signal] = &[
     Signal::new("shaft_speed", "rad/s"),
     Signal::new("armature_current", "A"),
     Signal::new("electrical_power", "W"),
+];
+/// Loss channels: `[copper_loss, viscous_loss, coulomb_loss]` ([`MotorLosses`]), in W.
+pub const LOSS_CHANNELS: &[PowerChannel] = &[
+    PowerChannel::loss("copper_loss"),
+    PowerChannel::loss("viscous_loss"),
+    PowerChannel::loss("coulomb_loss"),
 ];
 
 /// `value` if finite, otherwise [`EvalError::OutOfDomain`] (the model is defined for every finite
@@ -174,14 +181,26 @@ impl EnergyAccounting for DcMotor {
         let p = &self.params;
         0.5 * p.armature_inductance_h * x[0] * x[0] + 0.5 * p.rotor_inertia_kg_m2 * x[1] * x[1]
     }
+    /// [`LOSS_CHANNELS`]: copper, viscous and Coulomb loss.
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        LOSS_CHANNELS
+    }
     /// Input $V I$, output $\tau_{load}\,\omega$ (shaft power delivered to the load), dissipated
-    /// copper + viscous + Coulomb ([`MotorLosses`]).
-    fn power_flows(&self, _t_s: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    /// copper + viscous + Coulomb ([`MotorLosses`]), each in its channel.
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let (i, w, v, tau_l) = unpack(x, u)?;
+        let losses = self.losses(i, w);
+        channels.copy_from_slice(&[losses.copper_w, losses.viscous_w, losses.coulomb_w]);
         Ok(PowerFlows {
             input_w: v * i,
             output_w: tau_l * w,
-            dissipated_w: self.losses(i, w).total_w(),
+            dissipated_w: losses.total_w(),
         })
     }
 }

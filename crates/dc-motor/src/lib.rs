@@ -91,7 +91,7 @@ mod params;
 mod relations;
 mod steady;
 
-pub use dynamics::{INPUTS, OUTPUTS, STATES};
+pub use dynamics::{INPUTS, LOSS_CHANNELS, OUTPUTS, STATES};
 pub use params::{DcMotor, DcMotorParams, coulomb_friction_from_no_load_n_m};
 pub use relations::{MotorLosses, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad};
 pub use steady::{SteadyState, SteadyStateError};

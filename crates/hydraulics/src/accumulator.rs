@@ -413,7 +413,13 @@ impl EnergyAccounting for Accumulator {
     }
     /// Charging: input $P_{acc} Q$; discharging: output $-P_{acc} Q$ (with the accepted flow);
     /// nothing is dissipated (the ideal gas is lossless).
-    fn power_flows(&self, _t_s: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        _channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let q = self.accepted_inflow_m3_per_s(x[0], u[0])?;
         let power = self.gauge_pressure_pa(x[0])? * q;
         Ok(PowerFlows {

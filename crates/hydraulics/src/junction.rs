@@ -9,7 +9,9 @@
 
 use crate::check::finite;
 use crate::line::SupplyLine;
-use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
+use sim_core::{
+    EnergyAccounting, EvalError, JacobianSink, PowerChannel, PowerFlows, Signal, Subsystem,
+};
 
 const JUNCTION: &str = "flow_junction";
 const DEMAND: &str = "muscle_demand";
@@ -88,7 +90,13 @@ impl EnergyAccounting for FlowJunction {
         0.0
     }
     /// Zero: the junction knows flows only (see the type's docs).
-    fn power_flows(&self, _t_s: f64, _x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        _channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         finite(JUNCTION, "inflow_m3_per_s", u[0])?;
         finite(JUNCTION, "outflow_m3_per_s", u[1])?;
         Ok(PowerFlows::default())
@@ -105,6 +113,14 @@ pub const DEMAND_INPUTS: &[Signal] = &[
 pub const DEMAND_OUTPUTS: &[Signal] = &[
     Signal::new("flow", "m^3/s"),
     Signal::new("inlet_gauge_pressure", "Pa"),
+];
+
+/// Channels of [`MuscleDemand`]: the loss `line_loss` $\rho g h_l Q_m$ and the meter
+/// `hydraulic_work` $P_{app} Q_m$ (the pressure work delivered at the muscle inlet, part of the
+/// output), in W.
+pub const DEMAND_CHANNELS: &[PowerChannel] = &[
+    PowerChannel::loss("line_loss"),
+    PowerChannel::meter("hydraulic_work"),
 ];
 
 /// A prescribed muscle flow $Q_m$ (`demand_flow`, from the scenario) drawn from the accumulator
@@ -218,11 +234,23 @@ impl EnergyAccounting for MuscleDemand {
     fn stored_energy_j(&self, _x: &[f64]) -> f64 {
         0.0
     }
+    /// [`DEMAND_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        DEMAND_CHANNELS
+    }
     /// Input $P_{acc} Q_m$, output $(P_{acc} - \rho g h_l) Q_m$, dissipated $\rho g h_l Q_m$
-    /// (see the type's docs).
-    fn power_flows(&self, _t_s: f64, _x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    /// (see the type's docs); the channels are the line loss and $P_{app} Q_m$.
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let pt = self.point(u)?;
         let drawn = u[0] * u[2];
+        channels[0] = pt.loss_power_w;
+        channels[1] = pt.inlet_gauge_pressure_pa * u[2];
         Ok(PowerFlows {
             input_w: drawn,
             output_w: drawn - pt.loss_power_w,

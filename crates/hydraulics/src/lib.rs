@@ -160,21 +160,23 @@ pub use accumulator::{
 };
 pub use fluid::{Fluid, FluidParams};
 pub use junction::{
-    DEMAND_INPUTS, DEMAND_OUTPUTS, FlowJunction, JUNCTION_INPUTS, JUNCTION_OUTPUTS, MuscleDemand,
+    DEMAND_CHANNELS, DEMAND_INPUTS, DEMAND_OUTPUTS, FlowJunction, JUNCTION_INPUTS,
+    JUNCTION_OUTPUTS, MuscleDemand,
 };
 pub use line::{
     LinePoint, SupplyLine, SupplyLineParams, inlet_gauge_pressure_pa, line_loss_pressure_pa,
 };
 pub use orifice::{
-    ORIFICE_INPUTS, ORIFICE_OUTPUTS, Orifice, OrificeParams, orifice_flow_m3_per_s,
-    regularised_sqrt, regularised_sqrt_slope,
+    ORIFICE_CHANNELS, ORIFICE_INPUTS, ORIFICE_OUTPUTS, Orifice, OrificeParams,
+    orifice_flow_m3_per_s, regularised_sqrt, regularised_sqrt_slope,
 };
 pub use pump::{
-    PUMP_INPUTS, PUMP_OUTPUTS, Pump, PumpLosses, PumpParams, PumpPoint, ideal_pump_flow_m3_per_s,
-    ideal_pump_torque_n_m,
+    PUMP_INPUTS, PUMP_LOSS_CHANNELS, PUMP_OUTPUTS, Pump, PumpLosses, PumpParams, PumpPoint,
+    ideal_pump_flow_m3_per_s, ideal_pump_torque_n_m,
 };
 pub use relief::{
-    RELIEF_INPUTS, RELIEF_OUTPUTS, ReliefState, ReliefValve, ReliefValveParams, relief_opening,
+    RELIEF_CHANNELS, RELIEF_INPUTS, RELIEF_OUTPUTS, ReliefState, ReliefValve, ReliefValveParams,
+    relief_opening,
 };
 pub use supply::{Supply, SupplyParams};
 pub use switch::{MotorSwitch, PressureSwitch, PressureSwitchParams};

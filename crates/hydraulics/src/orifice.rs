@@ -4,8 +4,8 @@ use crate::check::finite;
 use crate::fluid::Fluid;
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
-    Subsystem, validate,
+    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
+    Signal, Subsystem, validate,
 };
 
 const NAME: &str = "orifice";
@@ -212,14 +212,28 @@ impl Subsystem for Orifice {
     }
 }
 
+/// Loss channel of [`Orifice`]: `throttle_loss` $Q\,\Delta p$, in W.
+pub const ORIFICE_CHANNELS: &[PowerChannel] = &[PowerChannel::loss("throttle_loss")];
+
 impl EnergyAccounting for Orifice {
     /// The orifice stores nothing.
     fn stored_energy_j(&self, _x: &[f64]) -> f64 {
         0.0
     }
+    /// [`ORIFICE_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        ORIFICE_CHANNELS
+    }
     /// Input: hydraulic power $Q\,\Delta p$ across the throttle, all of it dissipated.
-    fn power_flows(&self, _t_s: f64, _x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let p = self.dissipated_power_w(u[0], u[1])?;
+        channels[0] = p;
         Ok(PowerFlows {
             input_w: p,
             output_w: 0.0,

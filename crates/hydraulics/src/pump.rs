@@ -3,7 +3,8 @@
 use crate::check::finite;
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Signal, Subsystem, validate,
+    EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Signal,
+    Subsystem, validate,
 };
 use std::f64::consts::TAU;
 
@@ -76,6 +77,13 @@ pub struct PumpLosses {
     /// Torque (friction) loss $\tau_{loss}\,\omega$ \[W\].
     pub mechanical_w: f64,
 }
+
+/// Loss channels of [`Pump`] (and, scaled by the displacement fraction, of the variable pump):
+/// `[volumetric_loss, mechanical_loss]` ([`PumpLosses`]), in W.
+pub const PUMP_LOSS_CHANNELS: &[PowerChannel] = &[
+    PowerChannel::loss("volumetric_loss"),
+    PowerChannel::loss("mechanical_loss"),
+];
 
 impl PumpLosses {
     /// Sum of the losses \[W\].
@@ -265,14 +273,26 @@ impl EnergyAccounting for Pump {
     fn stored_energy_j(&self, _x: &[f64]) -> f64 {
         0.0
     }
+    /// [`PUMP_LOSS_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        PUMP_LOSS_CHANNELS
+    }
     /// Input: shaft power $\tau_p\,\omega$; output: hydraulic power $\Delta p\,Q$; dissipated:
-    /// [`PumpLosses`].
-    fn power_flows(&self, _t_s: f64, _x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    /// [`PumpLosses`], each in its channel.
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let pt = self.evaluate(u[0], u[1])?;
+        let losses = self.losses(u[0], u[1])?;
+        channels.copy_from_slice(&[losses.volumetric_w, losses.mechanical_w]);
         Ok(PowerFlows {
             input_w: pt.torque_n_m * u[0],
             output_w: u[1] * pt.flow_m3_per_s,
-            dissipated_w: self.losses(u[0], u[1])?.total_w(),
+            dissipated_w: losses.total_w(),
         })
     }
 }

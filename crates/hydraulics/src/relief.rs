@@ -6,8 +6,8 @@ use crate::fluid::Fluid;
 use crate::orifice::{regularised_sqrt, regularised_sqrt_slope};
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
-    Subsystem, validate,
+    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
+    Signal, Subsystem, validate,
 };
 
 const NAME: &str = "relief_valve";
@@ -290,14 +290,28 @@ impl Subsystem for ReliefValve {
     }
 }
 
+/// Loss channel of [`ReliefValve`]: `relief_loss` $p\,Q_r$ (throttled to the tank), in W.
+pub const RELIEF_CHANNELS: &[PowerChannel] = &[PowerChannel::loss("relief_loss")];
+
 impl EnergyAccounting for ReliefValve {
     /// The valve stores nothing.
     fn stored_energy_j(&self, _x: &[f64]) -> f64 {
         0.0
     }
+    /// [`RELIEF_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        RELIEF_CHANNELS
+    }
     /// Input: hydraulic power $p\,Q_r$ from the inlet, all dissipated (throttled to the tank).
-    fn power_flows(&self, _t_s: f64, _x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        _x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let p = self.flow_m3_per_s(u[0])? * u[0];
+        channels[0] = p;
         Ok(PowerFlows {
             input_w: p,
             output_w: 0.0,

@@ -23,11 +23,11 @@
 //! | | output | 0 | `displacement_fraction` | - |
 
 use crate::check::finite;
-use crate::pump::{Pump, PumpParams};
+use crate::pump::{PUMP_LOSS_CHANNELS, Pump, PumpParams};
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
-    Subsystem, validate,
+    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
+    Signal, Subsystem, validate,
 };
 
 const PUMP: &str = "variable_pump";
@@ -129,14 +129,27 @@ impl EnergyAccounting for VariablePump {
     fn stored_energy_j(&self, _x: &[f64]) -> f64 {
         0.0
     }
-    /// Input: shaft power; output: hydraulic power; dissipated: `φ` times the pump's losses.
-    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    /// The fixed pump's channels ([`PUMP_LOSS_CHANNELS`]).
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        PUMP_LOSS_CHANNELS
+    }
+    /// Input: shaft power; output: hydraulic power; dissipated: `φ` times the pump's losses
+    /// (each channel scaled by `φ`).
+    fn power_flows(
+        &self,
+        _: f64,
+        _: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let phi = Self::fraction(u[2])?;
         let pt = self.pump.evaluate(u[0], u[1])?;
+        let losses = self.pump.losses(u[0], u[1])?;
+        channels.copy_from_slice(&[phi * losses.volumetric_w, phi * losses.mechanical_w]);
         Ok(PowerFlows {
             input_w: phi * pt.torque_n_m * u[0],
             output_w: phi * u[1] * pt.flow_m3_per_s,
-            dissipated_w: phi * self.pump.losses(u[0], u[1])?.total_w(),
+            dissipated_w: phi * losses.total_w(),
         })
     }
 }
@@ -258,7 +271,13 @@ impl EnergyAccounting for PressureCompensator {
         0.0
     }
     /// No power flows through a signal.
-    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _: f64,
+        _: &[f64],
+        u: &[f64],
+        _channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         self.fraction(u[0])?;
         Ok(PowerFlows::default())
     }

@@ -8,7 +8,8 @@
 //!   speaking `f64` slices only, so domain crates do not care which linear algebra the
 //!   integrator uses (style guide P6). [`JacobianSink`] receives its partial derivatives.
 //! - [`EnergyAccounting`]: the optional capability of a block that stores or converts energy;
-//!   [`PowerFlows`] splits its instantaneous power into input, output and named losses.
+//!   [`PowerFlows`] splits its instantaneous power into input, output and dissipation, and its
+//!   [`PowerChannel`]s name the losses (and metered powers) the dissipation is made of.
 //! - [`Signal`]: the name and ASCII unit of one state, input or output.
 //! - [`ParamError`] (construction time, fatal) and [`EvalError`] (evaluation time, possibly
 //!   recoverable by a smaller step), with the validators in [`validate`] that produce them.
@@ -31,4 +32,6 @@ pub mod validate;
 
 pub use error::{Bound, EvalError, ParamError, Range};
 pub use param_file::ParamFile;
-pub use subsystem::{EnergyAccounting, JacobianSink, PowerFlows, Signal, Subsystem};
+pub use subsystem::{
+    ChannelKind, EnergyAccounting, JacobianSink, PowerChannel, PowerFlows, Signal, Subsystem,
+};

@@ -87,24 +87,85 @@ pub trait Subsystem {
 /// Instantaneous power of one subsystem, split so that every watt is accounted for.
 ///
 /// The balance is `dE/dt = input_w − output_w − dissipated_w`, where `E` is
-/// [`EnergyAccounting::stored_energy_j`] and `dissipated_w ≥ 0` is the sum of the named losses.
+/// [`EnergyAccounting::stored_energy_j`] and `dissipated_w ≥ 0` is the sum of the block's
+/// [`ChannelKind::Loss`] channels ([`EnergyAccounting::power_channels`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PowerFlows {
     /// Power flowing in across the subsystem's ports \[W\].
     pub input_w: f64,
     /// Power flowing out across the subsystem's ports \[W\].
     pub output_w: f64,
-    /// Power turned into heat, the sum of all named losses \[W\], never negative.
+    /// Power turned into heat, the sum of the loss channels \[W\], never negative.
     pub dissipated_w: f64,
 }
 
+/// What a [`PowerChannel`] measures (written `"loss"` or `"meter"` in files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChannelKind {
+    /// A named part of [`PowerFlows::dissipated_w`]: never negative, and a block's loss
+    /// channels sum to its `dissipated_w`.
+    Loss,
+    /// A metered power that is not a loss (any sign), already contained in the block's other
+    /// terms: the hydraulic work at a muscle inlet (part of `output_w`), the lift work
+    /// `m g max(v, 0)` (part of `dE/dt`), the part of a conversion booked as an input.
+    Meter,
+}
+
+/// One named power channel of a block: a power in W that a ledger integrates into J.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PowerChannel {
+    /// Channel name, snake case, without unit suffix (`"copper_loss"`).
+    pub name: &'static str,
+    /// Loss (part of the dissipation) or meter.
+    pub kind: ChannelKind,
+}
+
+impl PowerChannel {
+    /// Unit of every channel's value (its integral is in J).
+    pub const UNIT: &'static str = "W";
+
+    /// A loss channel named `name`.
+    pub const fn loss(name: &'static str) -> PowerChannel {
+        PowerChannel {
+            name,
+            kind: ChannelKind::Loss,
+        }
+    }
+
+    /// A meter channel named `name`.
+    pub const fn meter(name: &'static str) -> PowerChannel {
+        PowerChannel {
+            name,
+            kind: ChannelKind::Meter,
+        }
+    }
+}
+
 /// Optional capability of every subsystem that stores or converts energy.
+///
+/// A block that dissipates names its losses: [`EnergyAccounting::power_channels`] declares
+/// them and [`EnergyAccounting::power_flows`] fills them in the same evaluation as the totals
+/// (a heavy block is evaluated once for both).
 pub trait EnergyAccounting: Subsystem {
     /// Energy stored in the state `x` \[J\].
     fn stored_energy_j(&self, x: &[f64]) -> f64;
-    /// Power flows at `(t, x, u)`.
+    /// The block's power channels, in the order [`EnergyAccounting::power_flows`] writes them
+    /// (default none: a block that dissipates nothing and meters nothing).
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        &[]
+    }
+    /// Power flows at `(t, x, u)`, and the value of every channel of
+    /// [`EnergyAccounting::power_channels`] written into `channels` \[W\] (its length is the
+    /// number of channels; the loss channels sum to the returned `dissipated_w`).
     ///
     /// # Errors
     /// [`EvalError`] when `x` or `u` leaves the model's domain.
-    fn power_flows(&self, t_s: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError>;
+    fn power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError>;
 }

@@ -5,11 +5,12 @@
 //! - [`check_jacobian_fd`]: every entry of a [`Subsystem`]'s analytic Jacobian against central
 //!   differences of `f` and `g`.
 //! - [`check_power_balance`]: `dE/dt` (the directional derivative of the stored energy along
-//!   `ẋ`) equals `input − output − dissipated`, and the dissipation is not negative.
+//!   `ẋ`) equals `input − output − dissipated`, the dissipation is not negative, and it is the
+//!   sum of the block's loss channels ([`check_power_channels`]).
 //!
 //! Each returns `Err(String)` describing the first mismatch, so a proptest can print it.
 
-use crate::subsystem::{EnergyAccounting, JacobianSink, Subsystem};
+use crate::subsystem::{ChannelKind, EnergyAccounting, JacobianSink, PowerFlows, Subsystem};
 
 /// Central difference `(f(x+h) − f(x−h)) / 2h` with a step scaled to `x`:
 /// `h = rel_step · max(|x|, scale)`.
@@ -154,7 +155,8 @@ pub fn check_jacobian_fd(
 }
 
 /// Checks the instantaneous energy balance of `sub` at `(t, x, u)`:
-/// `∇E · ẋ = input_w − output_w − dissipated_w` and `dissipated_w ≥ 0`.
+/// `∇E · ẋ = input_w − output_w − dissipated_w`, `dissipated_w ≥ 0`, and the named channels
+/// ([`check_power_channels`]).
 ///
 /// `∇E · ẋ` is a central difference of `E(x + s ẋ)` in `s`. The balance is judged relative to
 /// the largest power flow, `|lhs − rhs| ≤ rtol · max(|input|, |output|, dissipated, |∇E·ẋ|)`.
@@ -171,16 +173,7 @@ pub fn check_power_balance<S: EnergyAccounting + ?Sized>(
     let mut dxdt = vec![0.0; x.len()];
     sub.eval_derivatives(t_s, x, u, &mut dxdt)
         .map_err(|e| format!("derivatives: {e}"))?;
-    let flows = sub
-        .power_flows(t_s, x, u)
-        .map_err(|e| format!("power flows: {e}"))?;
-    if flows.dissipated_w < 0.0 || !flows.dissipated_w.is_finite() {
-        return Err(format!(
-            "{}: dissipated power {} W is negative or not finite",
-            sub.name(),
-            flows.dissipated_w
-        ));
-    }
+    let flows = check_power_channels(sub, t_s, x, u, rtol)?;
     let energy_along = |s: f64| {
         let xs: Vec<f64> = x.iter().zip(&dxdt).map(|(xi, di)| xi + s * di).collect();
         sub.stored_energy_j(&xs)
@@ -193,12 +186,7 @@ pub fn check_power_balance<S: EnergyAccounting + ?Sized>(
         .max(1e-12);
     let de_dt = central_difference(energy_along, 0.0, 1e-3 / rate_norm, 1.0);
     let rhs = flows.input_w - flows.output_w - flows.dissipated_w;
-    let scale = flows
-        .input_w
-        .abs()
-        .max(flows.output_w.abs())
-        .max(flows.dissipated_w)
-        .max(de_dt.abs());
+    let scale = flow_scale(&flows).max(de_dt.abs());
     if close(de_dt, rhs, rtol, rtol * scale) {
         Ok(())
     } else {
@@ -209,13 +197,74 @@ pub fn check_power_balance<S: EnergyAccounting + ?Sized>(
     }
 }
 
+/// Largest magnitude of a block's power flows \[W\].
+fn flow_scale(flows: &PowerFlows) -> f64 {
+    flows
+        .input_w
+        .abs()
+        .max(flows.output_w.abs())
+        .max(flows.dissipated_w)
+}
+
+/// Checks the power channels of `sub` at `(t, x, u)` and returns its power flows: the
+/// dissipation is finite and not negative, every channel is finite, every
+/// [`ChannelKind::Loss`] channel is not negative, and the loss channels sum to `dissipated_w`
+/// within `rtol · max(|input|, |output|, dissipated)` (a dissipating block without loss
+/// channels fails).
+///
+/// # Errors
+/// A description of the first violation, or of an evaluation error.
+pub fn check_power_channels<S: EnergyAccounting + ?Sized>(
+    sub: &S,
+    t_s: f64,
+    x: &[f64],
+    u: &[f64],
+    rtol: f64,
+) -> Result<PowerFlows, String> {
+    let declared = sub.power_channels();
+    let mut values = vec![0.0; declared.len()];
+    let flows = sub
+        .power_flows(t_s, x, u, &mut values)
+        .map_err(|e| format!("power flows: {e}"))?;
+    let name = sub.name();
+    if flows.dissipated_w < 0.0 || !flows.dissipated_w.is_finite() {
+        return Err(format!(
+            "{name}: dissipated power {} W is negative or not finite",
+            flows.dissipated_w
+        ));
+    }
+    let mut losses = 0.0;
+    for (channel, value) in declared.iter().zip(&values) {
+        let negative_loss = channel.kind == ChannelKind::Loss && *value < 0.0;
+        if !value.is_finite() || negative_loss {
+            return Err(format!(
+                "{name}: channel `{}` ({:?}) = {value} W is not finite or a negative loss",
+                channel.name, channel.kind
+            ));
+        }
+        if channel.kind == ChannelKind::Loss {
+            losses += value;
+        }
+    }
+    let scale = flow_scale(&flows);
+    if close(losses, flows.dissipated_w, rtol, rtol * scale) {
+        Ok(flows)
+    } else {
+        Err(format!(
+            "{name}: loss channels sum to {losses:e} W but dissipated_w = {:e} W ({flows:?})",
+            flows.dissipated_w
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{EvalError, PowerFlows, Signal};
+    use crate::{EvalError, PowerChannel, PowerFlows, Signal};
 
     /// A damped linear oscillator `m v̇ = F − k q − c v`, `q̇ = v`, output the velocity; the
     /// stored energy is `m v²/2 + k q²/2`, the input power `F v`, the loss `c v²`.
+    #[derive(Clone, Copy)]
     struct Oscillator {
         m: f64,
         k: f64,
@@ -285,15 +334,32 @@ mod tests {
         }
     }
 
+    const CHANNELS: &[PowerChannel] = &[
+        PowerChannel::loss("damping_loss"),
+        PowerChannel::meter("forward_power"),
+    ];
+
     impl EnergyAccounting for Oscillator {
         fn stored_energy_j(&self, x: &[f64]) -> f64 {
             0.5 * self.m * x[1] * x[1] + 0.5 * self.k * x[0] * x[0]
         }
-        fn power_flows(&self, _: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+        fn power_channels(&self) -> &'static [PowerChannel] {
+            CHANNELS
+        }
+        fn power_flows(
+            &self,
+            _: f64,
+            x: &[f64],
+            u: &[f64],
+            channels: &mut [f64],
+        ) -> Result<PowerFlows, EvalError> {
+            let damping = self.c * x[1] * x[1];
+            channels[0] = damping;
+            channels[1] = (u[0] * x[1]).max(0.0);
             Ok(PowerFlows {
                 input_w: u[0] * x[1],
                 output_w: 0.0,
-                dissipated_w: self.c * x[1] * x[1],
+                dissipated_w: damping,
             })
         }
     }
@@ -332,62 +398,109 @@ mod tests {
         );
         // Same oscillator, but its damping is not reported as a loss: the check must notice.
         let lossy = Oscillator { c: 3.0, ..osc };
-        struct Unreported(Oscillator);
-        impl Subsystem for Unreported {
-            fn name(&self) -> &'static str {
-                "unreported"
-            }
-            fn states(&self) -> &'static [Signal] {
-                STATES
-            }
-            fn inputs(&self) -> &'static [Signal] {
-                INPUTS
-            }
-            fn outputs(&self) -> &'static [Signal] {
-                OUTPUTS
-            }
-            fn initial_state(&self, x0: &mut [f64]) {
-                self.0.initial_state(x0)
-            }
-            fn eval_outputs(
-                &self,
-                t: f64,
-                x: &[f64],
-                u: &[f64],
-                y: &mut [f64],
-            ) -> Result<(), EvalError> {
-                self.0.eval_outputs(t, x, u, y)
-            }
-            fn eval_derivatives(
-                &self,
-                t: f64,
-                x: &[f64],
-                u: &[f64],
-                d: &mut [f64],
-            ) -> Result<(), EvalError> {
-                self.0.eval_derivatives(t, x, u, d)
-            }
-            fn jacobian(
-                &self,
-                t: f64,
-                x: &[f64],
-                u: &[f64],
-                j: &mut dyn JacobianSink,
-            ) -> Result<(), EvalError> {
-                self.0.jacobian(t, x, u, j)
-            }
+        let unreported = Tampered(lossy, |p, c| {
+            p.dissipated_w = 0.0;
+            c[0] = 0.0;
+        });
+        assert!(check_power_balance(&unreported, 0.0, &[0.1, -0.4], &[3.0], 1e-6).is_err());
+    }
+
+    #[test]
+    fn channels_that_miss_the_dissipation_or_go_negative_fail() {
+        let osc = Oscillator {
+            m: 2.0,
+            k: 50.0,
+            c: 0.3,
+            wrong_jacobian: false,
+        };
+        let (x, u) = ([0.1, -0.4], [3.0]);
+        let flows = check_power_channels(&osc, 0.0, &x, &u, 1e-12).unwrap();
+        assert!(close(flows.dissipated_w, 0.3 * 0.16, 1e-15, 0.0));
+        // The loss channel reads half the damping: the sum no longer matches.
+        let half = Tampered(osc, |_, c| c[0] *= 0.5);
+        let err = check_power_balance(&half, 0.0, &x, &u, 1e-6).unwrap_err();
+        assert!(err.contains("loss channels sum"), "{err}");
+        // A negative loss is named, even when the total is right.
+        let negative = Tampered(osc, |p, c| {
+            c[0] = -1.0;
+            p.dissipated_w = -1.0;
+        });
+        let err = check_power_channels(&negative, 0.0, &x, &u, 1e-6).unwrap_err();
+        assert!(err.contains("dissipated power"), "{err}");
+        let negative_channel = Tampered(osc, |_, c| c[0] = -c[0]);
+        let err = check_power_channels(&negative_channel, 0.0, &x, &u, 1e-6).unwrap_err();
+        assert!(err.contains("`damping_loss`"), "{err}");
+        // A meter may take any sign and is not part of the sum.
+        let meter = Tampered(osc, |_, c| c[1] = -5.0);
+        assert!(check_power_balance(&meter, 0.0, &x, &u, 1e-6).is_ok());
+    }
+
+    /// An oscillator whose power flows and channels are edited after evaluation.
+    struct Tampered(Oscillator, fn(&mut PowerFlows, &mut [f64]));
+
+    impl Subsystem for Tampered {
+        fn name(&self) -> &'static str {
+            "tampered"
         }
-        impl EnergyAccounting for Unreported {
-            fn stored_energy_j(&self, x: &[f64]) -> f64 {
-                self.0.stored_energy_j(x)
-            }
-            fn power_flows(&self, t: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-                let mut p = self.0.power_flows(t, x, u)?;
-                p.dissipated_w = 0.0;
-                Ok(p)
-            }
+        fn states(&self) -> &'static [Signal] {
+            STATES
         }
-        assert!(check_power_balance(&Unreported(lossy), 0.0, &[0.1, -0.4], &[3.0], 1e-6).is_err());
+        fn inputs(&self) -> &'static [Signal] {
+            INPUTS
+        }
+        fn outputs(&self) -> &'static [Signal] {
+            OUTPUTS
+        }
+        fn initial_state(&self, x0: &mut [f64]) {
+            self.0.initial_state(x0)
+        }
+        fn eval_outputs(
+            &self,
+            t: f64,
+            x: &[f64],
+            u: &[f64],
+            y: &mut [f64],
+        ) -> Result<(), EvalError> {
+            self.0.eval_outputs(t, x, u, y)
+        }
+        fn eval_derivatives(
+            &self,
+            t: f64,
+            x: &[f64],
+            u: &[f64],
+            d: &mut [f64],
+        ) -> Result<(), EvalError> {
+            self.0.eval_derivatives(t, x, u, d)
+        }
+        fn jacobian(
+            &self,
+            t: f64,
+            x: &[f64],
+            u: &[f64],
+            j: &mut dyn JacobianSink,
+        ) -> Result<(), EvalError> {
+            self.0.jacobian(t, x, u, j)
+        }
+    }
+
+    impl EnergyAccounting for Tampered {
+        fn stored_energy_j(&self, x: &[f64]) -> f64 {
+            self.0.stored_energy_j(x)
+        }
+        fn power_channels(&self) -> &'static [PowerChannel] {
+            self.0.power_channels()
+        }
+        fn power_flows(
+            &self,
+            t: f64,
+            x: &[f64],
+            u: &[f64],
+            c: &mut [f64],
+        ) -> Result<PowerFlows, EvalError> {
+            let mut p = self.0.power_flows(t, x, u, c)?;
+            (self.1)(&mut p, c);
+            Ok(p)
+        }
     }
 
     #[test]

@@ -139,7 +139,9 @@ fn non_finite_states_and_inputs_are_out_of_domain() {
         assert!(is_named(
             motor.jacobian(0.0, &x, &u, &mut Sink).unwrap_err()
         ));
-        assert!(is_named(motor.power_flows(0.0, &x, &u).unwrap_err()));
+        assert!(is_named(
+            motor.power_flows(0.0, &x, &u, &mut [0.0; 3]).unwrap_err()
+        ));
     }
     assert!(motor.losses_at(&[f64::NAN, 1.0]).is_err());
     // Huge but finite states are fine and finite.

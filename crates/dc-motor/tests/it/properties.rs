@@ -107,7 +107,8 @@ proptest! {
     /// difference along ẋ has no truncation error; its round-off is ε·E/s, where the check's
     /// step s = 1e-3 / (fastest relative rate) is set by the electrical state while E is
     /// dominated by the rotor. That gives ≈ ε·1e3·(τ_mech/τ_el)/(state fraction) ≲ 1e-7 of
-    /// the power for τ_mech/τ_el ≤ 1e4 and state fractions ≥ 0.05.
+    /// the power for τ_mech/τ_el ≤ 1e4 and state fractions ≥ 0.05. The check also sums the three
+    /// loss channels (copper, viscous, Coulomb) against the dissipation.
     #[test]
     fn power_balance_holds((p, x, u) in case()) {
         let motor = DcMotor::new(p).unwrap();

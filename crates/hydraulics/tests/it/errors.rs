@@ -143,7 +143,12 @@ fn out_of_domain_states_and_inputs_are_eval_errors() {
             &[0.0],
             &mut y
         )));
-        assert!(is_out_of_domain(acc.power_flows(0.0, &[v], &[0.0])));
+        assert!(is_out_of_domain(acc.power_flows(
+            0.0,
+            &[v],
+            &[0.0],
+            &mut []
+        )));
         assert!(is_out_of_domain(acc.gauge_pressure_pa(v)));
     }
     assert!(is_out_of_domain(acc.eval_derivatives(
@@ -158,7 +163,8 @@ fn out_of_domain_states_and_inputs_are_eval_errors() {
     assert!(is_out_of_domain(pump.power_flows(
         0.0,
         &[],
-        &[1.0, f64::INFINITY]
+        &[1.0, f64::INFINITY],
+        &mut [0.0; 2]
     )));
     assert!(is_out_of_domain(supply.relief().flow_m3_per_s(f64::NAN)));
     assert!(is_out_of_domain(supply.line().evaluate(

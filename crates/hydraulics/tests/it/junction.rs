@@ -30,7 +30,7 @@ fn junction_subtracts_and_carries_no_power() {
     let mut y = [0.0];
     j.eval_outputs(0.0, &[], &[3.0e-6, 1.0e-6], &mut y).unwrap();
     assert!(close(y[0], 2.0e-6, 1e-15, 0.0));
-    let f = j.power_flows(0.0, &[], &[3e-6, 1e-6]).unwrap();
+    let f = j.power_flows(0.0, &[], &[3e-6, 1e-6], &mut []).unwrap();
     assert_eq!((f.input_w, f.output_w, f.dissipated_w), (0.0, 0.0, 0.0));
     assert!(j.eval_outputs(0.0, &[], &[f64::NAN, 0.0], &mut y).is_err());
     check_jacobian_fd(&j, 0.0, &[], &[3e-6, 1e-6], 1e-7).unwrap();
@@ -42,7 +42,7 @@ fn table3_demand_loss_is_far_below_one_percent() {
     let d = crate::table3();
     let m = MuscleDemand::new(d.line().clone());
     let u = [689e3, 1.66e-6, 14.8e-6];
-    let f = m.power_flows(0.0, &[], &u).unwrap();
+    let f = m.power_flows(0.0, &[], &u, &mut [0.0; 2]).unwrap();
     assert!(
         f.dissipated_w > 0.0 && f.dissipated_w < 1e-2 * f.input_w,
         "{f:?}"
@@ -70,7 +70,10 @@ proptest! {
         prop_assert!(r.is_ok(), "{}", r.unwrap_err());
         let r = check_power_balance(&m, 0.0, &[], &u, 1e-12);
         prop_assert!(r.is_ok(), "{}", r.unwrap_err());
-        let f = m.power_flows(0.0, &[], &u).unwrap();
+        let mut channels = [0.0; 2];
+        let f = m.power_flows(0.0, &[], &u, &mut channels).unwrap();
+        // The meter channel is the hydraulic work rate at the inlet, bit for bit.
+        prop_assert_eq!(channels[1], m.hydraulic_power_w(&u).unwrap());
         let split = m.hydraulic_power_w(&u).unwrap() + m.kinetic_flux_w(&u).unwrap();
         prop_assert!(close(split, f.output_w, 1e-12, 1e-12 * f.input_w.abs()),
             "{split} vs {}", f.output_w);

@@ -150,7 +150,9 @@ fn accumulator_limits_are_guarded_and_clamped() {
     assert_eq!(acc.gauge_pressure_pa(0.0).unwrap(), p_full);
     assert!(p_full.is_finite());
     // Energy ledger while refused: no flow, no power.
-    let flows = acc.power_flows(0.0, &[v_min * 0.999], &[1e-6]).unwrap();
+    let flows = acc
+        .power_flows(0.0, &[v_min * 0.999], &[1e-6], &mut [])
+        .unwrap();
     assert_eq!((flows.input_w, flows.output_w), (0.0, 0.0));
     // Energy continues linearly beyond the limits (finite, consistent with the clamp).
     assert!(acc.stored_energy_at_j(-1e-6).unwrap().is_finite());

@@ -46,8 +46,10 @@ fn partials_and_power_balance() {
     for u in [[400.0, 450e3, 0.5], [50.0, 2e5, 0.98], [420.0, 4.4e5, 0.02]] {
         check_jacobian_fd(&vp, 0.0, &[], &u, 1e-6).unwrap();
         check_power_balance(&vp, 0.0, &[], &u, 1e-12).unwrap();
-        let f = vp.power_flows(0.0, &[], &u).unwrap();
+        let mut channels = [0.0; 2];
+        let f = vp.power_flows(0.0, &[], &u, &mut channels).unwrap();
         assert!(f.dissipated_w > 0.0);
+        assert!(channels.iter().all(|&c| c > 0.0), "{channels:?}");
     }
     let c = compensator();
     for p in [400e3, 445e3, 460e3] {
