@@ -25,7 +25,7 @@
 
 use std::cell::RefCell;
 
-use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal};
+use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerChannel, PowerFlows, Signal};
 
 /// Index of a block in its assembly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -109,6 +109,7 @@ struct Block {
     state_offset: usize,
     input_offset: usize,
     output_offset: usize,
+    channel_offset: usize,
 }
 
 /// Collects blocks, wires and external inputs, then checks them once in [`AssemblyBuilder::build`].
@@ -202,15 +203,16 @@ impl AssemblyBuilder {
             return Err(err);
         }
         let mut blocks = Vec::with_capacity(self.blocks.len());
-        let (mut n_x, mut n_u, mut n_y) = (0, 0, 0);
+        let (mut n_x, mut n_u, mut n_y, mut n_c) = (0, 0, 0, 0);
         for (name, model) in self.blocks {
             if blocks.iter().any(|b: &Block| b.name == name) {
                 return Err(BuildError::DuplicateName { name });
             }
-            let (sx, su, sy) = (
+            let (sx, su, sy, sc) = (
                 model.states().len(),
                 model.inputs().len(),
                 model.outputs().len(),
+                model.power_channels().len(),
             );
             blocks.push(Block {
                 name,
@@ -218,10 +220,12 @@ impl AssemblyBuilder {
                 state_offset: n_x,
                 input_offset: n_u,
                 output_offset: n_y,
+                channel_offset: n_c,
             });
             n_x += sx;
             n_u += su;
             n_y += sy;
+            n_c += sc;
         }
         let input_port = |b: &Block, k: usize| format!("{}.{}", b.name, b.model.inputs()[k].name);
         let mut wired: Vec<Vec<usize>> = vec![Vec::new(); n_u];
@@ -271,12 +275,14 @@ impl AssemblyBuilder {
             sens_y: vec![0.0; n_y * n_x],
             sens_u: vec![0.0; n_u * n_x],
             local: Vec::new(),
+            channels: vec![0.0; n_c],
         };
         Ok(Assembly {
             blocks,
             drivers,
             order,
             n_states: n_x,
+            n_channels: n_c,
             n_external: self.externals.len(),
             scratch: RefCell::new(scratch),
         })
@@ -414,6 +420,7 @@ struct Scratch {
     sens_y: Vec<f64>,
     sens_u: Vec<f64>,
     local: Vec<LocalJacobian>,
+    channels: Vec<f64>,
 }
 
 /// A validated composition of blocks: the continuous part of a coupled model.
@@ -425,6 +432,7 @@ pub struct Assembly {
     drivers: Vec<Driver>,
     order: Vec<(usize, usize)>,
     n_states: usize,
+    n_channels: usize,
     n_external: usize,
     scratch: RefCell<Scratch>,
 }
@@ -443,6 +451,19 @@ impl Assembly {
     /// Number of blocks.
     pub fn n_blocks(&self) -> usize {
         self.blocks.len()
+    }
+
+    /// Number of power channels of all blocks together (the length of the `channels` slice of
+    /// [`Assembly::rhs_and_power_flows`]).
+    pub fn n_channels(&self) -> usize {
+        self.n_channels
+    }
+
+    /// The power channels of `block` and the index of its first one among all channels
+    /// (blocks in the order added, each block's channels in its declared order).
+    pub fn channels(&self, block: BlockId) -> (usize, &'static [PowerChannel]) {
+        let b = &self.blocks[block.0];
+        (b.channel_offset, b.model.power_channels())
     }
 
     /// Instance name of a block.
@@ -596,9 +617,9 @@ impl Assembly {
         Ok(())
     }
 
-    /// Right-hand side and every block's power flows in one pass over the outputs (what an
-    /// integrator with an energy ledger needs at each evaluation); `flows` has one entry per
-    /// block.
+    /// Right-hand side, every block's power flows and every power channel in one pass over the
+    /// outputs (what an integrator with an energy ledger needs at each evaluation); `flows` has
+    /// one entry per block, `channels` one per channel ([`Assembly::channels`]) \[W\].
     ///
     /// # Errors
     /// The first block's [`EvalError`].
@@ -609,8 +630,10 @@ impl Assembly {
         external: &[f64],
         dxdt: &mut [f64],
         flows: &mut [PowerFlows],
+        channels: &mut [f64],
     ) -> Result<(), EvalError> {
         debug_assert_eq!(flows.len(), self.blocks.len());
+        debug_assert_eq!(channels.len(), self.n_channels);
         let s = &mut *self.scratch.borrow_mut();
         self.eval_outputs(t_s, x, external, s)?;
         for (b, flow) in self.blocks.iter().zip(flows.iter_mut()) {
@@ -620,7 +643,10 @@ impl Assembly {
             let u = &s.u[b.input_offset..b.input_offset + nu];
             b.model
                 .eval_derivatives(t_s, &x[states.clone()], u, &mut dxdt[states.clone()])?;
-            *flow = b.model.power_flows(t_s, &x[states], u)?;
+            let own = b.channel_offset..b.channel_offset + b.model.power_channels().len();
+            *flow = b
+                .model
+                .power_flows(t_s, &x[states], u, &mut channels[own])?;
         }
         Ok(())
     }
@@ -683,7 +709,8 @@ impl Assembly {
             .collect()
     }
 
-    /// Power flows of each block at `(t, x, external)`, in block order.
+    /// Power flows of each block at `(t, x, external)`, in block order (the channels are
+    /// evaluated and dropped; [`Assembly::rhs_and_power_flows`] returns them).
     ///
     /// # Errors
     /// The first block's [`EvalError`].
@@ -699,10 +726,12 @@ impl Assembly {
         for b in &self.blocks {
             self.gather_inputs(b, external, s);
             let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let own = b.channel_offset..b.channel_offset + b.model.power_channels().len();
             flows.push(b.model.power_flows(
                 t_s,
                 &x[b.state_offset..b.state_offset + nx],
                 &s.u[b.input_offset..b.input_offset + nu],
+                &mut s.channels[own],
             )?);
         }
         Ok(flows)

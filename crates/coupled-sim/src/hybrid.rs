@@ -19,22 +19,47 @@
 //! integration error ([`LedgerEntry::residual_j`]). `W_event` is the energy a reset removes (a
 //! muscle vented to the tank, a leg stopped by a hard stop); it is a named loss, not a leak.
 //!
-//! The ledger states are declared quadratures ([`HybridSystem::n_quadratures`]): nothing reads
-//! them back, so the integrator keeps them out of its Newton system (its LU is the assembly's
-//! size, 13-16 states for the robot instead of 52) while they stay in its error test.
+//! After them come the integrals of every block's power channels
+//! ([`sim_core::EnergyAccounting::power_channels`]), blocks in order, each block's channels in
+//! its declared order: `∫ p_c dt` [J]. The loss channels of a block split its `W_diss` by name
+//! (copper, relief, braid friction, ...); meter channels measure powers that are not losses
+//! (the hydraulic work at a muscle inlet, the lift work). [`LedgerEntry::channels`] reports
+//! them.
+//!
+//! All ledger and channel states are declared quadratures ([`HybridSystem::n_quadratures`]):
+//! nothing reads them back, so the integrator keeps them out of its Newton system (its LU is
+//! the assembly's size, 9 states for the robot) while they stay in its error test.
+//!
+//! **A negative loss is an error.** A loss channel whose integral over a ledger's interval is
+//! below `−`[`LOSS_NOISE_RTOL`]` · (|W_in| + |W_out| + W_diss + |W_event|) − 1e-12 J` of its
+//! block is a modelling error (a loss that returns energy), reported by [`Coupled::ledger`] as
+//! [`NegativeLoss`] naming the block, the channel and the energy. The instantaneous value is not
+//! tested: at a located event the integrator's last trial step may overshoot a crossing by its
+//! tolerance (a friction power a hair negative while the velocity crosses zero), which is
+//! integration noise, not a modelling error; integrated over an interval, such noise is orders
+//! of magnitude below the threshold.
 
 use hybrid_ode::{
     Crossing, EventAction, EventKind, HybridSystem, InitialState, IntegratorConfig, Jacobian,
     TimeEvent, Trajectory,
 };
 use serde::Serialize;
-use sim_core::{EvalError, PowerFlows};
+use sim_core::{ChannelKind, EvalError, PowerFlows};
 use std::cell::RefCell;
 
 use crate::assembly::Assembly;
 
 /// Ledger states per block: input, output, dissipated, event loss.
 pub const LEDGER_STATES_PER_BLOCK: usize = 4;
+
+/// How far below zero a loss channel's integral may be, relative to its block's energy
+/// throughput, before [`Coupled::ledger`] reports it as a [`NegativeLoss`] (module docs): far
+/// above the quadratures' integration error (relative tolerances 1e-6 and tighter), far below
+/// any real modelling error (a sign error is of the order of the throughput itself).
+pub const LOSS_NOISE_RTOL: f64 = 1e-6;
+
+/// Absolute floor of the negative-loss threshold \[J\] (a block through which nothing flowed).
+const LOSS_NOISE_ATOL_J: f64 = 1e-12;
 
 /// Discrete logic over an assembly: modes, external inputs, guards, time events and resets.
 ///
@@ -107,6 +132,7 @@ pub struct Coupled<'a, S: Scenario> {
 struct Scratch {
     external: Vec<f64>,
     flows: Vec<PowerFlows>,
+    channels: Vec<f64>,
     model_jacobian: Vec<f64>,
 }
 
@@ -117,6 +143,7 @@ impl<'a, S: Scenario> Coupled<'a, S> {
         let scratch = Scratch {
             external: vec![0.0; assembly.n_external()],
             flows: vec![PowerFlows::default(); assembly.n_blocks()],
+            channels: vec![0.0; assembly.n_channels()],
             model_jacobian: vec![0.0; n * n],
         };
         Coupled {
@@ -139,33 +166,85 @@ impl<'a, S: Scenario> Coupled<'a, S> {
     }
 
     /// Absolute tolerances: `model_atol` for the assembly's states (one per state) followed by
-    /// `ledger_atol_j` for every ledger integral.
+    /// `ledger_atol_j` for every ledger and channel integral.
     pub fn atol(&self, model_atol: &[f64], ledger_atol_j: f64) -> Vec<f64> {
         let mut atol = model_atol.to_vec();
         atol.resize(self.n_states(), ledger_atol_j);
         atol
     }
 
-    /// The energy ledger of a state `x_end` reached from `x_start` (both full coupled states).
-    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Vec<LedgerEntry> {
+    /// Index of the first channel integral in the full coupled state.
+    fn channel_start(&self) -> usize {
+        self.assembly.n_states() + LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks()
+    }
+
+    /// The energy ledger of a state `x_end` reached from `x_start` (both full coupled states),
+    /// per block and per channel.
+    ///
+    /// # Errors
+    /// [`NegativeLoss`] for the first loss channel whose integral is below the noise threshold
+    /// (module docs).
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<Vec<LedgerEntry>, NegativeLoss> {
         let n = self.assembly.n_states();
         let e0 = self.assembly.stored_energy_j(&x_start[..n]);
         let e1 = self.assembly.stored_energy_j(&x_end[..n]);
+        let delta = |k: usize| x_end[k] - x_start[k];
+        let c0 = self.channel_start();
         (0..self.assembly.n_blocks())
             .map(|b| {
-                let w = &x_end[n + LEDGER_STATES_PER_BLOCK * b..][..LEDGER_STATES_PER_BLOCK];
-                let w0 = &x_start[n + LEDGER_STATES_PER_BLOCK * b..][..LEDGER_STATES_PER_BLOCK];
-                LedgerEntry {
-                    block: self.assembly.block_name(crate::BlockId(b)).to_owned(),
-                    input_j: w[0] - w0[0],
-                    output_j: w[1] - w0[1],
-                    dissipated_j: w[2] - w0[2],
-                    event_loss_j: w[3] - w0[3],
+                let w = |k: usize| delta(n + LEDGER_STATES_PER_BLOCK * b + k);
+                let id = crate::BlockId(b);
+                let (offset, declared) = self.assembly.channels(id);
+                let entry = LedgerEntry {
+                    block: self.assembly.block_name(id).to_owned(),
+                    input_j: w(0),
+                    output_j: w(1),
+                    dissipated_j: w(2),
+                    event_loss_j: w(3),
                     stored_change_j: e1[b] - e0[b],
-                }
+                    channels: declared
+                        .iter()
+                        .enumerate()
+                        .map(|(k, c)| ChannelEnergy {
+                            name: c.name,
+                            kind: c.kind,
+                            energy_j: delta(c0 + offset + k),
+                        })
+                        .collect(),
+                };
+                entry.check_losses().map(|()| entry)
             })
             .collect()
     }
+}
+
+/// The integral of one power channel of a block over a run \[J\].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelEnergy {
+    /// Channel name (`"copper_loss"`).
+    pub name: &'static str,
+    /// Loss (part of the block's `dissipated_j`) or meter.
+    pub kind: ChannelKind,
+    /// `∫ p dt` over the run.
+    pub energy_j: f64,
+}
+
+/// A loss channel that integrated to a negative energy beyond integration noise (module docs):
+/// a modelling error, reported by [`Coupled::ledger`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "block `{block}`: loss channel `{channel}` integrated to {energy_j:e} J, below the noise \
+     threshold -{threshold_j:e} J (a loss never returns energy)"
+)]
+pub struct NegativeLoss {
+    /// Block instance name.
+    pub block: String,
+    /// The channel.
+    pub channel: &'static str,
+    /// Its integral \[J\].
+    pub energy_j: f64,
+    /// The threshold's magnitude for this block \[J\].
+    pub threshold_j: f64,
 }
 
 /// Energy balance of one block over a run \[J\].
@@ -183,9 +262,49 @@ pub struct LedgerEntry {
     pub event_loss_j: f64,
     /// Change of the block's stored energy.
     pub stored_change_j: f64,
+    /// The integrals of the block's power channels, in its declared order (the loss channels
+    /// sum to `dissipated_j` up to integration error).
+    pub channels: Vec<ChannelEnergy>,
 }
 
 impl LedgerEntry {
+    /// The integral of channel `name` \[J\], if the block has it.
+    pub fn channel_j(&self, name: &str) -> Option<f64> {
+        self.channels
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.energy_j)
+    }
+
+    /// The sum of the loss channels \[J\] (equal to `dissipated_j` up to integration error).
+    pub fn named_losses_j(&self) -> f64 {
+        self.channels
+            .iter()
+            .filter(|c| c.kind == ChannelKind::Loss)
+            .map(|c| c.energy_j)
+            .sum()
+    }
+
+    /// [`NegativeLoss`] for the first loss channel below the noise threshold (or NaN).
+    fn check_losses(&self) -> Result<(), NegativeLoss> {
+        let throughput = self.input_j.abs()
+            + self.output_j.abs()
+            + self.dissipated_j.abs()
+            + self.event_loss_j.abs();
+        let threshold_j = LOSS_NOISE_RTOL * throughput + LOSS_NOISE_ATOL_J;
+        match self.channels.iter().find(|c| {
+            c.kind == ChannelKind::Loss && (c.energy_j < -threshold_j || c.energy_j.is_nan())
+        }) {
+            Some(c) => Err(NegativeLoss {
+                block: self.block.clone(),
+                channel: c.name,
+                energy_j: c.energy_j,
+                threshold_j,
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// `input − output − dissipated − event loss − stored change`: zero up to integration error.
     pub fn residual_j(&self) -> f64 {
         self.input_j - self.output_j - self.dissipated_j - self.event_loss_j - self.stored_change_j
@@ -194,31 +313,41 @@ impl LedgerEntry {
 
 impl<S: Scenario> HybridSystem for Coupled<'_, S> {
     fn n_states(&self) -> usize {
-        self.assembly.n_states() + LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks()
+        self.channel_start() + self.assembly.n_channels()
     }
 
     fn n_quadratures(&self) -> usize {
-        LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks()
+        LEDGER_STATES_PER_BLOCK * self.assembly.n_blocks() + self.assembly.n_channels()
     }
 
     fn rhs(&self, t_s: f64, x: &[f64], mode: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError> {
         let n = self.assembly.n_states();
         let scratch = &mut *self.scratch.borrow_mut();
         let Scratch {
-            external, flows, ..
+            external,
+            flows,
+            channels,
+            ..
         } = scratch;
         self.scenario.external_inputs(t_s, mode, external);
-        self.assembly
-            .rhs_and_power_flows(t_s, &x[..n], external, &mut dxdt[..n], flows)?;
+        self.assembly.rhs_and_power_flows(
+            t_s,
+            &x[..n],
+            external,
+            &mut dxdt[..n],
+            flows,
+            channels,
+        )?;
         for (b, f) in flows.iter().enumerate() {
             let d = &mut dxdt[n + LEDGER_STATES_PER_BLOCK * b..][..LEDGER_STATES_PER_BLOCK];
             d.copy_from_slice(&[f.input_w, f.output_w, f.dissipated_w, 0.0]);
         }
+        dxdt[self.channel_start()..].copy_from_slice(channels);
         Ok(())
     }
 
     /// The model block is the assembly's exact Jacobian ([`Assembly::jacobian`]). The ledger
-    /// rows are left zero: the ledger states are quadratures, whose Jacobian rows the
+    /// and channel rows are left zero: those states are quadratures, whose Jacobian rows the
     /// integrator never reads.
     fn jacobian(
         &self,
@@ -326,4 +455,7 @@ pub enum SimError {
     /// The integrator stopped (boxed: the error carries the state where it failed).
     #[error(transparent)]
     Integration(Box<hybrid_ode::IntegrationError>),
+    /// A loss channel integrated to a negative energy (a modelling error).
+    #[error(transparent)]
+    NegativeLoss(#[from] NegativeLoss),
 }

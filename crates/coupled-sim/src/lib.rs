@@ -26,4 +26,7 @@ pub mod supply;
 pub mod tracking;
 
 pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};
-pub use hybrid::{Coupled, LEDGER_STATES_PER_BLOCK, LedgerEntry, Scenario, SimError, simulate};
+pub use hybrid::{
+    ChannelEnergy, Coupled, LEDGER_STATES_PER_BLOCK, LOSS_NOISE_RTOL, LedgerEntry, NegativeLoss,
+    Scenario, SimError, simulate,
+};

@@ -8,7 +8,7 @@
 //!
 //! # Assembly
 //!
-//! Seven blocks wired by signal name ([`SupplyModel::new`]); the two external inputs are the
+//! Six blocks wired by signal name ([`SupplyModel::new`]); the two external inputs are the
 //! motor voltage (index [`EXT_VOLTAGE`]) and the muscle demand (index [`EXT_DEMAND`]):
 //!
 //! ```text
@@ -20,7 +20,6 @@
 //! relief.relief_flow ─► junction.outflow      demand.flow ─► junction.outflow
 //! junction.net_inflow ─► accumulator.net_inflow
 //! demand ─► demand.demand_flow
-//! motor.armature_current, motor.shaft_speed, demand.inlet_gauge_pressure, demand.flow ─► meter
 //! ```
 //!
 //! - **Sign of flows leaving the node.** Wires carry no sign, so the relief discharge and the
@@ -33,10 +32,11 @@
 //!   reversible Bernoulli part of eq. 18 (kinetic-energy flux of the jet) is a separate term.
 //!   The demand is piecewise constant; its step edges are time events and the active segment
 //!   is part of the mode, so the integrator never steps across a discontinuity.
-//! - **Meter.** A stateful `meter` block integrates the motor's copper, viscous and Coulomb
-//!   losses and $P_{app} Q_m$ separately, so that the ledger can name them (the generic
-//!   per-block ledger of [`Coupled`] only keeps each block's total loss). It stores and
-//!   converts no energy.
+//! - **Named losses.** The ledger's terms are the blocks' power channels, integrated by
+//!   [`Coupled`] as quadratures: the motor's copper, viscous and Coulomb losses
+//!   ([`dc_motor::LOSS_CHANNELS`]), the pump's, the relief's, and the demand's line loss and
+//!   its meter $P_{app} Q_m$ ([`hydraulics::DEMAND_CHANNELS`]). No block is evaluated twice for
+//!   them.
 //!
 //! # Modes (the mode vector)
 //!
@@ -74,9 +74,7 @@
 //! (inductor, rotor, gas) stored energy $+$ hydraulic work delivered $+$ event losses
 //! $+$ residual, where the residual is integration error only.
 
-use dc_motor::{
-    DcMotor, DcMotorParams, coulomb_friction_n_m, coulomb_friction_slope_n_m_s_per_rad,
-};
+use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::{
     Crossing, EventAction, EventKind, InitialState, IntegratorConfig, TimeEvent, Trajectory,
 };
@@ -85,10 +83,7 @@ use hydraulics::{
     PressureSwitch, Supply, SupplyParams, VariablePump,
 };
 use serde::{Deserialize, Serialize};
-use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
-    Subsystem,
-};
+use sim_core::{Bound, EnergyAccounting, EvalError, ParamError, Range};
 
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, LedgerEntry, Scenario, SimError};
 
@@ -271,10 +266,13 @@ pub struct SupplyBlocks {
     pub relief: BlockId,
     /// Flow junction at the accumulator node (`"junction"`).
     pub junction: BlockId,
-    /// Muscle demand through the supply line (`"demand"`).
+    /// What draws from the accumulator node (`"demand"`, the muscle demand through the supply
+    /// line, unless a scenario adds another consumer).
     pub demand: BlockId,
-    /// Loss meter (`"meter"`).
-    pub meter: BlockId,
+    /// Whether `demand` draws through the supply line (then the hydraulic work delivered is its
+    /// `hydraulic_work` meter channel; without a line, the consumer's input at the accumulator
+    /// pressure).
+    line: bool,
 }
 
 /// The pump of a supply assembly ([`SupplyBlocks::add_with`]).
@@ -300,8 +298,8 @@ pub(crate) struct Consumer<C> {
 
 impl Consumer<MuscleDemand> {
     /// The muscle demand through the supply line (eqs. 18–19), `"demand"`: fed the
-    /// accumulator pressure and the pump flow, it reports the muscle-inlet pressure at which the
-    /// meter books the hydraulic work. Its `demand_flow` input is left to the caller.
+    /// accumulator pressure and the pump flow, it meters the hydraulic work at the muscle inlet
+    /// (its `hydraulic_work` channel). Its `demand_flow` input is left to the caller.
     pub(crate) fn line(supply: &Supply) -> Consumer<MuscleDemand> {
         Consumer {
             name: "demand",
@@ -316,7 +314,8 @@ impl Consumer<MuscleDemand> {
 impl<C> Consumer<C> {
     /// `block`, named `name`, fed straight from the accumulator with no supply line: its input
     /// `pressure_input` reads the accumulator pressure, its output `draw_output` is the flow it
-    /// draws [m³/s], and the meter books the hydraulic work at the accumulator pressure.
+    /// draws [m³/s], and the hydraulic work delivered is its input power (at the accumulator
+    /// pressure).
     pub(crate) fn direct(
         name: &'static str,
         block: C,
@@ -334,7 +333,7 @@ impl<C> Consumer<C> {
 }
 
 impl SupplyBlocks {
-    /// Adds the supply's seven blocks to `b` and wires them as in the module docs, except the
+    /// Adds the supply's six blocks to `b` and wires them as in the module docs, except the
     /// demand's `demand_flow` input, which the caller drives (an external input here, the
     /// muscles of the climbing robot in [`crate::robot`]). The motor voltage is declared
     /// external first, so its index is [`EXT_VOLTAGE`].
@@ -343,8 +342,8 @@ impl SupplyBlocks {
     }
 
     /// [`SupplyBlocks::add`] with a choice of pump and consumer: adds motor, pump
-    /// (and compensator), accumulator, relief, junction, the consumer (its id in `demand`) and
-    /// the meter to `b` in this order, declares the motor voltage external (index
+    /// (and compensator), accumulator, relief, junction and the consumer (its id in `demand`)
+    /// to `b` in this order, declares the motor voltage external (index
     /// [`EXT_VOLTAGE`]) and wires them; returns the ids and the compensator's, if any.
     pub(crate) fn add_with<C: EnergyAccounting + 'static>(
         b: &mut AssemblyBuilder,
@@ -367,19 +366,13 @@ impl SupplyBlocks {
             relief: b.add("relief", supply.relief().clone()),
             junction: b.add("junction", FlowJunction),
             demand: b.add(consumer.name, consumer.block),
-            meter: b.add(
-                "meter",
-                SupplyMeter {
-                    motor: motor.clone(),
-                },
-            ),
+            line: consumer.line,
         };
         let SupplyBlocks {
             accumulator: a,
             relief,
             junction: j,
             demand: d,
-            meter,
             ..
         } = blocks;
         let draw = consumer.draw_output;
@@ -396,14 +389,6 @@ impl SupplyBlocks {
         b.connect(relief, "relief_flow", j, "outflow");
         b.connect(d, draw, j, "outflow");
         b.connect(j, "net_inflow", a, "net_inflow");
-        b.connect(m, "armature_current", meter, "armature_current");
-        b.connect(m, "shaft_speed", meter, "shaft_speed");
-        if consumer.line {
-            b.connect(d, "inlet_gauge_pressure", meter, "inlet_gauge_pressure");
-        } else {
-            b.connect(a, "gauge_pressure", meter, "inlet_gauge_pressure");
-        }
-        b.connect(d, draw, meter, "muscle_flow");
         if let Some(c) = compensator {
             b.connect(a, "gauge_pressure", c, "gauge_pressure");
             b.connect(c, "displacement_fraction", pump, "displacement_fraction");
@@ -421,7 +406,7 @@ impl SupplyBlocks {
 
     /// Absolute-tolerance scales of `assembly`'s states for relative tolerance `rtol`: `rtol`
     /// times 500 rad/s for the shaft speed and the charge gas volume of `supply` for the gas
-    /// volume, `rtol` (1 A, 1 J, ...) for every other state.
+    /// volume, `rtol` (1 A, ...) for every other state.
     pub(crate) fn state_scales(&self, assembly: &Assembly, supply: &Supply, rtol: f64) -> Vec<f64> {
         let mut model = vec![rtol; assembly.n_states()];
         let (_, w) = self.motor_indices(assembly);
@@ -444,10 +429,7 @@ impl SupplyBlocks {
         x_end: &[f64],
     ) -> SupplyTerms {
         let entry = |id: BlockId| &entries[id.0];
-        let meter = |k: usize| {
-            let idx = assembly.state_index(self.meter, k);
-            x_end[idx] - x_start[idx]
-        };
+        let motor_loss = |name: &str| channel_j(entry(self.motor), name);
         let half_sq = |block: BlockId, k: usize, c: f64| {
             let idx = assembly.state_index(block, k);
             0.5 * c * (x_end[idx] * x_end[idx] - x_start[idx] * x_start[idx])
@@ -456,24 +438,23 @@ impl SupplyBlocks {
         let ids = [self.motor, self.pump]
             .into_iter()
             .chain(compensator)
-            .chain([
-                self.accumulator,
-                self.relief,
-                self.junction,
-                self.demand,
-                self.meter,
-            ]);
+            .chain([self.accumulator, self.relief, self.junction, self.demand]);
+        let consumer = entry(self.demand);
         SupplyTerms {
             electrical_input_j: entry(self.motor).input_j,
-            copper_loss_j: meter(0),
-            viscous_loss_j: meter(1),
-            coulomb_loss_j: meter(2),
+            copper_loss_j: motor_loss("copper_loss"),
+            viscous_loss_j: motor_loss("viscous_loss"),
+            coulomb_loss_j: motor_loss("coulomb_loss"),
             pump_loss_j: entry(self.pump).dissipated_j,
             relief_loss_j: entry(self.relief).dissipated_j,
             inductor_stored_change_j: half_sq(self.motor, 0, p.armature_inductance_h),
             rotor_stored_change_j: half_sq(self.motor, 1, p.rotor_inertia_kg_m2),
             gas_stored_change_j: entry(self.accumulator).stored_change_j,
-            metered_work_j: meter(3),
+            metered_work_j: if self.line {
+                channel_j(consumer, "hydraulic_work")
+            } else {
+                consumer.input_j
+            },
             event_loss_j: ids.map(|id| entry(id).event_loss_j).sum(),
         }
     }
@@ -526,11 +507,18 @@ pub(crate) struct SupplyTerms {
     pub(crate) inductor_stored_change_j: f64,
     pub(crate) rotor_stored_change_j: f64,
     pub(crate) gas_stored_change_j: f64,
-    /// The meter's hydraulic work $\int P Q_m\,dt$, `P` the muscle-inlet pressure behind a
-    /// supply line, the accumulator's without one.
+    /// The hydraulic work delivered $\int P Q_m\,dt$, `P` the muscle-inlet pressure behind a
+    /// supply line (the demand's `hydraulic_work` channel), the accumulator's without one (the
+    /// consumer's input).
     pub(crate) metered_work_j: f64,
     /// The event losses of the supply's blocks (and the compensator's).
     pub(crate) event_loss_j: f64,
+}
+
+/// Channel `name` of a ledger entry \[J\]; NaN, visible in every ledger sum, if the block lacks
+/// it (the supply's blocks always declare the channels read here).
+pub(crate) fn channel_j(entry: &LedgerEntry, name: &str) -> f64 {
+    entry.channel_j(name).unwrap_or(f64::NAN)
 }
 
 /// What `input_j` leaves unexplained by the named right-hand-side `terms` of a ledger \[J\].
@@ -714,123 +702,6 @@ impl Scenario for SupplyScenario {
                 .reset(guard, mode)
                 .unwrap_or(EventAction::Continue)),
         }
-    }
-}
-
-const METER_STATES: &[Signal] = &[
-    Signal::new("copper_loss", "J"),
-    Signal::new("viscous_loss", "J"),
-    Signal::new("coulomb_loss", "J"),
-    Signal::new("hydraulic_work", "J"),
-];
-const METER_INPUTS: &[Signal] = &[
-    Signal::new("armature_current", "A"),
-    Signal::new("shaft_speed", "rad/s"),
-    Signal::new("inlet_gauge_pressure", "Pa"),
-    Signal::new("muscle_flow", "m^3/s"),
-];
-
-/// Integrates the motor's named losses and the hydraulic work delivered at the muscle inlet
-/// (states in J). A measurement: it stores and converts no energy (its ledger entry is zero).
-#[derive(Debug, Clone)]
-pub(crate) struct SupplyMeter {
-    pub(crate) motor: DcMotor,
-}
-
-impl SupplyMeter {
-    fn check(u: &[f64]) -> Result<(), EvalError> {
-        finite_inputs("supply_meter", METER_INPUTS, u)
-    }
-}
-
-/// Checks that every input of a meter block is finite, naming the first that is not.
-pub(crate) fn finite_inputs(
-    subsystem: &'static str,
-    inputs: &'static [Signal],
-    u: &[f64],
-) -> Result<(), EvalError> {
-    match u.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(EvalError::OutOfDomain {
-            subsystem,
-            quantity: inputs[k].name,
-            value: u[k],
-            range: Range {
-                min: Bound::Unbounded,
-                max: Bound::Unbounded,
-            },
-        }),
-        None => Ok(()),
-    }
-}
-
-impl Subsystem for SupplyMeter {
-    fn name(&self) -> &'static str {
-        "supply_meter"
-    }
-    fn states(&self) -> &'static [Signal] {
-        METER_STATES
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        METER_INPUTS
-    }
-    fn outputs(&self) -> &'static [Signal] {
-        &[]
-    }
-    fn initial_state(&self, x0: &mut [f64]) {
-        x0.fill(0.0);
-    }
-    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-        Self::check(u)
-    }
-    fn eval_derivatives(
-        &self,
-        _t_s: f64,
-        _x: &[f64],
-        u: &[f64],
-        dxdt: &mut [f64],
-    ) -> Result<(), EvalError> {
-        Self::check(u)?;
-        let losses = self.motor.losses(u[0], u[1]);
-        dxdt[0] = losses.copper_w;
-        dxdt[1] = losses.viscous_w;
-        dxdt[2] = losses.coulomb_w;
-        dxdt[3] = u[2] * u[3];
-        Ok(())
-    }
-    fn jacobian(
-        &self,
-        _t_s: f64,
-        _x: &[f64],
-        u: &[f64],
-        jac: &mut dyn JacobianSink,
-    ) -> Result<(), EvalError> {
-        Self::check(u)?;
-        let p = self.motor.params();
-        let (tc, ws) = (
-            p.coulomb_friction_torque_n_m,
-            p.friction_regularisation_speed_rad_per_s,
-        );
-        let w = u[1];
-        jac.df_du(0, 0, 2.0 * u[0] * p.armature_resistance_ohm);
-        jac.df_du(1, 1, 2.0 * p.viscous_friction_n_m_s_per_rad * w);
-        jac.df_du(
-            2,
-            1,
-            coulomb_friction_n_m(tc, w, ws) + w * coulomb_friction_slope_n_m_s_per_rad(tc, w, ws),
-        );
-        jac.df_du(3, 2, u[3]);
-        jac.df_du(3, 3, u[2]);
-        Ok(())
-    }
-}
-
-impl EnergyAccounting for SupplyMeter {
-    fn stored_energy_j(&self, _x: &[f64]) -> f64 {
-        0.0
-    }
-    fn power_flows(&self, _: f64, _: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-        Self::check(u)?;
-        Ok(PowerFlows::default())
     }
 }
 
@@ -1100,7 +971,7 @@ impl SupplyModel {
     ///
     /// # Errors
     /// [`SimError::Integration`] if the integrator fails; an accumulator limit is not an error
-    /// (see [`SupplyOutcome`]).
+    /// (see [`SupplyOutcome`]); [`SimError::NegativeLoss`] as [`SupplyModel::ledger`].
     pub fn run(
         &self,
         t_end_s: f64,
@@ -1111,7 +982,7 @@ impl SupplyModel {
         let coupled = self.coupled();
         let trajectory = hybrid_ode::integrate(&coupled, &start, t_end_s, output_times_s, config)
             .map_err(|e| SimError::Integration(Box::new(e)))?;
-        let ledger = self.ledger(&start.x, &trajectory.final_x);
+        let ledger = self.ledger(&start.x, &trajectory.final_x)?;
         let outcome = SupplyOutcome::of(&trajectory, MODE_LIMIT);
         Ok(SupplyRun {
             trajectory,
@@ -1120,11 +991,17 @@ impl SupplyModel {
         })
     }
 
-    /// The named ledger between two full coupled states (assembly states, then ledger states).
-    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> SupplyLedger {
-        let entries = self.coupled().ledger(x_start, x_end);
-        self.blocks
-            .ledger(&self.assembly, &self.motor, entries, x_start, x_end)
+    /// The named ledger between two full coupled states (assembly states, then ledger and
+    /// channel states).
+    ///
+    /// # Errors
+    /// [`SimError::NegativeLoss`] if a loss channel integrated to a negative energy
+    /// ([`Coupled::ledger`]).
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<SupplyLedger, SimError> {
+        let entries = self.coupled().ledger(x_start, x_end)?;
+        Ok(self
+            .blocks
+            .ledger(&self.assembly, &self.motor, entries, x_start, x_end))
     }
 
     /// The supply's signals at `(t_s, x, mode)` (`x` a full coupled state or the assembly's).

@@ -905,7 +905,6 @@ fn wiring_figures_list_the_documented_tracking_wires() {
         "-,relief,relief_flow,junction,outflow,m^3/s,model",
         "-,load,draw,junction,outflow,m^3/s,model",
         "-,junction,net_inflow,accumulator,net_inflow,m^3/s,model",
-        "-,load,draw,meter,muscle_flow,m^3/s,model",
         "-,valve_semu,muscle_pressure,semu (1 FAM),pressure,Pa,internal",
     ] {
         assert!(

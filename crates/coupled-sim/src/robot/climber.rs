@@ -36,13 +36,20 @@
 //! are empirical, not a passive model: while a pressurised muscle is stretched (`ẋ < 0`) the
 //! conversion term is negative, and it is then booked as an input (so that `dissipated_w ≥ 0`
 //! stays true); the net conversion is what the ledger reports.
+//!
+//! The block's power channels ([`CLIMBER_CHANNELS`]) name these terms: the losses
+//! `friction_loss`, `damping_loss` and `conversion_loss` (the positive part of the conversion
+//! term), which sum to `dissipated_w`, and the meter `conversion_gain` (its negative part, the
+//! share of `input_w` that the corrected law gives back), so that the net conversion is
+//! `conversion_loss − conversion_gain`. They are filled in the same evaluation as the power
+//! flows, so the block is not evaluated again for its ledger.
 
 use fam_model::{Fam, FamGeometry, ForceLaw, QuasiStaticRegime, Slip};
 use linkage_kinematics::HoekenLeg;
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Signal, Subsystem,
-    units::STANDARD_GRAVITY, validate,
+    EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Signal,
+    Subsystem, units::STANDARD_GRAVITY, validate,
 };
 
 /// States: crank angle of the active legs, body velocity, body height at the step's start.
@@ -57,12 +64,15 @@ pub const CLIMBER_INPUTS: &[Signal] = &[
     Signal::new("inlet_gauge_pressure", "Pa"),
     Signal::new("slip", "-"),
 ];
-/// Outputs: flow into the active muscles and the three dissipation channels.
-pub const CLIMBER_OUTPUTS: &[Signal] = &[
-    Signal::new("muscle_flow", "m^3/s"),
-    Signal::new("friction_power", "W"),
-    Signal::new("damping_power", "W"),
-    Signal::new("conversion_power", "W"),
+/// Outputs: flow into the active muscles.
+pub const CLIMBER_OUTPUTS: &[Signal] = &[Signal::new("muscle_flow", "m^3/s")];
+/// Power channels ([module docs](self)): braid friction, leg damping and conversion losses, and
+/// the conversion gain (the negative part of the conversion term, booked as input), in W.
+pub const CLIMBER_CHANNELS: &[PowerChannel] = &[
+    PowerChannel::loss("friction_loss"),
+    PowerChannel::loss("damping_loss"),
+    PowerChannel::loss("conversion_loss"),
+    PowerChannel::meter("conversion_gain"),
 ];
 
 /// The robot body and what the legs share, as written in a parameter file.
@@ -309,11 +319,7 @@ impl Subsystem for Climber {
         y: &mut [f64],
     ) -> Result<(), EvalError> {
         let e = self.evaluate(x, u)?;
-        let (n, xdot) = (self.legs, e.pt.xdot);
-        y[0] = n * e.dvdx * xdot;
-        y[1] = n * e.friction_n() * xdot;
-        y[2] = n * self.body.leg_damping_n_s_per_m * xdot * xdot;
-        y[3] = n * (e.p * e.dvdx - e.law.force_n) * xdot;
+        y[0] = self.legs * e.dvdx * e.pt.xdot;
         Ok(())
     }
 
@@ -388,23 +394,6 @@ impl Subsystem for Climber {
         let xdot = pt.xdot;
         jac.dg_dx(0, 0, n * (e.d2vdx2 * pt.xp * xdot + e.dvdx * dxd_dth));
         jac.dg_dx(0, 1, n * e.dvdx * dxd_dv);
-        // Friction power n F_f ẋ.
-        jac.dg_dx(
-            1,
-            0,
-            n * ((ff_e * de_dth + ff_v * dxd_dth) * xdot + ff * dxd_dth),
-        );
-        jac.dg_dx(1, 1, n * (ff_v * dxd_dv * xdot + ff * dxd_dv));
-        jac.dg_du(1, 0, n * ff_p * xdot);
-        // Damping power n c ẋ².
-        jac.dg_dx(2, 0, 2.0 * n * c * xdot * dxd_dth);
-        jac.dg_dx(2, 1, 2.0 * n * c * xdot * dxd_dv);
-        // Conversion power n (P V_x − F_m) ẋ.
-        let gap = e.p * e.dvdx - e.law.force_n;
-        let dgap_dth = e.p * e.d2vdx2 * pt.xp - e.law.dforce_dstrain_n * de_dth;
-        jac.dg_dx(3, 0, n * (dgap_dth * xdot + gap * dxd_dth));
-        jac.dg_dx(3, 1, n * gap * dxd_dv);
-        jac.dg_du(3, 0, n * (e.dvdx - e.law.dforce_dpressure_m2) * xdot);
         Ok(())
     }
 }
@@ -419,17 +408,30 @@ impl EnergyAccounting for Climber {
         self.kinetic_energy_j(x[1]) + potential + self.spring_energy_j(x[0])
     }
 
-    fn power_flows(&self, _t_s: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
+    /// [`CLIMBER_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        CLIMBER_CHANNELS
+    }
+
+    fn power_flows(
+        &self,
+        _t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         let e = self.evaluate(x, u)?;
         let (n, xdot) = (self.legs, e.pt.xdot);
         let hydraulic = e.p * n * e.dvdx * xdot;
         let conversion = n * (e.p * e.dvdx - e.law.force_n) * xdot;
         let friction = n * e.friction_n() * xdot;
         let damping = n * self.body.leg_damping_n_s_per_m * xdot * xdot;
+        let (loss, gain) = (conversion.max(0.0), (-conversion).max(0.0));
+        channels.copy_from_slice(&[friction, damping, loss, gain]);
         Ok(PowerFlows {
-            input_w: hydraulic + (-conversion).max(0.0),
+            input_w: hydraulic + gain,
             output_w: 0.0,
-            dissipated_w: friction + damping + conversion.max(0.0),
+            dissipated_w: friction + damping + loss,
         })
     }
 }

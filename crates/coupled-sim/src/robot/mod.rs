@@ -4,14 +4,16 @@
 //!
 //! # Assembly
 //!
-//! The supply's seven blocks wired as in [`crate::supply`] ([`SupplyBlocks`]), plus
+//! The supply's six blocks wired as in [`crate::supply`] ([`SupplyBlocks`]), plus
 //!
 //! ```text
 //! climber.muscle_flow ─► demand.demand_flow          (the muscles draw through the line)
 //! demand.inlet_gauge_pressure ─► climber.inlet_gauge_pressure
-//! climber.{friction,damping,conversion}_power ─► climb_meter
 //! slip (scenario) ─► climber.slip                    voltage (scenario) ─► motor.voltage
 //! ```
+//!
+//! and the unwired `climb_meter` ([`ClimbMeter`]: the vent and impact losses that resets book,
+//! and the gait's quiet clock).
 //!
 //! [`Climber`] is the active pair and the body (one degree of freedom, stick–slip friction);
 //! [`GaitScenario`] is the discrete logic (stops, stick–slip transitions, the gait rule). The
@@ -24,7 +26,9 @@
 //! delivered at the muscle inlet, and that work = braid friction + leg damping + muscle
 //! conversion loss (corrected against ideal force) + vent loss (spring energy released when a
 //! pair vents) + impact loss (stops, claw changes) + spring energy stored + kinetic energy
-//! stored + potential energy gained, each to integration error (a residual).
+//! stored + potential energy gained, each to integration error (a residual). Friction, damping
+//! and conversion are the climber's power channels ([`climber::CLIMBER_CHANNELS`]), integrated
+//! by [`Coupled`] as quadratures.
 //!
 //! # Efficiency and velocity
 //!
@@ -35,7 +39,9 @@ pub mod climber;
 pub mod gait;
 mod meter;
 
-pub use climber::{BodyParams, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive};
+pub use climber::{
+    BodyParams, CLIMBER_CHANNELS, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive,
+};
 pub use gait::{
     ClimbOutcome, EXT_SLIP, GUARD_BREAK_DOWN, GUARD_BREAK_UP, GUARD_DWELL, GUARD_EMPTY, GUARD_FAST,
     GUARD_FULL, GUARD_HALT, GUARD_LOWER_STOP, GUARD_REFILLED, GUARD_SLOW, GUARD_UPPER_STOP,
@@ -142,7 +148,8 @@ pub struct ClimbLedger {
     pub friction_loss_j: f64,
     /// Leg damping $\int n c \dot x^2 dt$.
     pub damping_loss_j: f64,
-    /// Net conversion loss of the corrected force law $\int n (P\,dV/dx - F_m)\dot x\,dt$.
+    /// Net conversion loss of the corrected force law $\int n (P\,dV/dx - F_m)\dot x\,dt$ (the
+    /// climber's `conversion_loss` channel minus its `conversion_gain`).
     pub conversion_loss_j: f64,
     /// Spring energy released when a pair vents and springs back.
     pub vent_loss_j: f64,
@@ -214,7 +221,7 @@ pub struct RobotBlocks {
     pub supply: SupplyBlocks,
     /// The active pair and the body (`"climber"`).
     pub climber: BlockId,
-    /// Loss meter and quiet clock (`"climb_meter"`).
+    /// Vent and impact losses booked by resets, and the quiet clock (`"climb_meter"`).
     pub meter: BlockId,
 }
 
@@ -254,9 +261,6 @@ impl RobotModel {
             c,
             "inlet_gauge_pressure",
         );
-        for signal in ["friction_power", "damping_power", "conversion_power"] {
-            b.connect(c, signal, meter, signal);
-        }
         let assembly = b.build()?;
         let blocks = RobotBlocks {
             supply: supply_blocks,
@@ -341,7 +345,8 @@ impl RobotModel {
     }
 
     /// BDF with relative tolerance `rtol` and absolute tolerances `rtol` times each state's
-    /// scale: 1 A, 500 rad/s, the charge gas volume, 1 rad, 0.1 m/s, 0.1 m, 1 J and 1 s.
+    /// scale: 1 A, 500 rad/s, the charge gas volume, 1 rad, 0.1 m/s, 0.1 m, 1 J and 1 s (and
+    /// 1 J for the ledger and channel quadratures).
     pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
         let mut model = vec![rtol; self.assembly.n_states()];
         let (_, w, gas) = self.supply_indices();
@@ -427,9 +432,17 @@ impl RobotModel {
     /// The named ledger between two full coupled states.
     ///
     /// # Errors
-    /// [`SimError::Eval`] for a state outside the leg's stroke.
+    /// [`SimError::Eval`] for a state outside the leg's stroke; [`SimError::NegativeLoss`] if a
+    /// loss channel integrated to a negative energy ([`Coupled::ledger`]).
     pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<ClimbLedger, SimError> {
-        let entries = self.coupled().ledger(x_start, x_end);
+        let entries = self.coupled().ledger(x_start, x_end)?;
+        let climber = &entries[self.blocks.climber.0];
+        let loss = |name: &str| crate::supply::channel_j(climber, name);
+        let (friction_loss_j, damping_loss_j, conversion_loss_j) = (
+            loss("friction_loss"),
+            loss("damping_loss"),
+            loss("conversion_loss") - loss("conversion_gain"),
+        );
         let supply =
             self.blocks
                 .supply
@@ -443,9 +456,9 @@ impl RobotModel {
         let n = self.assembly.n_states();
         let height = |x: &[f64]| c.body_height_m(&x[at.theta..n]);
         let mut ledger = ClimbLedger {
-            friction_loss_j: meter(meter::FRICTION_LOSS),
-            damping_loss_j: meter(meter::DAMPING_LOSS),
-            conversion_loss_j: meter(meter::CONVERSION_LOSS),
+            friction_loss_j,
+            damping_loss_j,
+            conversion_loss_j,
             vent_loss_j: meter(meter::VENT_LOSS),
             impact_loss_j: meter(meter::IMPACT_LOSS),
             spring_stored_change_j: c.spring_energy_j(x_end[at.theta])

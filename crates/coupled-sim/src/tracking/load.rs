@@ -34,6 +34,10 @@
 //! energy is thrown away there); stored: `½ m ẋ² + m g x + U(ε)` with `U` the recruited
 //! bladders' strain energy. Since `P dV = F dx + dU`, the balance is exact.
 //!
+//! Power channels ([`LOAD_CHANNELS`]): the losses `fill_loss` and `vent_loss`, which sum to
+//! the dissipation, and the meter `lift_work` $m g \max(\dot x, 0)$ (the useful work, the
+//! potential energy gained on upstrokes), integrated by [`crate::Coupled`] as quadratures.
+//!
 //! Recruitment level, landing on the rest stop and lifting off are the scenario's
 //! events; the level is a state of this block with zero derivative (so the block's stored
 //! energy sees it), `resting` is an external input.
@@ -41,8 +45,8 @@
 use recruitment::{Bundle, LagModel, RecruitmentState};
 use serde::{Deserialize, Serialize};
 use sim_core::{
-    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Range, Signal,
-    Subsystem, validate,
+    Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
+    Signal, Subsystem, validate,
 };
 use std::f64::consts::TAU;
 
@@ -61,20 +65,19 @@ pub const STATE_POSITION: usize = 0;
 pub const STATE_VELOCITY: usize = 1;
 /// Index of the recruitment-level state (zero derivative; changed by resets).
 pub const STATE_LEVEL: usize = 2;
-/// Index of the fill-throttling loss meter \[J\].
-pub const STATE_FILL_LOSS: usize = 3;
-/// Index of the vent loss meter \[J\].
-pub const STATE_VENT_LOSS: usize = 4;
-/// Index of the lift-work meter $\int m g \max(\dot x, 0)\,dt$ \[J\].
-pub const STATE_LIFT_WORK: usize = 5;
 
 const STATES: &[Signal] = &[
     Signal::new("position", "m"),
     Signal::new("velocity", "m/s"),
     Signal::new("recruitment_level", "-"),
-    Signal::new("fill_loss", "J"),
-    Signal::new("vent_loss", "J"),
-    Signal::new("lift_work", "J"),
+];
+
+/// Power channels of [`TrackedLoad`]: the losses `fill_loss` $(P_{supply} - P) Q^+$ and
+/// `vent_loss` $P Q^-$, and the meter `lift_work` $m g \max(\dot x, 0)$, in W.
+pub const LOAD_CHANNELS: &[PowerChannel] = &[
+    PowerChannel::loss("fill_loss"),
+    PowerChannel::loss("vent_loss"),
+    PowerChannel::meter("lift_work"),
 ];
 const INPUTS: &[Signal] = &[
     Signal::new("supply_gauge_pressure", "Pa"),
@@ -490,7 +493,7 @@ impl Subsystem for TrackedLoad {
     fn outputs(&self) -> &'static [Signal] {
         OUTPUTS
     }
-    /// At rest on the stop, level 0, meters zero (the scenario sets the level).
+    /// At rest on the stop, level 0 (the scenario sets the level).
     fn initial_state(&self, x0: &mut [f64]) {
         x0.fill(0.0);
     }
@@ -510,7 +513,6 @@ impl Subsystem for TrackedLoad {
         let op = self.operate(t_s, x, u[0], resting)?;
         let p = &self.params;
         let v = if resting { 0.0 } else { x[STATE_VELOCITY] };
-        let q = op.flow_m3_per_s;
         dxdt[STATE_POSITION] = v;
         dxdt[STATE_VELOCITY] = if resting {
             0.0
@@ -518,14 +520,9 @@ impl Subsystem for TrackedLoad {
             op.force_n / p.mass_kg - p.gravity_m_per_s2
         };
         dxdt[STATE_LEVEL] = 0.0;
-        dxdt[STATE_FILL_LOSS] = (u[0] - op.pressure_pa) * q.max(0.0);
-        dxdt[STATE_VENT_LOSS] = op.pressure_pa * (-q).max(0.0);
-        dxdt[STATE_LIFT_WORK] = self.weight_n() * v.max(0.0);
         Ok(())
     }
-    /// Exact partials of position, velocity and the draw. The three meter rows are left zero
-    /// on purpose, as [`crate::Coupled`] does for its ledger: they are quadratures no model
-    /// state depends on, so Newton's iteration on them is a converging modified Newton.
+    /// Exact partials of position, velocity and the draw.
     fn jacobian(
         &self,
         t_s: f64,
@@ -588,13 +585,28 @@ impl EnergyAccounting for TrackedLoad {
             .unwrap_or(f64::NAN);
         0.5 * self.params.mass_kg * vel * vel + self.weight_n() * pos + elastic
     }
-    fn power_flows(&self, t_s: f64, x: &[f64], u: &[f64]) -> Result<PowerFlows, EvalError> {
-        let op = self.operate(t_s, x, u[0], Self::is_resting(u))?;
+    /// [`LOAD_CHANNELS`].
+    fn power_channels(&self) -> &'static [PowerChannel] {
+        LOAD_CHANNELS
+    }
+    fn power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        let resting = Self::is_resting(u);
+        let op = self.operate(t_s, x, u[0], resting)?;
         let q = op.flow_m3_per_s;
+        let fill = (u[0] - op.pressure_pa) * q.max(0.0);
+        let vent = op.pressure_pa * (-q).max(0.0);
+        let v = if resting { 0.0 } else { x[STATE_VELOCITY] };
+        channels.copy_from_slice(&[fill, vent, self.weight_n() * v.max(0.0)]);
         Ok(PowerFlows {
             input_w: u[0] * q.max(0.0),
             output_w: 0.0,
-            dissipated_w: (u[0] - op.pressure_pa) * q.max(0.0) + op.pressure_pa * (-q).max(0.0),
+            dissipated_w: fill + vent,
         })
     }
 }

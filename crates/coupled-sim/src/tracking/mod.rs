@@ -14,18 +14,19 @@
 //! voltage ─► motor.voltage        motor.shaft_speed ─► pump.shaft_speed
 //! pump.shaft_torque ─► motor.load_torque
 //! accumulator.gauge_pressure ─► pump.pressure_rise, relief.inlet_gauge_pressure,
-//!                               load.supply_gauge_pressure, meter.inlet_gauge_pressure
+//!                               load.supply_gauge_pressure
 //! pump.flow ─► junction.inflow    relief.relief_flow, load.draw ─► junction.outflow
 //! junction.net_inflow ─► accumulator.net_inflow
-//! resting ─► load.resting         load.draw ─► meter.muscle_flow
+//! resting ─► load.resting
 //! [variable displacement: accumulator.gauge_pressure ─► compensator ─► pump.displacement_fraction]
 //! ```
 //!
 //! `load` is the [`TrackedLoad`] (mass, bundle, one ideal pressure-control valve per motor
 //! unit, the tracking controller). The supply line of eq. 18–19 is left out: its loss is below
 //! 1 % of the accumulator pressure (claim T4), and it would put the line between the
-//! accumulator and every valve with no effect on the comparison. The `meter` is the supply
-//! scenario's (motor losses by name and the hydraulic work drawn by the valves). The blocks are
+//! accumulator and every valve with no effect on the comparison. The motor's losses by name,
+//! the load's fill and vent losses and its lift work are the blocks' power channels, and the
+//! hydraulic work drawn by the valves is the load's input power (ledger section). The blocks are
 //! added and wired by the supply's own code (`SupplyBlocks::add_with`, with the load fed
 //! straight from the accumulator and the pump of the configuration), and the motor, pump,
 //! relief and gas terms of [`TrackingLedger`] are the supply's (`SupplyBlocks::terms`).
@@ -74,16 +75,18 @@
 //!
 //! [`TrackingLedger`]: electrical input = copper + viscous + Coulomb + pump + relief + valve
 //! fill throttling + vent + Δ(inductor, rotor, gas, load kinetic, load potential, bladder
-//! strain energy) + event losses + residual (integration error only).
+//! strain energy) + event losses + residual (integration error only). Every loss is a power
+//! channel of its block ([`crate::Coupled`] integrates them as quadratures): the motor's
+//! ([`dc_motor::LOSS_CHANNELS`]), the relief's and the load's ([`LOAD_CHANNELS`]); the lift
+//! work is the load's meter channel.
 
 pub mod analytic;
 mod load;
 pub mod metrics;
 
 pub use load::{
-    ControllerParams, LoadParams, MAX_UNITS, Operating, PathParams, STATE_FILL_LOSS, STATE_LEVEL,
-    STATE_LIFT_WORK, STATE_POSITION, STATE_VELOCITY, STATE_VENT_LOSS, STOP_TOLERANCE_M,
-    TrackedLoad, ValveRegime,
+    ControllerParams, LOAD_CHANNELS, LoadParams, MAX_UNITS, Operating, PathParams, STATE_LEVEL,
+    STATE_POSITION, STATE_VELOCITY, STOP_TOLERANCE_M, TrackedLoad, ValveRegime,
 };
 
 use dc_motor::{DcMotor, DcMotorParams};
@@ -184,8 +187,6 @@ pub struct TrackingBlocks {
     pub junction: BlockId,
     /// The actuator, load, valves and controller.
     pub load: BlockId,
-    /// Motor-loss and hydraulic-work meter.
-    pub meter: BlockId,
     /// Pressure compensator (variable displacement only).
     pub compensator: Option<BlockId>,
 }
@@ -215,7 +216,7 @@ impl TrackingScenario {
     }
 
     fn load_state<'x>(&self, x: &'x [f64]) -> &'x [f64] {
-        &x[self.load_index..self.load_index + 6]
+        &x[self.load_index..=self.load_index + STATE_LEVEL]
     }
 }
 
@@ -507,7 +508,6 @@ impl TrackingModel {
             relief: wired.relief,
             junction: wired.junction,
             load: wired.demand,
-            meter: wired.meter,
             compensator,
         };
         b.external(blocks.load, "resting");
@@ -526,7 +526,7 @@ impl TrackingModel {
             .position(|&p| p <= up)
             .unwrap_or(peak_pressure_pa.len() - 1);
         let force0 = {
-            let mut s = [0.0; 6];
+            let mut s = [0.0; STATE_LEVEL + 1];
             s[STATE_LEVEL] = level as f64;
             load.operate(0.0, &s, p_source, false)?.force_n
         };
@@ -634,8 +634,8 @@ impl TrackingModel {
     }
 
     /// BDF with relative tolerance `rtol` and absolute tolerances scaled per state (1 A,
-    /// 500 rad/s, the charge gas volume, 1 mm and 10 mm/s for the load, 1 J for meters and
-    /// the ledger).
+    /// 500 rad/s, the charge gas volume, 1 mm and 10 mm/s for the load, 1 J for the ledger
+    /// and channel quadratures).
     pub fn default_config(&self, rtol: f64) -> IntegratorConfig {
         let mut model = self.wired.state_scales(&self.assembly, &self.supply, rtol);
         model[self.load_index(STATE_POSITION)] = rtol * 1e-3;
@@ -673,9 +673,12 @@ impl TrackingModel {
     /// The named ledger between two full coupled states.
     ///
     /// # Errors
-    /// [`EvalError`] if either state's strain is outside the bundle's domain.
-    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<TrackingLedger, EvalError> {
-        let blocks = self.coupled().ledger(x_start, x_end);
+    /// [`SimError::Eval`] if either state's strain is outside the bundle's domain;
+    /// [`SimError::NegativeLoss`] if a loss channel integrated to a negative energy
+    /// ([`Coupled::ledger`]).
+    pub fn ledger(&self, x_start: &[f64], x_end: &[f64]) -> Result<TrackingLedger, SimError> {
+        let blocks = self.coupled().ledger(x_start, x_end)?;
+        let channel = |name: &str| crate::supply::channel_j(&blocks[self.blocks.load.0], name);
         let t = self.wired.terms(
             self.blocks.compensator,
             &self.assembly,
@@ -700,8 +703,8 @@ impl TrackingModel {
             coulomb_loss_j: t.coulomb_loss_j,
             pump_loss_j: t.pump_loss_j,
             relief_loss_j: t.relief_loss_j,
-            fill_loss_j: delta(self.load_index(STATE_FILL_LOSS)),
-            vent_loss_j: delta(self.load_index(STATE_VENT_LOSS)),
+            fill_loss_j: channel("fill_loss"),
+            vent_loss_j: channel("vent_loss"),
             inductor_stored_change_j: t.inductor_stored_change_j,
             rotor_stored_change_j: t.rotor_stored_change_j,
             gas_stored_change_j: t.gas_stored_change_j,
@@ -713,7 +716,7 @@ impl TrackingModel {
             event_loss_j: t.event_loss_j,
             residual_j: 0.0,
             valve_work_j: t.metered_work_j,
-            lift_work_j: delta(self.load_index(STATE_LIFT_WORK)),
+            lift_work_j: channel("lift_work"),
             blocks: Vec::new(),
         };
         ledger.residual_j = residual_j(ledger.electrical_input_j, &ledger.terms());

@@ -62,7 +62,13 @@ impl EnergyAccounting for Gain {
     fn stored_energy_j(&self, _: &[f64]) -> f64 {
         0.0
     }
-    fn power_flows(&self, _: f64, _: &[f64], _: &[f64]) -> Result<PowerFlows, EvalError> {
+    fn power_flows(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
         Ok(PowerFlows::default())
     }
 }
@@ -87,10 +93,7 @@ fn gain_block(c: f64, inputs: &'static [Signal], outputs: &'static [Signal]) -> 
 
 /// The mass of these tests starts 0.1 m from rest position.
 fn test_mass(m: f64) -> Mass {
-    Mass {
-        mass_kg: m,
-        initial_position_m: 0.1,
-    }
+    Mass::new(m, 0.1)
 }
 
 fn damper(c: f64) -> Gain {
@@ -186,16 +189,22 @@ fn external_inputs_drive_ports_and_ledgers_see_them() {
     // The one-pass evaluation gives the same derivatives and flows.
     let mut dx_one_pass = [0.0; 2];
     let mut flows_one_pass = [sim_core::PowerFlows::default()];
+    // The mass's two channels: drag loss (0, no drag) and push work F v = 6 W.
+    assert_eq!(sys.n_channels(), 2);
+    assert_eq!(sys.channels(mass).0, 0);
+    let mut channels = [f64::NAN; 2];
     sys.rhs_and_power_flows(
         0.0,
         &[0.0, 1.5],
         &[4.0],
         &mut dx_one_pass,
         &mut flows_one_pass,
+        &mut channels,
     )
     .unwrap();
     assert_eq!(dx_one_pass, dx);
     assert_eq!(flows_one_pass[0], flows[0]);
+    assert_eq!(channels, [0.0, 6.0]);
     assert_eq!(sys.stored_energy_j(&[0.0, 1.5]), vec![2.25]);
 }
 

@@ -1,8 +1,12 @@
 //! The hybrid layer on a toy: a mass pushed by an external force that a time event switches
-//! on, stopped dead by a wall (a guard whose reset zeroes the velocity). The ledger must close.
+//! on, stopped dead by a wall (a guard whose reset zeroes the velocity). The ledger must close,
+//! per block and per power channel, and a loss channel with the wrong sign is a named error.
 
 use crate::toys::Mass;
-use coupled_sim::{AssemblyBuilder, Coupled, Scenario, simulate};
+use coupled_sim::{
+    AssemblyBuilder, Coupled, LEDGER_STATES_PER_BLOCK, NegativeLoss, Scenario, SimError, simulate,
+};
+use hybrid_ode::HybridSystem;
 use hybrid_ode::{Crossing, EventAction, EventKind, IntegratorConfig, TimeEvent};
 use sim_core::EvalError;
 
@@ -62,13 +66,7 @@ impl Scenario for PushToWall {
 fn time_event_guard_and_reset_give_the_closed_form_and_the_ledger_closes() {
     let (m, f) = (2.0, 4.0);
     let mut b = AssemblyBuilder::new();
-    let mass = b.add(
-        "mass",
-        Mass {
-            mass_kg: m,
-            initial_position_m: 0.0,
-        },
-    );
+    let mass = b.add("mass", Mass::new(m, 0.0));
     b.external(mass, "force");
     let assembly = b.build().unwrap();
     let scenario = PushToWall { force_n: f };
@@ -86,11 +84,115 @@ fn time_event_guard_and_reset_give_the_closed_form_and_the_ledger_closes() {
     assert!(run.stopped_by_event);
     assert!((run.samples[1].x[0] - 0.25).abs() < 1e-8);
     let start = coupled.initial_state().x;
-    let ledger = coupled.ledger(&start, &run.final_x);
+    let ledger = coupled.ledger(&start, &run.final_x).unwrap();
     let entry = &ledger[0];
     // Work F·x = 4 J in, all of it removed by the stop; nothing stored at the end.
     assert!((entry.input_j - 4.0).abs() < 1e-7, "{entry:?}");
     assert!((entry.event_loss_j - 4.0).abs() < 1e-7, "{entry:?}");
     assert!(entry.stored_change_j.abs() < 1e-12);
     assert!(entry.residual_j().abs() < 1e-7 * entry.input_j);
+}
+
+/// The toy mass with drag `c`, pushed by the wall scenario's force: its drag loss channel
+/// `∫ c v² dt` integrated by `Coupled` as a quadrature.
+fn dragged(loss_sign: f64) -> coupled_sim::Assembly {
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add(
+        "mass",
+        Mass {
+            drag_n_s_per_m: 0.8,
+            loss_sign,
+            ..Mass::new(2.0, 0.0)
+        },
+    );
+    b.external(mass, "force");
+    b.build().unwrap()
+}
+
+/// The channels are quadratures after the four ledger integrals per block, the Newton system
+/// is the assembly's two states, and the drag loss channel equals the block's dissipation and
+/// closes the ledger; the meter (push work) equals the input while the force pushes forward.
+#[test]
+fn channels_are_quadratures_and_split_the_dissipation() {
+    let assembly = dragged(1.0);
+    let scenario = PushToWall { force_n: 4.0 };
+    let coupled = Coupled::new(&assembly, &scenario);
+    assert_eq!(coupled.n_states(), 2 + LEDGER_STATES_PER_BLOCK + 2);
+    assert_eq!(coupled.n_states() - coupled.n_quadratures(), 2);
+    let config = IntegratorConfig::new(1e-10, coupled.atol(&[1e-12, 1e-12], 1e-12));
+    let run = simulate(&coupled, 10.0, &[], &config).unwrap();
+    let start = coupled.initial_state().x;
+    let ledger = coupled.ledger(&start, &run.final_x).unwrap();
+    let entry = &ledger[0];
+    let names: Vec<&str> = entry.channels.iter().map(|c| c.name).collect();
+    assert_eq!(names, ["drag_loss", "push_work"]);
+    let drag = entry.channel_j("drag_loss").unwrap();
+    // Same integrand as the dissipation ledger state, integrated separately: equal to the
+    // integration tolerance (1e-10 relative).
+    assert!(drag > 0.1, "{entry:?}");
+    assert!((drag - entry.dissipated_j).abs() < 1e-8 * drag, "{entry:?}");
+    assert!((entry.named_losses_j() - entry.dissipated_j).abs() < 1e-8 * drag);
+    assert!(entry.residual_j().abs() < 1e-7 * entry.input_j, "{entry:?}");
+    let push = entry.channel_j("push_work").unwrap();
+    assert!((push - entry.input_j).abs() < 1e-8 * push, "{entry:?}");
+    assert_eq!(entry.channel_j("no_such_channel"), None);
+}
+
+/// A loss channel with a negative value (a sign error in a block) gives the named error
+/// `NegativeLoss` from the ledger (and so from every named ledger and run), no panic.
+#[test]
+fn a_negative_loss_channel_is_a_named_error() {
+    let assembly = dragged(-1.0);
+    let scenario = PushToWall { force_n: 4.0 };
+    let coupled = Coupled::new(&assembly, &scenario);
+    let config = IntegratorConfig::new(1e-10, coupled.atol(&[1e-12, 1e-12], 1e-12));
+    let run = simulate(&coupled, 10.0, &[], &config).unwrap();
+    let start = coupled.initial_state().x;
+    let err = coupled.ledger(&start, &run.final_x).unwrap_err();
+    let NegativeLoss {
+        block,
+        channel,
+        energy_j,
+        threshold_j,
+    } = &err;
+    assert_eq!((block.as_str(), *channel), ("mass", "drag_loss"));
+    assert!(
+        *energy_j < -0.1 && *threshold_j < 1e-3 * energy_j.abs(),
+        "{err}"
+    );
+    let message = SimError::from(err.clone()).to_string();
+    assert!(
+        message.contains("`mass`") && message.contains("`drag_loss`"),
+        "{message}"
+    );
+    // Over an interval where nothing moved, the same block is within the noise: no error.
+    assert!(coupled.ledger(&start, &start).is_ok());
+}
+
+/// The Newton systems hold the dynamics only (issue 14): every continuous loss is a channel
+/// quadrature. Supply: motor current and speed, gas volume (3, was 7 with the supply meter);
+/// robot: those, the climber's crank angle, velocity and step base, and the climb meter's
+/// vent and impact losses and quiet clock (9, was 16); Ch. IV tracking: the supply's three and
+/// the load's position, velocity and recruitment level, in every pump configuration (6, was 13).
+#[test]
+fn newton_systems_hold_only_the_dynamics() {
+    let newton = |sys: &dyn HybridSystem| sys.n_states() - sys.n_quadratures();
+    let supply = coupled_sim::supply::SupplyModel::new(&crate::supply::table3_params()).unwrap();
+    assert_eq!(newton(&supply.coupled()), 3);
+    let robot = coupled_sim::robot::RobotModel::new(&crate::robot::baseline()).unwrap();
+    assert_eq!(newton(&robot.coupled()), 9);
+    // 8 blocks × 4 ledger integrals, 12 channels (motor 3, pump 2, relief 1, demand 2,
+    // climber 4), as docs/ARCHITECTURE.md lays the state out.
+    assert_eq!(robot.assembly().n_channels(), 12);
+    assert_eq!(robot.coupled().n_states(), 9 + 32 + 12);
+    use coupled_sim::tracking::{Actuator, Configuration, TrackingModel};
+    for configuration in [
+        Configuration::Continuous,
+        Configuration::Intermittent,
+        Configuration::VariableDisplacement,
+    ] {
+        let p = crate::tracking::params(Actuator::Avr, configuration, 0.24);
+        let tracking = TrackingModel::new(&p).unwrap();
+        assert_eq!(newton(&tracking.coupled()), 6, "{configuration:?}");
+    }
 }

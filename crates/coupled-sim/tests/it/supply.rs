@@ -25,7 +25,7 @@ const SUPPLY_JSON: &str = include_str!(concat!(
 /// Relative tolerance of every run here (the rtol).
 const RTOL: f64 = 1e-8;
 
-fn table3_params() -> SupplyScenarioParams {
+pub(crate) fn table3_params() -> SupplyScenarioParams {
     SupplyScenarioParams::from_json(MOTOR_JSON, SUPPLY_JSON, TABLE3_VOLTAGE_V).unwrap()
 }
 

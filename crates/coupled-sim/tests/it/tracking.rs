@@ -105,7 +105,7 @@ fn block_force_and_flow_are_the_bundles() {
         (1.1, 0.015, -0.02, 6.0),
         (0.0, 0.0, 0.0, 3.0),
     ] {
-        let x = [pos, vel, level, 0.0, 0.0, 0.0];
+        let x = [pos, vel, level];
         let op = l.operate(t, &x, 450e3, false).unwrap();
         assert_eq!(op.regime, ValveRegime::Tracking);
         let e = l
@@ -131,13 +131,13 @@ fn block_power_balance() {
     let p = params(Actuator::Avr, Configuration::Continuous, 0.24);
     let l = load(&p);
     for (t, x, p_s) in [
-        (0.3, [0.004, 0.01, 5.0, 0.0, 0.0, 0.0], 450e3), // tracking, filling
-        (2.5, [0.012, -0.02, 6.0, 0.0, 0.0, 0.0], 450e3), // tracking, venting
-        (0.5, [0.010, 0.02, 0.0, 0.0, 0.0, 0.0], 200e3), // saturated, one muscle
-        (2.0, [0.017, 0.3, 6.0, 0.0, 0.0, 0.0], 450e3),  // floor: overshoot, no force
+        (0.3, [0.004, 0.01, 5.0], 450e3),  // tracking, filling
+        (2.5, [0.012, -0.02, 6.0], 450e3), // tracking, venting
+        (0.5, [0.010, 0.02, 0.0], 200e3),  // saturated, one muscle
+        (2.0, [0.017, 0.3, 6.0], 450e3),   // floor: overshoot, no force
     ] {
         let u = [p_s, 0.0];
-        let mut d = [0.0; 6];
+        let mut d = [0.0; 3];
         l.eval_derivatives(t, &x, &u, &mut d).unwrap();
         // dE/dt along ẋ by central differences (E is smooth in the state: h² error).
         let energy = |s: f64| {
@@ -149,7 +149,12 @@ fn block_power_balance() {
         };
         let h = 1e-5;
         let de = (energy(h) - energy(-h)) / (2.0 * h);
-        let f = l.power_flows(t, &x, &u).unwrap();
+        // The channels: fill and vent losses sum to the dissipation (exactly: the same two
+        // products), and the lift work is m g max(v, 0).
+        let f = sim_core::testing::check_power_channels(&l, t, &x, &u, 1e-15).unwrap();
+        let mut channels = [0.0; 3];
+        l.power_flows(t, &x, &u, &mut channels).unwrap();
+        assert_eq!(channels[2], l.weight_n() * x[1].max(0.0));
         assert!(f.dissipated_w >= 0.0, "{f:?}");
         let balance = f.input_w - f.output_w - f.dissipated_w;
         assert!(
@@ -160,8 +165,7 @@ fn block_power_balance() {
     }
 }
 
-/// Position, velocity and draw partials against central differences (the meter rows are
-/// quadratures, left zero by design).
+/// Position, velocity and draw partials against central differences.
 #[test]
 fn block_partials_match_finite_differences() {
     let p = params(Actuator::Avr, Configuration::Continuous, 0.24);
@@ -180,13 +184,13 @@ fn block_partials_match_finite_differences() {
         fn dg_du(&mut self, _: usize, _: usize, _: f64) {}
     }
     for (t, x, p_s) in [
-        (0.3, [0.004, 0.01, 5.0, 0.0, 0.0, 0.0], 450e3),
-        (0.5, [0.010, 0.02, 0.0, 0.0, 0.0, 0.0], 200e3),
+        (0.3, [0.004, 0.01, 5.0], 450e3),
+        (0.5, [0.010, 0.02, 0.0], 200e3),
     ] {
         let mut sink = Sink(Vec::new());
         l.jacobian(t, &x, &[p_s, 0.0], &mut sink).unwrap();
         let eval = |x: &[f64], p: f64| {
-            let mut d = [0.0; 6];
+            let mut d = [0.0; 3];
             l.eval_derivatives(t, x, &[p, 0.0], &mut d).unwrap();
             let mut y = [0.0];
             l.eval_outputs(t, x, &[p, 0.0], &mut y).unwrap();
@@ -468,5 +472,5 @@ fn bad_parameters_are_named() {
         }))
     ));
     let l = load(&params(Actuator::Semu, Configuration::Continuous, 0.24));
-    assert!(l.stored_energy_j(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).abs() < 1e-12);
+    assert!(l.stored_energy_j(&[0.0, 0.0, 0.0]).abs() < 1e-12);
 }
