@@ -31,13 +31,16 @@
 //! the assembly's size, 9 states for the robot) while they stay in its error test.
 //!
 //! **A negative loss is an error.** A loss channel whose integral over a ledger's interval is
-//! below `−`[`LOSS_NOISE_RTOL`]` · (|W_in| + |W_out| + W_diss + |W_event|) − 1e-12 J` of its
-//! block is a modelling error (a loss that returns energy), reported by [`Coupled::ledger`] as
-//! [`NegativeLoss`] naming the block, the channel and the energy. The instantaneous value is not
-//! tested: at a located event the integrator's last trial step may overshoot a crossing by its
-//! tolerance (a friction power a hair negative while the velocity crosses zero), which is
-//! integration noise, not a modelling error; integrated over an interval, such noise is orders
-//! of magnitude below the threshold.
+//! below `−`[`LOSS_NOISE_RTOL`]` · T − 1e-12 J`, with `T` the model's energy throughput (the
+//! largest `|W_in| + |W_out| + W_diss + |W_event|` of any block over the interval), is a
+//! modelling error (a loss that returns energy), reported by [`Coupled::ledger`] as
+//! [`NegativeLoss`] naming the block, the channel and the energy. The scale is the model's, not
+//! the block's: all ledger quadratures share one absolute tolerance set for the model's energy
+//! scale, so the integration error of a nearly idle block's channel (a relief that barely
+//! opens in a Fig. 52 cycle: −5e-10 J over a window with joules of input) is set by the model.
+//! The instantaneous value is not tested: at a located event the integrator's last trial step
+//! may overshoot a crossing by its tolerance (a friction power a hair negative while the
+//! velocity crosses zero), which is integration noise, not a modelling error.
 
 use hybrid_ode::{
     Crossing, EventAction, EventKind, HybridSystem, InitialState, IntegratorConfig, Jacobian,
@@ -52,8 +55,8 @@ use crate::assembly::Assembly;
 /// Ledger states per block: input, output, dissipated, event loss.
 pub const LEDGER_STATES_PER_BLOCK: usize = 4;
 
-/// How far below zero a loss channel's integral may be, relative to its block's energy
-/// throughput, before [`Coupled::ledger`] reports it as a [`NegativeLoss`] (module docs): far
+/// How far below zero a loss channel's integral may be, relative to the model's energy
+/// throughput (module docs), before [`Coupled::ledger`] reports it as a [`NegativeLoss`] (module docs): far
 /// above the quadratures' integration error (relative tolerances 1e-6 and tighter), far below
 /// any real modelling error (a sign error is of the order of the throughput itself).
 pub const LOSS_NOISE_RTOL: f64 = 1e-6;
@@ -190,7 +193,7 @@ impl<'a, S: Scenario> Coupled<'a, S> {
         let e1 = self.assembly.stored_energy_j(&x_end[..n]);
         let delta = |k: usize| x_end[k] - x_start[k];
         let c0 = self.channel_start();
-        (0..self.assembly.n_blocks())
+        let entries = (0..self.assembly.n_blocks())
             .map(|b| {
                 let w = |k: usize| delta(n + LEDGER_STATES_PER_BLOCK * b + k);
                 let id = crate::BlockId(b);
@@ -212,9 +215,18 @@ impl<'a, S: Scenario> Coupled<'a, S> {
                         })
                         .collect(),
                 };
-                entry.check_losses().map(|()| entry)
+                entry
             })
-            .collect()
+            .collect::<Vec<_>>();
+        let throughput_j = entries
+            .iter()
+            .map(LedgerEntry::throughput_j)
+            .fold(0.0, f64::max);
+        let threshold_j = LOSS_NOISE_RTOL * throughput_j + LOSS_NOISE_ATOL_J;
+        for entry in &entries {
+            entry.check_losses(threshold_j)?;
+        }
+        Ok(entries)
     }
 }
 
@@ -243,7 +255,7 @@ pub struct NegativeLoss {
     pub channel: &'static str,
     /// Its integral \[J\].
     pub energy_j: f64,
-    /// The threshold's magnitude for this block \[J\].
+    /// The threshold's magnitude for this ledger \[J\].
     pub threshold_j: f64,
 }
 
@@ -285,13 +297,13 @@ impl LedgerEntry {
             .sum()
     }
 
-    /// [`NegativeLoss`] for the first loss channel below the noise threshold (or NaN).
-    fn check_losses(&self) -> Result<(), NegativeLoss> {
-        let throughput = self.input_j.abs()
-            + self.output_j.abs()
-            + self.dissipated_j.abs()
-            + self.event_loss_j.abs();
-        let threshold_j = LOSS_NOISE_RTOL * throughput + LOSS_NOISE_ATOL_J;
+    /// `|input| + |output| + |dissipated| + |event loss|` \[J\].
+    fn throughput_j(&self) -> f64 {
+        self.input_j.abs() + self.output_j.abs() + self.dissipated_j.abs() + self.event_loss_j.abs()
+    }
+
+    /// [`NegativeLoss`] for the first loss channel below `−threshold_j` (or NaN).
+    fn check_losses(&self, threshold_j: f64) -> Result<(), NegativeLoss> {
         match self.channels.iter().find(|c| {
             c.kind == ChannelKind::Loss && (c.energy_j < -threshold_j || c.energy_j.is_nan())
         }) {
