@@ -67,20 +67,8 @@ impl Component for Wall {
 /// from t = 0.5 s).
 fn two_masses() -> (Assembly, ExternalId, ExternalId) {
     let mut b = AssemblyBuilder::new();
-    let a = b.add(
-        "a",
-        Mass {
-            mass_kg: 2.0,
-            initial_position_m: 0.0,
-        },
-    );
-    let m = b.add(
-        "b",
-        Mass {
-            mass_kg: 1.0,
-            initial_position_m: 0.0,
-        },
-    );
+    let a = b.add("a", Mass::new(2.0, 0.0));
+    let m = b.add("b", Mass::new(1.0, 0.0));
     let fa = b.external(a, "force");
     let fb = b.external(m, "force");
     (b.build().unwrap(), fa, fb)
@@ -134,7 +122,9 @@ fn two_components_with_a_local_guard_0_each_get_their_own_events() {
     assert_eq!(hit_a.get(&second.new_mode), 1);
     assert_eq!(scenario.event_name(second.event), "wall_a.reached");
     // The kinetic energy each wall removed is the event loss of that mass.
-    let ledger = coupled.ledger(&coupled.initial_state().x, &tr.final_x);
+    let ledger = coupled
+        .ledger(&coupled.initial_state().x, &tr.final_x)
+        .unwrap();
     assert!((ledger[0].event_loss_j - 0.5 * 2.0 * 2.0 * 2.0).abs() < 1e-6);
     assert!((ledger[1].event_loss_j - 0.5 * 1.0 * 0.6 * 0.6).abs() < 1e-6);
 }

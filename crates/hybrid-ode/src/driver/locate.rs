@@ -70,7 +70,13 @@ impl Driver<'_, '_> {
             if leave == 0.0 || leave * g_limit[guard_idx] >= 0.0 {
                 continue;
             }
-            let hi = self.bisect(solver, guard_idx, (run.t_step_start, t_limit), leave, &mut g)?;
+            let hi = self.bisect(
+                solver,
+                guard_idx,
+                (run.t_step_start, t_limit),
+                leave,
+                &mut g,
+            )?;
             if earliest.is_none_or(|(_, t)| hi < t) {
                 earliest = Some((guard_idx, hi));
             }
