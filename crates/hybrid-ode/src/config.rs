@@ -61,13 +61,23 @@ pub struct IntegratorConfig {
     pub zeno: ZenoGuard,
 }
 
-/// The Zeno guard's limits: more than `max_events` events within `window_s` is an error.
+/// The Zeno guard's limits: more than `max_events` events within `window_s` is an error, and so
+/// is a burst of more than `max_burst` events of one guard at a single instant (each within
+/// [`IntegratorConfig::redetection_window_s`] of the one before).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ZenoGuard {
     /// Number of events allowed within one window (default: 100).
     pub max_events: usize,
     /// Window length \[s\] (default: 1e-9).
     pub window_s: f64,
+    /// Number of events of one guard allowed at a single instant (default: 10): a chain of
+    /// events of the same guard, each within the re-detection window of the one before.
+    #[serde(default = "default_max_burst")]
+    pub max_burst: usize,
+}
+
+fn default_max_burst() -> usize {
+    10
 }
 
 impl Default for ZenoGuard {
@@ -75,6 +85,7 @@ impl Default for ZenoGuard {
         Self {
             max_events: 100,
             window_s: 1e-9,
+            max_burst: default_max_burst(),
         }
     }
 }

@@ -330,8 +330,17 @@ impl Stepper for CvodeStepper<'_, '_, '_> {
         Ok(())
     }
 
-    fn restart(&mut self, t_s: f64, x: &[f64], _dy: &[f64]) -> Result<(), IntegrationError> {
+    fn restart(
+        &mut self,
+        t_s: f64,
+        x: &[f64],
+        _dy: &[f64],
+        h_max_s: Option<f64>,
+    ) -> Result<(), IntegrationError> {
+        // CVodeReInit zeroes the step count, so CVODE's linear solver evaluates the Jacobian
+        // afresh (in the new mode) at the first step.
         let h_old = self.session.current_step().abs();
+        let h_old = h_max_s.map_or(h_old, |h_max| h_old.min(h_max));
         self.before_restarts = self.total();
         let (y, q) = x.split_at(self.n_dynamic);
         if self.session.reinit(t_s, y, q) != ffi::CV_SUCCESS {

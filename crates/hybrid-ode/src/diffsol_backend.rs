@@ -254,7 +254,13 @@ where
         }
     }
 
-    fn restart(&mut self, _t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError> {
+    fn restart(
+        &mut self,
+        t_s: f64,
+        x: &[f64],
+        dy: &[f64],
+        h_max_s: Option<f64>,
+    ) -> Result<(), IntegrationError> {
         // Any state_mut() makes diffsol restart at order 1 and re-initialise the root finder.
         let problem = self.solver.problem();
         let h_old = self.solver.state().h;
@@ -262,6 +268,7 @@ where
         let has_quadratures = self.has_quadratures;
         let mut state = self.solver.state_mut();
         let nd = state.y.len();
+        *state.t = t_s;
         state.y.inner_mut().as_mut_slice().copy_from_slice(&x[..nd]);
         state
             .dy
@@ -282,11 +289,17 @@ where
         // restarts at exactly zero would then be crossed twice in one step and the event missed.
         state.set_step_size(1.0, &problem.atol, problem.rtol, &problem.eqn, order);
         let h_new = *state.h;
-        *state.h = if h_new.is_finite() && h_new > 0.0 {
+        let h = if h_new.is_finite() && h_new > 0.0 {
             h_new.min(h_old)
         } else {
             h_old
         };
+        *state.h = h_max_s.map_or(h, |h_max| h.min(h_max));
+        // diffsol keeps its Jacobian across a modified state until its schedule says otherwise,
+        // so the first Newton iterations after a reset would use the old mode's couplings (a
+        // stuck mass's velocity then drifts through the pressure's residual). A checkpoint
+        // evaluates it afresh at the new state, in the new mode (the driver has switched it).
+        let _ = self.solver.checkpoint();
         Ok(())
     }
 

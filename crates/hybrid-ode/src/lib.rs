@@ -38,14 +38,27 @@
 //!   limit), [`HybridSystem::reset`] may change the mode and the state, `dy` is recomputed as
 //!   $f(t^*, x^+, q^+)$ in the new mode, and the backend restarts from $(t^*, x^+)$ **at order 1**
 //!   (BDF rebuilds its history from `dy`; ESDIRK34 is one-step anyway) with its root finder
-//!   re-initialised. The first step is re-estimated from the new derivative (Hairer–Nørsett–
+//!   re-initialised and a **Jacobian evaluated afresh** at $(t^*, x^+)$ in the new mode (diffsol
+//!   through a checkpoint, CVODE on `CVodeReInit`): the old mode's Jacobian would carry
+//!   couplings the new mode no longer has into the first Newton corrections. A state whose
+//!   derivative is exactly zero in a mode (a stuck mass) then stays bit-for-bit constant. The
+//!   first step is re-estimated from the new derivative (Hairer–Nørsett–
 //!   Wanner's initial-step rule, as CVODE does on `CVodeReInit`) and capped by the step in use
 //!   before the event: a kept step can be longer than the whole next phase of motion.
 //! - **Guards that restart at zero.** diffsol sees a crossing only as a strict sign change
-//!   between step ends, so a guard reset to exactly zero (a ball on the floor) and crossed back
-//!   within the first step would be missed. The event layer records the sign such a guard
-//!   leaves zero with (its change along `x + δẋ`) and, if the guard has the opposite sign at
-//!   the end of the step, locates that crossing by bisection on the dense output.
+//!   between step ends, so a guard reset to zero (a ball on the floor) and crossed back within
+//!   the first step would be missed. After every event the layer *arms* each guard within its
+//!   band of zero: [`HybridSystem::guard_tolerance`] (default: the most the guard moves when
+//!   every state moves by its absolute tolerance) plus what the guard moves within the time
+//!   uncertainty of a located root, 100 ε max(|t|, 1). An armed guard counts as exactly zero
+//!   (so the direction filter never takes its leaving zero for a crossing, however the model
+//!   placed the state), and the sign it leaves zero with (its change along `x + δẋ`) is
+//!   recorded. If it has the opposite sign at the end of the first step, the crossing is
+//!   located by bisection on the dense output. A root that collapses onto the start of the
+//!   step (the dense output never shows the guard leaving: the step was too long to resolve the
+//!   excursion, BDF1's interpolant being linear) is **not a crossing**: the step is redone, at
+//!   most 1/8 as long, until the excursion is resolved (below the minimum step the root is
+//!   taken as found).
 //! - **Re-detection rule.** After a reset a guard can sit within rounding of zero and fire again
 //!   at the same instant. A detection of the *same guard* as the previous event, within
 //!   [`IntegratorConfig::redetection_window_s`] (default 10 ns) of it, whose reset would change
@@ -56,7 +69,10 @@
 //! - **Zeno rule.** More than [`ZenoGuard::max_events`] events (default 100) within any window
 //!   of [`ZenoGuard::window_s`] (default 1 ns) stop the run with [`IntegrationError::Zeno`],
 //!   instead of letting it grind (a ball with restitution < 1 bounces infinitely often before
-//!   its accumulation time).
+//!   its accumulation time). So does a **burst** at a single instant: more than
+//!   [`ZenoGuard::max_burst`] (default 10) events of one guard, each within
+//!   [`IntegratorConfig::redetection_window_s`] of the burst's first; the error names the guard
+//!   ([`IntegrationError::Zeno`]'s `event`) and the time.
 //! - A sample requested at exactly an event time holds the state before the event.
 //! - **Limitation.** As in every integrator that tests guards at step ends, a guard that
 //!   crosses zero an even number of times within one step (and did not start it at zero) is not
@@ -65,6 +81,36 @@
 //! - **Resets must tolerate noise.** The state handed to a reset is the located root to within
 //!   the tolerance, so a reset should depend on signs robustly (a bouncing ball should set
 //!   `v = e |v|`, not `v = -e v`).
+//!
+//! # Contacts
+//!
+//! A stop, a floor or a stick band is robust when the model follows **the reset rule**:
+//!
+//! 1. *Set the contact velocity by its direction, not by flipping it*: `v := −e |v|` away from
+//!    the stop (never `v := −e v`), so a detection handed a state already moving away still
+//!    sends it away.
+//! 2. *End the chatter physically*: below a rest velocity (`|v| < v_rest`) switch to a rest
+//!    mode, `v := 0`, and there write derivatives that are **exactly** zero for the frozen
+//!    states (`ẋ = 0`, `v̇ = 0`, not `v` times something small): the layer then keeps them bit
+//!    for bit, and a guard on them cannot fire by drift. Leave the rest mode through a guard on
+//!    the force (breakaway), not on the velocity.
+//! 3. *Measure the contact from the stop*: make the state a guard reads near contact the gap
+//!    itself (`y = x − x_max`, not `x`), so that its tolerance there is the absolute `atol_y`
+//!    and can be set below the smallest bounce that matters. With `x` near 0.03 m the error
+//!    test allows `rtol · 0.03` m, and bounces below that are not resolved (the count then
+//!    depends on the tolerance: 83 / 99 / 117 impacts at rtol 1e-6 / 1e-8 / 1e-10 in the test
+//!    below, 142 at each with the gap and `atol_y` = 1e-18 m).
+//! 4. *Give guards a scale*: a guard in SI units of the quantity it tests (metres, newtons) has
+//!    a sensible default band; if it is scaled otherwise, set
+//!    [`HybridSystem::guard_tolerance`].
+//!
+//! The layer is robust even when a model breaks rule 1: a bounce below the resolution of the
+//! dense output is never reported at the step start (the step is redone shorter), and a
+//! guard that keeps firing at one instant stops the run with the Zeno burst error instead of
+//! passing the stop. With e = 0.9 and `v_rest` = 1e-6 m/s a stop gives the same number of
+//! impacts (142) at rtol 1e-6, 1e-8 and 1e-10 with either form of the reset, never passes the
+//! stop by more than 5e-15 m, and comes to rest at times that agree to 1.1e-6 s
+//! (`tests/it/contacts.rs`).
 //!
 //! # Backends
 //!

@@ -102,6 +102,20 @@ pub trait HybridSystem {
         Ok(())
     }
 
+    /// Absolute tolerance of guard `guard_idx` \[the guard's unit\], or `None` (the default) for
+    /// the event layer's own estimate: the most the guard can move when every state moves by its
+    /// absolute tolerance, `Σ_j |g(t, x + atol_j e_j) − g(t, x)|`, evaluated where it is needed.
+    ///
+    /// The event layer uses it for guards that restart at zero after an event: a guard within
+    /// this band of zero (widened by what it moves within a located root's time uncertainty)
+    /// counts as exactly zero, and its leaving zero is never a crossing; see "Guards that
+    /// restart at zero" and "Contacts" in the crate documentation. Must be finite and
+    /// non-negative; `Some(0.0)` leaves only the root-time term.
+    fn guard_tolerance(&self, guard_idx: usize) -> Option<f64> {
+        let _ = guard_idx;
+        None
+    }
+
     /// Which crossings of guard `guard_idx` are events in mode `mode` (default
     /// [`Crossing::Either`]). Crossings in the other direction are ignored.
     fn guard_direction(&self, guard_idx: usize, mode: &[i32]) -> Crossing {

@@ -60,7 +60,10 @@ impl Shared<'_> {
             let mode = self.mode.borrow();
             match self.system.jacobian(t_s, x, &mode, &mut cache.jac) {
                 Ok(_) => match first_non_finite(&cache.jac) {
-                    None => true,
+                    None => {
+                        drop(mode);
+                        self.decouple_frozen(cache, t_s, x)
+                    }
                     Some((component, value)) => {
                         self.record(Pending::NonFinite {
                             t_s,
@@ -90,6 +93,30 @@ impl Shared<'_> {
             cache.x.copy_from_slice(x);
         }
         ok
+    }
+
+    /// Decouples the **frozen** states from the Newton matrix: a dynamic state whose derivative
+    /// at `(t, x)` is exactly zero and whose Jacobian row is zero (a stuck mass's position and
+    /// velocity). Its Newton correction is then exactly zero, but only if no other row's
+    /// coupling to it reaches it through the LU's pivoting (the pressure's `∂ṗ/∂v` picked as
+    /// the pivot of v's column leaves rounding of 1e-22 in v); so its column is zeroed in the
+    /// other rows, which changes no Newton solution whose residual for it is zero (the frozen
+    /// state's, which its predictor keeps exactly). Returns success (a failure is recorded).
+    fn decouple_frozen(&self, cache: &mut JacCache, t_s: f64, x: &[f64]) -> bool {
+        let (n, nd) = (self.n_states, self.n_dynamic);
+        if !self.eval_rhs(t_s, x, &mut cache.f0, false) {
+            return false;
+        }
+        for j in 0..nd {
+            let frozen =
+                cache.f0[j] == 0.0 && cache.jac[j * n..(j + 1) * n].iter().all(|&a| a == 0.0);
+            if frozen {
+                for row in cache.jac.chunks_exact_mut(n) {
+                    row[j] = 0.0;
+                }
+            }
+        }
+        true
     }
 
     /// `J(t, x) v` on the dynamic states into `out`, with the cache already refreshed at the

@@ -33,7 +33,7 @@ use std::collections::VecDeque;
 use crate::InitialState;
 use crate::config::IntegratorConfig;
 use crate::error::IntegrationError;
-use crate::system::{HybridSystem, Jacobian};
+use crate::system::{EventKind, HybridSystem, Jacobian};
 use crate::trajectory::{EventRecord, Sample, Trajectory};
 
 pub(crate) use shared::Shared;
@@ -72,6 +72,7 @@ pub(crate) fn integrate_with(
         }
     };
     validate::check_quadratures(system, start, analytic.then_some(probe.as_slice()))?;
+    let guard_tolerances = validate::guard_tolerances(system)?;
     let shared = Shared::new(system, analytic, start, config);
     let driver = Driver {
         shared: &shared,
@@ -79,6 +80,7 @@ pub(crate) fn integrate_with(
         start,
         t_end_s,
         output_times_s,
+        guard_tolerances,
     };
     backend.run(&driver)
 }
@@ -90,6 +92,8 @@ pub(crate) struct Driver<'d, 's> {
     pub(crate) start: &'d InitialState,
     pub(crate) t_end_s: f64,
     output_times_s: &'d [f64],
+    /// [`HybridSystem::guard_tolerance`] of every guard, asked once.
+    guard_tolerances: Vec<Option<f64>>,
 }
 
 /// Mutable bookkeeping of one run.
@@ -99,10 +103,20 @@ struct RunState {
     next_output: usize,
     /// Guard values at the start of the current step.
     g_before: Vec<f64>,
-    /// For guards exactly zero at the start of the step: the sign they leave zero with.
+    /// For guards armed as zero at the start of the step (within their band of zero after an
+    /// event, or carried over within it): the sign they leave zero with; 0 when not armed.
     zero_start: Vec<f64>,
+    /// Per guard: the band `|g| <=` which counts as zero, set when the guard is armed.
+    zero_band: Vec<f64>,
+    /// Where the backend restarted, `(t, x, ẋ)`, while its first step is the current one: the
+    /// armed guards left zero there, and a step too long to resolve their excursion is redone
+    /// from it with a shorter step.
+    restart_point: Option<(f64, Vec<f64>, Vec<f64>)>,
     /// Start of the current step \[s\].
     t_step_start: f64,
+    /// The current burst of one guard's events at a single instant: the guard, the time of its
+    /// first event, how many.
+    burst: Option<(EventKind, f64, usize)>,
     /// Recent event times, for the Zeno guard.
     recent_events: VecDeque<f64>,
     /// The stop time currently set in the backend.

@@ -34,7 +34,12 @@ impl Driver<'_, '_> {
         Ok(())
     }
 
-    pub(super) fn finish(&self, solver: &impl Stepper, mut run: RunState, stopped: bool) -> Trajectory {
+    pub(super) fn finish(
+        &self,
+        solver: &impl Stepper,
+        mut run: RunState,
+        stopped: bool,
+    ) -> Trajectory {
         let backend = solver.stats();
         let stats = Stats {
             n_steps: backend.n_steps,

@@ -48,25 +48,16 @@ impl Driver<'_, '_> {
                 }));
         }
         self.shared.note_accepted(&x_after);
-        self.backend(solver.restart(t_s, &x_after, &dy))?;
+        self.backend(solver.restart(t_s, &x_after, &dy, None))?;
         // The step estimate may have evaluated f once more; a failure there only means the
         // estimate is not used (the old step is kept), the step itself will evaluate f again.
         let _ = self.shared.take_pending();
 
-        // Zeno guard.
-        run.recent_events.push_back(t_s);
-        while run
-            .recent_events
-            .front()
-            .is_some_and(|&t0| t_s - t0 > self.config.zeno.window_s)
-        {
-            run.recent_events.pop_front();
-        }
-        if run.recent_events.len() > self.config.zeno.max_events {
+        if let Some((n_events, window_s)) = self.zeno(run, event, t_s) {
             return Err(IntegrationError::Zeno {
                 t_s,
-                n_events: run.recent_events.len(),
-                window_s: self.config.zeno.window_s,
+                n_events,
+                window_s,
                 event,
                 state: x_after,
             });
@@ -74,6 +65,7 @@ impl Driver<'_, '_> {
 
         self.guards_at(t_s, &x_after, &mut run.g_before)?;
         self.set_zero_start(run, t_s, &x_after, &dy)?;
+        run.restart_point = Some((t_s, x_after.clone(), dy));
         run.events.push(EventRecord {
             t_s,
             event,
@@ -83,6 +75,36 @@ impl Driver<'_, '_> {
             x_after,
         });
         Ok(())
+    }
+
+    /// The Zeno guard, told of an event at `t_s`: `Some((events, window))` if more than
+    /// [`ZenoGuard::max_events`](crate::ZenoGuard) events fell within its window, or if this
+    /// guard's event is one of a burst of more than `max_burst` of the same guard at a single
+    /// instant (each within [`IntegratorConfig::redetection_window_s`](crate::IntegratorConfig)
+    /// of the burst's first).
+    fn zeno(&self, run: &mut RunState, event: EventKind, t_s: f64) -> Option<(usize, f64)> {
+        let zeno = &self.config.zeno;
+        run.recent_events.push_back(t_s);
+        while run
+            .recent_events
+            .front()
+            .is_some_and(|&t0| t_s - t0 > zeno.window_s)
+        {
+            run.recent_events.pop_front();
+        }
+        if run.recent_events.len() > zeno.max_events {
+            return Some((run.recent_events.len(), zeno.window_s));
+        }
+        let window_s = self.config.redetection_window_s;
+        let burst = match run.burst {
+            Some((last, t_first, n)) if last == event && t_s - t_first <= window_s => {
+                (last, t_first, n + 1)
+            }
+            _ => (event, t_s, 1),
+        };
+        run.burst = Some(burst);
+        (matches!(event, EventKind::Guard(_)) && burst.2 > zeno.max_burst)
+            .then_some((burst.2, window_s))
     }
 
     /// Handles a crossing of guard `guard_idx` at `t_root` whose guard value before the crossing

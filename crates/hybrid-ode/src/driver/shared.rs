@@ -228,7 +228,11 @@ impl Shared<'_> {
 
     /// Calls `body` with the full state for the dynamic states `y` (padded with the quadratures
     /// of the last accepted step) and a full-length derivative buffer.
-    pub(super) fn with_padded<R>(&self, y: &[f64], body: impl FnOnce(&[f64], &mut [f64]) -> R) -> R {
+    pub(super) fn with_padded<R>(
+        &self,
+        y: &[f64],
+        body: impl FnOnce(&[f64], &mut [f64]) -> R,
+    ) -> R {
         let mut padded = self.padded.borrow_mut();
         let Padded { x, dxdt } = &mut *padded;
         x[..self.n_dynamic].copy_from_slice(y);

@@ -4,6 +4,7 @@
 
 use std::collections::VecDeque;
 
+use super::locate::ZeroStart;
 use super::shared::{Pending, first_non_finite};
 use super::{Driver, RunState, StepEnd, Stepper};
 use crate::error::IntegrationError;
@@ -43,6 +44,25 @@ impl Driver<'_, '_> {
         Ok(())
     }
 
+    /// Redoes the first step after the last restart with at most `h_max_s`: it was too long
+    /// for the dense output to show an armed guard's excursion ([`ZeroStart::Unresolved`]).
+    /// The guards stay armed as they were.
+    fn redo_first_step(
+        &self,
+        solver: &mut impl Stepper,
+        run: &RunState,
+        h_max_s: f64,
+    ) -> Result<(), IntegrationError> {
+        let Some((t_s, x, dy)) = run.restart_point.as_ref() else {
+            return Ok(());
+        };
+        self.backend(solver.rewind(*t_s))?;
+        self.shared.note_accepted(x);
+        self.backend(solver.restart(*t_s, x, dy, Some(h_max_s)))?;
+        let _ = self.shared.take_pending();
+        Ok(())
+    }
+
     /// Runs the event layer on `solver` from the start to the end time or a stopping event.
     pub(crate) fn drive(&self, solver: &mut impl Stepper) -> Result<Trajectory, IntegrationError> {
         // Building the solver may have evaluated f at t0; a failure there is already an error.
@@ -56,7 +76,10 @@ impl Driver<'_, '_> {
             next_output: 0,
             g_before: vec![0.0; n_roots],
             zero_start: vec![0.0; n_roots],
+            zero_band: vec![0.0; n_roots],
+            restart_point: None,
             t_step_start: solver.t(),
+            burst: None,
             recent_events: VecDeque::new(),
             stop_set: None,
             pending_time_event: None,
@@ -72,6 +95,7 @@ impl Driver<'_, '_> {
         }
         self.guards_at(t0, &x0, &mut run.g_before)?;
         self.set_zero_start(&mut run, t0, &x0, &dy0)?;
+        run.restart_point = Some((t0, x0.clone(), dy0));
         // Samples at t0 are the initial state.
         while self.output_times_s.get(run.next_output) == Some(&t0) {
             run.samples.push(Sample {
@@ -116,31 +140,37 @@ impl Driver<'_, '_> {
                 run.stop_set = None;
             }
 
-            // First, a crossing the backend cannot see (a guard that started the step at zero).
+            // First, a crossing the backend cannot see (a guard that started the step at zero),
+            // before the backend's root, or over the whole step if that root is an armed
+            // guard's own (its leaving zero, which the direction filter will ignore).
             let t_limit = match reason {
-                StepEnd::Root { t_s: t_root, .. } => t_root,
+                StepEnd::Root { t_s: t_root, guard } if run.zero_start[guard] == 0.0 => t_root,
                 _ => t_new,
             };
-            if let Some((guard_idx, t_missed)) =
-                self.missed_zero_start_crossing(solver, &run, t_limit)?
-            {
-                let g_before = run.zero_start[guard_idx];
-                if let Some(action) =
-                    self.guard_crossing(solver, &mut run, guard_idx, t_missed, g_before)?
-                {
-                    if action == EventAction::Stop {
-                        return Ok(self.finish(solver, run, true));
+            match self.missed_zero_start_crossing(solver, &run, t_limit)? {
+                ZeroStart::None => {}
+                ZeroStart::Crossing { guard, t_s } => {
+                    let g_before = run.zero_start[guard];
+                    if let Some(action) =
+                        self.guard_crossing(solver, &mut run, guard, t_s, g_before)?
+                    {
+                        if action == EventAction::Stop {
+                            return Ok(self.finish(solver, run, true));
+                        }
+                        continue;
                     }
+                }
+                ZeroStart::Unresolved { h_max_s } => {
+                    self.redo_first_step(solver, &run, h_max_s)?;
                     continue;
                 }
             }
-            run.zero_start.fill(0.0);
-            run.t_step_start = t_new;
 
             match reason {
                 StepEnd::Internal => {
                     self.emit_samples(solver, &mut run, t_new, true)?;
                     self.guards_at(t_new, &x_new, &mut run.g_before)?;
+                    Self::carry_zero_start(&mut run, t_new);
                 }
                 StepEnd::StopReached => {
                     self.emit_samples(solver, &mut run, t_new, true)?;
@@ -201,6 +231,7 @@ impl Driver<'_, '_> {
                             self.emit_samples(solver, &mut run, t_new, true)?;
                             solver.skip_rest_of_step();
                             run.g_before.copy_from_slice(&g_end);
+                            Self::carry_zero_start(&mut run, t_new);
                         }
                     }
                 }

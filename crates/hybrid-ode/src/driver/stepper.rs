@@ -50,8 +50,15 @@ pub(crate) trait Stepper {
     fn rewind(&mut self, t_s: f64) -> Result<(), IntegrationError>;
     /// Restarts from the full state `(t_s, x)` with derivative `dy` (in the new mode) at order
     /// 1, its step re-estimated from the new derivative and capped by the step in use before the
-    /// event.
-    fn restart(&mut self, t_s: f64, x: &[f64], dy: &[f64]) -> Result<(), IntegrationError>;
+    /// event and by `h_max_s` if given, with a Jacobian evaluated afresh at `(t_s, x)` in the
+    /// current mode (the old one may hold couplings the new mode no longer has).
+    fn restart(
+        &mut self,
+        t_s: f64,
+        x: &[f64],
+        dy: &[f64],
+        h_max_s: Option<f64>,
+    ) -> Result<(), IntegrationError>;
     /// A root in the last step was ignored: carry on from the end of that step, looking for no
     /// further roots in it (the driver has searched it already).
     fn skip_rest_of_step(&mut self);

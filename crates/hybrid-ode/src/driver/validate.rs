@@ -194,3 +194,20 @@ pub(super) fn check_quadratures(
     }
     Ok(())
 }
+
+/// [`HybridSystem::guard_tolerance`] of every guard, each checked: finite and non-negative.
+pub(super) fn guard_tolerances(
+    system: &dyn HybridSystem,
+) -> Result<Vec<Option<f64>>, IntegrationError> {
+    (0..system.n_guards())
+        .map(|k| match system.guard_tolerance(k) {
+            Some(tol) if !(tol.is_finite() && tol >= 0.0) => Err(invalid(
+                "guard_tolerance",
+                Some(k),
+                tol,
+                "finite and non-negative",
+            )),
+            tol => Ok(tol),
+        })
+        .collect()
+}

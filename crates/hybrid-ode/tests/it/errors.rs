@@ -201,7 +201,9 @@ fn zeno_ball_is_stopped_by_the_zeno_guard() {
                     state
                 );
                 assert_eq!(event, EventKind::Guard(0));
-                assert!(n_events > 100);
+                // A burst (more than 10 of one guard within 10 ns) or the window rule (more than
+                // 100 in 1 ns), whichever comes first near the accumulation point.
+                assert!(n_events > 10);
                 // It stops at the accumulation point, to the event-time resolution. Flights
                 // whose apex is below atol are not resolved: their impact speed is uncertain by
                 // up to √(2 g atol), so each lasts up to 2√(2 atol/g) (9e-5 s) in error, and
@@ -468,4 +470,78 @@ fn error_messages_are_lowercase_and_name_time() {
         zeno.to_string()
             .starts_with("zeno guard: 101 events within 1e-9 s")
     );
+}
+
+/// ẋ = −1 through the guard `x − 0.5` (falling), whose reset nudges x back up by 5e-10: a
+/// careless contact that fires again 5e-10 s later, over and over, at one instant.
+struct Nudged;
+
+impl HybridSystem for Nudged {
+    fn n_states(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t_s: f64, _x: &[f64], _mode: &[i32], f: &mut [f64]) -> Result<(), EvalError> {
+        f[0] = -1.0;
+        Ok(())
+    }
+    fn n_guards(&self) -> usize {
+        1
+    }
+    fn guards(&self, _t_s: f64, x: &[f64], _mode: &[i32], g: &mut [f64]) -> Result<(), EvalError> {
+        g[0] = x[0] - 0.5;
+        Ok(())
+    }
+    fn guard_direction(&self, _guard_idx: usize, _mode: &[i32]) -> hybrid_ode::Crossing {
+        hybrid_ode::Crossing::Falling
+    }
+    fn reset(
+        &self,
+        _event: EventKind,
+        _t_s: f64,
+        x: &mut [f64],
+        _mode: &mut [i32],
+    ) -> Result<EventAction, EvalError> {
+        x[0] += 5e-10;
+        Ok(EventAction::Continue)
+    }
+}
+
+#[test]
+fn a_burst_of_one_guard_at_one_instant_is_a_zeno_error_naming_guard_and_time() {
+    for &solver in SOLVERS {
+        // atol 1e-12: the guard's band (1e-12) is far below the nudge, so every nudge is a
+        // genuine new crossing, 5e-10 s after the last.
+        let result = solver.integrate(
+            &Nudged,
+            &InitialState {
+                t_s: 0.0,
+                x: vec![1.0],
+                mode: vec![],
+            },
+            1.0,
+            &[],
+            &config(1e-8, 1e-12, 1),
+        );
+        match result {
+            Err(IntegrationError::Zeno {
+                t_s,
+                n_events,
+                window_s,
+                event,
+                ..
+            }) => {
+                assert_eq!(event, EventKind::Guard(0), "{solver:?}");
+                // The default burst limit is 10: the 11th event within the re-detection window
+                // (10 ns) of the first stops the run, long before 100 events in 1 ns.
+                assert_eq!(n_events, 11, "{solver:?}");
+                assert_eq!(window_s, 1e-8);
+                // The first crossing is at 0.5 s; ten more follow 5e-10 s apart.
+                assert!(
+                    (t_s - (0.5 + 10.0 * 5e-10)).abs() < 1e-9,
+                    "{solver:?}: {t_s}"
+                );
+            }
+            other => panic!("{solver:?}: expected a Zeno burst, got {other:?}"),
+        }
+    }
 }

@@ -17,6 +17,7 @@
 #![allow(clippy::result_large_err)]
 
 mod api;
+mod contacts;
 mod errors;
 mod events;
 mod problems;
