@@ -8,7 +8,7 @@
 //!   state; [`Coupled`] is the [`hybrid_ode::HybridSystem`] the integrator sees, and
 //!   [`simulate`] runs it.
 //! - [`scenario`] and [`components`]: the discrete logic as components (mode slots, guards,
-//!   time events and external inputs handed out as typed ids by a
+//!   external inputs handed out as typed ids, time events as a declared right, by a
 //!   [`ScenarioBuilder`](scenario::ScenarioBuilder)), joined into one
 //!   [`ComposedScenario`](scenario::ComposedScenario); the reusable ones (accumulator limits,
 //!   pressure switch, schedules) in [`components`].

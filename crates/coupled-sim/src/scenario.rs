@@ -1,5 +1,5 @@
 //! Discrete logic as components: a [`ScenarioBuilder`] hands out typed ids for mode slots,
-//! guards, time events and external inputs, the way [`crate::AssemblyBuilder`] hands out block
+//! guards and external inputs (and the right to schedule time events), the way [`crate::AssemblyBuilder`] hands out block
 //! ids, and joins the [`Component`]s into one [`ComposedScenario`] (the [`Scenario`] that
 //! [`crate::Coupled`] runs).
 //!
@@ -53,10 +53,6 @@ impl GuardId {
 /// An external input of the assembly that one component drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct InputId(usize);
-
-/// Proof that a component declared it schedules time events ([`Declare::time_events`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TimeEvents(());
 
 /// An event as a component sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -411,14 +407,14 @@ impl Declare<'_> {
     ///
     /// # Errors
     /// [`ScenarioError::DuplicateTimeEvents`] if declared twice.
-    pub fn time_events(&mut self) -> Result<TimeEvents, ScenarioError> {
+    pub fn time_events(&mut self) -> Result<(), ScenarioError> {
         if self.time_events {
             return Err(ScenarioError::DuplicateTimeEvents {
                 component: self.name.clone(),
             });
         }
         self.time_events = true;
-        Ok(TimeEvents(()))
+        Ok(())
     }
 
     /// Registers `logic` with these declarations.
@@ -484,8 +480,13 @@ impl ComposedScenario {
     pub fn guard_names(&self) -> Vec<String> {
         self.guard_owner
             .iter()
-            .map(|&(c, k)| format!("{}.{}", self.entries[c].name, self.entries[c].guards[k].0))
+            .map(|&(c, k)| self.guard_name(c, k))
             .collect()
+    }
+
+    /// `component.guard` of local guard `k` of component `c`.
+    fn guard_name(&self, c: usize, k: usize) -> String {
+        format!("{}.{}", self.entries[c].name, self.entries[c].guards[k].0)
     }
 
     /// The global index of the guard `guard` of `component` (as the integrator reports it in
@@ -506,11 +507,10 @@ impl ComposedScenario {
     /// `component@time` for a scheduled event.
     pub fn event_name(&self, event: EventKind) -> String {
         match event {
-            EventKind::Guard(g) => self
-                .guard_names()
-                .get(g)
-                .cloned()
-                .unwrap_or_else(|| format!("guard {g}")),
+            EventKind::Guard(g) => match self.guard_owner.get(g) {
+                Some(&(c, k)) => self.guard_name(c, k),
+                None => format!("guard {g}"),
+            },
             EventKind::Time(id) => {
                 let (c, _) = self.split_time_id(id);
                 self.entries

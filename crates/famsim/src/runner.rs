@@ -178,8 +178,8 @@ pub(crate) fn run<M: Model>(
     })
 }
 
-/// A model's error: a parameter or composition error is bad input (exit 2), anything else a
-/// failed run.
+/// A model's error: a parameter error is bad input (exit 2); anything else (a composition
+/// error of a built-in model is a bug, not input) is a failed run.
 pub(crate) fn model_error(file: &Path, e: coupled_sim::SimError) -> CliError {
     match e {
         coupled_sim::SimError::Param(p) => CliError::input(file, format!("invalid parameter: {p}")),

@@ -3,7 +3,7 @@
 //! across a discontinuity.
 
 use hybrid_ode::EventAction;
-use sim_core::{Bound, EvalError, ParamError, Range};
+use sim_core::EvalError;
 
 use crate::ExternalId;
 use crate::scenario::{
@@ -22,37 +22,14 @@ pub struct Schedule {
 }
 
 impl Schedule {
-    /// Checks that `edges` are `(time, value)` pairs with finite values and strictly
-    /// increasing finite times.
-    ///
-    /// # Errors
-    /// [`ParamError::OutOfRange`] naming `edge_time_s` or `edge_value`.
-    pub fn validate(initial: f64, edges: &[(f64, f64)]) -> Result<(), ParamError> {
-        sim_core::validate::finite("initial_value", initial)?;
-        let mut previous = f64::NEG_INFINITY;
-        for &(t, v) in edges {
-            sim_core::validate::finite("edge_value", v)?;
-            if !(t.is_finite() && t > previous) {
-                return Err(ParamError::OutOfRange {
-                    name: "edge_time_s",
-                    value: t,
-                    range: Range {
-                        min: Bound::Exclusive(previous),
-                        max: Bound::Unbounded,
-                    },
-                });
-            }
-            previous = t;
-        }
-        Ok(())
-    }
-
     /// Adds the schedule as component `name`, driving `input`; returns its mode slot.
     ///
+    /// `edges` are `(time, value)` pairs in strictly increasing time, as the caller's parameters
+    /// validated them (the supply's [`DemandProfile::validate`](crate::supply::DemandProfile));
+    /// unsorted edges make segments that mean nothing, never a panic.
+    ///
     /// # Errors
-    /// [`ScenarioError`] from the builder; the edges must have passed
-    /// [`Schedule::validate`] (unchecked edges make a schedule whose segments are meaningless,
-    /// never a panic).
+    /// [`ScenarioError`] from the builder.
     pub fn add(
         builder: &mut ScenarioBuilder,
         name: &str,

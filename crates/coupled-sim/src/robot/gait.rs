@@ -304,6 +304,16 @@ impl Gait {
         &self.gait
     }
 
+    /// The active pair and body the gait moves.
+    pub fn climber(&self) -> &Climber {
+        &self.climber
+    }
+
+    /// Where it finds its states.
+    pub(crate) fn indices(&self) -> &GaitIndices {
+        &self.at
+    }
+
     fn motion(&self, mode: &[i32]) -> Motion {
         Motion::from_code(self.slots.motion.get(mode))
     }

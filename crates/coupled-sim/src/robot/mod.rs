@@ -226,8 +226,6 @@ pub struct RobotModel {
     scenario: ComposedScenario,
     gait: Gait,
     limit: ModeSlot,
-    at: GaitIndices,
-    climber: Climber,
     blocks: RobotBlocks,
     motor: DcMotor,
     supply: Supply,
@@ -282,7 +280,7 @@ impl RobotModel {
         let mut sb = ScenarioBuilder::new(&assembly);
         let gait = Gait::add(
             &mut sb,
-            climber.clone(),
+            climber,
             supply.accumulator().clone(),
             params.setup.gait,
             params.operating_pressure_pa(),
@@ -307,8 +305,6 @@ impl RobotModel {
             scenario,
             gait,
             limit,
-            at,
-            climber,
             blocks,
             motor,
             supply,
@@ -333,7 +329,7 @@ impl RobotModel {
     }
     /// The active pair and body.
     pub fn climber(&self) -> &Climber {
-        &self.climber
+        self.gait.climber()
     }
     /// The hybrid system the integrator sees.
     pub fn coupled(&self) -> Coupled<'_, ComposedScenario> {
@@ -342,7 +338,7 @@ impl RobotModel {
 
     /// Global indices of `(crank angle, body velocity, step base height)`.
     pub fn climber_indices(&self) -> (usize, usize, usize) {
-        let at = &self.at;
+        let at = self.gait.indices();
         (at.theta, at.velocity, at.base)
     }
 
@@ -352,7 +348,7 @@ impl RobotModel {
         (
             self.assembly.state_index(s.motor, 0),
             self.assembly.state_index(s.motor, 1),
-            self.at.gas,
+            self.gait.indices().gas,
         )
     }
 
@@ -363,7 +359,8 @@ impl RobotModel {
     pub fn initial_state(&self) -> Result<InitialState, SimError> {
         let mut start = self.coupled().initial_state();
         let n = self.assembly.n_states();
-        start.x[self.at.gas] = self.supply.accumulator().params().precharge_gas_volume_m3;
+        start.x[self.gait.indices().gas] =
+            self.supply.accumulator().params().precharge_gas_volume_m3;
         let mut cx =
             self.scenario
                 .reset_context(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode);
@@ -414,8 +411,9 @@ impl RobotModel {
         let ledger = self.ledger(&start.x, &trajectory.final_x)?;
         let n = self.assembly.n_states();
         let climber = self.climber();
-        let total_rise_m = climber.body_height_m(&trajectory.final_x[self.at.theta..n])?
-            - climber.body_height_m(&start.x[self.at.theta..n])?;
+        let total_rise_m = climber
+            .body_height_m(&trajectory.final_x[self.gait.indices().theta..n])?
+            - climber.body_height_m(&start.x[self.gait.indices().theta..n])?;
         let input = ledger.supply.electrical_input_j;
         let efficiency = if input > 0.0 {
             climber.weight_n() * total_rise_m / input
@@ -440,7 +438,7 @@ impl RobotModel {
 
     /// The completed steps of a trajectory: every event that advanced the gait's step slot.
     fn steps(&self, trajectory: &Trajectory) -> Vec<StepRecord> {
-        let base = self.at.base;
+        let base = self.gait.indices().base;
         let step = self.gait.slots().step;
         let mut start_s = 0.0;
         trajectory
@@ -484,7 +482,7 @@ impl RobotModel {
             let idx = self.assembly.state_index(self.blocks.meter, k);
             x_end[idx] - x_start[idx]
         };
-        let at = &self.at;
+        let at = self.gait.indices();
         let c = self.climber();
         let n = self.assembly.n_states();
         let height = |x: &[f64]| c.body_height_m(&x[at.theta..n]);
@@ -582,7 +580,7 @@ impl Model for RobotModel {
             .map(|s| {
                 Ok(vec![
                     s.t_s,
-                    self.climber.body_height_m(&s.x[theta..n])?,
+                    self.climber().body_height_m(&s.x[theta..n])?,
                     s.x[velocity],
                     s.x[theta],
                     s.x[current],
