@@ -20,6 +20,33 @@
 //!   property tests of every crate.
 //!
 //! Units: SI everywhere, unprefixed (Pa, m, m³, N, s, A, V, rad).
+//!
+//! # Example
+//!
+//! A parameter file in the shared layout, and a validator whose error names the field, its
+//! value and the allowed range:
+//!
+//! ```
+//! use serde::Deserialize;
+//! use sim_core::{ParamFile, units, validate};
+//!
+//! #[derive(Deserialize)]
+//! #[serde(deny_unknown_fields)]
+//! struct Spring {
+//!     stiffness_n_per_m: f64,
+//! }
+//!
+//! let file: ParamFile<Spring> = ParamFile::from_json(
+//!     r#"{ "source": "assumed: a soft return spring", "params": { "stiffness_n_per_m": -3.0 } }"#,
+//! )?;
+//! let error = validate::positive("stiffness_n_per_m", file.params.stiffness_n_per_m)
+//!     .expect_err("a negative stiffness is refused");
+//! assert!(error.to_string().contains("stiffness_n_per_m"));
+//!
+//! // Non-SI numbers become SI in one place.
+//! assert_eq!(689.0 * units::KPA, 689_000.0);
+//! # Ok::<(), sim_core::ParamError>(())
+//! ```
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod error;
