@@ -342,3 +342,31 @@ fn resistive_force_is_off_by_default_and_piecewise_linear_when_enabled() {
     assert!(c.integral_efficiency.is_finite() && c.integral_efficiency > 0.0);
     assert!(c.required_pressure_pa >= a.required_pressure_pa);
 }
+
+/// Past its free strain the slack bundle's force is exactly zero over an interval, so any point
+/// of that flat region is a root of `F_b(ε, P) = 0`; the free strain is its lower end (issue 20):
+/// the force is positive just below it and zero just above it and beyond. A root finder that
+/// stopped anywhere inside the flat region fails the first assertion.
+#[test]
+fn free_strain_is_the_lower_end_of_the_slack_bundles_zero_force_region() {
+    let bundle = ch3_bundle();
+    let all = bundle.all_recruited();
+    let force = |eps: f64| bundle.evaluate_state(eps, &all, SOURCE_PA).unwrap().force_n;
+    let free = bundle.free_strain(&all, SOURCE_PA).unwrap();
+    // 1e-12 relative: a few hundred floating-point steps, far below any physical strain scale
+    // and far above the bisection's final bracket of adjacent numbers.
+    assert!(
+        force(free * (1.0 - 1e-12)) > 0.0,
+        "force just below the free strain"
+    );
+    assert_eq!(
+        force(free * (1.0 + 1e-12)),
+        0.0,
+        "force just above the free strain"
+    );
+    // The flat region exists (so the test can tell its lower end from any other point): the
+    // force is exactly zero well past the free strain.
+    for excess in [1e-6, 1e-3, 1e-2] {
+        assert_eq!(force(free + excess), 0.0, "force at free strain + {excess}");
+    }
+}
