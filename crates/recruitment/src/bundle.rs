@@ -4,7 +4,7 @@
 use crate::params::{BundleParams, LagModel, ResistiveParams};
 use crate::solve;
 use crate::unit::{MotorUnit, UnitEval};
-use sim_core::{EvalError, ParamError, ParamFile, validate};
+use sim_core::{Bound, EvalError, ParamError, ParamFile, Range, validate};
 
 /// Subintervals scanned for the first sign change of the bundle force before bisection.
 const FREE_STRAIN_SCAN: usize = 400;
@@ -29,12 +29,10 @@ impl RecruitmentState {
         RecruitmentState { recruited }
     }
 
-    /// Whether unit `unit_idx` is pressurised.
-    ///
-    /// # Panics
-    /// If `unit_idx` is out of range.
+    /// Whether unit `unit_idx` is pressurised (`false` for an index past the units the state
+    /// describes: such a unit has no valve open to it).
     pub fn is_recruited(&self, unit_idx: usize) -> bool {
-        self.recruited[unit_idx]
+        self.recruited.get(unit_idx).copied().unwrap_or(false)
     }
 
     /// Number of units the state describes.
@@ -219,16 +217,21 @@ impl Bundle {
     /// Every unit at its own pressure `pressures_pa[i]` (active recruitment) at bundle `strain`.
     ///
     /// # Errors
-    /// [`EvalError::OutOfDomain`] for a negative or out-of-domain strain or a bad pressure.
-    ///
-    /// # Panics
-    /// If `pressures_pa.len()` differs from the number of units.
+    /// [`EvalError::OutOfDomain`] for a negative or out-of-domain strain, a bad pressure, or
+    /// a number of pressures other than one per motor unit (`pressure_count`).
     pub fn evaluate(&self, strain: f64, pressures_pa: &[f64]) -> Result<BundleEval, EvalError> {
-        assert_eq!(
-            pressures_pa.len(),
-            self.units.len(),
-            "one pressure per motor unit"
-        );
+        if pressures_pa.len() != self.units.len() {
+            let units = self.units.len() as f64;
+            return Err(EvalError::OutOfDomain {
+                subsystem: "bundle",
+                quantity: "pressure_count",
+                value: pressures_pa.len() as f64,
+                range: Range {
+                    min: Bound::Inclusive(units),
+                    max: Bound::Inclusive(units),
+                },
+            });
+        }
         let mut out = BundleEval {
             force_n: 0.0,
             dforce_dstrain_n: 0.0,
@@ -262,10 +265,8 @@ impl Bundle {
     /// units (vented units at 0).
     ///
     /// # Errors
-    /// As [`Bundle::evaluate`].
-    ///
-    /// # Panics
-    /// If the state describes a different number of units.
+    /// As [`Bundle::evaluate`] (a state describing a different number of units is a
+    /// `pressure_count` out of its domain).
     pub fn evaluate_state(
         &self,
         strain: f64,

@@ -191,3 +191,25 @@ fn an_empty_mission_is_an_error_not_nan() {
         "{err:?}"
     );
 }
+
+/// One pressure per motor unit: a caller that passes another number gets an error naming the
+/// count, not a panic (the Chapter III bundle has three units).
+#[test]
+fn a_wrong_number_of_pressures_is_an_error_not_a_panic() {
+    let b = ch3_bundle();
+    let n = b.units().len();
+    for count in [0, n - 1, n + 1] {
+        let result = b.evaluate(0.05, &vec![SOURCE_PA; count]);
+        assert!(
+            matches!(
+                result,
+                Err(EvalError::OutOfDomain { quantity: "pressure_count", value, .. })
+                    if value == count as f64
+            ),
+            "{count} pressures: {result:?}"
+        );
+    }
+    let too_short = recruitment::RecruitmentState::new(vec![true; n - 1]);
+    assert!(b.evaluate_state(0.05, &too_short, SOURCE_PA).is_err());
+    assert!(!too_short.is_recruited(n + 5));
+}
