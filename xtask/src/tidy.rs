@@ -27,8 +27,9 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     // uses it (coupled-sim, layer 2, is its one client).
     ("hybrid-ode", 1),
     ("coupled-sim", 2),
-    ("xtask", 3),
-    ("famsim", 3),
+    ("systems", 3),
+    ("xtask", 4),
+    ("famsim", 4),
 ];
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.

@@ -129,7 +129,13 @@ impl AssemblyBuilder {
 
     /// Adds a block under an instance name (unique in the assembly, used in errors and ledgers).
     pub fn add(&mut self, name: &str, block: impl EnergyAccounting + 'static) -> BlockId {
-        self.blocks.push((name.to_owned(), Box::new(block)));
+        self.add_boxed(name, Box::new(block))
+    }
+
+    /// [`AssemblyBuilder::add`] for a block already boxed (a block chosen at run time, as a
+    /// system file's block library builds them).
+    pub fn add_boxed(&mut self, name: &str, block: Box<dyn EnergyAccounting>) -> BlockId {
+        self.blocks.push((name.to_owned(), block));
         BlockId(self.blocks.len() - 1)
     }
 

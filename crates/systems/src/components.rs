@@ -1,0 +1,270 @@
+//! The event-logic library: `[[component]]` types, wired by signal name. A component that
+//! drives an input names it in `drives = "block.input"` (that input is then external to the
+//! assembly, driven by the component alone); the blocks it reads are named in its `params`.
+//!
+//! | type | drives | params |
+//! |---|---|---|
+//! | `accumulator_limits` | – | `accumulator` (block): stop the run when it runs empty or full |
+//! | `pressure_switch` | the motor voltage | `accumulator` (block), `switch` (`low_gauge_pressure_pa`, `high_gauge_pressure_pa`), `on_value` [V] |
+//! | `constant` | any input | `value` |
+//! | `schedule` | any input | `initial`, `edges = [[t_s, value], ...]` (times increasing) |
+//!
+//! They are [`coupled_sim::components`] (`AccumulatorLimits`, `PressureSwitchControl`,
+//! `Schedule`), so a system file runs the very logic of the built-in kinds.
+
+use coupled_sim::ExternalId;
+use coupled_sim::components::{AccumulatorLimits, PressureSwitchControl, Schedule};
+use coupled_sim::scenario::{ModeSlot, ScenarioBuilder};
+use hydraulics::{Accumulator, PressureSwitch, PressureSwitchParams};
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use crate::definition::ComponentDef;
+use crate::error::SystemError;
+use crate::registry::ParamDoc;
+
+/// What a component may look up while it is added.
+pub(crate) struct BlockInfo<'a> {
+    /// Its type name.
+    pub(crate) kind: &'a str,
+    /// Its parameters.
+    pub(crate) params: &'a Value,
+    /// Global index of its first state.
+    pub(crate) state_offset: usize,
+    /// Its initial state (after the file's overrides).
+    pub(crate) initial: &'a [f64],
+}
+
+/// The context of one component being added.
+pub(crate) struct AddContext<'a, 'b> {
+    pub(crate) builder: &'b mut ScenarioBuilder,
+    pub(crate) def: &'a ComponentDef,
+    pub(crate) index: usize,
+    /// The external input `drives` names, resolved.
+    pub(crate) driven: Option<ExternalId>,
+    pub(crate) blocks: &'b dyn Fn(&str) -> Option<BlockInfo<'a>>,
+}
+
+impl AddContext<'_, '_> {
+    fn error(&self, message: impl Into<String>) -> SystemError {
+        SystemError::ComponentParams {
+            index: self.index,
+            name: self.def.name.clone(),
+            kind: self.def.kind.clone(),
+            message: message.into(),
+        }
+    }
+
+    fn params<T: DeserializeOwned>(&self) -> Result<T, SystemError> {
+        serde_json::from_value(self.def.params.clone()).map_err(|e| self.error(e.to_string()))
+    }
+
+    fn driven(&self) -> Result<ExternalId, SystemError> {
+        self.driven
+            .ok_or_else(|| self.error("needs `drives = \"block.input\"`, the input it drives"))
+    }
+
+    /// The accumulator block named `name`, its state index and initial gas volume.
+    fn accumulator(&self, name: &str) -> Result<(Accumulator, usize, f64), SystemError> {
+        let info = (self.blocks)(name)
+            .ok_or_else(|| self.error(format!("field `accumulator` = `{name}` names no block")))?;
+        if info.kind != "accumulator" {
+            return Err(self.error(format!(
+                "field `accumulator` = `{name}` is a `{}` block, expected an `accumulator`",
+                info.kind
+            )));
+        }
+        let acc = crate::library::supply::accumulator(info.params)
+            .map_err(|e| self.error(e.to_string()))?;
+        Ok((acc, info.state_offset, info.initial[0]))
+    }
+
+    fn scenario<T>(
+        &self,
+        r: Result<T, coupled_sim::scenario::ScenarioError>,
+    ) -> Result<T, SystemError> {
+        r.map_err(|e| self.error(e.to_string()))
+    }
+}
+
+/// A component type of the library.
+pub struct ComponentType {
+    /// Type name in system files.
+    pub name: &'static str,
+    /// One line.
+    pub about: &'static str,
+    /// Whether it drives an input (`drives` required) or must not.
+    pub drives: bool,
+    /// Its parameters.
+    pub params: &'static [ParamDoc],
+    /// Adds it; returns the accumulator-limits slot if it is one (the run's outcome reads it).
+    pub(crate) add: fn(&mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError>,
+}
+
+/// Every component type.
+pub const COMPONENT_TYPES: &[ComponentType] = &[
+    ComponentType {
+        name: "accumulator_limits",
+        about: "stop the run when an accumulator runs empty of liquid or full (coupled_sim::components::AccumulatorLimits)",
+        drives: false,
+        params: &[ParamDoc::new(
+            "accumulator",
+            "-",
+            "an accumulator block",
+            "the accumulator watched",
+        )],
+        add: add_limits,
+    },
+    ComponentType {
+        name: "pressure_switch",
+        about: "intermittent pumping: on_value below p_low, 0 above p_high, hysteresis (coupled_sim::components::PressureSwitchControl)",
+        drives: true,
+        params: &[
+            ParamDoc::new(
+                "accumulator",
+                "-",
+                "an accumulator block",
+                "whose pressure switches",
+            ),
+            ParamDoc::new(
+                "switch",
+                "-",
+                "table",
+                "low_gauge_pressure_pa < high_gauge_pressure_pa [Pa]",
+            ),
+            ParamDoc::new(
+                "on_value",
+                "unit of the input",
+                "(0, inf)",
+                "the voltage while on",
+            ),
+        ],
+        add: add_switch,
+    },
+    ComponentType {
+        name: "constant",
+        about: "a constant input (coupled_sim::components::Schedule without edges)",
+        drives: true,
+        params: &[ParamDoc::new(
+            "value",
+            "unit of the input",
+            "finite",
+            "the value",
+        )],
+        add: add_constant,
+    },
+    ComponentType {
+        name: "schedule",
+        about: "a piecewise-constant input, its edges time events (a valve schedule, a demand profile)",
+        drives: true,
+        params: &[
+            ParamDoc::new(
+                "initial",
+                "unit of the input",
+                "finite, default 0",
+                "value before the first edge",
+            ),
+            ParamDoc::new(
+                "edges",
+                "[s, unit]",
+                "times >= 0 strictly increasing, finite values",
+                "[[t_s, value], ...]",
+            ),
+        ],
+        add: add_schedule,
+    },
+];
+
+/// The component type named `name`.
+pub(crate) fn find(name: &str) -> Option<&'static ComponentType> {
+    COMPONENT_TYPES.iter().find(|t| t.name == name)
+}
+
+/// The names of every component type, comma-separated.
+pub(crate) fn known_names() -> String {
+    COMPONENT_TYPES
+        .iter()
+        .map(|t| t.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsParams {
+    accumulator: String,
+}
+
+fn add_limits(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: LimitsParams = cx.params()?;
+    let (acc, gas_index, _) = cx.accumulator(&p.accumulator)?;
+    let name = cx.def.name.clone();
+    let slot = AccumulatorLimits::add(cx.builder, &name, acc, gas_index);
+    cx.scenario(slot).map(Some)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SwitchParams {
+    accumulator: String,
+    switch: PressureSwitchParams,
+    on_value: f64,
+}
+
+fn add_switch(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: SwitchParams = cx.params()?;
+    let input = cx.driven()?;
+    let (acc, gas_index, gas0) = cx.accumulator(&p.accumulator)?;
+    sim_core::validate::positive("on_value", p.on_value).map_err(|e| cx.error(e.to_string()))?;
+    let switch = PressureSwitch::new(p.switch).map_err(|e| cx.error(e.to_string()))?;
+    let p0 = acc
+        .gauge_pressure_pa(gas0)
+        .map_err(|e| cx.error(e.to_string()))?;
+    let name = cx.def.name.clone();
+    let added = PressureSwitchControl::add(
+        cx.builder, &name, switch, acc, gas_index, input, p.on_value, p0,
+    );
+    cx.scenario(added).map(|_| None)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConstantParams {
+    value: f64,
+}
+
+fn add_constant(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: ConstantParams = cx.params()?;
+    let input = cx.driven()?;
+    sim_core::validate::finite("value", p.value).map_err(|e| cx.error(e.to_string()))?;
+    let name = cx.def.name.clone();
+    let added = Schedule::constant(cx.builder, &name, input, p.value);
+    cx.scenario(added).map(|_| None)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScheduleParams {
+    #[serde(default)]
+    initial: f64,
+    edges: Vec<(f64, f64)>,
+}
+
+fn add_schedule(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: ScheduleParams = cx.params()?;
+    let input = cx.driven()?;
+    sim_core::validate::finite("initial", p.initial).map_err(|e| cx.error(e.to_string()))?;
+    let mut previous = -1.0;
+    for (k, &(t, v)) in p.edges.iter().enumerate() {
+        if !(t.is_finite() && t >= 0.0 && t > previous && v.is_finite()) {
+            return Err(cx.error(format!(
+                "edge {k} = [{t}, {v}]: times are >= 0, finite and strictly increasing, values finite"
+            )));
+        }
+        previous = t;
+    }
+    let name = cx.def.name.clone();
+    let added = Schedule::add(cx.builder, &name, input, p.initial, p.edges);
+    cx.scenario(added).map(|_| None)
+}

@@ -1,0 +1,151 @@
+//! [`SystemModel`] as a [`Model`]: its run, its recorded columns and its ledger per block and
+//! per loss channel.
+//!
+//! # Ledger
+//!
+//! `energy_in` is the input energy of the `[ledger] input` blocks (default: the source types,
+//! the DC motor's electrical input). The terms are every block's loss channels
+//! (`block.channel`), the stored-energy change and event losses of every block with states
+//! (`block.stored_change`, `block.event_loss`), and the output energy of the `[ledger]
+//! delivered` blocks (`block.delivered`; default: the sink types); the residual is what they
+//! leave unexplained. Because every block accounts for its energy and wires pass power
+//! unchanged, the residual is integration error (and any power a file lets cross its boundary
+//! without naming it).
+
+use coupled_sim::components::AccumulatorLimits;
+use coupled_sim::{
+    Coupled, EndTime, LedgerEntry, Metric, Model, Run, RunSettings, Scenario, SimError,
+};
+use hybrid_ode::IntegratorConfig;
+use hydraulics::AccumulatorLimit;
+use sim_core::{ChannelKind, EvalError, Signal};
+
+use crate::definition::SystemDefinition;
+use crate::intern;
+use crate::system::{Source, SystemModel};
+
+impl SystemModel {
+    /// One recorded row at `(t, x, mode)` (`x` the full coupled state).
+    fn row(&self, t_s: f64, x: &[f64], mode: &[i32]) -> Result<Vec<f64>, EvalError> {
+        let n = self.assembly.n_states();
+        let mut external = vec![0.0; self.assembly.n_external()];
+        self.scenario.external_inputs(t_s, mode, &mut external);
+        let (inputs, outputs) = self.assembly.ports(t_s, &x[..n], &external)?;
+        let mut row = Vec::with_capacity(self.columns.len());
+        row.push(t_s);
+        row.extend(self.sources.iter().map(|s| match *s {
+            Source::State(k) => x[k],
+            Source::Input(k) => inputs[k],
+            Source::Output(k) => outputs[k],
+        }));
+        Ok(row)
+    }
+
+    /// The named ledger rows of a run's per-block `entries` (module docs).
+    fn ledger_rows(&self, entries: &[LedgerEntry]) -> (Vec<(&'static str, f64)>, f64, f64) {
+        let energy_in: f64 = self.energy_in.iter().map(|&b| entries[b].input_j).sum();
+        let delivered: f64 = self.delivered.iter().map(|&b| entries[b].output_j).sum();
+        let mut rows = vec![("energy_in", energy_in)];
+        for (b, e) in entries.iter().enumerate() {
+            for c in e.channels.iter().filter(|c| c.kind == ChannelKind::Loss) {
+                rows.push((intern::name(&format!("{}.{}", e.block, c.name)), c.energy_j));
+            }
+            if self.stateful[b] {
+                rows.push((
+                    intern::name(&format!("{}.stored_change", e.block)),
+                    e.stored_change_j,
+                ));
+                rows.push((
+                    intern::name(&format!("{}.event_loss", e.block)),
+                    e.event_loss_j,
+                ));
+            }
+        }
+        for &b in &self.delivered {
+            let e = &entries[b];
+            rows.push((intern::name(&format!("{}.delivered", e.block)), e.output_j));
+        }
+        let explained: f64 = rows[1..].iter().map(|(_, v)| v).sum();
+        rows.push(("residual", energy_in - explained));
+        (rows, energy_in, delivered)
+    }
+
+    /// How the run ended: an accumulator limit's name, or `completed`.
+    fn outcome(&self, final_mode: &[i32]) -> &'static str {
+        for &slot in &self.limits {
+            match AccumulatorLimits::limit(slot, final_mode) {
+                AccumulatorLimit::Empty => return "accumulator_empty",
+                AccumulatorLimit::Full => return "accumulator_full",
+                AccumulatorLimit::Normal => {}
+            }
+        }
+        "completed"
+    }
+}
+
+/// The system as a [`Model`]: it runs for the time given; its metrics are the energy in, the
+/// energy delivered, their ratio (`efficiency`), the end time and the ledger's relative
+/// residual.
+impl Model for SystemModel {
+    type Params = SystemDefinition;
+
+    fn build(params: &SystemDefinition) -> Result<SystemModel, SimError> {
+        SystemModel::new(params).map_err(SimError::from)
+    }
+
+    fn columns(&self) -> &'static [Signal] {
+        self.columns
+    }
+
+    fn main_traces(&self) -> &'static [&'static str] {
+        self.main
+    }
+
+    fn end_time(&self) -> EndTime {
+        EndTime::Given
+    }
+
+    fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError> {
+        let coupled = Coupled::new(&self.assembly, &self.scenario);
+        let mut start = coupled.initial_state();
+        start.x[..self.x0.len()].copy_from_slice(&self.x0);
+        let rtol = settings.rtol;
+        let model_atol: Vec<f64> = self.scales.iter().map(|s| rtol * s).collect();
+        let config = IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol));
+        let trajectory = coupled_sim::simulate(
+            &coupled,
+            &start,
+            settings.t_end_s,
+            &settings.output_times_s,
+            &config,
+        )?;
+        let rows = trajectory
+            .samples
+            .iter()
+            .map(|s| self.row(s.t_s, &s.x, &s.mode))
+            .collect::<Result<Vec<_>, EvalError>>()?;
+        let entries = coupled.ledger(&start.x, &trajectory.final_x)?;
+        let (ledger, energy_in, delivered) = self.ledger_rows(&entries);
+        let residual = ledger.last().map_or(0.0, |r| r.1);
+        let ratio = |a: f64, b: f64| if b != 0.0 { a / b } else { 0.0 };
+        let metrics = vec![
+            Metric::new("efficiency", "-", ratio(delivered, energy_in)),
+            Metric::new("energy_in", "J", energy_in),
+            Metric::new("delivered", "J", delivered),
+            Metric::new("end_time", "s", trajectory.final_t_s),
+            Metric::new(
+                "ledger_relative_residual",
+                "-",
+                ratio(residual, energy_in).abs(),
+            ),
+        ];
+        Ok(Run {
+            rows,
+            metrics,
+            ledger,
+            blocks: entries,
+            outcome: self.outcome(&trajectory.final_mode),
+            trajectory,
+        })
+    }
+}
