@@ -99,6 +99,11 @@ fn resolve_includes(
         for (key, child) in map.iter_mut() {
             resolve_includes(child, dir, file, depth, &join(at, key))?;
         }
+    } else if let Value::Array(items) = node {
+        // Arrays of tables (a system file's `[[block]]`) include too.
+        for (k, child) in items.iter_mut().enumerate() {
+            resolve_includes(child, dir, file, depth, &join(at, &k.to_string()))?;
+        }
     }
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
 //! famsim kinds                                    the scenario kinds
+//! famsim blocks [TYPE]                            the block types of system files, or one in full
 //! ```
 //!
 //! Examples are in `data/scenarios/`. Every command calls only the library crates' public
@@ -16,6 +17,7 @@
 //! (module `output`).
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+mod blocks;
 mod error;
 mod input;
 mod muscle;
@@ -90,6 +92,12 @@ enum Command {
     },
     /// List the scenario kinds.
     Kinds,
+    /// List the block types of `kind = "system"` files, or describe one (equation, signals
+    /// with units, parameters with ranges).
+    Blocks {
+        /// A block type, e.g. muscle.
+        block_type: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -113,6 +121,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         } => muscle::main(&params, &pressure_kpa, out.as_deref()),
         Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
+        Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
         Command::Kinds => {
             for kind in scenario::KINDS {
                 println!("{:16} {}", kind.name, kind.about);

@@ -51,6 +51,11 @@ pub(crate) const KINDS: &[Kind] = &[
         about: "the Chapter IV actuator (coupled_sim::tracking): a hanging mass on a SEMU or AVR bundle tracking a path; continuous, intermittent or variable-displacement pump",
         run: runner::run::<TrackingModel>,
     },
+    Kind {
+        name: "system",
+        about: "your own system from blocks, wires and components (systems::SystemModel; `famsim blocks` lists the block types)",
+        run: runner::run::<systems::SystemModel>,
+    },
 ];
 
 /// A parsed scenario file.

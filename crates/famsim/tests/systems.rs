@@ -1,0 +1,161 @@
+//! The `system` kind and `famsim blocks` through the binary: the supply written as a system
+//! file runs from the README's `famsim run` line and writes the built-in kind's numbers, the
+//! library lists at least 18 block types with units, and a bad system file exits with status 2
+//! naming the file and the wire, and writes nothing.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository root, where the README's commands run.
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs famsim from the repository root.
+fn run_famsim(args: &[&str]) -> Output {
+    let exe = env!("CARGO_BIN_EXE_famsim");
+    Command::new(exe)
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// An empty directory for this test, under the system's temporary directory.
+fn fresh_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("famsim-systems-{test}-{}", std::process::id()));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The numbers of a trajectory CSV, header dropped.
+fn numbers(csv: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn the_supply_system_file_writes_the_builtin_kinds_trajectory() {
+    let dir = fresh_dir("supply");
+    let (sys, builtin) = (dir.join("system"), dir.join("builtin"));
+    let out = run_famsim(&[
+        "run",
+        "data/scenarios/systems/supply_continuous.toml",
+        "--out",
+        sys.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = run_famsim(&[
+        "run",
+        "data/scenarios/supply_continuous.toml",
+        "--out",
+        builtin.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let (a, b) = (
+        numbers(&sys.join("trajectory.csv")),
+        numbers(&builtin.join("trajectory.csv")),
+    );
+    assert_eq!(a.len(), b.len());
+    // The same system integrated the same way: the written numbers agree to 1e-9 relative
+    // (the library test finds them identical).
+    for (ra, rb) in a.iter().zip(&b) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!((x - y).abs() <= 1e-9 * x.abs().max(y.abs()), "{x} vs {y}");
+        }
+    }
+    let summary = std::fs::read_to_string(sys.join("summary.json")).unwrap();
+    for term in [
+        "energy_in",
+        "motor.copper_loss",
+        "relief.relief_loss",
+        "demand.delivered",
+    ] {
+        assert!(summary.contains(term), "{term} missing from the ledger");
+    }
+}
+
+#[test]
+fn blocks_lists_the_library_and_describes_a_type() {
+    let out = run_famsim(&["blocks"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let first = text.lines().next().unwrap();
+    let n: usize = first
+        .trim_start_matches("block types (")
+        .trim_end_matches("):")
+        .parse()
+        .unwrap();
+    assert!(n >= 18, "{first}");
+    assert!(
+        text.contains("muscle") && text.contains("gauge_pressure [Pa]"),
+        "{text}"
+    );
+    let out = run_famsim(&["blocks", "revolute_joint"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "angular_speed",
+        "[rad/s]",
+        "torque",
+        "[N*m]",
+        "damping_loss",
+        "inertia_kg_m2",
+    ] {
+        assert!(text.contains(needle), "{needle} missing:\n{text}");
+    }
+    let out = run_famsim(&["blocks", "flux_capacitor"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a block type"));
+}
+
+#[test]
+fn kinds_lists_the_system_kind() {
+    let out = run_famsim(&["kinds"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("system"));
+}
+
+#[test]
+fn a_bad_system_file_exits_2_naming_the_file_and_the_wire_and_writes_nothing() {
+    let dir = fresh_dir("bad");
+    let text =
+        std::fs::read_to_string(repo().join("data/scenarios/systems/supply_continuous.toml"))
+            .unwrap()
+            .replace(
+                "../../params/",
+                &format!("{}/data/params/", repo().display()),
+            )
+            .replace("to = \"pump.pressure_rise\"", "to = \"pump.shaft_torque\"");
+    let file = dir.join("bad_system.toml");
+    std::fs::write(&file, text).unwrap();
+    let out_dir = dir.join("out");
+    let out = run_famsim(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    for needle in [
+        "bad_system.toml",
+        "wire 2",
+        "pump.shaft_torque",
+        "is an output",
+    ] {
+        assert!(err.contains(needle), "{needle} missing: {err}");
+    }
+    assert!(!out_dir.exists(), "nothing is written");
+}
