@@ -88,6 +88,40 @@ fn the_supply_system_file_writes_the_builtin_kinds_trajectory() {
 }
 
 #[test]
+fn every_system_example_runs_and_closes_its_ledger() {
+    let dir = fresh_dir("examples");
+    let examples = repo().join("data/scenarios/systems");
+    let mut ran = 0;
+    for entry in std::fs::read_dir(&examples).unwrap() {
+        let file = entry.unwrap().path();
+        let out = dir.join(file.file_stem().unwrap());
+        let result = run_famsim(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            result.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let text = summary.to_string();
+        assert!(
+            text.contains("ledger_relative_residual") && text.contains("energy_in"),
+            "{text}"
+        );
+        assert!(out.join("traces.svg").exists());
+        ran += 1;
+    }
+    assert!(ran >= 2, "{ran} examples");
+}
+
+#[test]
 fn blocks_lists_the_library_and_describes_a_type() {
     let out = run_famsim(&["blocks"]);
     assert!(out.status.success());

@@ -5,7 +5,8 @@
 //!
 //! `energy_in` is the input energy of the `[ledger] input` blocks (default: the source types,
 //! the DC motor's electrical input). The terms are every block's loss channels
-//! (`block.channel`), the stored-energy change and event losses of every block with states
+//! (`block.channel`), its gain channels as negative terms (the part of a muscle's conversion
+//! that its corrected law gives back, `block.conversion_gain`), the stored-energy change and event losses of every block with states
 //! (`block.stored_change`, `block.event_loss`), and the output energy of the `[ledger]
 //! delivered` blocks (`block.delivered`; default: the sink types); the residual is what they
 //! leave unexplained. Because every block accounts for its energy and wires pass power
@@ -43,12 +44,26 @@ impl SystemModel {
 
     /// The named ledger rows of a run's per-block `entries` (module docs).
     fn ledger_rows(&self, entries: &[LedgerEntry]) -> (Vec<(&'static str, f64)>, f64, f64) {
-        let energy_in: f64 = self.energy_in.iter().map(|&b| entries[b].input_j).sum();
-        let delivered: f64 = self.delivered.iter().map(|&b| entries[b].output_j).sum();
+        let energy_in = self
+            .energy_in
+            .iter()
+            .fold(0.0, |a, &b| a + entries[b].input_j);
+        let delivered = self
+            .delivered
+            .iter()
+            .fold(0.0, |a, &b| a + entries[b].output_j);
         let mut rows = vec![("energy_in", energy_in)];
         for (b, e) in entries.iter().enumerate() {
-            for c in e.channels.iter().filter(|c| c.kind == ChannelKind::Loss) {
-                rows.push((intern::name(&format!("{}.{}", e.block, c.name)), c.energy_j));
+            for c in &e.channels {
+                let sign = if c.kind == ChannelKind::Loss {
+                    1.0
+                } else if self.gains[b].contains(&c.name) {
+                    -1.0
+                } else {
+                    continue;
+                };
+                let name = intern::name(&format!("{}.{}", e.block, c.name));
+                rows.push((name, sign * c.energy_j));
             }
             if self.stateful[b] {
                 rows.push((

@@ -98,6 +98,10 @@ pub struct BlockType {
     pub defaults: &'static [(&'static str, f64)],
     /// Its role in the ledger.
     pub role: Role,
+    /// Meter channels the block books as part of its input (the muscle's conversion gain):
+    /// power that enters the block beyond what its ports carry in, so the system's ledger
+    /// lists them as negative terms.
+    pub gains: &'static [&'static str],
     /// Validates the parameters and builds the block.
     pub build: fn(&Value) -> Result<Built, ParamError>,
 }

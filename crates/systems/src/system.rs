@@ -76,6 +76,8 @@ pub struct SystemModel {
     pub(crate) delivered: Vec<usize>,
     /// Blocks that have states (their stored change and event losses are ledger terms).
     pub(crate) stateful: Vec<bool>,
+    /// Each block's gain channels ([`BlockType::gains`]).
+    pub(crate) gains: Vec<&'static [&'static str]>,
     /// The accumulator-limits slots (a limit ends the run with its name as the outcome).
     pub(crate) limits: Vec<ModeSlot>,
 }
@@ -107,6 +109,7 @@ impl SystemModel {
             energy_in: boundary("input", &def.ledger.input, Role::Source)?,
             delivered: boundary("delivered", &def.ledger.delivered, Role::Sink)?,
             stateful: entries.iter().map(|e| !e.states.is_empty()).collect(),
+            gains: entries.iter().map(|e| e.kind.gains).collect(),
             assembly,
             scenario,
             columns,

@@ -25,6 +25,7 @@ pub(crate) const TANK: BlockType = BlockType {
     operating_point: &[1.0e-6],
     defaults: &[("inflow", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: |_| Ok(Built::plain(Tank)),
 };
 
@@ -133,6 +134,7 @@ pub(crate) const HYDRAULIC_VOLUME: BlockType = BlockType {
     operating_point: &[2.0e-6, 1.5e-6],
     defaults: &[("inflow", 0.0), ("outflow", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: build_volume,
 };
 
@@ -253,6 +255,7 @@ pub(crate) const VALVE: BlockType = BlockType {
     operating_point: &[6.8e5, 3.0e5, 0.8],
     defaults: &[("opening", 1.0)],
     role: Role::Internal,
+    gains: &[],
     build: |p| Ok(Built::plain(Valve(build_orifice(p)?))),
 };
 
@@ -345,6 +348,7 @@ pub(crate) const PRESSURE_CONTROL_VALVE: BlockType = BlockType {
     operating_point: &[6.8e5, 3.0e5, 2.0e-6],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |_| Ok(Built::plain(PressureControlValve)),
 };
 

@@ -46,6 +46,7 @@ pub(crate) const HANGING_MASS: BlockType = BlockType {
     operating_point: &[120.0],
     defaults: &[("force", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: build_mass,
 };
 
@@ -161,6 +162,7 @@ pub(crate) const LINEAR_SPRING: BlockType = BlockType {
     operating_point: &[0.05],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: SpringParams = parse(p)?;
         sim_core::validate::non_negative("stiffness_n_per_m", p.stiffness_n_per_m)?;
@@ -283,6 +285,7 @@ pub(crate) const REVOLUTE_JOINT: BlockType = BlockType {
     operating_point: &[0.4],
     defaults: &[("torque", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: JointParams = parse(p)?;
         sim_core::validate::positive("inertia_kg_m2", p.inertia_kg_m2)?;
@@ -424,6 +427,7 @@ pub(crate) const PULLEY: BlockType = BlockType {
     operating_point: &[150.0, 0.2, 1.5],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: PulleyParams = parse(p)?;
         sim_core::validate::positive("radius_m", p.radius_m)?;

@@ -58,6 +58,7 @@ pub(crate) const MUSCLE: BlockType = BlockType {
     operating_point: &[4.0e5, 0.012, 0.01],
     defaults: &[],
     role: Role::Internal,
+    gains: &["conversion_gain"],
     build: build_muscle,
 };
 

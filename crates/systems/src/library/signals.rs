@@ -71,6 +71,7 @@ pub(crate) const CONSTANT: BlockType = BlockType {
     operating_point: &[],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: ConstantParams = parse(p)?;
         sim_core::validate::finite("value", p.value)?;
@@ -164,6 +165,7 @@ pub(crate) const SINE_REFERENCE: BlockType = BlockType {
     operating_point: &[],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: SineParams = parse(p)?;
         sim_core::validate::finite("amplitude", p.amplitude)?;
@@ -271,6 +273,7 @@ pub(crate) const PD_CONTROLLER: BlockType = BlockType {
     operating_point: &[0.3, 0.5, 0.25, 0.4],
     defaults: &[("reference_rate", 0.0), ("measured_rate", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: PdParams = parse(p)?;
         sim_core::validate::finite("proportional_gain", p.proportional_gain)?;

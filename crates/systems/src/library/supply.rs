@@ -56,6 +56,7 @@ pub(crate) const DC_MOTOR: BlockType = BlockType {
     operating_point: &[8.0, 2.5e-3],
     defaults: &[],
     role: Role::Source,
+    gains: &[],
     build: build_motor,
 };
 
@@ -96,6 +97,7 @@ pub(crate) const FIXED_PUMP: BlockType = BlockType {
     operating_point: &[450.0, 6.9e5],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| Ok(Built::plain(Pump::new(parse::<PumpParams>(p)?)?)),
 };
 
@@ -109,6 +111,7 @@ pub(crate) const VARIABLE_PUMP: BlockType = BlockType {
     operating_point: &[450.0, 6.9e5, 0.6],
     defaults: &[("displacement_fraction", 1.0)],
     role: Role::Internal,
+    gains: &[],
     build: |p| Ok(Built::plain(VariablePump::new(parse::<PumpParams>(p)?)?)),
 };
 
@@ -136,6 +139,7 @@ pub(crate) const PRESSURE_COMPENSATOR: BlockType = BlockType {
     operating_point: &[6.7e5],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         Ok(Built::plain(PressureCompensator::new(parse::<
             PressureCompensatorParams,
@@ -176,6 +180,7 @@ pub(crate) const ACCUMULATOR: BlockType = BlockType {
     operating_point: &[1.0e-6],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: build_accumulator,
 };
 
@@ -242,6 +247,7 @@ pub(crate) const RELIEF_VALVE: BlockType = BlockType {
     operating_point: &[6.92e5],
     defaults: &[],
     role: Role::Internal,
+    gains: &[],
     build: |p| {
         let p: ReliefBlockParams = parse(p)?;
         let fluid = Fluid::new(p.fluid)?;
@@ -259,6 +265,7 @@ pub(crate) const FLOW_JUNCTION: BlockType = BlockType {
     operating_point: &[2.0e-6, 1.5e-6],
     defaults: &[("outflow", 0.0)],
     role: Role::Internal,
+    gains: &[],
     build: |_| Ok(Built::plain(FlowJunction)),
 };
 
@@ -288,6 +295,7 @@ pub(crate) const SUPPLY_LINE: BlockType = BlockType {
     operating_point: &[6.8e5, 1.6e-6, 4.0e-6],
     defaults: &[],
     role: Role::Sink,
+    gains: &[],
     build: |p| {
         let p: LineBlockParams = parse(p)?;
         let fluid = Fluid::new(p.fluid)?;
@@ -323,6 +331,7 @@ pub(crate) const ORIFICE: BlockType = BlockType {
     operating_point: &[2.0e5, 0.5],
     defaults: &[("opening", 1.0)],
     role: Role::Internal,
+    gains: &[],
     build: |p| Ok(Built::plain(build_orifice(p)?)),
 };
 

@@ -7,4 +7,5 @@ mod blocks;
 mod compliance;
 mod errors;
 mod files;
+mod joint;
 mod supply;
