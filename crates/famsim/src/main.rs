@@ -11,9 +11,11 @@
 //!
 //! Examples are in `data/scenarios/`. Every command calls only the library crates' public
 //! APIs. Bad input (missing file, malformed TOML or JSON, unknown field, value out of range,
-//! a sweep over a path that does not exist) prints one message naming the file and the field,
-//! exits with status 2, and writes nothing; outputs are written only when a command succeeds
-//! (module `output`).
+//! a sweep over a path that does not exist, a refused `--out`) prints one message naming the
+//! file and the field, exits with status 2, and writes nothing; valid input the model cannot
+//! run exits with 3, an output that cannot be written with 1 (module `error`). Outputs are
+//! written only when a command succeeds, and never over anything famsim did not write
+//! (module `output`); inputs are read within documented limits (modules `read`, `input`).
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod error;
@@ -21,6 +23,7 @@ mod input;
 mod muscle;
 mod output;
 mod plot;
+mod read;
 mod run;
 mod runner;
 mod scenario;
@@ -93,7 +96,25 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            // A usage error is bad input (exit 2), as one line like every other error.
+            let text = e.to_string();
+            let lines: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !(l.is_empty() || l.starts_with("Usage:") || l.starts_with("For more")))
+                .collect();
+            let line = lines.join(" ");
+            eprintln!(
+                "error: {}",
+                error::tidy(line.strip_prefix("error: ").unwrap_or(&line))
+            );
+            return ExitCode::from(2);
+        }
+    };
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -104,6 +125,16 @@ fn main() -> ExitCode {
 }
 
 fn dispatch(command: Command) -> Result<(), CliError> {
+    let out = match &command {
+        Command::Run { out, .. } | Command::Muscle { out, .. } | Command::Sweep { out, .. } => {
+            out.as_deref()
+        }
+        Command::Merge { out, .. } => Some(out.as_path()),
+        Command::Kinds => None,
+    };
+    if let Some(out) = out {
+        output::check_out(out)?;
+    }
     match command {
         Command::Run { scenario, out } => run::main(&scenario, out.as_deref()),
         Command::Muscle {

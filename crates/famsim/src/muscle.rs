@@ -21,7 +21,7 @@ use crate::input;
 use crate::output::{self, Column, Outputs};
 use crate::plot;
 
-/// The file that marks a `famsim muscle` output directory.
+/// The report file of a `famsim muscle` output directory.
 pub(crate) const MARKER: &str = "muscle.json";
 /// Pressures used when none are given \[kPa\].
 pub(crate) const DEFAULT_PRESSURES_KPA: [f64; 3] = [200.0, 400.0, 600.0];
@@ -55,16 +55,35 @@ pub(crate) fn main(
     pressures_kpa: &[f64],
     out: Option<&Path>,
 ) -> Result<(), CliError> {
-    let tree = input::read_tree(params_file)?;
-    let (tree, prefix) = match tree {
-        Value::Object(mut map) if map.contains_key("params") => {
-            (map.remove("params").unwrap_or(Value::Null), "params")
+    let (file_tree, origins) = input::read_tree(params_file)?;
+    let (tree, prefix) = match &file_tree {
+        Value::Object(map) if map.contains_key("params") => {
+            (map.get("params").cloned().unwrap_or(Value::Null), "params")
         }
-        other => (other, ""),
+        other => (other.clone(), ""),
     };
-    let params: FamParams = input::parse(tree, params_file, prefix)?;
-    let fam = Fam::new(params)
-        .map_err(|e| CliError::input(params_file, format!("invalid parameter: {e}")))?;
+    if !tree.is_object() {
+        return Err(CliError::input(
+            params_file,
+            format!(
+                "{}a muscle parameter file is a table, not {}",
+                if prefix.is_empty() {
+                    ""
+                } else {
+                    "field `params`: "
+                },
+                input::kind_of(&tree)
+            ),
+        ));
+    }
+    let relocate = |e: CliError| origins.relocate(e, &file_tree);
+    let params: FamParams = input::parse(tree, params_file, prefix).map_err(relocate)?;
+    let fam = Fam::new(params).map_err(|error| {
+        relocate(CliError::Param {
+            file: params_file.to_path_buf(),
+            error,
+        })
+    })?;
     let pressures_kpa = if pressures_kpa.is_empty() {
         &DEFAULT_PRESSURES_KPA[..]
     } else {
@@ -130,6 +149,18 @@ pub(crate) fn main(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let values = at
+        .iter()
+        .flat_map(|a| [a.blocked_force_n, a.free_strain])
+        .chain(threshold_pressure_pa);
+    if let Some(why) = output::non_finite(&columns, &rows).or_else(|| {
+        values
+            .filter(|x| !x.is_finite())
+            .map(|x| format!("the report would hold {x}"))
+            .next()
+    }) {
+        return Err(CliError::run(params_file, why));
+    }
     let report = Report {
         file: name.clone(),
         threshold_pressure_pa,
@@ -144,7 +175,7 @@ pub(crate) fn main(
     outputs.add("force_strain.csv", output::csv(&columns, &rows));
     outputs.add("force_strain.svg", svg);
     let out = out.map_or_else(|| output::default_out(params_file), Path::to_path_buf);
-    outputs.commit(&out, MARKER)?;
+    outputs.commit(&out)?;
     print!("{text}");
     println!("written to {}", out.display());
     Ok(())

@@ -19,7 +19,7 @@ use crate::plot;
 use crate::runner::RunOutput;
 use crate::scenario::Scenario;
 
-/// The file that marks a `famsim run` output directory.
+/// The summary file of a `famsim run` output directory.
 pub(crate) const MARKER: &str = "summary.json";
 
 /// A metric in `summary.json`.
@@ -83,7 +83,7 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
     )
     .map_err(|e| CliError::run(scenario_file, format!("plot: {e}")))?;
     outputs.add("traces.svg", svg);
-    outputs.commit(&out, MARKER)?;
+    outputs.commit(&out)?;
     print!("{text}");
     println!("written to {}", out.display());
     Ok(())

@@ -178,11 +178,15 @@ pub(crate) fn run<M: Model>(
     })
 }
 
-/// A model's error: a parameter error is bad input (exit 2); anything else (a composition
-/// error of a built-in model is a bug, not input) is a failed run.
+/// A model's error: a parameter error is bad input (exit 2; the caller locates the field);
+/// anything else (a composition error of a built-in model is a bug, not input) is a run the
+/// model cannot do (exit 3).
 pub(crate) fn model_error(file: &Path, e: coupled_sim::SimError) -> CliError {
     match e {
-        coupled_sim::SimError::Param(p) => CliError::input(file, format!("invalid parameter: {p}")),
+        coupled_sim::SimError::Param(error) => CliError::Param {
+            file: file.to_path_buf(),
+            error,
+        },
         other => CliError::run(file, other),
     }
 }

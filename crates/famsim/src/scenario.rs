@@ -20,7 +20,8 @@ use coupled_sim::supply::SupplyModel;
 use coupled_sim::tracking::TrackingModel;
 
 use crate::error::CliError;
-use crate::input;
+use crate::input::{self, Origins};
+use crate::output;
 use crate::runner::{self, RunOutput, RunSettings};
 
 /// A system famsim can run: its tag in scenario files and its runner.
@@ -60,17 +61,21 @@ pub(crate) struct Scenario {
     pub(crate) file: PathBuf,
     /// The whole tree as read (includes resolved), for sweeps to modify.
     pub(crate) tree: Value,
+    /// Which file each value of `tree` came from, for error messages.
+    pub(crate) origins: Origins,
 }
 
 impl Scenario {
     /// Reads and checks the structure of a scenario file (kind known, run settings valid).
     ///
     /// # Errors
-    /// [`CliError::Input`] naming the file and the field.
+    /// [`CliError::Input`] naming the file that holds the value and the field.
     pub(crate) fn load(file: &Path) -> Result<Scenario, CliError> {
+        let (tree, origins) = input::read_tree(file)?;
         let scenario = Scenario {
             file: file.to_path_buf(),
-            tree: input::read_tree(file)?,
+            tree,
+            origins,
         };
         scenario.split()?;
         Ok(scenario)
@@ -120,7 +125,8 @@ impl Scenario {
         let run_tree = params
             .remove("run")
             .unwrap_or_else(|| Value::Object(Default::default()));
-        let run: RunSettings = input::parse(run_tree, file, "run")?;
+        let run: RunSettings = input::parse(run_tree, file, "run")
+            .map_err(|e| self.origins.relocate(e, &self.tree))?;
         run.validate(file)?;
         Ok((kind, run, Value::Object(params)))
     }
@@ -128,10 +134,20 @@ impl Scenario {
     /// Runs the scenario.
     ///
     /// # Errors
-    /// [`CliError::Input`] for bad parameters (naming the field and the allowed range),
-    /// [`CliError::Run`] if the model fails.
+    /// [`CliError::Input`] for bad parameters (naming the field's full path, the file that
+    /// holds it and the allowed range), [`CliError::Run`] if the model cannot run.
     pub(crate) fn run(&self) -> Result<RunOutput, CliError> {
         let (kind, settings, params) = self.split()?;
-        (kind.run)(&params, &settings, &self.file)
+        let result = (kind.run)(&params, &settings, &self.file)
+            .map_err(|e| self.origins.relocate(e, &params))?;
+        let metrics = result.metrics.iter().find(|(_, _, v)| !v.is_finite());
+        match (output::non_finite(&result.columns, &result.rows), metrics) {
+            (Some(why), _) => Err(CliError::run(&self.file, why)),
+            (None, Some((name, _, value))) => Err(CliError::run(
+                &self.file,
+                format!("the result holds {value} as metric `{name}`"),
+            )),
+            (None, None) => Ok(result),
+        }
     }
 }

@@ -32,19 +32,25 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::CliError;
+use crate::error::{CliError, num};
 use crate::input;
 use crate::output::{self, Column, Outputs};
 use crate::scenario::Scenario;
 
-/// The file that marks a sweep output directory (and holds its metadata).
-pub(crate) const MARKER: &str = "sweep.json";
+/// The metadata file of a sweep output directory.
+const META: &str = "sweep.json";
 /// The table of a sweep output directory.
 const TABLE: &str = "sweep.csv";
 /// Most points one axis may have.
 const MAX_AXIS_POINTS: usize = 10_000;
 /// Most points a grid may have.
 const MAX_GRID_POINTS: usize = 1_000_000;
+/// Most slices `--shard K/N` may cut a grid into (a slice per point of the largest grid).
+const MAX_SHARDS: usize = MAX_GRID_POINTS;
+/// Largest magnitude of a swept integer field (every integer up to it is an exact `f64`).
+const MAX_SWEPT_INTEGER: f64 = 9_007_199_254_740_992.0;
+/// Largest `sweep.json` or `sweep.csv` read by `merge` \[bytes\].
+const MAX_SHARD_BYTES: u64 = 256 << 20;
 
 /// A sweep spec file.
 #[derive(Debug, Deserialize)]
@@ -91,8 +97,13 @@ impl std::str::FromStr for Shard {
             .split_once('/')
             .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)));
         match parsed {
-            Some((k, n)) if n >= 1 && (1..=n).contains(&k) => Ok(Shard { k, n }),
-            _ => Err(format!("`{s}` is not K/N with 1 <= K <= N (e.g. 3/8)")),
+            Some((k, n)) if (1..=MAX_SHARDS).contains(&n) && (1..=n).contains(&k) => {
+                Ok(Shard { k, n })
+            }
+            _ => Err(format!(
+                "`{}` is not K/N with 1 <= K <= N <= {MAX_SHARDS} (e.g. 3/8)",
+                crate::error::clip(s, 40)
+            )),
         }
     }
 }
@@ -117,7 +128,7 @@ struct Meta {
 /// Parses the spec, checks every path against the scenario, and returns the scenario, the
 /// axes and the digest.
 fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
-    let spec: SpecFile = input::parse(input::read_tree(spec_file)?, spec_file, "")?;
+    let spec: SpecFile = input::parse(input::read_tree(spec_file)?.0, spec_file, "")?;
     let scenario_file = spec_file
         .parent()
         .unwrap_or(Path::new("."))
@@ -173,7 +184,7 @@ fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
             )));
         }
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(bad(format!("value {v} is not a finite number")));
+            return Err(bad(format!("value {} is not a finite number", num(*v))));
         }
         if a.path == "kind" || a.path.is_empty() {
             return Err(bad(format!("path `{}` cannot be swept", a.path)));
@@ -187,6 +198,18 @@ fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
                     scenario.file.display()
                 ),
             ));
+        }
+        if input::is_integer_at(&scenario.tree, &a.path)
+            && let Some(v) = values
+                .iter()
+                .find(|v| v.fract() != 0.0 || v.abs() > MAX_SWEPT_INTEGER)
+        {
+            return Err(bad(format!(
+                "`{}` is a whole number in the scenario; the value {} is not one (allowed \
+                 whole numbers up to 2^53 in magnitude)",
+                a.path,
+                num(*v)
+            )));
         }
         total = total.saturating_mul(values.len());
         axes.push(Axis {
@@ -232,7 +255,11 @@ fn point(axes: &[Axis], mut index: usize) -> Vec<f64> {
 fn slice(n_points: usize, shard: Option<Shard>) -> [usize; 2] {
     match shard {
         None => [0, n_points],
-        Some(Shard { k, n }) => [(k - 1) * n_points / n, k * n_points / n],
+        // In u128: k * n_points cannot overflow (both are below 2^64).
+        Some(Shard { k, n }) => {
+            let at = |k: usize| (k as u128 * n_points as u128 / n.max(1) as u128) as usize;
+            [at(k.saturating_sub(1)), at(k)]
+        }
     }
 }
 
@@ -305,8 +332,8 @@ pub(crate) fn main(
     let out = out.map_or_else(default_out, Path::to_path_buf);
     let mut outputs = Outputs::default();
     outputs.add(TABLE, output::csv(&columns, &rows));
-    outputs.add(MARKER, output::json(&meta));
-    outputs.commit(&out, MARKER)?;
+    outputs.add(META, output::json(&meta));
+    outputs.commit(&out)?;
     println!(
         "{}: points {}..{} of {n_points} written to {}",
         file_name(spec_file),
@@ -330,6 +357,7 @@ fn run_point(scenario: &Scenario, axes: &[Axis], index: usize) -> Result<PointRe
     let at = Scenario {
         file: scenario.file.clone(),
         tree,
+        origins: scenario.origins.clone(),
     };
     match at.run() {
         Ok(output) => Ok((values, output.metrics)),
@@ -346,9 +374,14 @@ fn at_point(e: CliError, index: usize, axes: &[Axis], values: &[f64]) -> CliErro
         .collect();
     let prefix = format!("sweep point {index} ({})", at.join(", "));
     match e {
-        CliError::Input { file, message } => CliError::Input {
+        CliError::Input {
             file,
-            message: format!("{prefix}: {message}"),
+            field,
+            message,
+        } => CliError::Input {
+            file,
+            field,
+            message: format!("{message} (at {prefix})"),
         },
         CliError::Run { file, message } => CliError::Run {
             file,
@@ -358,67 +391,163 @@ fn at_point(e: CliError, index: usize, axes: &[Axis], values: &[f64]) -> CliErro
     }
 }
 
+/// One shard as read and checked by [`read_shard`].
+struct Part {
+    meta: Meta,
+    /// The table's rows, without the header.
+    body: Vec<String>,
+    dir: PathBuf,
+}
+
+/// Reads the shard in `dir` and checks it against its own metadata: a shard (not a whole
+/// sweep) whose slice is the one `--shard K/N` gives, `n_points` the size of its axes, and a
+/// table whose header is its columns and whose rows are exactly its points, each with the
+/// point's index and axis values, all numbers finite.
+fn read_shard(dir: &Path) -> Result<Part, CliError> {
+    let meta_path = dir.join(META);
+    let meta: Meta = input::parse(input::read_tree(&meta_path)?.0, &meta_path, "")?;
+    check_meta(&meta).map_err(|why| {
+        CliError::input(
+            &meta_path,
+            format!("{why}; was it edited? (refusing to merge)"),
+        )
+    })?;
+    let table_path = dir.join(TABLE);
+    let text = crate::read::bounded_text(&table_path, MAX_SHARD_BYTES)?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    let body: Vec<String> = lines.map(str::to_owned).collect();
+    let edited = |why: String| {
+        CliError::input(
+            &table_path,
+            format!("{why}; does not match sweep.json (was it edited?)"),
+        )
+    };
+    if header != meta.columns.join(",") {
+        return Err(edited(
+            "the header is not the columns of sweep.json".to_owned(),
+        ));
+    }
+    let [first, end] = meta.points;
+    if body.len() != end - first {
+        return Err(edited(format!(
+            "{} rows for the {} points {first}..{end}",
+            body.len(),
+            end - first
+        )));
+    }
+    for (row, i) in body.iter().zip(first..end) {
+        let cells: Result<Vec<f64>, _> = row.split(',').map(str::parse::<f64>).collect();
+        let cells = cells.map_err(|_| edited(format!("the row of point {i} is not numbers")))?;
+        let expected = point(&meta.axes, i);
+        let ok = cells.len() == meta.columns.len()
+            && cells.iter().all(|x| x.is_finite())
+            && cells[0] == i as f64
+            && cells[1..=expected.len()] == expected[..];
+        if !ok {
+            return Err(edited(format!(
+                "the row for point {i} does not hold that point (its index, its axis values, \
+                 one finite number per column)"
+            )));
+        }
+    }
+    Ok(Part {
+        meta,
+        body,
+        dir: dir.to_path_buf(),
+    })
+}
+
+/// Whether `meta` is the metadata famsim writes for a shard.
+fn check_meta(meta: &Meta) -> Result<(), String> {
+    let Some(shard) = meta.shard else {
+        return Err("this is a whole sweep, not a shard".to_owned());
+    };
+    if !((1..=MAX_SHARDS).contains(&shard.n) && (1..=shard.n).contains(&shard.k)) {
+        return Err(format!(
+            "shard {}/{} is not K/N with 1 <= K <= N",
+            shard.k, shard.n
+        ));
+    }
+    if meta.axes.is_empty() {
+        return Err("no axes".to_owned());
+    }
+    let mut n_points: usize = 1;
+    for axis in &meta.axes {
+        if !(1..=MAX_AXIS_POINTS).contains(&axis.values.len())
+            || axis.values.iter().any(|v| !v.is_finite())
+        {
+            return Err(format!("axis `{}` has a bad list of values", axis.path));
+        }
+        n_points = n_points.saturating_mul(axis.values.len());
+    }
+    if meta.n_points != n_points || n_points > MAX_GRID_POINTS {
+        return Err(format!(
+            "n_points = {} but the axes have {n_points} points",
+            meta.n_points
+        ));
+    }
+    if meta.points != slice(n_points, Some(shard)) {
+        return Err(format!(
+            "points {:?} are not the slice {}/{} of {n_points} points",
+            meta.points, shard.k, shard.n
+        ));
+    }
+    let axis_columns = meta.axes.iter().map(|a| a.path.as_str());
+    let leading: Vec<&str> = std::iter::once("point[-]").chain(axis_columns).collect();
+    if !meta
+        .columns
+        .starts_with(&leading.iter().map(|c| (*c).to_owned()).collect::<Vec<_>>())
+    {
+        return Err("the columns do not start with point[-] and the axis paths".to_owned());
+    }
+    Ok(())
+}
+
 /// Joins shard directories into one sweep table in `out`.
 ///
 /// # Errors
 /// [`CliError::Input`] naming the shard that is missing, repeated, from another sweep, or
-/// whose table does not match its metadata.
+/// whose table or metadata is inconsistent ([`read_shard`]).
 pub(crate) fn merge(shards: &[PathBuf], out: &Path) -> Result<(), CliError> {
-    let mut parts: Vec<(Meta, Vec<String>, String, PathBuf)> = Vec::new();
-    for dir in shards {
-        let meta_path = dir.join(MARKER);
-        let meta: Meta = input::parse(input::read_tree(&meta_path)?, &meta_path, "")?;
-        let table_path = dir.join(TABLE);
-        let text = std::fs::read_to_string(&table_path)
-            .map_err(|e| CliError::input(&table_path, format!("cannot read the file: {e}")))?;
-        let mut lines = text.lines();
-        let header = lines.next().unwrap_or_default().to_owned();
-        let body: Vec<String> = lines.map(str::to_owned).collect();
-        if header != meta.columns.join(",") || body.len() != meta.points[1] - meta.points[0] {
-            return Err(CliError::input(
-                &table_path,
-                "does not match sweep.json (header or number of rows); was it edited?",
-            ));
-        }
-        for (row, i) in body.iter().zip(meta.points[0]..meta.points[1]) {
-            let first = row.split(',').next().and_then(|c| c.parse::<f64>().ok());
-            if first != Some(i as f64) {
-                return Err(CliError::input(
-                    &table_path,
-                    format!("row for point {i} is out of order or missing"),
-                ));
-            }
-        }
-        parts.push((meta, body, header, dir.clone()));
-    }
-    let Some((first, _, header, _)) = parts.first() else {
+    let mut parts = shards
+        .iter()
+        .map(|dir| read_shard(dir))
+        .collect::<Result<Vec<Part>, CliError>>()?;
+    let Some(first) = parts.first() else {
         return Err(CliError::input(
             out,
             "famsim merge needs at least one shard directory",
         ));
     };
-    let (first, header) = (first.clone(), header.clone());
-    for (meta, _, _, dir) in &parts {
-        let same = meta.digest == first.digest
-            && meta.columns == first.columns
-            && meta.n_points == first.n_points
-            && meta.shard.map(|s| s.n) == first.shard.map(|s| s.n);
-        if !same || meta.shard.is_none() {
+    let first_meta = first.meta.clone();
+    let first_dir = first.dir.clone();
+    for part in &parts {
+        let (m, f) = (&part.meta, &first_meta);
+        let same = m.spec == f.spec
+            && m.scenario == f.scenario
+            && m.digest == f.digest
+            && m.axes == f.axes
+            && m.columns == f.columns
+            && m.n_points == f.n_points
+            && m.shard.map(|s| s.n) == f.shard.map(|s| s.n);
+        if !same {
             return Err(CliError::input(
-                &dir.join(MARKER),
+                &part.dir.join(META),
                 format!(
-                    "not a shard of the same sweep as {} (digest, columns, points and N must agree)",
-                    parts[0].3.display()
+                    "not a shard of the same sweep as {} (spec, scenario, digest, axes, columns, \
+                     points and N must agree)",
+                    first_dir.display()
                 ),
             ));
         }
     }
-    parts.sort_by_key(|(meta, _, _, _)| meta.points[0]);
-    let n = first.shard.map_or(1, |s| s.n);
+    parts.sort_by_key(|part| part.meta.points[0]);
+    let n = first_meta.shard.map_or(1, |s| s.n);
     for k in 1..=n {
         let count = parts
             .iter()
-            .filter(|(m, _, _, _)| m.shard.map(|s| s.k) == Some(k))
+            .filter(|part| part.meta.shard.map(|s| s.k) == Some(k))
             .count();
         if count != 1 {
             return Err(CliError::input(
@@ -427,23 +556,23 @@ pub(crate) fn merge(shards: &[PathBuf], out: &Path) -> Result<(), CliError> {
             ));
         }
     }
-    let mut text = header;
+    let mut text = first_meta.columns.join(",");
     text.push('\n');
-    for (_, body, _, _) in &parts {
-        for line in body {
+    for part in &parts {
+        for line in &part.body {
             text.push_str(line);
             text.push('\n');
         }
     }
     let meta = Meta {
-        points: [0, first.n_points],
+        points: [0, first_meta.n_points],
         shard: None,
-        ..first
+        ..first_meta
     };
     let mut outputs = Outputs::default();
     outputs.add(TABLE, text);
-    outputs.add(MARKER, output::json(&meta));
-    outputs.commit(out, MARKER)?;
+    outputs.add(META, output::json(&meta));
+    outputs.commit(out)?;
     println!(
         "{n} shard(s), {} points merged into {}",
         meta.n_points,
@@ -479,7 +608,20 @@ mod tests {
             }
             assert_eq!(covered, (0..6).collect::<Vec<_>>(), "n = {n}");
         }
+        // No overflow at the largest sizes: the last slice ends at the last point.
+        let big = Shard {
+            k: MAX_SHARDS,
+            n: MAX_SHARDS,
+        };
+        assert_eq!(slice(usize::MAX, Some(big))[1], usize::MAX);
+        assert_eq!(slice(3, Some(Shard { k: 2, n: 7 })), [0, 0]);
         assert_eq!("2/3".parse::<Shard>(), Ok(Shard { k: 2, n: 3 }));
+        assert!(
+            "18446744073709551615/18446744073709551615"
+                .parse::<Shard>()
+                .is_err()
+        );
+        assert!("1/0".parse::<Shard>().is_err());
         assert!("0/3".parse::<Shard>().is_err());
         assert!("4/3".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());

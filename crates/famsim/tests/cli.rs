@@ -3,44 +3,9 @@
 //! naming the file and the field, and nothing written.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scenarios() -> PathBuf {
-    root().join("data/scenarios")
-}
-
-/// A fresh scratch directory unique to this process and `name`.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("famsim-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn famsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_famsim"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json(file: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
-}
+use common::{edited_scenario, famsim, json, path, rejects, root, scenarios, scratch, stderr};
 
 #[test]
 fn every_example_scenario_runs_and_closes_its_ledger() {
@@ -220,30 +185,6 @@ fn muscle_reports_threshold_blocked_force_and_free_strain() {
     assert!(json(&corrected.join("muscle.json"))["threshold_pressure_pa"].is_null());
     assert!(String::from_utf8_lossy(&r.stdout).contains("threshold pressure: none"));
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// Writes a copy of supply_continuous.toml with `edit` applied, includes made absolute.
-fn edited_scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
-    let text = std::fs::read_to_string(scenarios().join("supply_continuous.toml")).unwrap();
-    let params = root().join("data/params");
-    let text = text.replace("\"../params/", &format!("\"{}/", path(&params)));
-    let file = dir.join(name);
-    std::fs::write(&file, edit(text)).unwrap();
-    file
-}
-
-/// Runs `args`, expects exit status 2 with every `needle` in the one-line message, and no
-/// output directory `out`.
-fn rejects(args: &[&str], out: &Path, needles: &[&str]) {
-    let r = famsim(args);
-    let message = stderr(&r);
-    assert_eq!(r.status.code(), Some(2), "{args:?}: {message}");
-    assert_eq!(message.trim().lines().count(), 1, "{message}");
-    assert!(message.starts_with("error: "), "{message}");
-    for needle in needles {
-        assert!(message.contains(needle), "`{needle}` not in: {message}");
-    }
-    assert!(!out.exists(), "{} was written", out.display());
 }
 
 #[test]
