@@ -19,6 +19,7 @@ mod calibrate;
 mod climb;
 mod error;
 mod figures;
+mod fuzz;
 mod tidy;
 
 use std::path::{Path, PathBuf};
@@ -41,6 +42,9 @@ cargo xtask bench-report [--quick] [--no-figures] [--case NAME]...
     Compare diffsol with CVODE at matched accuracy (work-precision, in one process; builds the
     coupled-sim harness with --features cvode, which needs cmake and libclang) and time a full
     `cargo xtask figures --check`; writes data/bench/bench_report.{md,json}.
+cargo xtask fuzz [--cases N] [--seed S]
+    Run famsim's structured mutation fuzzer (default 100000 cases, seed 2019) and report
+    panics, hangs, undocumented exit codes, files touched outside --out and non-finite outputs.
 cargo xtask tidy
     Check the crate layering table and the `//!` first line of every .rs file.";
 
@@ -71,6 +75,7 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
         Some((cmd, rest)) if cmd == "bench-report" => {
             bench_report::main(&root, &bench_report::Cli::parse(rest)?)
         }
+        Some((cmd, rest)) if cmd == "fuzz" => fuzz::main(&root, rest),
         Some((cmd, rest)) if cmd == "tidy" => {
             if let Some(extra) = rest.first() {
                 return Err(XtaskError::Usage(format!("unexpected argument `{extra}`")));

@@ -16,6 +16,8 @@ use sim_core::{Bound, ParamError, Range};
 const MAX_MESSAGE_CHARS: usize = 2000;
 /// Longest `quoted` value or key printed in full \[characters\].
 const MAX_QUOTED_CHARS: usize = 80;
+/// Longest file path printed in full \[characters\].
+const MAX_PATH_CHARS: usize = 300;
 /// Longest run of number characters printed as written; longer ones print as `{:e}`.
 const MAX_NUMBER_CHARS: usize = 24;
 
@@ -23,7 +25,7 @@ const MAX_NUMBER_CHARS: usize = 24;
 #[derive(Debug, thiserror::Error)]
 pub(crate) enum CliError {
     /// Bad input: the file that holds the value, the field and what is wrong.
-    #[error("{}: {}", file.display(), tidy(&with_field(field.as_deref(), message)))]
+    #[error("{}: {}", shown(file), tidy(&with_field(field.as_deref(), message)))]
     Input {
         /// The file at fault (the included file that holds the value, when known).
         file: PathBuf,
@@ -34,7 +36,7 @@ pub(crate) enum CliError {
     },
     /// A library refused a parameter of `file`; the caller locates it in its tree
     /// ([`CliError::locate_param`]), so this prints only if it could not.
-    #[error("{}: {}", file.display(), tidy(&param_message(&format!("parameter `{}`", param_name(error)), error)))]
+    #[error("{}: {}", shown(file), tidy(&param_message(&format!("parameter `{}`", param_name(error)), error)))]
     Param {
         /// The file that was being read.
         file: PathBuf,
@@ -42,7 +44,7 @@ pub(crate) enum CliError {
         error: ParamError,
     },
     /// Valid input the model cannot run (the solver or a model evaluation failed).
-    #[error("{}: the model cannot run this input: {}", file.display(), tidy(message))]
+    #[error("{}: the model cannot run this input: {}", shown(file), tidy(message))]
     Run {
         /// The scenario or parameter file that was being run.
         file: PathBuf,
@@ -50,7 +52,7 @@ pub(crate) enum CliError {
         message: String,
     },
     /// An output could not be written.
-    #[error("{}: {}", path.display(), tidy(&source.to_string()))]
+    #[error("{}: {}", shown(path), tidy(&source.to_string()))]
     Io {
         /// The output path as the user gave it.
         path: PathBuf,
@@ -133,6 +135,11 @@ impl CliError {
             [] => CliError::input(&file, param_message(&format!("parameter `{name}`"), &error)),
         }
     }
+}
+
+/// A path as printed at the start of a message, cut if absurdly long.
+fn shown(path: &Path) -> String {
+    clip(&path.display().to_string(), MAX_PATH_CHARS)
 }
 
 /// The parameter a [`ParamError`] names (empty for a parse error).
