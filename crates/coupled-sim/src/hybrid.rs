@@ -47,7 +47,8 @@ use hybrid_ode::{
     TimeEvent, Trajectory,
 };
 use serde::Serialize;
-use sim_core::{ChannelKind, EvalError, PowerFlows};
+use sim_core::limits;
+use sim_core::{ChannelKind, EvalError, ParamError, PowerFlows, Readable, validate};
 use std::cell::RefCell;
 
 use crate::assembly::Assembly;
@@ -165,6 +166,23 @@ impl<'a, S: Scenario> Coupled<'a, S> {
             t_s: 0.0,
             x,
             mode: self.scenario.initial_mode(),
+        }
+    }
+
+    /// What state `component` of the full state vector is, for error messages: the block and
+    /// signal of an assembly state, or the ledger integral it is.
+    pub fn state_label(&self, component: usize) -> String {
+        let signals = self.assembly.state_signals();
+        match signals.get(component) {
+            Some((block, signal)) => format!(
+                "state `{}` [{}] of block `{block}`",
+                signal.name, signal.unit
+            ),
+            None => format!(
+                "energy-ledger integral {} (after the {} block states)",
+                component - signals.len(),
+                signals.len()
+            ),
         }
     }
 
@@ -434,6 +452,7 @@ pub(crate) fn relative_residual(residual_j: f64, input_j: f64) -> f64 {
 /// the backend and method `config` names. Every model's run goes through here.
 ///
 /// # Errors
+/// [`SimError::Param`] for run settings outside their physical range ([`check_run`]);
 /// [`SimError::Integration`], naming the time and state where integration failed.
 pub fn simulate<S: Scenario>(
     coupled: &Coupled<'_, S>,
@@ -442,8 +461,33 @@ pub fn simulate<S: Scenario>(
     output_times_s: &[f64],
     config: &IntegratorConfig,
 ) -> Result<Trajectory, SimError> {
-    hybrid_ode::integrate(coupled, start, t_end_s, output_times_s, config)
-        .map_err(|e| SimError::Integration(Box::new(e)))
+    check_run(start.t_s, t_end_s, output_times_s.len(), config.rtol)?;
+    hybrid_ode::integrate(coupled, start, t_end_s, output_times_s, config).map_err(|error| {
+        SimError::Integration {
+            at: error.component().map(|c| coupled.state_label(c)),
+            error: Box::new(error),
+        }
+    })
+}
+
+/// Checks the settings of one run against their physical ranges (issue 19): a run lasts
+/// between [`limits::DURATION_S`]'s 1 µs and 1e6 s after `t0_s` (`t_end_s = 1e-300` is no run
+/// an integrator can take a step of), holds at most [`limits::SAMPLES_PER_RUN`] samples and
+/// uses a relative tolerance within [`limits::RTOL`].
+///
+/// # Errors
+/// [`ParamError::OutOfRange`] naming `t_end_s`, `output_times_s` (its length) or `rtol`.
+pub fn check_run(t0_s: f64, t_end_s: f64, n_samples: usize, rtol: f64) -> Result<(), ParamError> {
+    let span = limits::DURATION_S;
+    validate::in_closed("t_end_s", t_end_s, t0_s + span.min, t0_s + span.max)?;
+    validate::in_closed(
+        "output_times_s",
+        n_samples as f64,
+        0.0,
+        limits::SAMPLES_PER_RUN.max,
+    )?;
+    validate::within("rtol", rtol, limits::RTOL)?;
+    Ok(())
 }
 
 /// Why a coupled simulation failed.
@@ -461,9 +505,55 @@ pub enum SimError {
     /// A model evaluation failed outside the integrator (initial conditions, post-processing).
     #[error(transparent)]
     Eval(#[from] EvalError),
-    /// The integrator stopped (boxed: the error carries the state where it failed).
-    #[error(transparent)]
-    Integration(Box<hybrid_ode::IntegrationError>),
+    /// The integrator stopped on valid input. The message names the time and, where one
+    /// state is at fault (a non-finite state or derivative), its block and signal; a model
+    /// error names its block through the [`EvalError`]. It never prints the state vector
+    /// (`error`'s `state` field holds it).
+    #[error("{error}{}", at.as_ref().map(|a| format!(", at {a}")).unwrap_or_default())]
+    Integration {
+        /// The integrator's error (boxed: it carries the state where it failed).
+        error: Box<hybrid_ode::IntegrationError>,
+        /// The state at fault, named ([`Coupled::state_label`]), where one is.
+        at: Option<String>,
+    },
+    /// A run whose energy ledger does not close (issue 19): `|residual| / energy in` above
+    /// the threshold of [`LEDGER_RESIDUAL_FLOOR`](crate::model::LEDGER_RESIDUAL_FLOOR).
+    #[error(
+        "the energy ledger does not close: residual {} J of {} J in, relative {} above the \
+         threshold {}",
+        Readable(*.residual_j),
+        Readable(*.input_j),
+        Readable(*.relative_residual),
+        Readable(*.threshold)
+    )]
+    LedgerNotClosed {
+        /// `|residual| / energy in`.
+        relative_residual: f64,
+        /// The threshold it exceeds.
+        threshold: f64,
+        /// The residual \[J\].
+        residual_j: f64,
+        /// The energy in \[J\].
+        input_j: f64,
+    },
+    /// A result outside the range its definition allows (an efficiency outside `[0, 1]`),
+    /// which no valid run can produce: the run is refused instead of the number printed.
+    #[error(
+        "result `{name}` = {} is outside its physical range [{}, {}]",
+        Readable(*.value),
+        Readable(*.min),
+        Readable(*.max)
+    )]
+    Unphysical {
+        /// The metric's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// Lower end of its range.
+        min: f64,
+        /// Upper end of its range.
+        max: f64,
+    },
     /// A loss channel integrated to a negative energy (a modelling error).
     #[error(transparent)]
     NegativeLoss(#[from] NegativeLoss),

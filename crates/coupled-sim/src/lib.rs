@@ -39,6 +39,6 @@ pub mod tracking;
 pub use assembly::{Assembly, AssemblyBuilder, BlockId, BuildError, ExternalId};
 pub use hybrid::{
     ChannelEnergy, Coupled, LEDGER_STATES_PER_BLOCK, LOSS_NOISE_RTOL, LedgerEntry, NegativeLoss,
-    Scenario, SimError, simulate,
+    Scenario, SimError, check_run, simulate,
 };
 pub use model::{EndTime, Metric, Model, Run, RunSettings};

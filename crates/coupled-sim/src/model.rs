@@ -101,6 +101,60 @@ pub trait Model: Sized {
     fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError>;
 }
 
+/// Relative ledger residual `|residual| / energy in` above which a run is refused, at most
+/// rtol-limited runs: the larger of this floor and [`LEDGER_RESIDUAL_PER_RTOL`] × rtol. Runs
+/// of the examples and figures close to below 1e-6 at rtol 1e-6 (issue 19 soak: see
+/// docs/DECISIONS.md); 0.1 % is three decades above that and far below any error a reader
+/// would call a result.
+pub const LEDGER_RESIDUAL_FLOOR: f64 = 1e-3;
+
+/// The rtol-proportional part of the ledger threshold: the ledger integrals carry the
+/// integrator's local errors, which scale with rtol (a 0.1 rtol may leave 10 %).
+pub const LEDGER_RESIDUAL_PER_RTOL: f64 = 100.0;
+
+/// A model's [`Run`], checked before it is returned (issue 19): its named ledger closes to the
+/// threshold of [`LEDGER_RESIDUAL_FLOOR`] (the residual is the last row, the energy in the
+/// first; with no energy in, the largest term is the scale), and every metric named
+/// `*efficiency*` lies in `[0, 1]`, its definition's range.
+///
+/// # Errors
+/// [`SimError::LedgerNotClosed`] with the residual and the threshold;
+/// [`SimError::Unphysical`] naming the metric.
+pub(crate) fn checked(run: Run, rtol: f64) -> Result<Run, SimError> {
+    let threshold = LEDGER_RESIDUAL_FLOOR.max(LEDGER_RESIDUAL_PER_RTOL * rtol);
+    if let (Some(&(_, input_j)), Some(&(_, residual_j))) = (run.ledger.first(), run.ledger.last()) {
+        let scale = if input_j == 0.0 {
+            run.ledger.iter().map(|(_, v)| v.abs()).fold(0.0, f64::max)
+        } else {
+            input_j.abs()
+        };
+        let relative = if scale > 0.0 {
+            residual_j.abs() / scale
+        } else {
+            0.0
+        };
+        if relative.is_nan() || relative > threshold {
+            return Err(SimError::LedgerNotClosed {
+                relative_residual: relative,
+                threshold,
+                residual_j,
+                input_j,
+            });
+        }
+    }
+    for m in run.metrics.iter().filter(|m| m.name.contains("efficiency")) {
+        if !(0.0..=1.0).contains(&m.value) {
+            return Err(SimError::Unphysical {
+                name: m.name,
+                value: m.value,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+    }
+    Ok(run)
+}
+
 /// `numerator / denominator`, 0 when nothing went in (never NaN).
 pub(crate) fn ratio(numerator: f64, denominator: f64) -> f64 {
     if denominator > 0.0 {
@@ -119,4 +173,64 @@ pub(crate) fn ledger_rows(
     let mut rows = vec![(input_name, input_j)];
     rows.extend_from_slice(terms);
     rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(ledger: Vec<(&'static str, f64)>, efficiency: f64) -> Run {
+        Run {
+            rows: vec![],
+            metrics: vec![Metric::new("efficiency", "-", efficiency)],
+            ledger,
+            blocks: vec![],
+            outcome: "completed",
+            trajectory: Trajectory {
+                samples: vec![],
+                events: vec![],
+                final_t_s: 1.0,
+                final_x: vec![],
+                final_mode: vec![],
+                stopped_by_event: false,
+                stats: hybrid_ode::Stats::default(),
+            },
+        }
+    }
+
+    /// Issue 19: a ledger that leaves 1 % of the input unexplained, or an efficiency of -5.4e7
+    /// or 4.9e301, is an error; a ledger within the threshold passes.
+    #[test]
+    fn an_open_ledger_or_an_efficiency_outside_0_1_is_refused() {
+        let closes = run(
+            vec![("in", 10.0), ("loss", 10.0 - 1e-7), ("residual", 1e-7)],
+            0.5,
+        );
+        assert!(checked(closes, 1e-6).is_ok());
+        let open = run(vec![("in", 10.0), ("loss", 9.9), ("residual", 0.1)], 0.5);
+        match checked(open, 1e-6) {
+            Err(SimError::LedgerNotClosed {
+                relative_residual,
+                threshold,
+                ..
+            }) => {
+                assert!((relative_residual - 0.01).abs() < 1e-12);
+                assert_eq!(threshold, LEDGER_RESIDUAL_FLOOR);
+            }
+            other => panic!("{other:?}"),
+        }
+        for efficiency in [-5.4e7, 4.9e301, f64::NAN] {
+            let result = checked(run(vec![("in", 1.0), ("residual", 0.0)], efficiency), 1e-6);
+            assert!(
+                matches!(
+                    result,
+                    Err(SimError::Unphysical {
+                        name: "efficiency",
+                        ..
+                    })
+                ),
+                "{result:?}"
+            );
+        }
+    }
 }

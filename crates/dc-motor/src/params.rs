@@ -2,6 +2,7 @@
 //! [`DcMotor`] built from them.
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{ParamError, ParamFile, validate};
 
 /// Parameters of a brushed permanent-magnet DC motor (dissertation eqs. 20–21, Table 3).
@@ -63,13 +64,22 @@ pub fn coulomb_friction_from_no_load_n_m(
     no_load_current_a: f64,
     no_load_speed_rad_per_s: f64,
 ) -> Result<f64, ParamError> {
-    let k_t = validate::positive("torque_constant_n_m_per_a", torque_constant_n_m_per_a)?;
-    let b = validate::non_negative(
+    let k_t = validate::within(
+        "torque_constant_n_m_per_a",
+        torque_constant_n_m_per_a,
+        limits::MOTOR_CONSTANT_N_M_PER_A,
+    )?;
+    let b = validate::up_to(
         "viscous_friction_n_m_s_per_rad",
         viscous_friction_n_m_s_per_rad,
+        limits::ROTARY_DAMPING_N_M_S_PER_RAD,
     )?;
-    let i_nl = validate::non_negative("no_load_current_a", no_load_current_a)?;
-    let w_nl = validate::non_negative("no_load_speed_rad_per_s", no_load_speed_rad_per_s)?;
+    let i_nl = validate::up_to("no_load_current_a", no_load_current_a, limits::CURRENT_A)?;
+    let w_nl = validate::up_to(
+        "no_load_speed_rad_per_s",
+        no_load_speed_rad_per_s,
+        limits::ANGULAR_SPEED_RAD_PER_S,
+    )?;
     let tau = k_t * i_nl - b * w_nl;
     if tau < 0.0 {
         return Err(ParamError::Inconsistent {
@@ -111,28 +121,45 @@ impl DcMotor {
     /// [`ParamError::Inconsistent`] naming `back_emf_constant_v_s_per_rad` when it differs from
     /// the torque constant.
     pub fn new(params: DcMotorParams) -> Result<DcMotor, ParamError> {
-        validate::positive("armature_resistance_ohm", params.armature_resistance_ohm)?;
-        validate::positive("armature_inductance_h", params.armature_inductance_h)?;
-        let k_t = validate::positive(
+        validate::within(
+            "armature_resistance_ohm",
+            params.armature_resistance_ohm,
+            limits::RESISTANCE_OHM,
+        )?;
+        validate::within(
+            "armature_inductance_h",
+            params.armature_inductance_h,
+            limits::INDUCTANCE_H,
+        )?;
+        let k_t = validate::within(
             "torque_constant_n_m_per_a",
             params.torque_constant_n_m_per_a,
+            limits::MOTOR_CONSTANT_N_M_PER_A,
         )?;
-        let k_b = validate::positive(
+        let k_b = validate::within(
             "back_emf_constant_v_s_per_rad",
             params.back_emf_constant_v_s_per_rad,
+            limits::MOTOR_CONSTANT_N_M_PER_A,
         )?;
-        validate::positive("rotor_inertia_kg_m2", params.rotor_inertia_kg_m2)?;
-        validate::non_negative(
+        validate::within(
+            "rotor_inertia_kg_m2",
+            params.rotor_inertia_kg_m2,
+            limits::INERTIA_KG_M2,
+        )?;
+        validate::up_to(
             "viscous_friction_n_m_s_per_rad",
             params.viscous_friction_n_m_s_per_rad,
+            limits::ROTARY_DAMPING_N_M_S_PER_RAD,
         )?;
-        validate::non_negative(
+        validate::up_to(
             "coulomb_friction_torque_n_m",
             params.coulomb_friction_torque_n_m,
+            limits::TORQUE_N_M,
         )?;
-        validate::positive(
+        validate::within(
             "friction_regularisation_speed_rad_per_s",
             params.friction_regularisation_speed_rad_per_s,
+            limits::ANGULAR_SPEED_RAD_PER_S,
         )?;
         if (k_t - k_b).abs() > CONSTANT_MATCH_RTOL * k_t.max(k_b) {
             return Err(ParamError::Inconsistent {

@@ -37,6 +37,7 @@
 use crate::force::{ForceEval, ForceLaw, check_pressure};
 use crate::geometry::FamGeometry;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{Bound, EvalError, ParamError, Range, validate};
 use std::f64::consts::PI;
 
@@ -81,7 +82,7 @@ impl Hookean {
     /// [`ParamError::OutOfRange`] for `youngs_modulus_pa` not positive or `poisson_ratio`
     /// outside `[0, 0.5]`.
     pub fn new(youngs_modulus_pa: f64, poisson_ratio: f64) -> Result<Hookean, ParamError> {
-        let e = validate::positive("youngs_modulus_pa", youngs_modulus_pa)?;
+        let e = validate::within("youngs_modulus_pa", youngs_modulus_pa, limits::MODULUS_PA)?;
         let nu = validate::in_closed("poisson_ratio", poisson_ratio, 0.0, 0.5)?;
         Ok(Hookean {
             plane_stress_modulus_pa: e / (1.0 - nu * nu),
@@ -119,7 +120,7 @@ impl NeoHookean {
     /// # Errors
     /// [`ParamError::OutOfRange`] for `youngs_modulus_pa` not positive.
     pub fn new(youngs_modulus_pa: f64) -> Result<NeoHookean, ParamError> {
-        let e = validate::positive("youngs_modulus_pa", youngs_modulus_pa)?;
+        let e = validate::within("youngs_modulus_pa", youngs_modulus_pa, limits::MODULUS_PA)?;
         Ok(NeoHookean {
             shear_modulus_pa: e / 3.0,
         })

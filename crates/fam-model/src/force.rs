@@ -6,6 +6,7 @@
 //! simulations need them for their Jacobians.
 
 use crate::geometry::FamGeometry;
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 /// Axial (contraction) force of a muscle and its partial derivatives.
@@ -120,8 +121,16 @@ impl CorrectedForce {
         geometry: FamGeometry,
         corrections: CorrectionParams,
     ) -> Result<CorrectedForce, ParamError> {
-        validate::positive("force_correction", corrections.force_correction)?;
-        validate::positive("strain_correction", corrections.strain_correction)?;
+        validate::within(
+            "force_correction",
+            corrections.force_correction,
+            limits::RATIO,
+        )?;
+        validate::within(
+            "strain_correction",
+            corrections.strain_correction,
+            limits::RATIO,
+        )?;
         Ok(CorrectedForce {
             geometry,
             corrections,
@@ -137,9 +146,13 @@ impl CorrectedForce {
         geometry: FamGeometry,
         measured: &MeasuredPerformance,
     ) -> Result<CorrectedForce, ParamError> {
-        let f_bl = validate::positive("blocked_force_n", measured.blocked_force_n)?;
+        let f_bl = validate::within("blocked_force_n", measured.blocked_force_n, limits::FORCE_N)?;
         let eps_free = validate::in_open("free_strain", measured.free_strain, 0.0, 1.0)?;
-        let p = validate::positive("gauge_pressure_pa", measured.gauge_pressure_pa)?;
+        let p = validate::within(
+            "gauge_pressure_pa",
+            measured.gauge_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
         let (a, b) = geometry.force_coefficients();
         CorrectedForce::new(
             geometry,

@@ -21,6 +21,7 @@
 
 use crate::geometry::FamGeometry;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 /// Which reading of eq. 14 gives the braid contact surface.
@@ -108,16 +109,26 @@ impl BraidFriction {
     /// [`ParamError::OutOfRange`] naming a coefficient or ratio that is negative or not finite,
     /// or a velocity constant that is not positive.
     pub fn new(params: FrictionParams) -> Result<BraidFriction, ParamError> {
-        validate::non_negative("static_coefficient", params.static_coefficient)?;
-        validate::non_negative("kinetic_coefficient", params.kinetic_coefficient)?;
-        validate::positive(
+        validate::up_to(
+            "static_coefficient",
+            params.static_coefficient,
+            limits::FRICTION_COEFFICIENT,
+        )?;
+        validate::up_to(
+            "kinetic_coefficient",
+            params.kinetic_coefficient,
+            limits::FRICTION_COEFFICIENT,
+        )?;
+        validate::within(
             "stribeck_velocity_m_per_s",
             params.stribeck_velocity_m_per_s,
+            limits::SPEED_M_PER_S,
         )?;
-        validate::non_negative("contact_ratio", params.contact_ratio)?;
-        validate::positive(
+        validate::up_to("contact_ratio", params.contact_ratio, limits::RATIO)?;
+        validate::within(
             "sign_smoothing_velocity_m_per_s",
             params.sign_smoothing_velocity_m_per_s,
+            limits::SPEED_M_PER_S,
         )?;
         Ok(BraidFriction { params })
     }

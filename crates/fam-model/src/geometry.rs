@@ -21,6 +21,7 @@
 //! The geometry is defined for `1 − 1/cos α0 < ε < 1` (braid angle strictly between 0 and 90°).
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 use std::f64::consts::PI;
 
@@ -60,8 +61,16 @@ impl FamGeometry {
     /// [`ParamError::OutOfRange`] naming `initial_length_m`, `initial_braid_radius_m` (not
     /// finite and positive) or `initial_braid_angle_rad` (not in `(0, atan √2)`).
     pub fn new(params: GeometryParams) -> Result<FamGeometry, ParamError> {
-        validate::positive("initial_length_m", params.initial_length_m)?;
-        let r0 = validate::positive("initial_braid_radius_m", params.initial_braid_radius_m)?;
+        validate::within(
+            "initial_length_m",
+            params.initial_length_m,
+            limits::LENGTH_M,
+        )?;
+        let r0 = validate::within(
+            "initial_braid_radius_m",
+            params.initial_braid_radius_m,
+            limits::LENGTH_M,
+        )?;
         let alpha0 = validate::in_open(
             "initial_braid_angle_rad",
             params.initial_braid_angle_rad,

@@ -1,17 +1,26 @@
 //! [`IntegrationError`]: every way a run can fail, each naming the time and the state.
+//!
+//! Messages name the time and, where one is at fault, the state component; they never print
+//! the state vector (a robot's has dozens of entries, ledger quadratures included). The vector
+//! stays in the error's `state` field for a caller that maps components to names.
 
-use sim_core::EvalError;
+use sim_core::{EvalError, Readable};
 
 use crate::system::EventKind;
 
 /// Why an integration run failed.
 ///
-/// Every failure during time stepping names the time `t_s` \[s\] and the continuous state `state`
-/// where it happened (for right-hand-side failures, the point at which the model was evaluated).
+/// Every failure during time stepping names the time `t_s` \[s\] and holds the continuous state
+/// `state` where it happened (for right-hand-side failures, the point at which the model was
+/// evaluated); [`IntegrationError::t_s`] and [`IntegrationError::component`] read them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
     /// A configuration or initial-value number out of range (tolerances, step limits, times).
-    #[error("invalid setting `{name}` = {value} (index {index:?}): must be {requirement}")]
+    #[error(
+        "invalid setting `{name}`{} = {}: must be {requirement}",
+        index.map(|i| format!("[{i}]")).unwrap_or_default(),
+        Readable(*.value)
+    )]
     InvalidSetting {
         /// Which setting.
         name: &'static str,
@@ -42,7 +51,7 @@ pub enum IntegrationError {
         found: usize,
     },
     /// The step size fell below [`IntegratorConfig::min_step_s`](crate::IntegratorConfig).
-    #[error("step size too small at t = {t_s} s (h = {h_s:e} s), state {state:?}")]
+    #[error("step size too small at t = {} s (h = {h_s:e} s)", Readable(*.t_s))]
     StepSizeTooSmall {
         /// Time of failure \[s\].
         t_s: f64,
@@ -53,7 +62,8 @@ pub enum IntegrationError {
     },
     /// Newton's iteration failed to converge too many times within one step.
     #[error(
-        "newton iteration failed {n_failures} times in one step at t = {t_s} s, state {state:?}"
+        "newton iteration failed {n_failures} times in one step at t = {} s",
+        Readable(*.t_s)
     )]
     ConvergenceFailure {
         /// Time of failure \[s\].
@@ -64,7 +74,7 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// The local error test failed too many times within one step.
-    #[error("local error test failed {n_failures} times at t = {t_s} s, state {state:?}")]
+    #[error("local error test failed {n_failures} times at t = {} s", Readable(*.t_s))]
     ErrorTestFailures {
         /// Time of failure \[s\].
         t_s: f64,
@@ -74,7 +84,7 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// The step budget [`IntegratorConfig::max_steps`](crate::IntegratorConfig) is used up.
-    #[error("step budget of {max_steps} steps exhausted at t = {t_s} s, state {state:?}")]
+    #[error("step budget of {max_steps} steps exhausted at t = {} s", Readable(*.t_s))]
     StepBudgetExhausted {
         /// Time reached \[s\].
         t_s: f64,
@@ -84,7 +94,7 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// The right-hand side (or its Jacobian) returned an error the integrator could not get past.
-    #[error("right-hand side failed at t = {t_s} s, state {state:?}: {source}")]
+    #[error("right-hand side failed at t = {} s: {source}", Readable(*.t_s))]
     Rhs {
         /// Time of the failing evaluation \[s\].
         t_s: f64,
@@ -95,12 +105,14 @@ pub enum IntegrationError {
     },
     /// The right-hand side (or its Jacobian) produced a non-finite number that persisted.
     #[error(
-        "non-finite derivative at t = {t_s} s: component {component} = {value}, state {state:?}"
+        "non-finite derivative at t = {} s: component {component} = {value}",
+        Readable(*.t_s)
     )]
     NonFiniteDerivative {
         /// Time of the evaluation \[s\].
         t_s: f64,
-        /// Index of the first non-finite component (row-major index for a Jacobian entry).
+        /// Index of the first state whose derivative is non-finite (for a Jacobian entry, its row:
+        /// the state whose derivative has the non-finite partial).
         component: usize,
         /// The value (NaN or ±∞).
         value: f64,
@@ -108,7 +120,10 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// The state itself became non-finite.
-    #[error("non-finite state at t = {t_s} s: component {component} = {value}")]
+    #[error(
+        "non-finite state at t = {} s: component {component} = {value}",
+        Readable(*.t_s)
+    )]
     NonFiniteState {
         /// Time \[s\].
         t_s: f64,
@@ -118,7 +133,7 @@ pub enum IntegrationError {
         value: f64,
     },
     /// A guard function returned an error.
-    #[error("guard evaluation failed at t = {t_s} s, state {state:?}: {source}")]
+    #[error("guard evaluation failed at t = {} s: {source}", Readable(*.t_s))]
     Guard {
         /// Time \[s\].
         t_s: f64,
@@ -128,7 +143,7 @@ pub enum IntegrationError {
         source: EvalError,
     },
     /// A reset map returned an error.
-    #[error("reset for {event:?} failed at t = {t_s} s, state {state:?}: {source}")]
+    #[error("reset for {event:?} failed at t = {} s: {source}", Readable(*.t_s))]
     Reset {
         /// Time of the event \[s\].
         t_s: f64,
@@ -141,7 +156,11 @@ pub enum IntegrationError {
     },
     /// [`HybridSystem::next_time_event`](crate::HybridSystem::next_time_event) returned a time
     /// that is not strictly after the current time.
-    #[error("time event {id} scheduled at t = {event_t_s} s, not after the current t = {t_s} s")]
+    #[error(
+        "time event {id} scheduled at t = {} s, not after the current t = {} s",
+        Readable(*.event_t_s),
+        Readable(*.t_s)
+    )]
     TimeEventNotAhead {
         /// Current time \[s\].
         t_s: f64,
@@ -152,7 +171,8 @@ pub enum IntegrationError {
     },
     /// Events piled up without time advancing (a Zeno execution, or chattering).
     #[error(
-        "zeno guard: {n_events} events within {window_s:e} s, the last ({event:?}) at t = {t_s} s, state {state:?}"
+        "zeno guard: {n_events} events within {window_s:e} s, the last ({event:?}) at t = {} s",
+        Readable(*.t_s)
     )]
     Zeno {
         /// Time of the last event \[s\].
@@ -167,7 +187,7 @@ pub enum IntegrationError {
         state: Vec<f64>,
     },
     /// The backend failed in a way none of the variants above describes.
-    #[error("integrator backend failed ({failure:?}) at t = {t_s} s, state {state:?}")]
+    #[error("integrator backend failed ({failure:?}) at t = {} s", Readable(*.t_s))]
     Backend {
         /// Time \[s\].
         t_s: f64,
@@ -176,6 +196,39 @@ pub enum IntegrationError {
         /// State at `t_s`.
         state: Vec<f64>,
     },
+}
+
+impl IntegrationError {
+    /// The time of the failure \[s\], for failures during time stepping.
+    pub fn t_s(&self) -> Option<f64> {
+        match self {
+            IntegrationError::InvalidSetting { .. }
+            | IntegrationError::BackendNotBuilt { .. }
+            | IntegrationError::WrongLength { .. } => None,
+            IntegrationError::StepSizeTooSmall { t_s, .. }
+            | IntegrationError::ConvergenceFailure { t_s, .. }
+            | IntegrationError::ErrorTestFailures { t_s, .. }
+            | IntegrationError::StepBudgetExhausted { t_s, .. }
+            | IntegrationError::Rhs { t_s, .. }
+            | IntegrationError::NonFiniteDerivative { t_s, .. }
+            | IntegrationError::NonFiniteState { t_s, .. }
+            | IntegrationError::Guard { t_s, .. }
+            | IntegrationError::Reset { t_s, .. }
+            | IntegrationError::TimeEventNotAhead { t_s, .. }
+            | IntegrationError::Zeno { t_s, .. }
+            | IntegrationError::Backend { t_s, .. } => Some(*t_s),
+        }
+    }
+
+    /// The state component at fault, where one is: the non-finite state, or the state whose
+    /// derivative (or a partial of it) is non-finite.
+    pub fn component(&self) -> Option<usize> {
+        match self {
+            IntegrationError::NonFiniteState { component, .. }
+            | IntegrationError::NonFiniteDerivative { component, .. } => Some(*component),
+            _ => None,
+        }
+    }
 }
 
 /// Classification of a backend failure with no dedicated [`IntegrationError`] variant.

@@ -2,6 +2,7 @@
 
 use crate::check::{finite, non_negative};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Signal, Subsystem, validate,
 };
@@ -168,18 +169,30 @@ impl Accumulator {
     /// atmospheric pressure `≥ 0`, all finite); [`ParamError::Inconsistent`] naming
     /// `precharge_gauge_pressure_pa` when the absolute charge pressure is not positive.
     pub fn new(params: AccumulatorParams) -> Result<Accumulator, ParamError> {
-        let v_tot = validate::positive("total_volume_m3", params.total_volume_m3)?;
-        let v_i = validate::positive("precharge_gas_volume_m3", params.precharge_gas_volume_m3)?;
+        let v_tot = validate::within("total_volume_m3", params.total_volume_m3, limits::VOLUME_M3)?;
+        let v_i = validate::within(
+            "precharge_gas_volume_m3",
+            params.precharge_gas_volume_m3,
+            limits::VOLUME_M3,
+        )?;
         validate::in_closed("precharge_gas_volume_m3", v_i, 0.0, v_tot)?;
-        validate::positive("min_gas_volume_m3", params.min_gas_volume_m3)?;
+        validate::within(
+            "min_gas_volume_m3",
+            params.min_gas_volume_m3,
+            limits::VOLUME_M3,
+        )?;
         validate::in_open("min_gas_volume_m3", params.min_gas_volume_m3, 0.0, v_i)?;
-        let p_g = validate::finite(
+        let p_g = validate::within(
             "precharge_gauge_pressure_pa",
             params.precharge_gauge_pressure_pa,
+            limits::GAUGE_PRESSURE_PA,
         )?;
         validate::in_closed("polytropic_exponent", params.polytropic_exponent, 1.0, 1.7)?;
-        let p_atm =
-            validate::non_negative("atmospheric_pressure_pa", params.atmospheric_pressure_pa)?;
+        let p_atm = validate::within(
+            "atmospheric_pressure_pa",
+            params.atmospheric_pressure_pa,
+            limits::ATMOSPHERIC_PRESSURE_PA,
+        )?;
         let p_abs_i = p_g + p_atm;
         if p_abs_i <= 0.0 {
             return Err(ParamError::Inconsistent {

@@ -1,6 +1,7 @@
 //! Working-fluid properties (water, incompressible; dissertation §II hydraulic model).
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{ParamError, validate};
 
 /// Properties of the working fluid.
@@ -23,7 +24,11 @@ impl Fluid {
     /// # Errors
     /// [`ParamError::OutOfRange`] naming `density_kg_per_m3` when it is not finite and `> 0`.
     pub fn new(params: FluidParams) -> Result<Fluid, ParamError> {
-        validate::positive("density_kg_per_m3", params.density_kg_per_m3)?;
+        validate::within(
+            "density_kg_per_m3",
+            params.density_kg_per_m3,
+            limits::DENSITY_KG_PER_M3,
+        )?;
         Ok(Fluid { params })
     }
 

@@ -4,6 +4,7 @@
 use crate::check::finite;
 use crate::fluid::Fluid;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 const NAME: &str = "supply_line";
@@ -95,9 +96,17 @@ impl SupplyLine {
     /// [`ParamError::OutOfRange`] naming the field (areas finite and `> 0`, loss coefficient
     /// finite and `≥ 0`).
     pub fn new(params: SupplyLineParams, fluid: &Fluid) -> Result<SupplyLine, ParamError> {
-        validate::positive("accumulator_area_m2", params.accumulator_area_m2)?;
-        validate::positive("inlet_area_m2", params.inlet_area_m2)?;
-        validate::non_negative("loss_coefficient", params.loss_coefficient)?;
+        validate::within(
+            "accumulator_area_m2",
+            params.accumulator_area_m2,
+            limits::AREA_M2,
+        )?;
+        validate::within("inlet_area_m2", params.inlet_area_m2, limits::AREA_M2)?;
+        validate::up_to(
+            "loss_coefficient",
+            params.loss_coefficient,
+            limits::LOSS_COEFFICIENT,
+        )?;
         Ok(SupplyLine {
             params,
             density_kg_per_m3: fluid.density_kg_per_m3(),

@@ -3,6 +3,7 @@
 use crate::check::finite;
 use crate::fluid::Fluid;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
     Signal, Subsystem, validate,
@@ -87,8 +88,12 @@ impl Orifice {
             0.0,
             1.0,
         )?;
-        validate::positive("max_area_m2", params.max_area_m2)?;
-        validate::positive("transition_pressure_pa", params.transition_pressure_pa)?;
+        validate::within("max_area_m2", params.max_area_m2, limits::AREA_M2)?;
+        validate::within(
+            "transition_pressure_pa",
+            params.transition_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
         let gain = params.discharge_coefficient * (2.0 / fluid.density_kg_per_m3()).sqrt();
         Ok(Orifice { params, gain })
     }

@@ -2,6 +2,7 @@
 
 use crate::check::finite;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Signal,
     Subsystem, validate,
@@ -118,16 +119,22 @@ impl Pump {
     /// [`ParamError::OutOfRange`] naming the field: displacement and the two scales must be
     /// finite and `> 0`, the efficiencies in (0, 1].
     pub fn new(params: PumpParams) -> Result<Pump, ParamError> {
-        let d = validate::positive("displacement_m3_per_rev", params.displacement_m3_per_rev)?;
+        let d = validate::within(
+            "displacement_m3_per_rev",
+            params.displacement_m3_per_rev,
+            limits::DISPLACEMENT_M3_PER_REV,
+        )?;
         in_unit("volumetric_efficiency", params.volumetric_efficiency)?;
         in_unit("mechanical_efficiency", params.mechanical_efficiency)?;
-        validate::positive(
+        validate::within(
             "efficiency_regularisation_speed_rad_per_s",
             params.efficiency_regularisation_speed_rad_per_s,
+            limits::ANGULAR_SPEED_RAD_PER_S,
         )?;
-        validate::positive(
+        validate::within(
             "efficiency_regularisation_pressure_pa",
             params.efficiency_regularisation_pressure_pa,
+            limits::PRESSURE_PA,
         )?;
         Ok(Pump {
             params,

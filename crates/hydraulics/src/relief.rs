@@ -5,6 +5,7 @@ use crate::check::finite;
 use crate::fluid::Fluid;
 use crate::orifice::{regularised_sqrt, regularised_sqrt_slope};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
     Signal, Subsystem, validate,
@@ -107,10 +108,18 @@ impl ReliefValve {
     /// [`ParamError::OutOfRange`] naming the field (set pressure, range, max area, transition
     /// pressure `> 0`; leakage area in `[0, max area)`; `C_d` in (0, 1]; all finite).
     pub fn new(params: ReliefValveParams, fluid: &Fluid) -> Result<ReliefValve, ParamError> {
-        validate::positive("set_gauge_pressure_pa", params.set_gauge_pressure_pa)?;
-        validate::positive("regulation_range_pa", params.regulation_range_pa)?;
-        let a_max = validate::positive("max_area_m2", params.max_area_m2)?;
-        validate::non_negative("leakage_area_m2", params.leakage_area_m2)?;
+        validate::within(
+            "set_gauge_pressure_pa",
+            params.set_gauge_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
+        validate::within(
+            "regulation_range_pa",
+            params.regulation_range_pa,
+            limits::PRESSURE_PA,
+        )?;
+        let a_max = validate::within("max_area_m2", params.max_area_m2, limits::AREA_M2)?;
+        validate::up_to("leakage_area_m2", params.leakage_area_m2, limits::AREA_M2)?;
         if params.leakage_area_m2 >= a_max {
             return Err(ParamError::OutOfRange {
                 name: "leakage_area_m2",
@@ -128,7 +137,11 @@ impl ReliefValve {
             0.0,
             1.0,
         )?;
-        validate::positive("transition_pressure_pa", params.transition_pressure_pa)?;
+        validate::within(
+            "transition_pressure_pa",
+            params.transition_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
         let gain = params.discharge_coefficient * (2.0 / fluid.density_kg_per_m3()).sqrt();
         Ok(ReliefValve { params, gain })
     }

@@ -2,6 +2,7 @@
 //! off above a high one.
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{ParamError, validate};
 
 /// Parameters of the pressure switch.
@@ -60,8 +61,16 @@ impl PressureSwitch {
     /// [`ParamError::OutOfRange`] for a non-finite pressure; [`ParamError::Inconsistent`] naming
     /// `high_gauge_pressure_pa` unless it exceeds the low pressure.
     pub fn new(params: PressureSwitchParams) -> Result<PressureSwitch, ParamError> {
-        let lo = validate::finite("low_gauge_pressure_pa", params.low_gauge_pressure_pa)?;
-        let hi = validate::finite("high_gauge_pressure_pa", params.high_gauge_pressure_pa)?;
+        let lo = validate::within(
+            "low_gauge_pressure_pa",
+            params.low_gauge_pressure_pa,
+            limits::GAUGE_PRESSURE_PA,
+        )?;
+        let hi = validate::within(
+            "high_gauge_pressure_pa",
+            params.high_gauge_pressure_pa,
+            limits::GAUGE_PRESSURE_PA,
+        )?;
         if hi <= lo {
             return Err(ParamError::Inconsistent {
                 name: "high_gauge_pressure_pa",

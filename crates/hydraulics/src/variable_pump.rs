@@ -25,6 +25,7 @@
 use crate::check::finite;
 use crate::pump::{PUMP_LOSS_CHANNELS, Pump, PumpParams};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
     Signal, Subsystem, validate,
@@ -180,13 +181,15 @@ impl PressureCompensator {
     /// [`ParamError::OutOfRange`] naming the field: non-finite pressures, a zero-displacement
     /// pressure not above the full-displacement one, a minimum fraction outside `[0, 1)`.
     pub fn new(params: PressureCompensatorParams) -> Result<PressureCompensator, ParamError> {
-        let full = validate::finite(
+        let full = validate::within(
             "full_displacement_gauge_pressure_pa",
             params.full_displacement_gauge_pressure_pa,
+            limits::GAUGE_PRESSURE_PA,
         )?;
-        validate::finite(
+        validate::within(
             "zero_displacement_gauge_pressure_pa",
             params.zero_displacement_gauge_pressure_pa,
+            limits::GAUGE_PRESSURE_PA,
         )?;
         if params.zero_displacement_gauge_pressure_pa <= full {
             return Err(ParamError::OutOfRange {

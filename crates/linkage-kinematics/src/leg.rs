@@ -1,6 +1,7 @@
 //! The Hoeken leg: parameters, validation over the stroke, and the pose at a crank angle.
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 /// Samples of the stroke checked at construction (every 0.5° of a 90° stroke).
@@ -115,12 +116,12 @@ impl HoekenLeg {
     /// `(0, π/2]`; [`ParamError::Inconsistent`] naming `max_crank_angle_rad` and the first crank
     /// angle at which the linkage cannot assemble, or at which the body rise stops increasing.
     pub fn new(params: HoekenParams) -> Result<HoekenLeg, ParamError> {
-        validate::positive("crank_m", params.crank_m)?;
-        validate::positive("coupler_m", params.coupler_m)?;
-        validate::positive("rocker_m", params.rocker_m)?;
-        validate::positive("ground_m", params.ground_m)?;
-        validate::positive("claw_ratio", params.claw_ratio)?;
-        validate::positive("moment_arm_m", params.moment_arm_m)?;
+        validate::within("crank_m", params.crank_m, limits::LENGTH_M)?;
+        validate::within("coupler_m", params.coupler_m, limits::LENGTH_M)?;
+        validate::within("rocker_m", params.rocker_m, limits::LENGTH_M)?;
+        validate::within("ground_m", params.ground_m, limits::LENGTH_M)?;
+        validate::within("claw_ratio", params.claw_ratio, limits::RATIO)?;
+        validate::within("moment_arm_m", params.moment_arm_m, limits::LENGTH_M)?;
         validate::positive("max_crank_angle_rad", params.max_crank_angle_rad)?;
         validate::in_closed(
             "max_crank_angle_rad",

@@ -4,6 +4,7 @@
 use crate::params::{BundleParams, LagModel, ResistiveParams};
 use crate::solve;
 use crate::unit::{MotorUnit, UnitEval};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, ParamFile, validate};
 
 /// Subintervals scanned for the first sign change of the bundle force before bisection.
@@ -127,8 +128,8 @@ impl Bundle {
             units.push(built);
         }
         if let Some(res) = &params.resistive_force {
-            validate::positive("stiffness_n", res.stiffness_n)?;
-            validate::positive("buckling_force_n", res.buckling_force_n)?;
+            validate::within("stiffness_n", res.stiffness_n, limits::FORCE_N)?;
+            validate::within("buckling_force_n", res.buckling_force_n, limits::FORCE_N)?;
         }
         Ok(Bundle { params, units })
     }

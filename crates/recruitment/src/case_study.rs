@@ -2,6 +2,7 @@
 //! loads and three strokes, and the five-cycle missions of Figs 30–31 built from them.
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{ParamError, validate};
 
 use crate::{Bundle, Cycle, RecruitmentError};
@@ -42,7 +43,11 @@ impl CaseStudy {
         bundle: &Bundle,
         source_pressure_pa: f64,
     ) -> Result<[f64; 3], RecruitmentError> {
-        validate::positive("source_pressure_pa", source_pressure_pa)?;
+        validate::within(
+            "source_pressure_pa",
+            source_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
         let f_bl = bundle.blocked_force_n(&bundle.all_recruited(), source_pressure_pa)?;
         Ok(self.load_fractions_of_blocked_force.map(|f| f * f_bl))
     }

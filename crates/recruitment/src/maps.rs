@@ -2,6 +2,7 @@
 //! grid ([`efficiency_map`]), and the PVR bundle against its single equivalent motor unit on
 //! the grid of Figs 26–27 ([`Maps`]), with the points both reach ([`Maps::both_reach`]).
 
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 use crate::{
@@ -24,7 +25,11 @@ pub fn efficiency_map(
 ) -> Result<Vec<Option<OperatingEfficiency>>, RecruitmentError> {
     non_empty("forces", forces)?;
     non_empty("strokes", strokes)?;
-    validate::positive("source_pressure_pa", source_pressure_pa)?;
+    validate::within(
+        "source_pressure_pa",
+        source_pressure_pa,
+        limits::PRESSURE_PA,
+    )?;
     let all = bundle.all_recruited();
     let mut out = Vec::with_capacity(forces.len() * strokes.len());
     for &force_n in forces {
@@ -116,7 +121,11 @@ impl Maps {
             }
             .into());
         }
-        validate::positive("source_pressure_pa", source_pressure_pa)?;
+        validate::within(
+            "source_pressure_pa",
+            source_pressure_pa,
+            limits::PRESSURE_PA,
+        )?;
         let sizing = bundle.single_equivalent(source_pressure_pa)?;
         let all = bundle.all_recruited();
         let f_bl = bundle.blocked_force_n(&all, source_pressure_pa)?;

@@ -4,6 +4,7 @@
 use crate::params::{LagModel, ResistiveParams, UnitParams};
 use crate::solve;
 use fam_model::{ElasticBladderForce, Fam, FamForceLaw, FamGeometry, ForceLaw, check_pressure};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 /// What a unit is doing at a strain and pressure.
@@ -70,7 +71,11 @@ impl MotorUnit {
                 reason: "a motor unit needs a non-empty name".into(),
             });
         }
-        validate::positive("muscle_count", f64::from(params.muscle_count))?;
+        validate::within(
+            "muscle_count",
+            f64::from(params.muscle_count),
+            limits::COUNT,
+        )?;
         let muscle = Fam::new(params.muscle.clone())?;
         let law = match muscle.force_law() {
             FamForceLaw::ElasticBladder(law) => law.clone(),

@@ -23,17 +23,35 @@ pub struct Range {
     pub max: Bound,
 }
 
+/// A number as error messages print it: plain decimals between 1e-4 and 1e9 (`689000`,
+/// `0.0171`), scientific notation outside (`1e300`, `2.3e-8`), so a limit such as `f64::MAX`
+/// prints as `1.7976931348623157e308` rather than as 309 digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Readable(pub f64);
+
+impl fmt::Display for Readable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let magnitude = v.abs();
+        if !v.is_finite() || v == 0.0 || (1e-4..1e9).contains(&magnitude) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 impl fmt::Display for Range {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.min {
             Bound::Unbounded => write!(f, "(-inf, ")?,
-            Bound::Inclusive(v) => write!(f, "[{v}, ")?,
-            Bound::Exclusive(v) => write!(f, "({v}, ")?,
+            Bound::Inclusive(v) => write!(f, "[{}, ", Readable(v))?,
+            Bound::Exclusive(v) => write!(f, "({}, ", Readable(v))?,
         }
         match self.max {
             Bound::Unbounded => write!(f, "+inf)"),
-            Bound::Inclusive(v) => write!(f, "{v}]"),
-            Bound::Exclusive(v) => write!(f, "{v})"),
+            Bound::Inclusive(v) => write!(f, "{}]", Readable(v)),
+            Bound::Exclusive(v) => write!(f, "{})", Readable(v)),
         }
     }
 }
@@ -61,7 +79,7 @@ impl Range {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// A number outside its allowed interval (this includes NaN and infinities).
-    #[error("parameter `{name}` = {value} is outside the allowed range {range}")]
+    #[error("parameter `{name}` = {} is outside the allowed range {range}", Readable(*.value))]
     OutOfRange {
         /// Parameter name as in the parameter file.
         name: &'static str,
@@ -71,7 +89,7 @@ pub enum ParamError {
         range: Range,
     },
     /// Parameters that are each valid but inconsistent together.
-    #[error("parameter `{name}` = {value} is inconsistent: {reason}")]
+    #[error("parameter `{name}` = {} is inconsistent: {reason}", Readable(*.value))]
     Inconsistent {
         /// Parameter name as in the parameter file.
         name: &'static str,
@@ -95,7 +113,10 @@ pub enum ParamError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {
     /// An input or state outside the model's domain of validity.
-    #[error("{subsystem}: `{quantity}` = {value} is outside the valid range {range}")]
+    #[error(
+        "{subsystem}: `{quantity}` = {} is outside the valid range {range}",
+        Readable(*.value)
+    )]
     OutOfDomain {
         /// The model that refused (its `Subsystem::name` or function name).
         subsystem: &'static str,
@@ -107,7 +128,11 @@ pub enum EvalError {
         range: Range,
     },
     /// A search (root find) that found no answer in its bracket.
-    #[error("{subsystem}: no solution for `{quantity}` in [{lower}, {upper}]: {reason}")]
+    #[error(
+        "{subsystem}: no solution for `{quantity}` in [{}, {}]: {reason}",
+        Readable(*.lower),
+        Readable(*.upper)
+    )]
     NoSolution {
         /// The model that was solved.
         subsystem: &'static str,

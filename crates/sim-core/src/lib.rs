@@ -23,6 +23,7 @@
 #![warn(rustdoc::broken_intra_doc_links)]
 
 mod error;
+pub mod limits;
 mod param_file;
 mod subsystem;
 #[cfg(feature = "testing")]
@@ -30,7 +31,7 @@ pub mod testing;
 pub mod units;
 pub mod validate;
 
-pub use error::{Bound, EvalError, ParamError, Range};
+pub use error::{Bound, EvalError, ParamError, Range, Readable};
 pub use param_file::ParamFile;
 pub use subsystem::{
     ChannelKind, EnergyAccounting, JacobianSink, PowerChannel, PowerFlows, Signal, Subsystem,

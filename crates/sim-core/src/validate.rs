@@ -4,6 +4,7 @@
 //! `let r0 = validate::positive("braid_radius_m", p.braid_radius_m)?;`. Every check rejects NaN.
 
 use crate::error::{Bound, EvalError, ParamError, Range};
+use crate::limits::Limit;
 
 fn check(name: &'static str, value: f64, range: Range) -> Result<f64, ParamError> {
     if range.contains(value) && value.is_finite() {
@@ -11,6 +12,18 @@ fn check(name: &'static str, value: f64, range: Range) -> Result<f64, ParamError
     } else {
         Err(ParamError::OutOfRange { name, value, range })
     }
+}
+
+/// `value` in the physical range `[limit.min, limit.max]` of its kind (see
+/// [`limits`](crate::limits)).
+pub fn within(name: &'static str, value: f64, limit: Limit) -> Result<f64, ParamError> {
+    in_closed(name, value, limit.min, limit.max)
+}
+
+/// `value` in `[0, limit.max]`: a quantity of the kind of `limit` that may also be absent
+/// (no leakage, no friction, no damping).
+pub fn up_to(name: &'static str, value: f64, limit: Limit) -> Result<f64, ParamError> {
+    in_closed(name, value, 0.0, limit.max)
 }
 
 /// `value` finite and `> 0`.
@@ -122,6 +135,28 @@ mod tests {
         assert_eq!(in_closed("a", 1.0, 0.0, 1.0), Ok(1.0));
         assert!(in_closed("a", f64::NAN, 0.0, 1.0).is_err());
         assert!(non_negative("a", -0.0).is_ok());
+    }
+
+    #[test]
+    fn physical_ranges_refuse_the_extremes_of_issue_19_and_print_them_readably() {
+        use crate::limits::{LENGTH_M, VOLTAGE_V};
+        for bad in [1e12, 1e6, 1e-300, 0.0, -8.0] {
+            let err = within("voltage_v", bad, VOLTAGE_V).unwrap_err();
+            assert!(err.to_string().contains("[0.1, 1000]"), "{err}");
+        }
+        assert_eq!(within("voltage_v", 8.0, VOLTAGE_V), Ok(8.0));
+        let err = within("initial_braid_radius_m", 1e300, LENGTH_M).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "parameter `initial_braid_radius_m` = 1e300 is outside the allowed range [1e-6, 10]"
+        );
+        assert_eq!(up_to("leakage_area_m2", 0.0, LENGTH_M), Ok(0.0));
+        assert!(up_to("leakage_area_m2", -1e-9, LENGTH_M).is_err());
+        let err = in_closed("start_s", -1.0, 0.0, f64::MAX).unwrap_err();
+        assert!(
+            err.to_string().ends_with("[0, 1.7976931348623157e308]"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -47,6 +47,7 @@
 use fam_model::{Fam, FamGeometry, ForceLaw, QuasiStaticRegime, Slip};
 use linkage_kinematics::HoekenLeg;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Signal,
     Subsystem, units::STANDARD_GRAVITY, validate,
@@ -129,10 +130,18 @@ impl Climber {
     /// [`ParamError::OutOfRange`] naming `mass_kg` (not positive), `active_legs` (0),
     /// `spring_rate_n_per_m` or `leg_damping_n_s_per_m` (negative or not finite).
     pub fn new(fam: Fam, leg: HoekenLeg, body: BodyParams) -> Result<Climber, ParamError> {
-        validate::positive("mass_kg", body.mass_kg)?;
-        validate::in_closed("active_legs", f64::from(body.active_legs), 1.0, f64::MAX)?;
-        validate::non_negative("spring_rate_n_per_m", body.spring_rate_n_per_m)?;
-        validate::non_negative("leg_damping_n_s_per_m", body.leg_damping_n_s_per_m)?;
+        validate::within("mass_kg", body.mass_kg, limits::MASS_KG)?;
+        validate::within("active_legs", f64::from(body.active_legs), limits::COUNT)?;
+        validate::up_to(
+            "spring_rate_n_per_m",
+            body.spring_rate_n_per_m,
+            limits::SPRING_RATE_N_PER_M,
+        )?;
+        validate::up_to(
+            "leg_damping_n_s_per_m",
+            body.leg_damping_n_s_per_m,
+            limits::DAMPING_N_S_PER_M,
+        )?;
         Ok(Climber {
             fam,
             leg,

@@ -17,6 +17,7 @@
 //! the robot's continuous pumping; it is kept consistent so that the resolved supply is.
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits::{self, Limit};
 use sim_core::{ParamError, validate};
 
 use super::RobotParams;
@@ -49,10 +50,15 @@ pub struct SupplyOverrides {
     pub switch_low_gauge_pressure_pa: Option<f64>,
 }
 
-/// `value` if present and positive, else `derived`.
-fn chosen(name: &'static str, value: Option<f64>, derived: f64) -> Result<f64, ParamError> {
+/// `value` if present and within `limit`, else `derived`.
+fn chosen(
+    name: &'static str,
+    value: Option<f64>,
+    derived: f64,
+    limit: Limit,
+) -> Result<f64, ParamError> {
     match value {
-        Some(v) => validate::positive(name, v),
+        Some(v) => validate::within(name, v, limit),
         None => Ok(derived),
     }
 }
@@ -85,25 +91,34 @@ impl RobotParams {
     /// [`ParamError::OutOfRange`] naming `setup.operating_pressure_pa`, an override, or the
     /// supply or muscle value a ratio is taken from, if it is not a positive finite number.
     pub fn resolve(&self) -> Result<RobotParams, ParamError> {
-        let p_op = validate::positive("setup.operating_pressure_pa", self.operating_pressure_pa())?;
-        let r0 = validate::positive(
+        let p_op = validate::within(
+            "setup.operating_pressure_pa",
+            self.operating_pressure_pa(),
+            limits::PRESSURE_PA,
+        )?;
+        let r0 = validate::within(
             "fam.geometry.initial_braid_radius_m",
             self.fam.geometry.initial_braid_radius_m,
+            limits::LENGTH_M,
         )?;
         let file = &self.supply;
-        let range_fraction = validate::positive(
+        let range_fraction = validate::within(
             "supply.relief.regulation_range_pa",
             file.relief.regulation_range_pa,
-        )? / validate::positive(
+            limits::PRESSURE_PA,
+        )? / validate::within(
             "supply.relief.set_gauge_pressure_pa",
             file.relief.set_gauge_pressure_pa,
+            limits::PRESSURE_PA,
         )?;
-        let switch_fraction = validate::positive(
+        let switch_fraction = validate::within(
             "supply.pressure_switch.low_gauge_pressure_pa",
             file.pressure_switch.low_gauge_pressure_pa,
-        )? / validate::positive(
+            limits::PRESSURE_PA,
+        )? / validate::within(
             "supply.pressure_switch.high_gauge_pressure_pa",
             file.pressure_switch.high_gauge_pressure_pa,
+            limits::PRESSURE_PA,
         )?;
         let o = self.setup.overrides;
         let mut out = self.clone();
@@ -113,31 +128,37 @@ impl RobotParams {
             "setup.overrides.inlet_area_m2",
             o.inlet_area_m2,
             std::f64::consts::PI * r0 * r0,
+            limits::AREA_M2,
         )?;
         s.accumulator.precharge_gauge_pressure_pa = chosen(
             "setup.overrides.precharge_gauge_pressure_pa",
             o.precharge_gauge_pressure_pa,
             p_op,
+            limits::PRESSURE_PA,
         )?;
         s.relief.set_gauge_pressure_pa = chosen(
             "setup.overrides.relief_set_gauge_pressure_pa",
             o.relief_set_gauge_pressure_pa,
             p_op,
+            limits::PRESSURE_PA,
         )?;
         s.relief.regulation_range_pa = chosen(
             "setup.overrides.relief_regulation_range_pa",
             o.relief_regulation_range_pa,
             range_fraction * s.relief.set_gauge_pressure_pa,
+            limits::PRESSURE_PA,
         )?;
         s.pressure_switch.high_gauge_pressure_pa = chosen(
             "setup.overrides.switch_high_gauge_pressure_pa",
             o.switch_high_gauge_pressure_pa,
             p_op,
+            limits::PRESSURE_PA,
         )?;
         s.pressure_switch.low_gauge_pressure_pa = chosen(
             "setup.overrides.switch_low_gauge_pressure_pa",
             o.switch_low_gauge_pressure_pa,
             switch_fraction * s.pressure_switch.high_gauge_pressure_pa,
+            limits::PRESSURE_PA,
         )?;
         Ok(out)
     }

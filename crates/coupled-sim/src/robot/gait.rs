@@ -43,6 +43,7 @@
 use hybrid_ode::{Crossing, EventAction};
 use hydraulics::Accumulator;
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, validate};
 
 use super::climber::{Climber, Drive};
@@ -161,7 +162,8 @@ pub struct GaitParams {
     pub refill_pressure_ratio: f64,
     /// Longest run \[s\], `> 0`.
     pub max_duration_s: f64,
-    /// The stick band `δ` as a fraction of the robot's weight, `≥ 0` (a numerical choice).
+    /// The stick band `δ` as a fraction of the robot's weight, in `[0, 1]` (a numerical choice;
+    /// a band as wide as the weight would hold the body at any force).
     pub stick_band: f64,
 }
 
@@ -171,17 +173,21 @@ impl GaitParams {
     /// # Errors
     /// [`ParamError::OutOfRange`] naming the first constant outside its range.
     pub fn validate(&self) -> Result<(), ParamError> {
-        validate::in_closed("steps", f64::from(self.steps), 1.0, f64::MAX)?;
-        validate::positive("rest_speed_m_per_s", self.rest_speed_m_per_s)?;
-        validate::positive("dwell_s", self.dwell_s)?;
+        validate::within("steps", f64::from(self.steps), limits::REPETITIONS)?;
+        validate::within(
+            "rest_speed_m_per_s",
+            self.rest_speed_m_per_s,
+            limits::SPEED_M_PER_S,
+        )?;
+        validate::within("dwell_s", self.dwell_s, limits::DURATION_S)?;
         validate::in_closed(
             "refill_pressure_ratio",
             self.refill_pressure_ratio,
             1e-9,
             1.0,
         )?;
-        validate::positive("max_duration_s", self.max_duration_s)?;
-        validate::non_negative("stick_band", self.stick_band)?;
+        validate::within("max_duration_s", self.max_duration_s, limits::DURATION_S)?;
+        validate::in_closed("stick_band", self.stick_band, 0.0, 1.0)?;
         Ok(())
     }
 }

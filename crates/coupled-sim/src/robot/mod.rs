@@ -55,10 +55,11 @@ use hybrid_ode::{EventKind, InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{AccumulatorLimit, Supply, SupplyParams};
 use linkage_kinematics::{HoekenLeg, HoekenParams};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, ParamFile, Signal};
 
 use crate::components::{AccumulatorLimits, Schedule};
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows};
 use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use crate::supply::{SupplyBlocks, SupplyLedger};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, SimError};
@@ -244,7 +245,7 @@ impl RobotModel {
         let leg = HoekenLeg::new(params.leg)?;
         let climber = Climber::new(fam, leg, params.setup.body)?;
         params.setup.gait.validate()?;
-        sim_core::validate::positive("voltage_v", params.setup.voltage_v)?;
+        sim_core::validate::within("voltage_v", params.setup.voltage_v, limits::VOLTAGE_V)?;
         let motor = DcMotor::new(params.motor.clone())?;
         let supply = Supply::new(params.supply.clone())?;
 
@@ -600,13 +601,16 @@ impl Model for RobotModel {
             Metric::new("end_time", "s", run.trajectory.final_t_s),
             Metric::new("ledger_relative_residual", "-", l.relative_residual()),
         ];
-        Ok(Run {
-            rows,
-            metrics,
-            ledger: ledger_rows("electrical_input", input, &l.terms()),
-            blocks: l.supply.blocks.clone(),
-            outcome: run.outcome.name(),
-            trajectory: run.trajectory,
-        })
+        checked(
+            Run {
+                rows,
+                metrics,
+                ledger: ledger_rows("electrical_input", input, &l.terms()),
+                blocks: l.supply.blocks.clone(),
+                outcome: run.outcome.name(),
+                trajectory: run.trajectory,
+            },
+            settings.rtol,
+        )
     }
 }

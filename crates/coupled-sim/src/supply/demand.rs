@@ -2,6 +2,7 @@
 //! edges (the time events of the demand schedule).
 
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{Bound, ParamError, Range};
 
 /// One rectangular step of muscle flow: `flow_m3_per_s` from `start_s` to `end_s`.
@@ -61,12 +62,14 @@ impl DemandProfile {
     ///
     /// # Errors
     /// [`ParamError::OutOfRange`] naming `start_s`, `end_s` or `flow_m3_per_s` for a negative
-    /// or non-finite number, an empty step or a step that starts before the previous one ends.
+    /// or non-finite number, a time beyond [`limits::DURATION_S`], a flow beyond
+    /// [`limits::FLOW_M3_PER_S`], an empty step or a step that starts before the previous one ends.
     pub fn validate(&self) -> Result<(), ParamError> {
         let mut previous_end = 0.0;
         for s in &self.steps {
-            sim_core::validate::in_closed("start_s", s.start_s, previous_end, f64::MAX)?;
-            sim_core::validate::finite("end_s", s.end_s)?;
+            let latest = limits::DURATION_S.max;
+            sim_core::validate::in_closed("start_s", s.start_s, previous_end, latest)?;
+            sim_core::validate::in_closed("end_s", s.end_s, 0.0, latest)?;
             if s.end_s <= s.start_s {
                 return Err(ParamError::OutOfRange {
                     name: "end_s",
@@ -77,7 +80,7 @@ impl DemandProfile {
                     },
                 });
             }
-            sim_core::validate::non_negative("flow_m3_per_s", s.flow_m3_per_s)?;
+            sim_core::validate::up_to("flow_m3_per_s", s.flow_m3_per_s, limits::FLOW_M3_PER_S)?;
             previous_end = s.end_s;
         }
         Ok(())

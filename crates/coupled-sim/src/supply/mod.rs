@@ -89,6 +89,7 @@ use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::{InitialState, IntegratorConfig, Trajectory};
 use hydraulics::{Supply, SupplyParams};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError};
 
 use crate::components::Schedule;
@@ -219,14 +220,14 @@ impl SupplyModel {
     /// Validates the parameters and assembles the supply (see the module docs for the wiring).
     ///
     /// # Errors
-    /// [`SimError::Param`] for invalid motor, supply or demand parameters, a non-positive or
-    /// non-finite voltage, or an initial pressure outside the accumulator's limits (named
+    /// [`SimError::Param`] for invalid motor, supply or demand parameters, a voltage outside
+    /// [`limits::VOLTAGE_V`], or an initial pressure outside the accumulator's limits (named
     /// `initial_gauge_pressure_pa`); [`SimError::Build`] if the wiring is rejected.
     pub fn new(params: &SupplyScenarioParams) -> Result<SupplyModel, SimError> {
         let motor = DcMotor::new(params.motor.clone())?;
         let supply = Supply::new(params.supply.clone())?;
         params.demand.validate()?;
-        sim_core::validate::positive("voltage_v", params.voltage_v)?;
+        sim_core::validate::within("voltage_v", params.voltage_v, limits::VOLTAGE_V)?;
         let acc = supply.accumulator();
         let initial_gas_volume_m3 = match params.initial_gauge_pressure_pa {
             None => acc.params().precharge_gas_volume_m3,

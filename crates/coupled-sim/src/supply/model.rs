@@ -4,7 +4,7 @@ use sim_core::{EvalError, Signal};
 
 use super::{SupplyModel, SupplyPoint, SupplyScenarioParams};
 use crate::SimError;
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, ratio};
 
 const SUPPLY_COLUMNS: &[Signal] = &[
     Signal::new("time", "s"),
@@ -96,13 +96,16 @@ impl Model for SupplyModel {
             Metric::new("end_time", "s", tr.final_t_s),
             Metric::new("ledger_relative_residual", "-", l.relative_residual()),
         ];
-        Ok(Run {
-            rows,
-            metrics,
-            ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
-            blocks: l.blocks.clone(),
-            outcome: run.outcome.name(),
-            trajectory: run.trajectory,
-        })
+        checked(
+            Run {
+                rows,
+                metrics,
+                ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
+                blocks: l.blocks.clone(),
+                outcome: run.outcome.name(),
+                trajectory: run.trajectory,
+            },
+            settings.rtol,
+        )
     }
 }

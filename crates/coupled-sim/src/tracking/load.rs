@@ -44,6 +44,7 @@
 
 use recruitment::{Bundle, LagModel, RecruitmentState};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{
     Bound, EnergyAccounting, EvalError, JacobianSink, ParamError, PowerChannel, PowerFlows, Range,
     Signal, Subsystem, validate,
@@ -210,13 +211,21 @@ impl TrackedLoad {
     /// contact-at-threshold lag model, or whose stroke `amplitude_m / l0` reaches the muscles'
     /// ideal free strain.
     pub fn new(bundle: Bundle, params: LoadParams) -> Result<TrackedLoad, ParamError> {
-        validate::positive("mass_kg", params.mass_kg)?;
-        validate::positive("gravity_m_per_s2", params.gravity_m_per_s2)?;
-        validate::positive("amplitude_m", params.path.amplitude_m)?;
-        validate::positive("frequency_hz", params.path.frequency_hz)?;
+        validate::within("mass_kg", params.mass_kg, limits::MASS_KG)?;
+        validate::within(
+            "gravity_m_per_s2",
+            params.gravity_m_per_s2,
+            limits::GRAVITY_M_PER_S2,
+        )?;
+        validate::within("amplitude_m", params.path.amplitude_m, limits::LENGTH_M)?;
+        validate::within("frequency_hz", params.path.frequency_hz, limits::FREQUENCY)?;
         let c = &params.controller;
-        let wc = validate::positive("natural_frequency_rad_per_s", c.natural_frequency_rad_per_s)?;
-        let zeta = validate::positive("damping_ratio", c.damping_ratio)?;
+        let wc = validate::within(
+            "natural_frequency_rad_per_s",
+            c.natural_frequency_rad_per_s,
+            limits::FREQUENCY,
+        )?;
+        let zeta = validate::within("damping_ratio", c.damping_ratio, limits::DAMPING_RATIO)?;
         validate::in_open(
             "recruit_up_fraction",
             c.recruit_up_fraction,

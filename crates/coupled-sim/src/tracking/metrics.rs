@@ -173,7 +173,7 @@ fn periodic_run(
     };
     let run = match model.run(t_end, &times, &config) {
         Ok(run) => run,
-        Err(SimError::Integration(_) | SimError::Eval(_)) => return Ok((failed, 0)),
+        Err(SimError::Integration { .. } | SimError::Eval(_)) => return Ok((failed, 0)),
         Err(e) => return Err(e),
     };
     let stats = run.trajectory.stats;

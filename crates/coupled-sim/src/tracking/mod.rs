@@ -100,9 +100,10 @@ use hydraulics::{
 };
 use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
+use sim_core::limits;
 use sim_core::{EvalError, ParamError, Signal};
 
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, ratio};
 use crate::scenario::{ComposedScenario, ScenarioBuilder};
 use crate::supply::{
     Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, SupplySlots, residual_j,
@@ -304,7 +305,7 @@ impl TrackingModel {
     pub fn new(params: &TrackingParams) -> Result<TrackingModel, SimError> {
         let motor = DcMotor::new(params.motor.clone())?;
         let supply = Supply::new(params.supply.clone())?;
-        sim_core::validate::positive("voltage_v", params.voltage_v)?;
+        sim_core::validate::within("voltage_v", params.voltage_v, limits::VOLTAGE_V)?;
         let load = TrackedLoad::new(Bundle::new(params.actuator.clone())?, params.load.clone())?;
         let acc = supply.accumulator().clone();
 
@@ -828,13 +829,16 @@ impl Model for TrackingModel {
             Metric::new("end_time", "s", run.trajectory.final_t_s),
             Metric::new("ledger_relative_residual", "-", l.relative_residual()),
         ];
-        Ok(Run {
-            rows: points.iter().map(TrackingPoint::row).collect(),
-            metrics,
-            ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
-            blocks: l.blocks.clone(),
-            outcome: run.outcome.name(),
-            trajectory: run.trajectory,
-        })
+        checked(
+            Run {
+                rows: points.iter().map(TrackingPoint::row).collect(),
+                metrics,
+                ledger: ledger_rows("electrical_input", l.electrical_input_j, &l.terms()),
+                blocks: l.blocks.clone(),
+                outcome: run.outcome.name(),
+                trajectory: run.trajectory,
+            },
+            settings.rtol,
+        )
     }
 }

@@ -203,3 +203,29 @@ fn newton_systems_hold_only_the_dynamics() {
         assert_eq!(newton(&tracking.coupled()), 6, "{configuration:?}");
     }
 }
+
+/// Issue 19: a model failure on valid input (here a massless body: 0/0 acceleration) is an
+/// error naming the time and the block and state at fault, never the raw state vector.
+#[test]
+fn an_integration_failure_names_the_block_and_state_at_fault() {
+    let mut b = AssemblyBuilder::new();
+    let mass = b.add("sled", Mass::new(0.0, 0.0));
+    b.external(mass, "force");
+    let assembly = b.build().unwrap();
+    let scenario = PushToWall { force_n: 4.0 };
+    let coupled = Coupled::new(&assembly, &scenario);
+    let config = IntegratorConfig::new(1e-8, coupled.atol(&[1e-10, 1e-10], 1e-10));
+    let err = simulate(&coupled, &coupled.initial_state(), 2.0, &[], &config).unwrap_err();
+    let message = err.to_string();
+    let SimError::Integration { error, at } = &err else {
+        panic!("{err:?}");
+    };
+    assert!(
+        error.t_s().is_some_and(|t| (0.0..=2.0).contains(&t)),
+        "{message}"
+    );
+    let velocity = coupled.state_label(1);
+    assert_eq!(at.as_deref(), Some(velocity.as_str()), "{message}");
+    assert!(message.contains("of block `sled`"), "{message}");
+    assert!(!message.contains("state ["), "{message}");
+}

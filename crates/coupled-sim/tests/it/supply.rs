@@ -423,3 +423,61 @@ proptest! {
         }
     }
 }
+
+fn out_of_range_name(err: coupled_sim::SimError) -> &'static str {
+    match err {
+        coupled_sim::SimError::Param(sim_core::ParamError::OutOfRange { name, .. }) => name,
+        other => panic!("expected a range error, got {other}"),
+    }
+}
+
+/// Issue 19: inputs the validators let through (a 1 TV, a 1 MV and a 1e-300 V supply, a
+/// 1 m³/s muscle demand, a run of 1e-300 s) are refused by name before anything runs.
+#[test]
+fn inputs_outside_their_physical_range_are_refused_by_name() {
+    for voltage_v in [1e12, 1e6, 1e-300] {
+        let mut p = table3_params();
+        p.voltage_v = voltage_v;
+        assert_eq!(
+            out_of_range_name(SupplyModel::new(&p).err().unwrap()),
+            "voltage_v"
+        );
+    }
+    let mut p = table3_params();
+    p.demand = DemandProfile::single(0.5, 0.5, 0.5);
+    assert_eq!(
+        out_of_range_name(SupplyModel::new(&p).err().unwrap()),
+        "flow_m3_per_s"
+    );
+    let model = SupplyModel::new(&table3_params()).unwrap();
+    let config = model.default_config(RTOL);
+    let err = model.run(1e-300, &[0.0], &config).err().unwrap();
+    assert!(err.to_string().contains("[1e-6, 1000000]"), "{err}");
+    assert_eq!(out_of_range_name(err), "t_end_s");
+    let err = model.run(1.0, &[0.0], &model.default_config(1e-300));
+    assert_eq!(out_of_range_name(err.err().unwrap()), "rtol");
+}
+
+/// Issue 19: a demand that drains the charged accumulator in 50 ms mostly delivers energy
+/// stored before the run, not the motor's; the ratio delivered / electrical input is then no
+/// efficiency (here about -1.7), and `Model::simulate` refuses it instead of returning it.
+#[test]
+fn an_efficiency_outside_0_1_is_refused_not_returned() {
+    use coupled_sim::{Model, RunSettings, SimError};
+    let mut p = table3_params();
+    p.demand = DemandProfile::single(0.01, 0.05, 20e-6);
+    let model = SupplyModel::build(&p).unwrap();
+    let settings = RunSettings {
+        t_end_s: 1.0,
+        output_times_s: vec![0.0, 1.0],
+        rtol: 1e-6,
+    };
+    match model.simulate(&settings) {
+        Err(SimError::Unphysical {
+            name: "efficiency",
+            value,
+            ..
+        }) => assert!(!(0.0..=1.0).contains(&value), "{value}"),
+        other => panic!("{other:?}"),
+    }
+}

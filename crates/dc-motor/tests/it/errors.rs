@@ -151,3 +151,50 @@ fn non_finite_states_and_inputs_are_out_of_domain() {
         .unwrap();
     assert!(d.iter().all(|v| v.is_finite()));
 }
+
+/// Sets one field of the motor parameters.
+type Setter = fn(&mut dc_motor::DcMotorParams, f64);
+
+/// Issue 19: numbers no DC motor has are refused by name, with the physical range printed
+/// readably (no 309-digit limits); the Table 3 motor stays valid.
+#[test]
+fn values_outside_the_physical_range_of_a_dc_motor_are_named() {
+    let cases: [(&str, Setter, f64); 5] = [
+        (
+            "armature_resistance_ohm",
+            |p, v| p.armature_resistance_ohm = v,
+            1e300,
+        ),
+        (
+            "armature_inductance_h",
+            |p, v| p.armature_inductance_h = v,
+            1e-300,
+        ),
+        ("rotor_inertia_kg_m2", |p, v| p.rotor_inertia_kg_m2 = v, 1e6),
+        (
+            "coulomb_friction_torque_n_m",
+            |p, v| p.coulomb_friction_torque_n_m = v,
+            1e9,
+        ),
+        (
+            "friction_regularisation_speed_rad_per_s",
+            |p, v| p.friction_regularisation_speed_rad_per_s = v,
+            1e-300,
+        ),
+    ];
+    for (name, set, value) in cases {
+        let mut p = table3_params();
+        set(&mut p, value);
+        let err = DcMotor::new(p).unwrap_err();
+        assert!(err.to_string().len() < 200, "{err}");
+        assert_eq!(out_of_range_name(err), name);
+    }
+    let mut p = table3_params();
+    p.torque_constant_n_m_per_a = 1e3;
+    p.back_emf_constant_v_s_per_rad = 1e3;
+    assert_eq!(
+        out_of_range_name(DcMotor::new(p).unwrap_err()),
+        "torque_constant_n_m_per_a"
+    );
+    assert!(DcMotor::new(table3_params()).is_ok());
+}

@@ -149,3 +149,32 @@ fn below_threshold_there_is_no_free_strain() {
         "{err}"
     );
 }
+
+/// Issue 19: a braid radius of 1e300 m (which wrote `inf` into `famsim muscle`'s CSV) and
+/// other sizes no muscle has are refused by name, the limit printed readably.
+#[test]
+fn sizes_outside_the_physical_range_of_a_muscle_are_named() {
+    for (radius, length) in [(1e300, 0.1), (1e-300, 0.1), (3e-3, 1e3), (3e-3, 1e-9)] {
+        let err = FamGeometry::new(GeometryParams {
+            initial_length_m: length,
+            initial_braid_radius_m: radius,
+            initial_braid_angle_rad: deg(30.0),
+        })
+        .unwrap_err();
+        let expected = if (1e-6..=10.0).contains(&length) {
+            "initial_braid_radius_m"
+        } else {
+            "initial_length_m"
+        };
+        assert_eq!(out_of_range_name(&err), expected);
+        assert!(err.to_string().ends_with("[1e-6, 10]"), "{err}");
+    }
+    assert!(
+        FamGeometry::new(GeometryParams {
+            initial_length_m: 0.1,
+            initial_braid_radius_m: 3e-3,
+            initial_braid_angle_rad: deg(30.0),
+        })
+        .is_ok()
+    );
+}

@@ -64,11 +64,12 @@ impl Shared<'_> {
                         drop(mode);
                         self.decouple_frozen(cache, t_s, x)
                     }
-                    Some((component, value)) => {
+                    Some((entry, value)) => {
+                        // The row: the state whose derivative has the non-finite partial.
                         self.record(Pending::NonFinite {
                             t_s,
                             state: x.to_vec(),
-                            component,
+                            component: entry / x.len(),
                             value,
                         });
                         false

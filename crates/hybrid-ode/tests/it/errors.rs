@@ -1,5 +1,6 @@
-//! Failures are clear errors that name the time and the state: a non-finite right-hand side, a
-//! model error (recoverable or not), a Zeno execution, the step budget, invalid settings.
+//! Failures are clear errors that name the time and the state at fault (never printing the
+//! state vector): a non-finite right-hand side, a model error (recoverable or not), a Zeno
+//! execution, the step budget, invalid settings.
 
 use hybrid_ode::{
     EventAction, EventKind, HybridSystem, InitialState, IntegrationError, IntegratorConfig,
@@ -455,10 +456,9 @@ fn error_messages_are_lowercase_and_name_time() {
         state: vec![1.0, 2.0],
     };
     let message = error.to_string();
-    assert_eq!(
-        message,
-        "step size too small at t = 1.5 s (h = 1e-15 s), state [1.0, 2.0]"
-    );
+    // The state vector stays in the error, out of the message (issue 19).
+    assert_eq!(message, "step size too small at t = 1.5 s (h = 1e-15 s)");
+    assert_eq!(error.t_s(), Some(1.5));
     let zeno = IntegrationError::Zeno {
         t_s: 1.355,
         n_events: 101,
@@ -542,6 +542,36 @@ fn a_burst_of_one_guard_at_one_instant_is_a_zeno_error_naming_guard_and_time() {
                 );
             }
             other => panic!("{solver:?}: expected a Zeno burst, got {other:?}"),
+        }
+    }
+}
+
+/// Issue 19: a failure's message names the time and the component at fault, never the state
+/// vector (which stays in the error's `state` field); `t_s()` and `component()` read them.
+#[test]
+fn messages_name_the_time_and_component_but_never_print_the_state_vector() {
+    for &solver in SOLVERS {
+        for failure in [Failure::NaN, Failure::NoSolution, Failure::OutOfDomainBelow] {
+            let err = solver
+                .integrate(
+                    &BreaksAt {
+                        t_bad_s: 0.5,
+                        failure,
+                    },
+                    &start(),
+                    5.0,
+                    &[],
+                    &config(1e-6, 1e-8, 1),
+                )
+                .unwrap_err();
+            let message = err.to_string();
+            assert!(!message.contains("state ["), "{solver:?}: {message}");
+            assert!(message.contains("at t = "), "{solver:?}: {message}");
+            assert!(err.t_s().is_some_and(|t| t > 0.0), "{err:?}");
+            if matches!(failure, Failure::NaN) {
+                assert_eq!(err.component(), Some(0), "{err:?}");
+                assert!(message.contains("component 0"), "{message}");
+            }
         }
     }
 }

@@ -188,3 +188,37 @@ fn out_of_domain_states_and_inputs_are_eval_errors() {
     assert!(o.flow_m3_per_s(1e300, 1.0).unwrap().is_finite());
     assert!(acc.gauge_pressure_pa(1e300).unwrap().is_finite());
 }
+
+/// Sets one field of the supply parameters.
+type Setter = fn(&mut SupplyParams);
+
+/// Issue 19: pumps, vessels and pressures no laboratory or industrial system has are refused
+/// by name; the Table 3 supply stays valid.
+#[test]
+fn values_outside_the_physical_range_of_a_supply_are_named() {
+    let cases: [(&str, Setter); 7] = [
+        ("displacement_m3_per_rev", |p| {
+            p.pump.displacement_m3_per_rev = 1.0
+        }),
+        ("total_volume_m3", |p| p.accumulator.total_volume_m3 = 1e300),
+        ("precharge_gauge_pressure_pa", |p| {
+            p.accumulator.precharge_gauge_pressure_pa = 1e12
+        }),
+        ("set_gauge_pressure_pa", |p| {
+            p.relief.set_gauge_pressure_pa = 1e-300
+        }),
+        ("density_kg_per_m3", |p| p.fluid.density_kg_per_m3 = 1e-3),
+        ("inlet_area_m2", |p| p.line.inlet_area_m2 = 1e6),
+        ("high_gauge_pressure_pa", |p| {
+            p.pressure_switch.high_gauge_pressure_pa = 1e12
+        }),
+    ];
+    for (name, set) in cases {
+        let mut p = table3_params();
+        set(&mut p);
+        let err = Supply::new(p).unwrap_err();
+        assert!(err.to_string().len() < 200, "{err}");
+        assert_eq!(name_of(err), name);
+    }
+    assert!(Supply::new(table3_params()).is_ok());
+}

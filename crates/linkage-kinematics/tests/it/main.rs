@@ -229,3 +229,33 @@ fn committed_leg_parameters_build_the_documented_leg() {
     let [_, dx] = leg.contraction(0.0).unwrap();
     assert!((d_rise / dx - crank / p.moment_arm_m).abs() < 1e-12);
 }
+
+/// Issue 19: a leg of kilometre or atomic links is refused by name, not assembled.
+#[test]
+fn links_outside_the_physical_range_of_a_leg_are_named() {
+    for crank in [1e3, 1e-300] {
+        let err = HoekenLeg::new(HoekenParams::standard(crank, 0.03, FRAC_PI_2)).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ParamError::OutOfRange {
+                    name: "crank_m",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().ends_with("[1e-6, 10]"), "{err}");
+    }
+    let err = HoekenLeg::new(HoekenParams::standard(L, 1e300, FRAC_PI_2)).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ParamError::OutOfRange {
+                name: "moment_arm_m",
+                ..
+            }
+        ),
+        "{err}"
+    );
+}

@@ -191,3 +191,44 @@ fn an_empty_mission_is_an_error_not_nan() {
         "{err:?}"
     );
 }
+
+/// Issue 19: a unit of a million muscles, a resistive force of 1e300 N or a source pressure of
+/// 1 TPa is refused by name.
+#[test]
+fn values_outside_the_physical_range_of_a_bundle_are_named() {
+    let many = Bundle::new(BundleParams {
+        units: vec![unit("a", 1_000_000, ch3_muscle(5e-4))],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: None,
+    });
+    assert!(matches!(
+        many,
+        Err(ParamError::OutOfRange {
+            name: "muscle_count",
+            ..
+        })
+    ));
+    let huge = Bundle::new(BundleParams {
+        units: vec![unit("a", 1, ch3_muscle(5e-4))],
+        lag_model: LagModel::SlackBraid,
+        resistive_force: Some(ResistiveParams {
+            stiffness_n: 1.0,
+            buckling_force_n: 1e300,
+        }),
+    });
+    assert!(matches!(
+        huge,
+        Err(ParamError::OutOfRange {
+            name: "buckling_force_n",
+            ..
+        })
+    ));
+    let bundle = ch3_bundle();
+    assert!(matches!(
+        recruitment::efficiency_map(&bundle, &[1.0], &[1e-3], 1e12),
+        Err(RecruitmentError::Param(ParamError::OutOfRange {
+            name: "source_pressure_pa",
+            ..
+        }))
+    ));
+}

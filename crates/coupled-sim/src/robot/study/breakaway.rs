@@ -3,6 +3,7 @@
 
 use fam_model::{Fam, ForceLaw, QuasiStaticRegime};
 use linkage_kinematics::{HoekenLeg, HoekenParams};
+use sim_core::limits;
 use sim_core::units::STANDARD_GRAVITY;
 use sim_core::validate;
 
@@ -31,13 +32,14 @@ pub fn breakaway_crank_m(
     mass_kg: f64,
 ) -> Result<f64, StudyError> {
     let alpha0_rad = validate::in_open("alpha0_rad", alpha0_rad, 0.0, std::f64::consts::FRAC_PI_2)?;
-    let mass_kg = validate::positive("mass_kg", mass_kg)?;
+    let mass_kg = validate::within("mass_kg", mass_kg, limits::MASS_KG)?;
     let mut fam_params = params.fam.clone();
     fam_params.geometry.initial_braid_angle_rad = alpha0_rad;
     let fam = Fam::new(fam_params)?;
-    let p = validate::positive(
+    let p = validate::within(
         "setup.operating_pressure_pa",
         params.operating_pressure_pa(),
+        limits::PRESSURE_PA,
     )?;
     let force_n = fam.force_law().force_n(0.0, p)?;
     let holding_n = match fam.friction() {

@@ -14,6 +14,7 @@
 //! the bracket whose ends straddle the target.
 
 use linkage_kinematics::HoekenParams;
+use sim_core::limits;
 use sim_core::validate;
 
 use super::{Knob, PeakSearch, PointMap, StudyError, breakaway_crank_m, peak_braid_angle};
@@ -76,7 +77,7 @@ pub fn calibrated(
     contact_ratio: f64,
     targets: &CalibrationTargets,
 ) -> Result<RobotParams, StudyError> {
-    let contact_ratio = validate::positive("contact_ratio", contact_ratio)?;
+    let contact_ratio = validate::up_to("contact_ratio", contact_ratio, limits::RATIO)?;
     let mut p = base.clone();
     if let Some(f) = p.fam.friction.as_mut() {
         f.contact_ratio = contact_ratio;
@@ -128,11 +129,15 @@ pub fn calibrate<M: PointMap>(
     targets: &CalibrationTargets,
     map: &mut M,
 ) -> Result<Calibration, StudyError> {
-    validate::positive("peak_angle_deg", targets.peak_angle_deg)?;
-    validate::positive("peak_mass_kg", targets.peak_mass_kg)?;
-    validate::positive("peak_tolerance_deg", targets.peak_tolerance_deg)?;
+    validate::within("peak_angle_deg", targets.peak_angle_deg, limits::ANGLE_DEG)?;
+    validate::within("peak_mass_kg", targets.peak_mass_kg, limits::MASS_KG)?;
+    validate::within(
+        "peak_tolerance_deg",
+        targets.peak_tolerance_deg,
+        limits::ANGLE_DEG,
+    )?;
     let (mut lo, mut hi) = targets.contact_ratio_bracket;
-    validate::positive("contact_ratio_bracket.0", lo)?;
+    validate::within("contact_ratio_bracket.0", lo, limits::RATIO)?;
     validate::in_open("contact_ratio_bracket.1", hi, lo, f64::INFINITY)?;
     let target = targets.peak_angle_deg;
     let at_lo = trial(params, lo, targets, map)?;

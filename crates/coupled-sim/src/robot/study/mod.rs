@@ -117,7 +117,11 @@ fn map_all<P: Sync, R: Send, M: PointMap>(
     results.into_iter().collect()
 }
 
-/// `rtol` checked to lie in (0, 1).
+/// `rtol` checked to lie in [`sim_core::limits::RTOL`].
 fn check_rtol(rtol: f64) -> Result<f64, StudyError> {
-    Ok(sim_core::validate::in_open("rtol", rtol, 0.0, 1.0)?)
+    Ok(sim_core::validate::within(
+        "rtol",
+        rtol,
+        sim_core::limits::RTOL,
+    )?)
 }
