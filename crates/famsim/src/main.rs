@@ -138,7 +138,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             out.as_deref()
         }
         Command::Merge { out, .. } => Some(out.as_path()),
-        Command::Kinds => None,
+        Command::Kinds | Command::Blocks { .. } => None,
     };
     if let Some(out) = out {
         output::check_out(out)?;
