@@ -246,7 +246,7 @@ fn bad_input_names_the_file_and_field_exits_2_and_writes_nothing() {
         &[
             "range.json",
             "displacement_m3_per_rev",
-            "allowed range (0, +inf)",
+            "= -1e-8 is outside the allowed range [",
         ],
     );
 
