@@ -106,6 +106,19 @@ fn the_volumes_bulk_modulus_is_numerical_only() {
     );
     // Stored liquid 2e-5 of the muscle's volume change (module docs); 1e-4 is the margin.
     assert!(worst < 1e-4, "{worst:e}");
+    // The comparison can fail: a node as soft as an air-filled hose (β = 2.2 MPa, the stored
+    // liquid then 0.02 of the muscle's volume change) moves the mass measurably differently.
+    let soft = run(2.2e6);
+    let soft_diff = water
+        .rows
+        .iter()
+        .zip(&soft.rows)
+        .map(|(a, b)| (a[1] - b[1]).abs() / stroke)
+        .fold(0.0, f64::max);
+    assert!(
+        soft_diff > 10.0 * worst && soft_diff > 1e-3,
+        "{soft_diff:e}"
+    );
     for r in [&water, &stiffer] {
         let residual = r
             .metrics
