@@ -5,7 +5,7 @@
 //! | type | drives | params |
 //! |---|---|---|
 //! | `accumulator_limits` | – | `accumulator` (block): stop the run when it runs empty or full |
-//! | `pressure_switch` | the motor voltage | `accumulator` (block), `switch` (`low_gauge_pressure_pa`, `high_gauge_pressure_pa`), `on_value` [V] |
+//! | `pressure_switch` | the motor voltage | `accumulator` (block), `switch` (`low_gauge_pressure_pa`, `high_gauge_pressure_pa`), `on_value` \[V\] |
 //! | `constant` | any input | `value` |
 //! | `schedule` | any input | `initial`, `edges = [[t_s, value], ...]` (times increasing) |
 //!
