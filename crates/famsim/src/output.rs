@@ -329,11 +329,15 @@ fn remove_listed<'a>(dir: &Path, names: impl Iterator<Item = &'a str>) -> bool {
     std::fs::remove_dir(dir).is_ok() && all
 }
 
-/// A permission problem (the user can fix it by choosing another `--out`) is refused input,
-/// exit 2; anything else is an I/O failure, exit 1. Both name the user's path.
+/// A permission problem, a parent that is a file or a name the system refuses (the user fixes
+/// each by choosing another `--out`) is refused input, exit 2; anything else is an I/O
+/// failure, exit 1. Both name the user's path.
 fn refused_or_io(out: &Path, e: std::io::Error) -> CliError {
     match e.kind() {
-        ErrorKind::PermissionDenied | ErrorKind::ReadOnlyFilesystem => CliError::input(
+        ErrorKind::PermissionDenied
+        | ErrorKind::ReadOnlyFilesystem
+        | ErrorKind::NotADirectory
+        | ErrorKind::InvalidFilename => CliError::input(
             out,
             format!("refusing --out: it cannot be written here ({e}); choose another --out"),
         ),

@@ -79,6 +79,13 @@ fn user_folders_dot_dotdot_files_and_links_are_refused_and_left_alone() {
         &dir,
         &["user/notes.txt", "is a file"],
     );
+    // Below a file: the system refuses; the message names the path as given.
+    refused(
+        &dir,
+        &muscle_args("user/notes.txt/sub"),
+        &dir,
+        &["user/notes.txt/sub", "cannot be written"],
+    );
     std::os::unix::fs::symlink(&user, dir.join("link")).unwrap();
     refused(&dir, &muscle_args("link"), &dir, &["link", "symbolic link"]);
     std::fs::remove_dir_all(&dir).unwrap();
