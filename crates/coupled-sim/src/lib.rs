@@ -41,4 +41,4 @@ pub use hybrid::{
     ChannelEnergy, Coupled, LEDGER_STATES_PER_BLOCK, LOSS_NOISE_RTOL, LedgerEntry, NegativeLoss,
     Scenario, SimError, simulate,
 };
-pub use model::{EndTime, Metric, Model, Run, RunSettings};
+pub use model::{EndTime, Metric, MetricValue, Model, Run, RunSettings, Undefined};

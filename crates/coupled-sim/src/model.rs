@@ -40,14 +40,84 @@ pub struct Metric {
     pub name: &'static str,
     /// Unit (ASCII, as [`Signal`]).
     pub unit: &'static str,
-    /// Value.
-    pub value: f64,
+    /// Value, or why the run does not define it.
+    pub value: MetricValue,
 }
 
 impl Metric {
-    /// A metric.
+    /// A defined metric.
     pub fn new(name: &'static str, unit: &'static str, value: f64) -> Metric {
+        Metric::with(name, unit, MetricValue::Defined(value))
+    }
+
+    /// A metric that may be undefined.
+    pub fn with(name: &'static str, unit: &'static str, value: MetricValue) -> Metric {
         Metric { name, unit, value }
+    }
+}
+
+/// A metric's value: a number where the run defines it, else the reason it does not
+/// (docs/DECISIONS.md, "Efficiencies are defined or say why not").
+///
+/// Serialized as `{"defined": x}` or `{"undefined": "reason"}`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MetricValue {
+    /// The run defines it.
+    Defined(f64),
+    /// The run does not define it, and why.
+    Undefined(Undefined),
+}
+
+impl MetricValue {
+    /// The number, if defined.
+    pub fn defined(self) -> Option<f64> {
+        match self {
+            MetricValue::Defined(x) => Some(x),
+            MetricValue::Undefined(_) => None,
+        }
+    }
+
+    /// The reason, if undefined.
+    pub fn undefined(self) -> Option<Undefined> {
+        match self {
+            MetricValue::Defined(_) => None,
+            MetricValue::Undefined(u) => Some(u),
+        }
+    }
+}
+
+/// Why a run does not define a metric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Undefined {
+    /// The run did not reach its end (an accumulator limit or an integration failure).
+    DidNotComplete,
+    /// The measured cycles are not at periodic steady state: the accumulator lost more liquid
+    /// per cycle than the criterion allows, so the useful work was paid partly from its charge.
+    NoPeriodicSteadyState,
+    /// No net energy was drawn: electrical input minus the rise of the stored energies is not
+    /// positive.
+    NoEnergyIn,
+}
+
+impl Undefined {
+    /// Snake-case name (`no_periodic_steady_state`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Undefined::DidNotComplete => "did_not_complete",
+            Undefined::NoPeriodicSteadyState => "no_periodic_steady_state",
+            Undefined::NoEnergyIn => "no_energy_in",
+        }
+    }
+
+    /// The code of a figure table's `*_defined` column (1 there means defined).
+    pub fn code(self) -> f64 {
+        match self {
+            Undefined::NoPeriodicSteadyState => 0.0,
+            Undefined::DidNotComplete => -1.0,
+            Undefined::NoEnergyIn => -2.0,
+        }
     }
 }
 
@@ -101,12 +171,16 @@ pub trait Model: Sized {
     fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError>;
 }
 
-/// `numerator / denominator`, 0 when nothing went in (never NaN).
-pub(crate) fn ratio(numerator: f64, denominator: f64) -> f64 {
-    if denominator > 0.0 {
-        numerator / denominator
+/// The efficiency net of storage, `useful / (input − Δstored)` (docs/DECISIONS.md): the
+/// energy drawn is the input less the rise of every stored energy other than the useful output,
+/// so storage drained counts as drawn and storage filled as not yet spent; undefined
+/// ([`Undefined::NoEnergyIn`]) when nothing was drawn.
+pub(crate) fn net_efficiency(useful_j: f64, input_j: f64, stored_change_j: f64) -> MetricValue {
+    let drawn = input_j - stored_change_j;
+    if drawn > 0.0 {
+        MetricValue::Defined(useful_j / drawn)
     } else {
-        0.0
+        MetricValue::Undefined(Undefined::NoEnergyIn)
     }
 }
 

@@ -3,7 +3,8 @@
 //! Writes into DIR (default `famsim-out/<scenario stem>`):
 //!
 //! - `trajectory.csv`: every sample, columns `name[unit]`, time first;
-//! - `summary.json`: kind, outcome, metrics `{name: {unit, value}}`, ledger `{term: J}`;
+//! - `summary.json`: kind, outcome, metrics `{name: {unit, value}}` (a metric the run does not
+//!   define has `value: null` and `undefined: reason`), ledger `{term: J}`;
 //! - `summary.txt`: the same for people;
 //! - `traces.svg`: the main traces against time, one panel each.
 
@@ -22,11 +23,13 @@ use crate::scenario::Scenario;
 /// The file that marks a `famsim run` output directory.
 pub(crate) const MARKER: &str = "summary.json";
 
-/// A metric in `summary.json`.
+/// A metric in `summary.json`: its value, or `null` and the reason the run does not define it.
 #[derive(Debug, Serialize)]
 struct Metric<'a> {
     unit: &'a str,
-    value: f64,
+    value: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    undefined: Option<&'a str>,
 }
 
 /// `summary.json`.
@@ -62,7 +65,18 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
         metrics: result
             .metrics
             .iter()
-            .map(|(n, u, v)| (n.as_str(), Metric { unit: u, value: *v }))
+            .map(|(n, u, v)| {
+                let undefined = result.undefined.get(n).copied();
+                let value = undefined.is_none().then_some(*v);
+                (
+                    n.as_str(),
+                    Metric {
+                        unit: u,
+                        value,
+                        undefined,
+                    },
+                )
+            })
             .collect(),
         ledger_j: result
             .ledger
@@ -93,7 +107,14 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
 fn report(name: &str, kind: &str, result: &RunOutput) -> String {
     let mut s = format!("{name}: {kind}, {}\n", result.outcome);
     for (metric, unit, value) in &result.metrics {
-        let _ = writeln!(s, "  {metric} = {value:.6e} {unit}");
+        match result.undefined.get(metric) {
+            Some(reason) => {
+                let _ = writeln!(s, "  {metric} = undefined ({reason})");
+            }
+            None => {
+                let _ = writeln!(s, "  {metric} = {value:.6e} {unit}");
+            }
+        }
     }
     s.push_str("energy ledger [J]:\n");
     for (term, value) in &result.ledger {

@@ -2,6 +2,7 @@
 //! [`coupled_sim::Model`], choose the end time and sample times from the `[run]` settings,
 //! simulate, and return the self-described result as output tables ([`RunOutput`]).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use coupled_sim::{EndTime, Model};
@@ -101,8 +102,11 @@ pub(crate) struct RunOutput {
     pub(crate) rows: Vec<Vec<f64>>,
     /// The columns plotted as main traces (indices into `columns`).
     pub(crate) main_traces: Vec<usize>,
-    /// Scalar results (efficiency, velocity, final values): name, unit, value.
+    /// Scalar results (efficiency, velocity, final values): name, unit, value (NaN where the
+    /// run does not define it; `undefined` says why).
     pub(crate) metrics: Vec<(String, String, f64)>,
+    /// The metrics the run does not define, by name, with the reason (snake case).
+    pub(crate) undefined: BTreeMap<String, &'static str>,
     /// The energy ledger, term by name \[J\].
     pub(crate) ledger: Vec<(String, f64)>,
     /// How the run ended (`completed`, `accumulator_empty`, ...).
@@ -167,7 +171,15 @@ pub(crate) fn run<M: Model>(
         metrics: run
             .metrics
             .iter()
-            .map(|m| (m.name.to_owned(), m.unit.to_owned(), m.value))
+            .map(|m| {
+                let value = m.value.defined().unwrap_or(f64::NAN);
+                (m.name.to_owned(), m.unit.to_owned(), value)
+            })
+            .collect(),
+        undefined: run
+            .metrics
+            .iter()
+            .filter_map(|m| Some((m.name.to_owned(), m.value.undefined()?.name())))
             .collect(),
         ledger: run
             .ledger

@@ -5,6 +5,7 @@
 //! `ch4_avr_bundle.json`, `ch4_tracking.json`). Grids are coarse on purpose (full mode of all
 //! Chapter IV figures stays near a minute on two cores); the notes of each figure say which.
 
+use coupled_sim::MetricValue;
 use coupled_sim::tracking::analytic::{LevelLimit, MotorPumpPoint, motor_pump_point, steady_limit};
 use coupled_sim::tracking::metrics::{
     BandwidthCriterion, CycleMetrics, CycleSettings, bandwidth, cycle_metrics,
@@ -17,6 +18,7 @@ use hydraulics::SupplyParams;
 use recruitment::{Bundle, BundleParams};
 use sim_core::{Signal, units};
 
+use super::heatmap;
 use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
@@ -24,8 +26,6 @@ use crate::XtaskError;
 /// Strain amplitudes of the maps and dynamic bandwidth tables (x_max / l0), the same in quick
 /// and full mode so the tables keep their columns.
 const MAP_STRAINS: [f64; 4] = [0.05, 0.10, 0.15, 0.20];
-/// Their column tags.
-const MAP_TAGS: [&str; 4] = ["05pct", "10pct", "15pct", "20pct"];
 
 /// The Chapter IV inputs, read once per figure.
 struct Setup {
@@ -151,6 +151,15 @@ fn tracked_load(p: &TrackingParams) -> Result<TrackedLoad, XtaskError> {
 
 fn flag(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
+}
+
+/// A metric as two table cells: its value (NaN, an empty cell, when undefined) and its
+/// `_defined` code (1, or the reason's [`coupled_sim::Undefined::code`]).
+fn cells(v: MetricValue) -> [f64; 2] {
+    match v {
+        MetricValue::Defined(x) => [x, 1.0],
+        MetricValue::Undefined(u) => [f64::NAN, u.code()],
+    }
 }
 
 fn label(actuator: Actuator, configuration: PumpOperation) -> String {
@@ -294,7 +303,14 @@ fn time_response(
     ctx.simulations(2);
     ctx.value("peak_tracking_error", "m", m.peak_error_m)?;
     ctx.value("rms_tracking_error", "m", m.rms_error_m)?;
-    ctx.value("cycle_efficiency", "-", m.efficiency)?;
+    let [eta, code] = cells(m.efficiency);
+    ctx.value("cycle_efficiency_defined", "-", code)?;
+    if eta.is_finite() {
+        ctx.value("cycle_efficiency", "-", eta)?;
+    }
+    if let Some(net) = m.net_efficiency.defined() {
+        ctx.value("net_cycle_efficiency", "-", net)?;
+    }
     ctx.value(
         "electrical_energy_per_cycle",
         "J",
@@ -500,9 +516,13 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                     s.supply.pump.displacement_m3_per_rev,
                     m.min_supply_pressure_pa,
                 )?;
-                bound_ok &= m.efficiency <= steady_limit(&load, &at)?.efficiency_bound;
+                // Tracked runs are at periodic steady state, so their efficiency is defined.
+                let bound = steady_limit(&load, &at)?.efficiency_bound;
+                bound_ok &= m.efficiency.defined().is_some_and(|eta| eta <= bound);
             }
         }
+        let [dc, dc_code] = cells(mc.efficiency);
+        let [di, di_code] = cells(mi.efficiency);
         rows.push([
             f,
             if within {
@@ -511,22 +531,26 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 0.0
             },
             if within { limit.efficiency_bound } else { 0.0 },
-            mc.efficiency,
-            mi.efficiency,
+            dc,
+            di,
             flag(mc.tracked),
             flag(mi.tracked),
+            dc_code,
+            di_code,
         ]);
     }
     ctx.table(
         "efficiency",
         &[
             Signal::new("frequency", "Hz"),
-            Signal::new("analytic_continuous", "-"),
-            Signal::new("analytic_intermittent", "-"),
-            Signal::new("dynamic_continuous", "-"),
-            Signal::new("dynamic_intermittent", "-"),
+            Signal::new("efficiency_analytic_continuous", "-"),
+            Signal::new("efficiency_analytic_intermittent", "-"),
+            Signal::new("efficiency_dynamic_continuous", "-"),
+            Signal::new("efficiency_dynamic_intermittent", "-"),
             Signal::new("tracked_continuous", "-"),
             Signal::new("tracked_intermittent", "-"),
+            Signal::new("efficiency_dynamic_continuous_defined", "-"),
+            Signal::new("efficiency_dynamic_intermittent_defined", "-"),
         ],
         &rows,
     )?;
@@ -695,6 +719,61 @@ pub(crate) fn fig46(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     Ok(())
 }
 
+/// A reader's name of an actuator and pump configuration ("SEMU, continuous pumping").
+fn reader_label(actuator: Actuator, configuration: PumpOperation) -> String {
+    let a = match actuator {
+        Actuator::Semu => "SEMU",
+        Actuator::Avr => "AVR bundle",
+    };
+    let c = match configuration {
+        PumpOperation::Continuous => "continuous pumping",
+        PumpOperation::Intermittent => "intermittent pumping",
+        PumpOperation::VariableDisplacement => "variable-displacement pump",
+    };
+    format!("{a}, {c}")
+}
+
+/// The heatmap of a map's cycle efficiency over frequency (log axis) and strain amplitude,
+/// `metrics` frequency-major: blank where undefined, the best tracked cell marked, and the
+/// boundary of the tracked region (the bandwidth at map resolution) drawn over it.
+fn heatmap_of(
+    title: String,
+    freqs: &[f64],
+    strains: &[f64],
+    metrics: &[CycleMetrics],
+) -> heatmap::Heatmap {
+    let n = strains.len();
+    let grid = |f: &dyn Fn(&CycleMetrics) -> f64| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|j| (0..freqs.len()).map(|i| f(&metrics[i * n + j])).collect())
+            .collect()
+    };
+    let tracked = grid(&|m| flag(m.tracked));
+    heatmap::Heatmap {
+        title,
+        x: heatmap::Axis {
+            values: freqs.to_vec(),
+            label: "path frequency [Hz]".into(),
+            log: true,
+        },
+        y: heatmap::Axis {
+            values: strains.to_vec(),
+            label: "strain amplitude x_max / l0 [-]".into(),
+            log: false,
+        },
+        z_label: "cycle efficiency [-]".into(),
+        z: grid(&|m| m.efficiency.defined().unwrap_or(f64::NAN)),
+        optimum_among: Some(
+            tracked
+                .iter()
+                .map(|r| r.iter().map(|&t| t == 1.0).collect())
+                .collect(),
+        ),
+        optimum_label: "best tracked efficiency".into(),
+        boundary: Some((tracked, "tracking boundary (bandwidth)".into())),
+    }
+}
+
 /// One map of [`maps`]: its table prefix and the periodic-run metrics (frequency-major).
 struct MapResult {
     name: String,
@@ -725,26 +804,38 @@ fn maps(
             cycle_metrics(&s.params(a, c, ratio, e, f)?, &settings, &criterion)
                 .map_err(XtaskError::model)
         })?;
-        let mut columns = vec![Signal::new("frequency", "Hz")];
-        for t in MAP_TAGS {
-            columns.push(column(format!("efficiency_strain_{t}"), "-"));
-        }
-        for t in MAP_TAGS {
-            columns.push(column(format!("tracked_strain_{t}"), "-"));
-        }
-        let n = MAP_STRAINS.len();
-        let rows: Vec<Vec<f64>> = freqs
+        let columns = [
+            Signal::new("frequency", "Hz"),
+            Signal::new("strain_amplitude", "-"),
+            Signal::new("efficiency", "-"),
+            Signal::new("efficiency_defined", "-"),
+            Signal::new("net_efficiency", "-"),
+            Signal::new("net_efficiency_defined", "-"),
+            Signal::new("tracked", "-"),
+        ];
+        let rows: Vec<Vec<f64>> = points
             .iter()
-            .enumerate()
-            .map(|(i, &f)| {
-                let row = &metrics[i * n..(i + 1) * n];
-                let mut r = vec![f];
-                r.extend(row.iter().map(|m| m.efficiency));
-                r.extend(row.iter().map(|m| flag(m.tracked)));
+            .zip(&metrics)
+            .map(|(&(f, e), m)| {
+                let mut r = vec![f, e];
+                r.extend(cells(m.efficiency));
+                r.extend(cells(m.net_efficiency));
+                r.push(flag(m.tracked));
                 r
             })
             .collect();
-        ctx.table(&format!("{name}_map"), &columns, &rows)?;
+        let map = heatmap_of(
+            format!(
+                "{}, mg/F_bl = {ratio}: cycle efficiency at periodic steady state",
+                reader_label(a, c)
+            ),
+            &freqs,
+            &MAP_STRAINS,
+            &metrics,
+        );
+        ctx.table_drawn(&format!("{name}_map"), &columns, &rows, |path| {
+            heatmap::render(path, &map)
+        })?;
         let bw_strains: Vec<f64> = ctx.resolution(vec![0.10], MAP_STRAINS.to_vec());
         let bws = ctx.sweep(&bw_strains, |&e| {
             let p = s.params(a, c, ratio, e, 0.25)?;
@@ -771,18 +862,23 @@ fn maps(
         let best = metrics
             .iter()
             .filter(|m| m.tracked)
-            .map(|m| m.efficiency)
+            .filter_map(|m| m.efficiency.defined())
             .fold(0.0, f64::max);
         ctx.value(&format!("{name}_best_tracked_efficiency"), "-", best)?;
         out.push(MapResult { name, metrics });
     }
     ctx.note(format!(
         "mg/F_bl = {ratio}; cycle efficiency (useful work = upstroke potential energy, over \
-         electrical energy) at periodic steady state on a coarse grid of {} strain amplitudes \
-         x {} frequencies (tracked = 1 if the peak error stays within 5 % of x_max and the \
-         supply keeps up; efficiency is shown for untracked points too); dynamic bandwidth by \
-         bracketing from 0.25 Hz and bisection to 5 % (quick mode: bracketing only, at 10 % \
-         strain only, one frequency, one settling cycle), analytic bandwidth from section 1.12",
+         electrical energy) on a grid of {} strain amplitudes x {} frequencies, defined only at \
+         periodic steady state (the run completes and the accumulator loses at most 1 % of the \
+         cycle volume per cycle); elsewhere the cell is empty and efficiency_defined says why \
+         (0 = no periodic steady state: the accumulator drains, so the useful work is paid \
+         partly from its charge; -1 = the run did not complete); net_efficiency = useful work \
+         over the electrical energy less the rise of every stored energy but the load's \
+         potential energy, defined for every completed run; tracked = 1 if the peak error \
+         stays within 5 % of x_max and the supply keeps up; dynamic bandwidth by bracketing \
+         from 0.25 Hz and bisection to 5 % (quick mode: bracketing only, at 10 % strain only, \
+         one frequency, one settling cycle), analytic bandwidth from section 1.12",
         MAP_STRAINS.len(),
         freqs.len()
     ));
@@ -889,8 +985,10 @@ pub(crate) fn fig52(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         .metrics
         .iter()
         .zip(&avr_vd.metrics)
-        .filter(|(a, b)| a.tracked && b.tracked && a.efficiency > 0.0)
-        .map(|(a, b)| b.efficiency / a.efficiency - 1.0)
+        .filter(|(a, b)| a.tracked && b.tracked)
+        .filter_map(|(a, b)| Some((a.efficiency.defined()?, b.efficiency.defined()?)))
+        .filter(|&(a, _)| a > 0.0)
+        .map(|(a, b)| b / a - 1.0)
         .fold(f64::NEG_INFINITY, f64::max);
     // AVR with variable displacement at 16 % strain.
     let p = s.params(

@@ -2,10 +2,13 @@
 //!
 //! The rules (which comparisons apply at which resolution) are documented in the parent
 //! module and in `docs/FIGURES.md`. Every difference is one line starting with the figure id.
+//! The committed efficiencies are also checked against their bounds ([`bounds`]), at either
+//! resolution.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+use super::bounds;
 use super::manifest::{self, FigureEntry, ListingEntry, Manifest, Resolution, TableEntry};
 
 /// Relative tolerance of the full-resolution comparison.
@@ -117,6 +120,9 @@ fn compare_figure(
             }
         }
     }
+    for (name, value) in &committed.values {
+        bounds::check_value(id, name, value.value, out);
+    }
     for (name, table) in &fresh.tables {
         if let Some(old) = committed.tables.get(name) {
             compare_table(c, id, name, table, old, out);
@@ -209,6 +215,7 @@ fn compare_table(
         ));
         return;
     }
+    bounds::check_table(id, &committed.file, &old, out);
     if c.quick {
         return;
     }
@@ -327,9 +334,13 @@ fn check_no_extra_csv(
 }
 
 /// `a` and `b` agree within [`RTOL`], relative to their own magnitude or to `scale`.
+/// Two undefined cells (NaN, an empty CSV cell) agree; an undefined and a number do not.
 pub(crate) fn close(a: f64, b: f64, scale: f64) -> bool {
     let diff = (a - b).abs();
-    a == b || diff <= RTOL * a.abs().max(b.abs()) || diff <= RTOL * scale
+    a == b
+        || (a.is_nan() && b.is_nan())
+        || diff <= RTOL * a.abs().max(b.abs())
+        || diff <= RTOL * scale
 }
 
 /// `None` if equal (numbers within [`RTOL`], everything else exactly), else the JSON path of

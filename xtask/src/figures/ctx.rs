@@ -21,7 +21,9 @@
 //! Names (tables, columns, inputs, values) are snake case (`[a-z][a-z0-9_]*`), units are ASCII
 //! without spaces, commas or brackets (`"-"`, `"N"`, `"m^3/s"`, style guide P11), and every
 //! number must be finite: a figure that would write NaN or infinity fails with its id, table,
-//! row and column instead. Each name may be used once per figure.
+//! row and column instead. The one exception is an undefined value (an efficiency the run does
+//! not define): NaN in column `x` where the row's `x_defined` code is not 1; the CSV cell is
+//! empty. Each name may be used once per figure.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -234,6 +236,39 @@ impl FigureCtx {
         columns: &[Signal],
         rows: &[R],
     ) -> Result<(), XtaskError> {
+        let title = format!("{} {name}", self.id);
+        self.table_with_plot(name, columns, rows, |svg, entries| {
+            plot::render(svg, &title, entries, rows)
+        })
+    }
+
+    /// Writes table `name` as [`FigureCtx::table`] does, but its SVG `<id>/<name>.svg` is drawn
+    /// by `draw` (for example a heatmap of a table over two variables) instead of the line plot.
+    ///
+    /// # Errors
+    /// As [`FigureCtx::table`]; [`XtaskError::Plot`] with the message of `draw`.
+    pub(crate) fn table_drawn<R: AsRef<[f64]>>(
+        &mut self,
+        name: &str,
+        columns: &[Signal],
+        rows: &[R],
+        draw: impl FnOnce(&std::path::Path) -> Result<(), String>,
+    ) -> Result<(), XtaskError> {
+        self.table_with_plot(name, columns, rows, |svg, _| {
+            draw(svg).map_err(|message| XtaskError::Plot {
+                path: svg.to_path_buf(),
+                message,
+            })
+        })
+    }
+
+    fn table_with_plot<R: AsRef<[f64]>>(
+        &mut self,
+        name: &str,
+        columns: &[Signal],
+        rows: &[R],
+        plot: impl FnOnce(&std::path::Path, &[ColumnEntry]) -> Result<(), XtaskError>,
+    ) -> Result<(), XtaskError> {
         check_name("table", name)?;
         if self.entry.tables.contains_key(name) {
             return Err(XtaskError::Invalid(format!("table `{name}` written twice")));
@@ -263,10 +298,11 @@ impl FigureCtx {
                     columns.len()
                 )));
             }
-            if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+            if let Some(j) = (0..row.len()).find(|&j| !admissible(columns, row, j)) {
                 return Err(XtaskError::Invalid(format!(
-                    "table `{name}` row {i} column `{}`: non-finite value {}",
-                    columns[j].name, row[j]
+                    "table `{name}` row {i} column `{}`: non-finite value {} (an undefined \
+                     value is NaN beside a `{}_defined` code other than 1)",
+                    columns[j].name, row[j], columns[j].name
                 )));
             }
         }
@@ -280,7 +316,7 @@ impl FigureCtx {
         let csv = self.dir.join(format!("{name}.csv"));
         manifest::write_csv(&csv, &column_entries, rows)?;
         let svg = self.dir.join(format!("{name}.svg"));
-        plot::render(&svg, &format!("{} {name}", self.id), &column_entries, rows)?;
+        plot(&svg, &column_entries)?;
         self.n_rows_total += rows.len();
         self.entry.tables.insert(
             name.to_owned(),
@@ -484,6 +520,21 @@ impl FigureCtx {
             claims: self.claims,
         })
     }
+}
+
+/// The undefined cell (NaN) of column `j` is admissible where the row's `<column>_defined` code
+/// is not 1 (it says why, docs/FIGURES.md); every other cell must be finite.
+fn admissible(columns: &[Signal], row: &[f64], j: usize) -> bool {
+    let x = row[j];
+    if x.is_finite() {
+        return true;
+    }
+    let code = format!("{}_defined", columns[j].name);
+    x.is_nan()
+        && columns
+            .iter()
+            .position(|c| c.name == code)
+            .is_some_and(|k| row[k].is_finite() && row[k] != 1.0)
 }
 
 fn to_json(name: &str, value: &impl Serialize) -> Result<serde_json::Value, XtaskError> {

@@ -163,9 +163,15 @@ pub(crate) fn write_manifest(path: &Path, manifest: &Manifest) -> Result<(), Xta
     std::fs::write(path, text).map_err(XtaskError::io(path))
 }
 
-/// Formats one CSV number: `{:e}`, the shortest representation that parses back exactly.
+/// Formats one CSV number: `{:e}`, the shortest representation that parses back exactly; an
+/// undefined value (NaN) is an empty cell.
 pub(crate) fn format_number(x: f64) -> String {
-    format!("{x:e}")
+    if x.is_nan() {
+        // An undefined value (FigureCtx::table admits it only beside its `_defined` code).
+        String::new()
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// Writes a CSV table: header `name[unit],...`, then one line per row, `\n` line ends.
@@ -241,7 +247,8 @@ pub(crate) struct CsvTable {
     pub(crate) rows: Vec<Vec<f64>>,
 }
 
-/// Reads a CSV table written by [`write_csv`], checking that it is rectangular and finite.
+/// Reads a CSV table written by [`write_csv`], checking that it is rectangular and finite; an
+/// empty cell (an undefined value) reads as NaN.
 pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
     let text = std::fs::read_to_string(path).map_err(XtaskError::io(path))?;
     let mut lines = text.lines();
@@ -260,6 +267,7 @@ pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
         let row = line
             .split(',')
             .map(|cell| match cell.parse::<f64>() {
+                _ if cell.is_empty() => Ok(f64::NAN),
                 Ok(x) if x.is_finite() => Ok(x),
                 _ => Err(XtaskError::Invalid(format!(
                     "{}:{line_no}: `{cell}` is not a finite number",

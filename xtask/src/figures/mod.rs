@@ -91,6 +91,7 @@
 //! While figures run, progress bars (figures done; each [`FigureCtx::sweep`]'s points) are
 //! drawn on stderr only if it is a terminal; in CI and pipes they are hidden.
 
+mod bounds;
 mod ch2;
 mod ch2_robot;
 mod ch3;
@@ -98,6 +99,7 @@ mod ch4;
 mod check;
 mod ctx;
 mod gallery;
+mod heatmap;
 mod inputs;
 mod manifest;
 mod plot;

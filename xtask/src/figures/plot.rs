@@ -112,7 +112,7 @@ fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
 }
 
 /// A compact tick label: plain decimals between 1e-3 and 1e4, else `m.mmme±x` trimmed.
-fn tick_label(v: f64) -> String {
+pub(crate) fn tick_label(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 {
         return "0".to_owned();

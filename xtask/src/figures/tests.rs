@@ -99,6 +99,19 @@ fn line(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     )
 }
 
+/// A map with an undefined efficiency (NaN beside its `_defined` code 0).
+fn efficiency_map(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    ctx.table(
+        "map",
+        &[
+            Signal::new("frequency", "Hz"),
+            Signal::new("efficiency", "-"),
+            Signal::new("efficiency_defined", "-"),
+        ],
+        &[[0.1, 0.25, 1.0], [0.8, f64::NAN, 0.0]],
+    )
+}
+
 fn non_finite(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.table(
         "bad",
@@ -425,6 +438,37 @@ fn quick_check_finds_structural_changes() {
         "{diffs:?}"
     );
     assert!(diffs[1].contains("extra.csv is not listed"), "{diffs:?}");
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// An undefined efficiency is an empty cell that the check accepts; a doctored committed
+/// efficiency above 1 fails the check at either resolution, naming the cell.
+#[test]
+fn check_fails_on_an_efficiency_above_one() {
+    let root = test_dir("check-efficiency");
+    let figures = [Figure {
+        id: "fig47",
+        caption: "Map",
+        run: efficiency_map,
+    }];
+    main(&figures, &options(&root, &[], false, false)).unwrap();
+    let path = root.join("data/figures/fig47/map.csv");
+    let csv = read(&path);
+    assert!(csv.contains("\n8e-1,,0e0\n"), "{csv}");
+    main(&figures, &options(&root, &[], false, true)).unwrap();
+    std::fs::write(&path, csv.replace("\n1e-1,2.5e-1,", "\n1e-1,1.25e0,")).unwrap();
+    for quick in [true, false] {
+        let Err(XtaskError::Check(diffs)) = main(&figures, &options(&root, &[], quick, true))
+        else {
+            panic!("check passed with an efficiency of 1.25");
+        };
+        assert!(
+            diffs.iter().any(|d| d.starts_with(
+                "fig47: fig47/map.csv row 0 column `efficiency[-]`: 1.25e0 outside [0, 1]"
+            )),
+            "{diffs:?}"
+        );
+    }
     std::fs::remove_dir_all(&root).unwrap();
 }
 

@@ -34,7 +34,10 @@
 //! # Efficiency and velocity
 //!
 //! System efficiency (eq. 33) `η = m g Δy / ∫ V I dt` over the run, from rest to rest; average
-//! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN).
+//! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN): it
+//! drew energy and lifted nothing, the dissertation's reading (Fig. 9, claim T9). Eq. 33
+//! ignores the stored energies; [`ClimbRun::net_efficiency`] counts them (the energy drawn is
+//! the input less the rise of the gas, spring, kinetic, inductor and rotor energies).
 
 pub mod climber;
 mod derived;
@@ -58,7 +61,9 @@ use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError, ParamFile, Signal};
 
 use crate::components::{AccumulatorLimits, Schedule};
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows};
+use crate::model::{
+    EndTime, Metric, MetricValue, Model, Run, RunSettings, Undefined, ledger_rows, net_efficiency,
+};
 use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use crate::supply::{SupplyBlocks, SupplyLedger};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, SimError};
@@ -184,6 +189,12 @@ impl ClimbLedger {
         terms
     }
 
+    /// The change of every stored energy except the potential energy gained (the output): the
+    /// supply's, the springs' and the body's kinetic energy \[J\].
+    pub fn stored_change_j(&self) -> f64 {
+        self.supply.stored_change_j() + self.spring_stored_change_j + self.kinetic_stored_change_j
+    }
+
     /// `|residual| / electrical input` (0 when nothing flowed in).
     pub fn relative_residual(&self) -> f64 {
         crate::hybrid::relative_residual(self.residual_j, self.supply.electrical_input_j)
@@ -201,8 +212,11 @@ pub struct ClimbRun {
     pub ledger: ClimbLedger,
     /// How it ended.
     pub outcome: ClimbOutcome,
-    /// System efficiency `m g Δy / ∫ V I dt` (eq. 33) [-].
+    /// System efficiency `m g Δy / ∫ V I dt` (eq. 33, from rest, stored energy ignored) [-].
     pub efficiency: f64,
+    /// System efficiency net of storage `m g Δy / (∫ V I dt − ΔE_stored)`
+    /// ([`ClimbLedger::stored_change_j`]) [-].
+    pub net_efficiency: MetricValue,
     /// Average velocity `Δy / t_end` [m/s].
     pub average_velocity_m_per_s: f64,
     /// Total rise `Δy` \[m\].
@@ -425,12 +439,15 @@ impl RobotModel {
         } else {
             0.0
         };
+        let net_efficiency =
+            net_efficiency(ledger.potential_gain_j, input, ledger.stored_change_j());
         Ok(ClimbRun {
             trajectory,
             steps,
             ledger,
             outcome,
             efficiency,
+            net_efficiency,
             average_velocity_m_per_s,
             total_rise_m,
         })
@@ -536,7 +553,8 @@ const ROBOT_COLUMNS: &[Signal] = &[
 ];
 
 /// The climbing robot as a [`Model`]: it runs until its gait stops it (at most
-/// [`GaitParams::max_duration_s`]); metrics are the system efficiency (eq. 33), the average
+/// [`GaitParams::max_duration_s`]); metrics are the system efficiency (eq. 33; undefined if
+/// no electrical energy went in), the system efficiency net of storage, the average
 /// velocity, the total rise, the steps completed, the electrical input, the end time and the
 /// ledger's relative residual.
 impl Model for RobotModel {
@@ -592,7 +610,16 @@ impl Model for RobotModel {
         let l = &run.ledger;
         let input = l.supply.electrical_input_j;
         let metrics = vec![
-            Metric::new("efficiency", "-", run.efficiency),
+            Metric::with(
+                "efficiency",
+                "-",
+                if input > 0.0 {
+                    MetricValue::Defined(run.efficiency)
+                } else {
+                    MetricValue::Undefined(Undefined::NoEnergyIn)
+                },
+            ),
+            Metric::with("net_efficiency", "-", run.net_efficiency),
             Metric::new("average_velocity", "m/s", run.average_velocity_m_per_s),
             Metric::new("total_rise", "m", run.total_rise_m),
             Metric::new("steps", "-", run.steps.len() as f64),

@@ -86,6 +86,11 @@ impl SupplyLedger {
         crate::hybrid::relative_residual(self.residual_j, self.electrical_input_j)
     }
 
+    /// The change of the supply's stored energies (inductor, rotor, gas) \[J\].
+    pub fn stored_change_j(&self) -> f64 {
+        self.inductor_stored_change_j + self.rotor_stored_change_j + self.gas_stored_change_j
+    }
+
     /// The named terms on the right-hand side of the balance, in the order of the struct.
     pub fn terms(&self) -> [(&'static str, f64); 13] {
         [

@@ -4,7 +4,7 @@ use sim_core::{EvalError, Signal};
 
 use super::{SupplyModel, SupplyPoint, SupplyScenarioParams};
 use crate::SimError;
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, net_efficiency};
 
 const SUPPLY_COLUMNS: &[Signal] = &[
     Signal::new("time", "s"),
@@ -37,8 +37,10 @@ impl SupplyPoint {
     }
 }
 
-/// The supply as a [`Model`]: metrics are the supply efficiency (hydraulic work delivered over
-/// electrical input), the electrical input, the hydraulic work delivered, the relief loss, the
+/// The supply as a [`Model`]: metrics are the supply efficiency net of storage (hydraulic work
+/// delivered over the electrical input less the rise of the stored energies,
+/// [`SupplyLedger::stored_change_j`](crate::supply::SupplyLedger::stored_change_j); undefined if
+/// nothing was drawn), the electrical input, the hydraulic work delivered, the relief loss, the
 /// final accumulator pressure, the end time and the ledger's relative residual.
 impl Model for SupplyModel {
     type Params = SupplyScenarioParams;
@@ -76,10 +78,14 @@ impl Model for SupplyModel {
         let end = self.point(tr.final_t_s, &tr.final_x, &tr.final_mode)?;
         let l = &run.ledger;
         let metrics = vec![
-            Metric::new(
+            Metric::with(
                 "efficiency",
                 "-",
-                ratio(l.hydraulic_work_delivered_j, l.electrical_input_j),
+                net_efficiency(
+                    l.hydraulic_work_delivered_j,
+                    l.electrical_input_j,
+                    l.stored_change_j(),
+                ),
             ),
             Metric::new("electrical_input", "J", l.electrical_input_j),
             Metric::new(

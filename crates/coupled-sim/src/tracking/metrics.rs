@@ -10,7 +10,13 @@
 //!   cycles. `E_elec = ∮ V I dt`; `W_useful = ∮ m g max(ẋ, 0) dt`, the potential energy
 //!   gained by the load on its upstrokes (`m g x_max` for a perfectly tracked cycle), metered
 //!   exactly by the load block. The potential energy returned on the downstroke is vented, so
-//!   it is not counted as output.
+//!   it is not counted as output. It is defined only at periodic steady state (the run
+//!   completed and is sustained, below); elsewhere it is [`Undefined`] with the reason, since a
+//!   draining accumulator pays part of the useful work from its charge (docs/DECISIONS.md).
+//! - **Net cycle efficiency** `W_useful / (E_elec − ΔE_stored)` over the same window, with
+//!   `ΔE_stored` the change of every stored energy but the load's potential energy
+//!   ([`TrackingLedger::stored_change_j`](super::TrackingLedger::stored_change_j)): defined for
+//!   every completed run, equal to the cycle efficiency at exact periodicity.
 //! - **Sustained**: the accumulator loses at most `max_volume_deficit_fraction` of the cycle
 //!   volume `V_k(x_max) − V_k(0)` per measured cycle (a pump that cannot keep up drains the
 //!   accumulator cycle after cycle; a 1 L accumulator would hide that for several cycles). With intermittent pumping the energy window runs from the first to the last
@@ -31,6 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{PumpOperation, TrackingModel, TrackingOutcome, TrackingParams};
 use crate::SimError;
+use crate::model::{MetricValue, Undefined, net_efficiency};
 
 /// How a periodic run is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -100,8 +107,10 @@ pub struct CycleMetrics {
     pub electrical_energy_per_cycle_j: f64,
     /// Useful work per cycle \[J\].
     pub useful_work_per_cycle_j: f64,
-    /// Cycle efficiency [-].
-    pub efficiency: f64,
+    /// Cycle efficiency [-], defined at periodic steady state only (module docs).
+    pub efficiency: MetricValue,
+    /// Net cycle efficiency [-], defined for every completed run (module docs).
+    pub net_efficiency: MetricValue,
     /// Relative ledger residual of the whole run [-].
     pub ledger_relative_residual: f64,
     /// Integrator steps of the run.
@@ -166,7 +175,8 @@ fn periodic_run(
         rms_error_m: f64::INFINITY,
         electrical_energy_per_cycle_j: 0.0,
         useful_work_per_cycle_j: 0.0,
-        efficiency: 0.0,
+        efficiency: MetricValue::Undefined(Undefined::DidNotComplete),
+        net_efficiency: MetricValue::Undefined(Undefined::DidNotComplete),
         ledger_relative_residual: 0.0,
         n_steps: 0,
         n_events: 0,
@@ -236,11 +246,18 @@ fn periodic_run(
     out.tracked = out.sustained && peak <= criterion.max_peak_error_fraction * path.amplitude_m;
     out.electrical_energy_per_cycle_j = ledger.electrical_input_j / cycles;
     out.useful_work_per_cycle_j = ledger.lift_work_j / cycles;
-    out.efficiency = if ledger.electrical_input_j > 0.0 {
-        ledger.lift_work_j / ledger.electrical_input_j
+    out.efficiency = if !out.sustained {
+        MetricValue::Undefined(Undefined::NoPeriodicSteadyState)
+    } else if ledger.electrical_input_j > 0.0 {
+        MetricValue::Defined(ledger.lift_work_j / ledger.electrical_input_j)
     } else {
-        0.0
+        MetricValue::Undefined(Undefined::NoEnergyIn)
     };
+    out.net_efficiency = net_efficiency(
+        ledger.lift_work_j,
+        ledger.electrical_input_j,
+        ledger.stored_change_j(),
+    );
     Ok((out, offs.len()))
 }
 

@@ -102,7 +102,7 @@ use recruitment::{Bundle, BundleParams};
 use serde::{Deserialize, Serialize};
 use sim_core::{EvalError, ParamError, Signal};
 
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, ratio};
+use crate::model::{EndTime, Metric, Model, Run, RunSettings, ledger_rows, net_efficiency};
 use crate::scenario::{ComposedScenario, ScenarioBuilder};
 use crate::supply::{
     Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, SupplySlots, residual_j,
@@ -204,6 +204,16 @@ impl TrackingLedger {
     /// `|residual| / electrical input` (0 when nothing flowed in).
     pub fn relative_residual(&self) -> f64 {
         crate::hybrid::relative_residual(self.residual_j, self.electrical_input_j)
+    }
+
+    /// The change of every stored energy except the load's potential energy (the output):
+    /// inductor, rotor, gas, load kinetic and bladder strain energy \[J\].
+    pub fn stored_change_j(&self) -> f64 {
+        self.inductor_stored_change_j
+            + self.rotor_stored_change_j
+            + self.gas_stored_change_j
+            + self.load_kinetic_change_j
+            + self.elastic_stored_change_j
     }
 
     /// The named terms of the right-hand side of the balance.
@@ -766,8 +776,9 @@ impl TrackingPoint {
     }
 }
 
-/// The tracking scenario as a [`Model`], for a given time: metrics are the efficiency (lift
-/// work over electrical input over the whole run, from rest), the root-mean-square and largest
+/// The tracking scenario as a [`Model`], for a given time: metrics are the efficiency net of
+/// storage over the whole run (lift work over the electrical input less the rise of the stored
+/// energies, [`TrackingLedger::stored_change_j`]; undefined if nothing was drawn), the root-mean-square and largest
 /// tracking error over the samples, the lift work, the electrical input, the end time and the
 /// ledger's relative residual. The cycle efficiency at periodic steady state is
 /// [`metrics::cycle_metrics`].
@@ -816,10 +827,10 @@ impl Model for TrackingModel {
         let max_error_m = errors.iter().fold(0.0, |m: f64, e| m.max(e.abs()));
         let l = &run.ledger;
         let metrics = vec![
-            Metric::new(
+            Metric::with(
                 "efficiency",
                 "-",
-                ratio(l.lift_work_j, l.electrical_input_j),
+                net_efficiency(l.lift_work_j, l.electrical_input_j, l.stored_change_j()),
             ),
             Metric::new("rms_tracking_error", "m", rms_error_m),
             Metric::new("max_tracking_error", "m", max_error_m),

@@ -55,7 +55,11 @@ fn both_backends_give_the_ch4_efficiency_and_bandwidth() {
     let diffsol = cycle_metrics(&p, &on(BackendKind::Diffsol), &case.criterion).unwrap();
     let cvode = cycle_metrics(&p, &on(BackendKind::Cvode), &case.criterion).unwrap();
     assert!(diffsol.tracked && cvode.tracked);
-    let efficiency = (diffsol.efficiency - cvode.efficiency).abs() / diffsol.efficiency;
+    let (Some(eta_d), Some(eta_c)) = (diffsol.efficiency.defined(), cvode.efficiency.defined())
+    else {
+        panic!("tracked runs define their cycle efficiency: {diffsol:?} {cvode:?}");
+    };
+    let efficiency = (eta_d - eta_c).abs() / eta_d;
     println!("Ch. IV: cycle efficiency differs by {efficiency:.2e}");
     assert!(efficiency < 1e-4, "{efficiency:e}");
 

@@ -5,13 +5,13 @@
 //! recruitment ladder without chatter, the analytic upper limit bounding the dynamic
 //! results, and named parameter errors.
 
-use coupled_sim::SimError;
 use coupled_sim::tracking::analytic::{level_limits, motor_pump_point, steady_limit};
 use coupled_sim::tracking::metrics::{CycleSettings, bandwidth, cycle_metrics};
 use coupled_sim::tracking::{
     Actuator, PumpOperation, TrackedLoad, TrackingCase, TrackingModel, TrackingOutcome,
     TrackingParams, TrackingRun, ValveRegime, semu_params,
 };
+use coupled_sim::{MetricValue, SimError, Undefined};
 use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::EventKind;
 use hydraulics::SupplyParams;
@@ -246,8 +246,50 @@ fn nominal_path_is_tracked_and_useful_work_is_m_g_xmax() {
             (m.useful_work_per_cycle_j / w - 1.0).abs() < 1e-4,
             "{m:?} vs {w}"
         );
-        assert!(m.efficiency > 0.0 && m.efficiency < 1.0);
+        let eta = m
+            .efficiency
+            .defined()
+            .expect("defined at periodic steady state");
+        assert!(eta > 0.0 && eta < 1.0);
+        // At periodic steady state the stored energies barely change over the window: the net
+        // efficiency is the same number to the allowed accumulator deficit (a fraction of the
+        // cycle volume, so of the fluid's energy, itself below the electrical input).
+        let net = m.net_efficiency.defined().expect("completed");
+        assert!(
+            (net - eta).abs() <= c.criterion.max_volume_deficit_fraction * eta,
+            "{m:?}"
+        );
     }
+}
+
+/// Past the supply's flow limit the accumulator drains: the measured cycles are not at
+/// periodic steady state, so the cycle efficiency is undefined with that reason (the lift
+/// work over the electrical input alone was 1.25 here, paid partly from the accumulator's
+/// charge), while the net efficiency counts the charge drawn and stays within (0, 1).
+#[test]
+fn a_draining_run_has_no_cycle_efficiency_but_a_net_one() {
+    let c = case();
+    let mut p = params(
+        Actuator::Semu,
+        PumpOperation::Continuous,
+        c.nominal_load_ratio,
+    );
+    let l0 = p.actuator.units[0].muscle.geometry.initial_length_m;
+    p.load.path.amplitude_m = 0.20 * l0;
+    p.load.path.frequency_hz = 0.8;
+    let m = cycle_metrics(&p, &c.cycles, &c.criterion).unwrap();
+    assert!(m.completed && !m.sustained, "{m:?}");
+    assert_eq!(
+        m.efficiency,
+        MetricValue::Undefined(Undefined::NoPeriodicSteadyState)
+    );
+    let net = m.net_efficiency.defined().expect("a completed run");
+    let gross = m.useful_work_per_cycle_j / m.electrical_energy_per_cycle_j;
+    assert!(
+        gross > 1.0,
+        "the case no longer drains enough to show it: {gross}"
+    );
+    assert!(net > 0.0 && net < 1.0, "{net}");
 }
 
 /// The named ledger closes to 1e-6 of the electrical input for every actuator and pump
@@ -392,6 +434,10 @@ fn analytic_limit_bounds_the_dynamic_results() {
         let limit = steady_limit(&load(&p), &pump).unwrap();
         let m = cycle_metrics(&p, &settings, &c.criterion).unwrap();
         assert!(m.tracked);
+        let eta = m
+            .efficiency
+            .defined()
+            .expect("tracked, so at periodic steady state");
         // The bound with the supply at the lowest accumulator pressure of the measured cycles:
         // the fluid is bought at that pressure or above, and η* grows as the pressure falls
         // (less motor current, faster pump, cheaper fluid).
@@ -406,9 +452,8 @@ fn analytic_limit_bounds_the_dynamic_results() {
         .unwrap();
         let bound = steady_limit(&load(&p), &at_floor).unwrap().efficiency_bound;
         assert!(
-            m.efficiency <= bound,
-            "{actuator:?} {configuration:?}: {} > {bound}",
-            m.efficiency,
+            eta <= bound,
+            "{actuator:?} {configuration:?}: {eta} > {bound}",
         );
         let bw = bandwidth(&p, &settings, &c.criterion).unwrap();
         assert!(bw.bandwidth_hz > 0.0);
@@ -439,8 +484,8 @@ fn analytic_limit_bounds_the_dynamic_results() {
             limit.bandwidth_hz
         );
         eprintln!(
-            "{actuator:?} {configuration:?}: eta {} <= {bound}, f_bw {} Hz vs analytic {} Hz (+{allowance})",
-            m.efficiency, bw.bandwidth_hz, limit.bandwidth_hz
+            "{actuator:?} {configuration:?}: eta {eta} <= {bound}, f_bw {} Hz vs analytic {} Hz (+{allowance})",
+            bw.bandwidth_hz, limit.bandwidth_hz
         );
     }
     // Flow limit by hand for the SEMU: the steady pump flow over the cycle volume.
