@@ -12,6 +12,7 @@ use coupled_sim::robot::study::{Knob, Merit, PointMap, Study};
 use coupled_sim::robot::{ClimbRun, RobotParams};
 use sim_core::{Signal, units};
 
+use super::heatmap;
 use super::inputs::{column, linspace, load_params};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
@@ -709,6 +710,41 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 })
                 .collect();
             ctx.table(&format!("map_{mass:.0}kg_{kpa:.0}kpa"), &columns, &rows)?;
+            let z: Vec<Vec<f64>> = (0..angles.len())
+                .map(|i| {
+                    (0..radii.len())
+                        .map(|j| points[i * radii.len() + j].efficiency)
+                        .collect()
+                })
+                .collect();
+            let lifts = z
+                .iter()
+                .map(|r| r.iter().map(|&e| if e > 0.0 { 1.0 } else { 0.0 }).collect())
+                .collect();
+            let map = heatmap::Heatmap {
+                title: format!(
+                    "{mass:.0} kg robot at {kpa:.0} kPa: system efficiency (eq. 33) over braid \
+                     radius and initial braid angle"
+                ),
+                x: heatmap::Axis {
+                    values: radii.clone(),
+                    label: "initial braid radius r0 [mm]".into(),
+                    log: false,
+                },
+                y: heatmap::Axis {
+                    values: angles.clone(),
+                    label: "initial braid angle alpha0 [deg]".into(),
+                    log: false,
+                },
+                z_label: "system efficiency [-]".into(),
+                z,
+                optimum_among: None,
+                optimum_label: "best efficiency".into(),
+                boundary: Some((lifts, "cannot-lift boundary (efficiency 0 beyond)".into())),
+            };
+            ctx.drawing(&format!("heatmap_{mass:.0}kg_{kpa:.0}kpa"), |path| {
+                heatmap::render(path, &map)
+            })?;
             let k = points
                 .iter()
                 .enumerate()

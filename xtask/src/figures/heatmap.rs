@@ -15,11 +15,11 @@ use plotters::prelude::*;
 use super::plot::tick_label;
 
 /// Width of the whole plot \[px\].
-const WIDTH_PX: u32 = 900;
+const WIDTH_PX: u32 = 940;
 /// Height of the whole plot \[px\].
-const HEIGHT_PX: u32 = 560;
+const HEIGHT_PX: u32 = 640;
 /// Width of the colour bar column \[px\].
-const BAR_WIDTH_PX: u32 = 170;
+const BAR_WIDTH_PX: u32 = 240;
 
 /// One axis of the grid.
 #[derive(Debug, Clone)]
@@ -119,51 +119,44 @@ pub(crate) fn render(path: &Path, map: &Heatmap) -> Result<(), String> {
             }
         }
     }
+    // The legend goes beside the map, under the colour bar, so it never covers a cell.
+    let mut legend: Vec<(bool, String)> = Vec::new();
     if let Some((flag, label)) = &map.boundary {
-        let lines = boundary_lines(flag, nx, ny)?;
         let to_data = |c: f64, axis: &Axis| -> f64 {
             let v = index_to_value(c - 0.5, &axis.values, axis.log);
             if axis.log { v.log10() } else { v }
         };
-        let mut first = true;
+        let lines = boundary_lines(flag, nx, ny)?;
+        if !lines.is_empty() {
+            legend.push((false, label.clone()));
+        }
         for line in lines {
             let pts: Vec<(f64, f64)> = line
                 .iter()
                 .map(|&(cx, cy)| (to_data(cx, &map.x), to_data(cy, &map.y)))
                 .collect();
-            let series = chart
+            chart
                 .draw_series(LineSeries::new(pts, BLACK.stroke_width(3)))
                 .map_err(|e| e.to_string())?;
-            if first {
-                series.label(label.as_str()).legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3))
-                });
-                first = false;
-            }
         }
     }
     if let Some((ix, iy, v)) = optimum {
         let p = (tx(map.x.values[ix]), ty(map.y.values[iy]));
         chart
             .draw_series([Cross::new(p, 7, RED.stroke_width(3))])
-            .map_err(|e| e.to_string())?
-            .label(format!(
+            .map_err(|e| e.to_string())?;
+        legend.push((
+            true,
+            format!(
                 "{} {} at ({}, {})",
                 map.optimum_label,
                 tick_label(v),
                 tick_label(map.x.values[ix]),
                 tick_label(map.y.values[iy])
-            ))
-            .legend(|(x, y)| Cross::new((x + 10, y), 6, RED.stroke_width(3)));
+            ),
+        ));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    draw_legend(&bar_area, &legend)?;
     colour_bar(&bar_area, &map.z_label, lo, hi)?;
     root.present().map_err(|e| e.to_string())
 }
@@ -293,6 +286,49 @@ fn z_range(z: &[Vec<f64>]) -> (f64, f64) {
     (lo, hi)
 }
 
+/// Legend entries under the colour bar: a boundary line sample (`false`) or the optimum's
+/// cross (`true`), each with its text wrapped onto lines of at most 26 characters.
+fn draw_legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    entries: &[(bool, String)],
+) -> Result<(), String> {
+    let mut y = 480;
+    for (cross, text) in entries {
+        if *cross {
+            area.draw(&Cross::new((27, y + 6), 6, RED.stroke_width(3)))
+        } else {
+            area.draw(&PathElement::new(
+                vec![(14, y + 6), (40, y + 6)],
+                BLACK.stroke_width(3),
+            ))
+        }
+        .map_err(|e| e.to_string())?;
+        for line in wrap(text, 26) {
+            area.draw(&Text::new(line, (48, y), ("sans-serif", 12).into_font()))
+                .map_err(|e| e.to_string())?;
+            y += 15;
+        }
+        y += 6;
+    }
+    Ok(())
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stays
+/// whole).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_owned()),
+        }
+    }
+    lines
+}
+
 /// A perceptually ordered colour for `t` in [0, 1] (viridis, piecewise linear through five
 /// of its anchor colours).
 fn colour(t: f64) -> RGBColor {
@@ -407,6 +443,10 @@ mod tests {
         assert!((index_to_value(0.5, &[1.0, 100.0], true) - 10.0).abs() < 1e-9);
         assert_eq!(axis_tick(0.063f64.log10(), true), "0.063");
         assert_eq!(axis_tick(0.0, true), "1");
+        assert_eq!(
+            wrap("best tracked efficiency 0.46 at (0.4, 0.1)", 26),
+            ["best tracked efficiency", "0.46 at (0.4, 0.1)"]
+        );
         let map = Heatmap {
             title: "t".into(),
             x: axis(vec![1.0, 2.0], false),
