@@ -66,7 +66,9 @@ impl Column {
     }
 }
 
-/// A numeric table as CSV text.
+/// A numeric table as CSV text. A NaN is written as an empty cell: it is a value the run does
+/// not define (an undefined metric of a sweep point, issue 18); every other non-finite number
+/// is refused before a table is built ([`non_finite`]).
 pub(crate) fn csv(columns: &[Column], rows: &[Vec<f64>]) -> String {
     let mut text = columns
         .iter()
@@ -75,7 +77,16 @@ pub(crate) fn csv(columns: &[Column], rows: &[Vec<f64>]) -> String {
         .join(",");
     text.push('\n');
     for row in rows {
-        let cells: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
+        let cells: Vec<String> = row
+            .iter()
+            .map(|x| {
+                if x.is_nan() {
+                    String::new()
+                } else {
+                    format!("{x:e}")
+                }
+            })
+            .collect();
         text.push_str(&cells.join(","));
         text.push('\n');
     }

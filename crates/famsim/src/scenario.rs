@@ -145,7 +145,12 @@ impl Scenario {
         let (kind, settings, params) = self.split()?;
         let result = (kind.run)(&params, &settings, &self.file)
             .map_err(|e| self.origins.relocate(e, &params))?;
-        let metrics = result.metrics.iter().find(|(_, _, v)| !v.is_finite());
+        // An undefined metric (an efficiency the run does not define) is NaN beside its reason
+        // and written as an empty cell; any other non-finite number is a failure.
+        let metrics = result
+            .metrics
+            .iter()
+            .find(|(name, _, v)| !v.is_finite() && !result.undefined.contains_key(name));
         match (output::non_finite(&result.columns, &result.rows), metrics) {
             (Some(why), _) => Err(CliError::run(&self.file, why)),
             (None, Some((name, _, value))) => Err(CliError::run(

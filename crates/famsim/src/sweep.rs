@@ -402,7 +402,8 @@ struct Part {
 /// Reads the shard in `dir` and checks it against its own metadata: a shard (not a whole
 /// sweep) whose slice is the one `--shard K/N` gives, `n_points` the size of its axes, and a
 /// table whose header is its columns and whose rows are exactly its points, each with the
-/// point's index and axis values, all numbers finite.
+/// point's index and axis values, every number finite (a metric the run does not define is an
+/// empty cell).
 fn read_shard(dir: &Path) -> Result<Part, CliError> {
     let meta_path = dir.join(META);
     let meta: Meta = input::parse(input::read_tree(&meta_path)?.0, &meta_path, "")?;
@@ -437,17 +438,26 @@ fn read_shard(dir: &Path) -> Result<Part, CliError> {
         )));
     }
     for (row, i) in body.iter().zip(first..end) {
-        let cells: Result<Vec<f64>, _> = row.split(',').map(str::parse::<f64>).collect();
+        // An empty cell is a metric the point's run does not define (written as NaN here).
+        let cells: Result<Vec<f64>, _> = row
+            .split(',')
+            .map(|c| if c.is_empty() { Ok(f64::NAN) } else { c.parse::<f64>() })
+            .collect();
         let cells = cells.map_err(|_| edited(format!("the row of point {i} is not numbers")))?;
         let expected = point(&meta.axes, i);
+        let (point_cells, metric_cells) = cells.split_at(cells.len().min(expected.len() + 1));
         let ok = cells.len() == meta.columns.len()
-            && cells.iter().all(|x| x.is_finite())
+            && point_cells.iter().all(|x| x.is_finite())
+            && metric_cells
+                .iter()
+                .zip(row.split(',').skip(expected.len() + 1))
+                .all(|(x, text)| x.is_finite() || text.is_empty())
             && cells[0] == i as f64
             && cells[1..=expected.len()] == expected[..];
         if !ok {
             return Err(edited(format!(
                 "the row for point {i} does not hold that point (its index, its axis values, \
-                 one finite number per column)"
+                 one finite number or an empty cell per metric)"
             )));
         }
     }
