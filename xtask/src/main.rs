@@ -7,6 +7,8 @@
 //!   figures as data: `data/figures/<id>/<table>.csv`, an SVG plot next to each CSV, and
 //!   `data/figures/manifest.json`. See [`figures`] for the output contract and for what
 //!   `--only`, `--quick` and `--check` do, and `docs/FIGURES.md` for the user-facing summary.
+//! - `cargo xtask soak [--cases N] [--seed S]` runs the energy-ledger property over random
+//!   valid systems of every scenario kind ([`soak`]).
 //! - `cargo xtask tidy` checks the crate layering table (style guide P2) and that every `.rs`
 //!   file starts with a `//!` doc line (P12). The same checks run as `#[test]`s in
 //!   `cargo test --workspace`.
@@ -19,6 +21,7 @@ mod calibrate;
 mod climb;
 mod error;
 mod figures;
+mod soak;
 mod tidy;
 
 use std::path::{Path, PathBuf};
@@ -41,6 +44,9 @@ cargo xtask bench-report [--quick] [--no-figures] [--case NAME]...
     Compare diffsol with CVODE at matched accuracy (work-precision, in one process; builds the
     coupled-sim harness with --features cvode, which needs cmake and libclang) and time a full
     `cargo xtask figures --check`; writes data/bench/bench_report.{md,json}.
+cargo xtask soak [--cases N] [--seed S]
+    Run N random valid systems per scenario kind (default 256; supply, robot, tracking) through
+    Model::simulate and report the worst relative energy-ledger residual per kind.
 cargo xtask tidy
     Check the crate layering table and the `//!` first line of every .rs file.";
 
@@ -71,6 +77,7 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
         Some((cmd, rest)) if cmd == "bench-report" => {
             bench_report::main(&root, &bench_report::Cli::parse(rest)?)
         }
+        Some((cmd, rest)) if cmd == "soak" => soak::main(&soak::Cli::parse(rest)?),
         Some((cmd, rest)) if cmd == "tidy" => {
             if let Some(extra) = rest.first() {
                 return Err(XtaskError::Usage(format!("unexpected argument `{extra}`")));

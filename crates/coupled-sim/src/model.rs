@@ -101,10 +101,10 @@ pub trait Model: Sized {
     fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError>;
 }
 
-/// Relative ledger residual `|residual| / energy in` above which a run is refused, at most
-/// rtol-limited runs: the larger of this floor and [`LEDGER_RESIDUAL_PER_RTOL`] × rtol. Runs
-/// of the examples and figures close to below 1e-6 at rtol 1e-6 (issue 19 soak: see
-/// docs/DECISIONS.md); 0.1 % is three decades above that and far below any error a reader
+/// Relative ledger residual `|residual| / energy in` above which a run is refused: the larger
+/// of this floor and [`LEDGER_RESIDUAL_PER_RTOL`] × rtol. At rtol 1e-6 the worst of 768
+/// random valid systems (`cargo xtask soak`, 256 per kind) closes to 2.2e-5 (robot; supply
+/// 1.2e-5, tracking 8.9e-6); 0.1 % is some fifty times that and far below any error a reader
 /// would call a result.
 pub const LEDGER_RESIDUAL_FLOOR: f64 = 1e-3;
 
