@@ -190,7 +190,7 @@ pub const LEDGER_RESIDUAL_PER_RTOL: f64 = 100.0;
 /// # Errors
 /// [`SimError::LedgerNotClosed`] with the residual and the threshold;
 /// [`SimError::Unphysical`] naming the metric.
-pub(crate) fn checked(run: Run, rtol: f64) -> Result<Run, SimError> {
+pub fn checked(run: Run, rtol: f64) -> Result<Run, SimError> {
     let threshold = LEDGER_RESIDUAL_FLOOR.max(LEDGER_RESIDUAL_PER_RTOL * rtol);
     if let (Some(&(_, input_j)), Some(&(_, residual_j))) = (run.ledger.first(), run.ledger.last()) {
         let scale = if input_j == 0.0 {
@@ -233,7 +233,7 @@ pub(crate) fn checked(run: Run, rtol: f64) -> Result<Run, SimError> {
 /// energy drawn is the input less the rise of every stored energy other than the useful output,
 /// so storage drained counts as drawn and storage filled as not yet spent; undefined
 /// ([`Undefined::NoEnergyIn`]) when nothing was drawn.
-pub(crate) fn net_efficiency(useful_j: f64, input_j: f64, stored_change_j: f64) -> MetricValue {
+pub fn net_efficiency(useful_j: f64, input_j: f64, stored_change_j: f64) -> MetricValue {
     let drawn = input_j - stored_change_j;
     if drawn > 0.0 {
         MetricValue::Defined(useful_j / drawn)

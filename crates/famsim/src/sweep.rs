@@ -441,7 +441,13 @@ fn read_shard(dir: &Path) -> Result<Part, CliError> {
         // An empty cell is a metric the point's run does not define (written as NaN here).
         let cells: Result<Vec<f64>, _> = row
             .split(',')
-            .map(|c| if c.is_empty() { Ok(f64::NAN) } else { c.parse::<f64>() })
+            .map(|c| {
+                if c.is_empty() {
+                    Ok(f64::NAN)
+                } else {
+                    c.parse::<f64>()
+                }
+            })
             .collect();
         let cells = cells.map_err(|_| edited(format!("the row of point {i} is not numbers")))?;
         let expected = point(&meta.axes, i);

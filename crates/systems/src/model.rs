@@ -14,6 +14,7 @@
 //! without naming it).
 
 use coupled_sim::components::AccumulatorLimits;
+use coupled_sim::model::{checked, net_efficiency};
 use coupled_sim::{
     Coupled, EndTime, LedgerEntry, Metric, Model, Run, RunSettings, Scenario, SimError,
 };
@@ -99,8 +100,10 @@ impl SystemModel {
 }
 
 /// The system as a [`Model`]: it runs for the time given; its metrics are the energy in, the
-/// energy delivered, their ratio (`efficiency`), the end time and the ledger's relative
-/// residual.
+/// energy delivered, the efficiency net of storage (`delivered / (energy in − Σ stored
+/// change)`, undefined when nothing was drawn; docs/DECISIONS.md), the end time and the
+/// ledger's relative residual. The run is checked as every model's is
+/// ([`coupled_sim::model::checked`]: the ledger closes, efficiencies lie in [0, 1]).
 impl Model for SystemModel {
     type Params = SystemDefinition;
 
@@ -143,8 +146,13 @@ impl Model for SystemModel {
         let (ledger, energy_in, delivered) = self.ledger_rows(&entries);
         let residual = ledger.last().map_or(0.0, |r| r.1);
         let ratio = |a: f64, b: f64| if b != 0.0 { a / b } else { 0.0 };
+        let stored_change: f64 = entries.iter().map(|e| e.stored_change_j).sum();
         let metrics = vec![
-            Metric::new("efficiency", "-", ratio(delivered, energy_in)),
+            Metric::with(
+                "efficiency",
+                "-",
+                net_efficiency(delivered, energy_in, stored_change),
+            ),
             Metric::new("energy_in", "J", energy_in),
             Metric::new("delivered", "J", delivered),
             Metric::new("end_time", "s", trajectory.final_t_s),
@@ -154,13 +162,16 @@ impl Model for SystemModel {
                 ratio(residual, energy_in).abs(),
             ),
         ];
-        Ok(Run {
-            rows,
-            metrics,
-            ledger,
-            blocks: entries,
-            outcome: self.outcome(&trajectory.final_mode),
-            trajectory,
-        })
+        checked(
+            Run {
+                rows,
+                metrics,
+                ledger,
+                blocks: entries,
+                outcome: self.outcome(&trajectory.final_mode),
+                trajectory,
+            },
+            rtol,
+        )
     }
 }

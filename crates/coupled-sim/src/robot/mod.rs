@@ -63,7 +63,8 @@ use sim_core::{EvalError, ParamError, ParamFile, Signal};
 
 use crate::components::{AccumulatorLimits, Schedule};
 use crate::model::{
-    EndTime, Metric, MetricValue, Model, Run, RunSettings, Undefined, checked, ledger_rows, net_efficiency,
+    EndTime, Metric, MetricValue, Model, Run, RunSettings, Undefined, checked, ledger_rows,
+    net_efficiency,
 };
 use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use crate::supply::{SupplyBlocks, SupplyLedger};

@@ -4,7 +4,9 @@ use sim_core::{EvalError, Signal};
 
 use super::{SupplyModel, SupplyPoint, SupplyScenarioParams};
 use crate::SimError;
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, net_efficiency};
+use crate::model::{
+    EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, net_efficiency,
+};
 
 const SUPPLY_COLUMNS: &[Signal] = &[
     Signal::new("time", "s"),

@@ -103,7 +103,9 @@ use serde::{Deserialize, Serialize};
 use sim_core::limits;
 use sim_core::{EvalError, ParamError, Signal};
 
-use crate::model::{EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, net_efficiency};
+use crate::model::{
+    EndTime, Metric, Model, Run, RunSettings, checked, ledger_rows, net_efficiency,
+};
 use crate::scenario::{ComposedScenario, ScenarioBuilder};
 use crate::supply::{
     Consumer, PumpKind, SupplyBlocks, SupplyLogic, SupplyOutcome, SupplySlots, residual_j,

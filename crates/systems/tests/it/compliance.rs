@@ -124,7 +124,8 @@ fn the_volumes_bulk_modulus_is_numerical_only() {
             .metrics
             .iter()
             .find(|m| m.name == "ledger_relative_residual")
+            .and_then(|m| m.value.defined())
             .unwrap();
-        assert!(residual.value < 1e-6, "{}", residual.value);
+        assert!(residual < 1e-6, "{residual}");
     }
 }

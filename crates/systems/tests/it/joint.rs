@@ -45,7 +45,13 @@ fn the_antagonistic_joint_tracks_and_closes_its_ledger() {
         "peak error {} deg",
         error.to_degrees()
     );
-    let metric = |name: &str| run.metrics.iter().find(|m| m.name == name).unwrap().value;
+    let metric = |name: &str| {
+        run.metrics
+            .iter()
+            .find(|m| m.name == name)
+            .and_then(|m| m.value.defined())
+            .unwrap()
+    };
     let residual = metric("ledger_relative_residual");
     println!("ledger relative residual at rtol 1e-8: {residual:e}");
     // The criterion: the ledger closes to 1e-6 of the input at rtol 1e-8.

@@ -103,8 +103,8 @@ fn the_supply_system_ledger_closes() {
             .metrics
             .iter()
             .find(|m| m.name == name)
+            .and_then(|m| m.value.defined())
             .unwrap()
-            .value
     };
     // At rtol 1e-6 the ledger closes to the integration error of the quadratures, ~1e-6 of
     // the input; 1e-5 allows for it.
