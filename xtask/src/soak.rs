@@ -1,7 +1,9 @@
 //! `cargo xtask soak [--cases N] [--seed S]`: the energy-ledger property at scale (issue 19).
 //!
 //! For each scenario kind (the electrohydraulic supply, the climbing robot, the Chapter IV
-//! tracking scenario) `N` random valid systems (default 256) are built and run through the one
+//! tracking scenario, and the system kind: the supply's system file,
+//! `data/scenarios/systems/supply_continuous.toml`, with every block's parameters drawn as the
+//! supply's are) `N` random valid systems (default 256) are built and run through the one
 //! generic path every front end uses, [`coupled_sim::Model`]: `build` from parameters, then
 //! `simulate`. Each system scales the example's physical parameters (voltage, motor constants,
 //! pump displacement, accumulator size and pressure, muscle and leg sizes, masses, path) by
@@ -27,7 +29,9 @@ use dc_motor::DcMotorParams;
 use hydraulics::SupplyParams;
 use rayon::prelude::*;
 use recruitment::BundleParams;
+use serde_json::{Value, json};
 use std::collections::BTreeMap;
+use systems::{SystemDefinition, SystemModel};
 
 use crate::XtaskError;
 
@@ -39,6 +43,9 @@ const ROBOT: &str = include_str!("../../data/params/climbing_robot.json");
 const CH4_SUPPLY: &str = include_str!("../../data/params/ch4_supply.json");
 const CH4_BUNDLE: &str = include_str!("../../data/params/ch4_avr_bundle.json");
 const CH4_CASE: &str = include_str!("../../data/params/ch4_tracking.json");
+/// The supply as a system file: its blocks, wires and components are what the system kind
+/// soaks; only the parameters are drawn.
+const SUPPLY_SYSTEM: &str = include_str!("../../data/scenarios/systems/supply_continuous.toml");
 
 /// Relative tolerance of every soak run: the examples' (data/scenarios/*.toml).
 const RTOL: f64 = 1e-6;
@@ -120,10 +127,12 @@ pub(crate) enum Kind {
     Robot,
     /// The Chapter IV tracking scenario.
     Tracking,
+    /// A system file (`kind = "system"`): the continuous supply built from blocks.
+    System,
 }
 
 /// Every kind, in report order.
-pub(crate) const KINDS: [Kind; 3] = [Kind::Supply, Kind::Robot, Kind::Tracking];
+pub(crate) const KINDS: [Kind; 4] = [Kind::Supply, Kind::Robot, Kind::Tracking, Kind::System];
 
 /// What one kind's soak found.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,6 +164,8 @@ struct Bases {
     /// Every actuator with every pump operation (each operation brings its own settings,
     /// such as the compensator of variable displacement).
     tracking: Vec<TrackingParams>,
+    /// The supply's system file, as a JSON tree whose block parameters are replaced.
+    system: Value,
 }
 
 fn bases() -> Result<Bases, SimError> {
@@ -172,7 +183,13 @@ fn bases() -> Result<Bases, SimError> {
             tracking.push(case.params(&motor, &ch4_supply, &bundle, actuator, operation, 0.24)?);
         }
     }
+    let system: Value = toml::from_str(SUPPLY_SYSTEM).map_err(|e| {
+        SimError::Param(sim_core::ParamError::Parse {
+            message: format!("data/scenarios/systems/supply_continuous.toml: {e}"),
+        })
+    })?;
     Ok(Bases {
+        system,
         supply: SupplyScenarioParams::from_json(MOTOR, SUPPLY, 8.0)?,
         robot: RobotParams::from_json(FAM, LEG, MOTOR, SUPPLY, ROBOT)?,
         tracking,
@@ -275,6 +292,73 @@ fn draw_tracking(rng: &mut Rng, bases: &[TrackingParams]) -> TrackingParams {
     p
 }
 
+/// The supply's system file with the parameters of `p` in its blocks and components
+/// (continuous pumping: the file has no pressure switch). Block and component names are the
+/// file's; a name the file does not have leaves the tree unchanged, and the build then fails
+/// on the file's own include, so a renamed block cannot be soaked silently with its defaults.
+fn supply_system(base: &Value, p: &SupplyScenarioParams) -> Result<SystemDefinition, SimError> {
+    let mut tree = base.clone();
+    let s = &p.supply;
+    let initial = p
+        .initial_gauge_pressure_pa
+        .unwrap_or(s.accumulator.precharge_gauge_pressure_pa);
+    let step = p.demand.steps.first();
+    let edges = step.map_or(json!([]), |d| {
+        json!([[d.start_s, d.flow_m3_per_s], [d.end_s, 0.0]])
+    });
+    let params = |value: Result<Value, serde_json::Error>| value.map_err(json_error);
+    let blocks = [
+        ("motor", params(serde_json::to_value(&p.motor))?),
+        ("pump", params(serde_json::to_value(&s.pump))?),
+        (
+            "accumulator",
+            json!({ "accumulator": params(serde_json::to_value(&s.accumulator))?,
+                    "initial_gauge_pressure_pa": initial }),
+        ),
+        (
+            "relief",
+            json!({ "fluid": params(serde_json::to_value(&s.fluid))?,
+                    "relief": params(serde_json::to_value(&s.relief))? }),
+        ),
+        (
+            "demand",
+            json!({ "fluid": params(serde_json::to_value(&s.fluid))?,
+                    "line": params(serde_json::to_value(&s.line))? }),
+        ),
+    ];
+    let components = [
+        ("voltage", json!({ "value": p.voltage_v })),
+        ("demand", json!({ "initial": 0.0, "edges": edges })),
+    ];
+    let replace = |list: &mut Value, name: &str, value: &Value| {
+        if let Some(item) = list
+            .as_array_mut()
+            .and_then(|items| items.iter_mut().find(|b| b["name"] == name))
+        {
+            item["params"] = value.clone();
+        }
+    };
+    for (name, value) in &blocks {
+        replace(&mut tree["block"], name, value);
+    }
+    for (name, value) in &components {
+        replace(&mut tree["component"], name, value);
+    }
+    if let Some(map) = tree.as_object_mut() {
+        // The file's `kind` and `[run]` belong to famsim, not to the definition.
+        map.remove("kind");
+        map.remove("run");
+    }
+    serde_json::from_value(tree).map_err(json_error)
+}
+
+/// A JSON (de)serialization error of a drawn system, as the parameter error it is.
+fn json_error(e: serde_json::Error) -> SimError {
+    SimError::Param(sim_core::ParamError::Parse {
+        message: e.to_string(),
+    })
+}
+
 /// Settings of one run: the model's own end time, or two path periods for the tracking
 /// scenario, and a handful of samples (the soak checks the ledger, not the traces).
 fn settings(end: EndTime, t_given_s: f64) -> RunSettings {
@@ -314,6 +398,10 @@ fn case(bases: &Bases, kind: Kind, seed: u64, k: usize) -> Result<(f64, &'static
             let p = draw_tracking(&mut rng, &bases.tracking);
             let t_end_s = 2.0 / p.load.path.frequency_hz;
             run_one::<TrackingModel>(&p, t_end_s)
+        }
+        Kind::System => {
+            let p = draw_supply_kind(&mut rng, &bases.supply);
+            run_one::<SystemModel>(&supply_system(&bases.system, &p)?, 2.0)
         }
     }
 }
