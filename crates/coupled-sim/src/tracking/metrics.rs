@@ -38,6 +38,7 @@ use serde::{Deserialize, Serialize};
 use super::{PumpOperation, TrackingModel, TrackingOutcome, TrackingParams};
 use crate::SimError;
 use crate::model::{MetricValue, Undefined, net_efficiency};
+use sim_core::{ParamError, limits, validate};
 
 /// How a periodic run is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -81,6 +82,80 @@ pub struct BandwidthCriterion {
     pub rel_tol: f64,
 }
 
+/// Periods to settle or measure \[-\]: up to 10 000 (at the lowest path frequency of the
+/// figures, 0.05 Hz, that is 55 hours of simulated time; more is a mistake, not a wish).
+const CYCLE_COUNT_MAX: f64 = 1e4;
+
+/// A count of periods or samples as a number, in `[min, CYCLE_COUNT_MAX]`.
+fn count(name: &'static str, value: usize, min: f64) -> Result<(), ParamError> {
+    validate::in_closed(name, value as f64, min, CYCLE_COUNT_MAX).map(|_| ())
+}
+
+impl CycleSettings {
+    /// Checks every field: at least one measured period (and `max_measure_cycles` no fewer),
+    /// at least two samples per period (a peak and an RMS need more than one point), the
+    /// product of samples and measured periods within [`limits::SAMPLES_PER_RUN`], and the
+    /// tolerance within [`limits::RTOL`].
+    ///
+    /// # Errors
+    /// [`ParamError::OutOfRange`] or [`ParamError::Inconsistent`] naming the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        count("settle_cycles", self.settle_cycles, 0.0)?;
+        count("measure_cycles", self.measure_cycles, 1.0)?;
+        count("max_measure_cycles", self.max_measure_cycles, 1.0)?;
+        count("samples_per_cycle", self.samples_per_cycle, 2.0)?;
+        if self.max_measure_cycles < self.measure_cycles {
+            return Err(ParamError::Inconsistent {
+                name: "max_measure_cycles",
+                value: self.max_measure_cycles as f64,
+                reason: format!("must be at least measure_cycles = {}", self.measure_cycles),
+            });
+        }
+        let samples = (self.max_measure_cycles * self.samples_per_cycle) as f64;
+        if samples > limits::SAMPLES_PER_RUN.max {
+            return Err(ParamError::Inconsistent {
+                name: "samples_per_cycle",
+                value: self.samples_per_cycle as f64,
+                reason: format!(
+                    "max_measure_cycles x samples_per_cycle = {samples} samples exceeds {}",
+                    limits::SAMPLES_PER_RUN.max
+                ),
+            });
+        }
+        validate::within("rtol", self.rtol, limits::RTOL)?;
+        Ok(())
+    }
+}
+
+impl BandwidthCriterion {
+    /// Checks every field: the error and deficit fractions in `(0, 1]` (a criterion of 0 can
+    /// never be met, one above the whole stroke always is), the frequencies within
+    /// [`limits::FREQUENCY`] with `min_hz <= start_hz <= max_hz`, and the bisection width
+    /// positive (1 or more stops after bracketing, since a bracket spans a factor of 2).
+    ///
+    /// # Errors
+    /// [`ParamError::OutOfRange`] or [`ParamError::Inconsistent`] naming the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        validate::in_closed(
+            "max_peak_error_fraction",
+            self.max_peak_error_fraction,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        validate::in_closed(
+            "max_volume_deficit_fraction",
+            self.max_volume_deficit_fraction,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        validate::within("min_hz", self.min_hz, limits::FREQUENCY)?;
+        validate::within("max_hz", self.max_hz, limits::FREQUENCY)?;
+        validate::in_closed("start_hz", self.start_hz, self.min_hz, self.max_hz)?;
+        validate::positive("rel_tol", self.rel_tol)?;
+        Ok(())
+    }
+}
+
 /// What a periodic run measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CycleMetrics {
@@ -122,13 +197,15 @@ pub struct CycleMetrics {
 /// Runs `params` to periodic steady state and measures it (module docs).
 ///
 /// # Errors
-/// [`SimError::Param`] or [`SimError::Build`] for invalid parameters. An integration failure
-/// is not an error: it gives a run that did not complete.
+/// [`SimError::Param`] or [`SimError::Build`] for invalid parameters, settings or criterion.
+/// An integration failure is not an error: it gives a run that did not complete.
 pub fn cycle_metrics(
     params: &TrackingParams,
     settings: &CycleSettings,
     criterion: &BandwidthCriterion,
 ) -> Result<CycleMetrics, SimError> {
+    settings.validate()?;
+    criterion.validate()?;
     let intermittent = params.operation == PumpOperation::Intermittent;
     let mut s = *settings;
     loop {

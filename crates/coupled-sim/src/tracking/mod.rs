@@ -689,9 +689,14 @@ impl TrackingCase {
     /// Reads the `params` of a case file.
     ///
     /// # Errors
-    /// [`ParamError::Parse`] for malformed JSON or unknown fields.
+    /// [`ParamError::Parse`] for malformed JSON or unknown fields; the errors of
+    /// [`CycleSettings::validate`](metrics::CycleSettings::validate) and
+    /// [`BandwidthCriterion::validate`](metrics::BandwidthCriterion::validate).
     pub fn from_json(json: &str) -> Result<TrackingCase, ParamError> {
-        sim_core::ParamFile::<TrackingCase>::from_json(json).map(|f| f.params)
+        let case = sim_core::ParamFile::<TrackingCase>::from_json(json)?.params;
+        case.cycles.validate()?;
+        case.criterion.validate()?;
+        Ok(case)
     }
 
     /// Blocked force of the SEMU of `bundle` at `source_pressure_pa` \[N\].

@@ -530,3 +530,50 @@ fn bad_parameters_are_named() {
     let l = load(&params(Actuator::Semu, PumpOperation::Continuous, 0.24));
     assert!(l.stored_energy_j(&[0.0, 0.0, 0.0]).abs() < 1e-12);
 }
+
+/// Measurement settings and the bandwidth criterion are validated before any run: a window of
+/// no periods (which divided by zero into NaN sample times before), one sample per period, a
+/// maximum window below the first, a start frequency outside the bracket and a criterion of 0
+/// are each refused, naming the field.
+#[test]
+fn bad_cycle_settings_and_criterion_are_named() {
+    let c = case();
+    let p = params(Actuator::Semu, PumpOperation::Continuous, 0.24);
+    let named = |settings: &CycleSettings, criterion| match cycle_metrics(&p, settings, criterion) {
+        Err(SimError::Param(
+            ParamError::OutOfRange { name, .. } | ParamError::Inconsistent { name, .. },
+        )) => name,
+        other => panic!("expected a named parameter error, got {other:?}"),
+    };
+    let with = |f: &dyn Fn(&mut CycleSettings)| {
+        let mut s = c.cycles;
+        f(&mut s);
+        s
+    };
+    assert_eq!(
+        named(&with(&|s| s.measure_cycles = 0), &c.criterion),
+        "measure_cycles"
+    );
+    assert_eq!(
+        named(&with(&|s| s.samples_per_cycle = 1), &c.criterion),
+        "samples_per_cycle"
+    );
+    assert_eq!(
+        named(
+            &with(&|s| s.max_measure_cycles = s.measure_cycles - 1),
+            &c.criterion
+        ),
+        "max_measure_cycles"
+    );
+    assert_eq!(named(&with(&|s| s.rtol = 0.0), &c.criterion), "rtol");
+    let mut criterion = c.criterion;
+    criterion.start_hz = 2.0 * criterion.max_hz;
+    assert_eq!(named(&c.cycles, &criterion), "start_hz");
+    let mut criterion = c.criterion;
+    criterion.max_peak_error_fraction = 0.0;
+    assert_eq!(named(&c.cycles, &criterion), "max_peak_error_fraction");
+    let mut criterion = c.criterion;
+    criterion.rel_tol = f64::NAN;
+    assert_eq!(named(&c.cycles, &criterion), "rel_tol");
+    assert!(c.cycles.validate().is_ok() && c.criterion.validate().is_ok());
+}
