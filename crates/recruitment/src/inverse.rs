@@ -3,7 +3,7 @@
 
 use crate::bundle::{Bundle, RecruitmentState};
 use crate::efficiency::{OperatingPoint, integral_efficiency, throttled_efficiency};
-use sim_core::{EvalError, validate};
+use sim_core::{EvalError, limits, validate};
 use std::f64::consts::PI;
 
 /// One cycle: lift `load_n` through `stroke_m` and lower it again.
@@ -108,8 +108,22 @@ impl Bundle {
             1.0,
             f64::MAX,
         )?;
-        let n = settings.samples_per_cycle.max(2);
-        let p_s = settings.source_pressure_pa;
+        // Two samples per cycle at least (the top and the bottom of the stroke); at most the
+        // samples of a run (`limits::SAMPLES_PER_RUN`), since the history is kept.
+        let n = validate::domain(
+            "inverse_dynamics",
+            "samples_per_cycle",
+            settings.samples_per_cycle as f64,
+            2.0,
+            limits::SAMPLES_PER_RUN.max,
+        )? as usize;
+        let p_s = validate::domain(
+            "inverse_dynamics",
+            "source_pressure_pa",
+            settings.source_pressure_pa,
+            limits::PRESSURE_PA.min,
+            limits::PRESSURE_PA.max,
+        )?;
         let l0 = self.initial_length_m();
         let mut mission = Mission {
             cycles: Vec::with_capacity(cycles.len()),

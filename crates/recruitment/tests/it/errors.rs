@@ -192,6 +192,40 @@ fn an_empty_mission_is_an_error_not_nan() {
     );
 }
 
+/// Mission settings out of range are named, not clamped: one sample per cycle was silently
+/// raised to two before, and a zero source pressure ran.
+#[test]
+fn bad_mission_settings_are_named() {
+    let b = ch3_bundle();
+    let cycles = [recruitment::Cycle {
+        load_n: 10.0,
+        stroke_m: 0.005,
+    }];
+    let good = recruitment::MissionSettings {
+        source_pressure_pa: SOURCE_PA,
+        cycle_period_s: 2.0,
+        samples_per_cycle: 40,
+    };
+    let quantity = |settings| match b.inverse_dynamics(&b.all_recruited(), &cycles, &settings) {
+        Err(EvalError::OutOfDomain { quantity, .. }) => quantity,
+        other => panic!("expected a named domain error, got {other:?}"),
+    };
+    let one_sample = recruitment::MissionSettings {
+        samples_per_cycle: 1,
+        ..good
+    };
+    assert_eq!(quantity(one_sample), "samples_per_cycle");
+    let no_source = recruitment::MissionSettings {
+        source_pressure_pa: 0.0,
+        ..good
+    };
+    assert_eq!(quantity(no_source), "source_pressure_pa");
+    assert!(
+        b.inverse_dynamics(&b.all_recruited(), &cycles, &good)
+            .is_ok()
+    );
+}
+
 /// One pressure per motor unit: a caller that passes another number gets an error naming the
 /// count, not a panic (the Chapter III bundle has three units).
 #[test]
