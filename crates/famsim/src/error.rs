@@ -23,7 +23,7 @@ const MAX_NUMBER_CHARS: usize = 24;
 
 /// Why a famsim command failed.
 #[derive(Debug, thiserror::Error)]
-pub(crate) enum CliError {
+pub enum CliError {
     /// Bad input: the file that holds the value, the field and what is wrong.
     #[error("{}: {}", shown(file), tidy(&with_field(field.as_deref(), message)))]
     Input {
@@ -33,6 +33,8 @@ pub(crate) enum CliError {
         field: Option<String>,
         /// What is wrong and what is allowed.
         message: String,
+        /// The library's error behind it, when a parameter was refused (its value and range).
+        param: Option<Box<ParamError>>,
     },
     /// A library refused a parameter of `file`; the caller locates it in its tree
     /// ([`CliError::locate_param`]), so this prints only if it could not.
@@ -63,7 +65,7 @@ pub(crate) enum CliError {
 
 impl CliError {
     /// Exit status: 2 bad input, 3 a model that cannot run valid input, 1 an I/O failure.
-    pub(crate) fn exit_code(&self) -> u8 {
+    pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Input { .. } | CliError::Param { .. } => 2,
             CliError::Run { .. } => 3,
@@ -77,6 +79,7 @@ impl CliError {
             file: file.to_path_buf(),
             field: None,
             message: message.into(),
+            param: None,
         }
     }
 
@@ -86,6 +89,7 @@ impl CliError {
             file: file.to_path_buf(),
             field: Some(field.to_owned()),
             message: message.into(),
+            param: None,
         }
     }
 
@@ -130,9 +134,19 @@ impl CliError {
                     format!(" (the same value is also at {})", others.join(", "))
                 };
                 let message = param_message("", &error);
-                CliError::field(holder, path, format!("{}{also}", message.trim_start()))
+                CliError::Input {
+                    file: holder.clone(),
+                    field: Some(path.clone()),
+                    message: format!("{}{also}", message.trim_start()),
+                    param: Some(Box::new(error)),
+                }
             }
-            [] => CliError::input(&file, param_message(&format!("parameter `{name}`"), &error)),
+            [] => CliError::Input {
+                file,
+                field: None,
+                message: param_message(&format!("parameter `{name}`"), &error),
+                param: Some(Box::new(error)),
+            },
         }
     }
 }

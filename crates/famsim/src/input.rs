@@ -70,9 +70,11 @@ impl Origins {
                 file,
                 field: Some(field),
                 message,
+                param,
             } if file == self.file => CliError::Input {
                 file: self.file_of(&field).to_path_buf(),
                 field: Some(field),
+                param,
                 message,
             },
             CliError::Param { .. } => e.locate_param(|name, value| self.locate(tree, name, value)),
@@ -121,12 +123,39 @@ fn segments(path: &str) -> Vec<String> {
 /// string, a parameter file whose `params` is not a table, a missing `#` path, a cycle, too
 /// deep, too many, too much read).
 pub(crate) fn read_tree(path: &Path) -> Result<(Value, Origins), CliError> {
+    read_tree_from(path, None)
+}
+
+/// [`read_tree`] of `path`, or, when `text` is given, of that text standing for the file
+/// `path` (which need not exist: it names the text in messages, its extension gives the
+/// format, and its folder is where includes are resolved). The text has the limits of a file.
+///
+/// # Errors
+/// As [`read_tree`].
+pub(crate) fn read_tree_from(
+    path: &Path,
+    text: Option<&str>,
+) -> Result<(Value, Origins), CliError> {
     let mut reader = Reader {
         bytes: 0,
         includes: 0,
         chain: Vec::new(),
     };
-    let (tree, included) = reader.load(path)?;
+    let (tree, included) = match text {
+        None => reader.load(path)?,
+        Some(text) => {
+            if text.len() as u64 > MAX_FILE_BYTES {
+                return Err(CliError::input(
+                    path,
+                    format!(
+                        "{} bytes, more than the allowed {MAX_FILE_BYTES}",
+                        text.len()
+                    ),
+                ));
+            }
+            reader.load_text(path, text.to_owned())?
+        }
+    };
     let origins = Origins {
         file: path.to_path_buf(),
         included,
@@ -147,6 +176,11 @@ struct Reader {
 impl Reader {
     fn load(&mut self, path: &Path) -> Result<(Value, Included), CliError> {
         let text = read::bounded_text(path, MAX_FILE_BYTES)?;
+        self.load_text(path, text)
+    }
+
+    /// Parses `text`, read from (or standing for) `path`, and resolves its includes.
+    fn load_text(&mut self, path: &Path, text: String) -> Result<(Value, Included), CliError> {
         self.bytes += text.len() as u64;
         if self.bytes > MAX_TOTAL_BYTES {
             return Err(CliError::input(

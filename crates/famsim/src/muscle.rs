@@ -12,12 +12,11 @@
 
 use std::path::Path;
 
-use fam_model::{Fam, FamForceLaw, FamParams, ForceLaw, QuasiStaticActuator};
+use fam_model::{FamForceLaw, ForceLaw, QuasiStaticActuator};
 use serde::Serialize;
-use serde_json::Value;
 
+use crate::api::{self, Source};
 use crate::error::CliError;
-use crate::input;
 use crate::output::{self, Column, Outputs};
 use crate::plot;
 
@@ -55,35 +54,7 @@ pub(crate) fn main(
     pressures_kpa: &[f64],
     out: Option<&Path>,
 ) -> Result<(), CliError> {
-    let (file_tree, origins) = input::read_tree(params_file)?;
-    let (tree, prefix) = match &file_tree {
-        Value::Object(map) if map.contains_key("params") => {
-            (map.get("params").cloned().unwrap_or(Value::Null), "params")
-        }
-        other => (other.clone(), ""),
-    };
-    if !tree.is_object() {
-        return Err(CliError::input(
-            params_file,
-            format!(
-                "{}a muscle parameter file is a table, not {}",
-                if prefix.is_empty() {
-                    ""
-                } else {
-                    "field `params`: "
-                },
-                input::kind_of(&tree)
-            ),
-        ));
-    }
-    let relocate = |e: CliError| origins.relocate(e, &file_tree);
-    let params: FamParams = input::parse(tree, params_file, prefix).map_err(relocate)?;
-    let fam = Fam::new(params).map_err(|error| {
-        relocate(CliError::Param {
-            file: params_file.to_path_buf(),
-            error,
-        })
-    })?;
+    let fam = api::muscle(&Source::File(params_file))?;
     let pressures_kpa = if pressures_kpa.is_empty() {
         &DEFAULT_PRESSURES_KPA[..]
     } else {

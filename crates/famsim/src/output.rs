@@ -40,16 +40,16 @@ const MAX_MARKER_BYTES: u64 = 64 * 1024;
 
 /// One column of a numeric table: name and ASCII unit.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct Column {
+pub struct Column {
     /// Snake-case name (or a parameter path in a sweep table).
-    pub(crate) name: String,
+    pub name: String,
     /// ASCII unit, `-` if dimensionless; empty for a parameter path (no brackets written).
-    pub(crate) unit: String,
+    pub unit: String,
 }
 
 impl Column {
     /// A column `name[unit]`.
-    pub(crate) fn new(name: impl Into<String>, unit: impl Into<String>) -> Column {
+    pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Column {
         Column {
             name: name.into(),
             unit: unit.into(),
@@ -57,7 +57,7 @@ impl Column {
     }
 
     /// The CSV header cell.
-    pub(crate) fn header(&self) -> String {
+    pub fn header(&self) -> String {
         if self.unit.is_empty() {
             self.name.clone()
         } else {

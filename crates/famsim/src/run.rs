@@ -58,9 +58,29 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
         .unwrap_or_default();
     let mut outputs = Outputs::default();
     outputs.add("trajectory.csv", output::csv(&result.columns, &result.rows));
+    outputs.add(MARKER, summary(&name, kind.name, &result));
+    let text = report(&name, kind.name, &result);
+    outputs.add("summary.txt", text.clone());
+    let svg = plot::traces(
+        &format!("{name} ({})", kind.name),
+        &result.columns,
+        0,
+        &result.main_traces,
+        &result.rows,
+    )
+    .map_err(|e| CliError::run(scenario_file, format!("plot: {e}")))?;
+    outputs.add("traces.svg", svg);
+    outputs.commit(&out)?;
+    print!("{text}");
+    println!("written to {}", out.display());
+    Ok(())
+}
+
+/// `summary.json` of the run `result` of scenario file `name` of kind `kind`.
+pub(crate) fn summary(name: &str, kind: &str, result: &RunOutput) -> String {
     let summary = Summary {
-        scenario: name.clone(),
-        kind: kind.name,
+        scenario: name.to_owned(),
+        kind,
         outcome: &result.outcome,
         metrics: result
             .metrics
@@ -85,22 +105,7 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
             .collect(),
         n_samples: result.rows.len(),
     };
-    outputs.add(MARKER, output::json(&summary));
-    let text = report(&name, kind.name, &result);
-    outputs.add("summary.txt", text.clone());
-    let svg = plot::traces(
-        &format!("{name} ({})", kind.name),
-        &result.columns,
-        0,
-        &result.main_traces,
-        &result.rows,
-    )
-    .map_err(|e| CliError::run(scenario_file, format!("plot: {e}")))?;
-    outputs.add("traces.svg", svg);
-    outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
-    Ok(())
+    output::json(&summary)
 }
 
 /// The text summary: outcome, metrics, ledger.

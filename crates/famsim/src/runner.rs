@@ -95,22 +95,22 @@ impl RunSettings {
 
 /// What a run produced, for the output files and for sweep tables.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct RunOutput {
+pub struct RunOutput {
     /// Trajectory columns; the first is time.
-    pub(crate) columns: Vec<Column>,
+    pub columns: Vec<Column>,
     /// One row per sample.
-    pub(crate) rows: Vec<Vec<f64>>,
+    pub rows: Vec<Vec<f64>>,
     /// The columns plotted as main traces (indices into `columns`).
-    pub(crate) main_traces: Vec<usize>,
+    pub main_traces: Vec<usize>,
     /// Scalar results (efficiency, velocity, final values): name, unit, value (NaN where the
     /// run does not define it; `undefined` says why).
-    pub(crate) metrics: Vec<(String, String, f64)>,
+    pub metrics: Vec<(String, String, f64)>,
     /// The metrics the run does not define, by name, with the reason (snake case).
-    pub(crate) undefined: BTreeMap<String, &'static str>,
+    pub undefined: BTreeMap<String, &'static str>,
     /// The energy ledger, term by name \[J\].
-    pub(crate) ledger: Vec<(String, f64)>,
+    pub ledger: Vec<(String, f64)>,
     /// How the run ended (`completed`, `accumulator_empty`, ...).
-    pub(crate) outcome: String,
+    pub outcome: String,
 }
 
 /// Parses `params` into `M`'s parameters, builds `M`, runs it as `settings` ask and returns

@@ -76,7 +76,16 @@ impl Scenario {
     /// # Errors
     /// [`CliError::Input`] naming the file that holds the value and the field.
     pub(crate) fn load(file: &Path) -> Result<Scenario, CliError> {
-        let (tree, origins) = input::read_tree(file)?;
+        Scenario::load_from(file, None)
+    }
+
+    /// [`Scenario::load`] of `file`, or of `text` standing for it
+    /// ([`input::read_tree_from`]).
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub(crate) fn load_from(file: &Path, text: Option<&str>) -> Result<Scenario, CliError> {
+        let (tree, origins) = input::read_tree_from(file, text)?;
         let scenario = Scenario {
             file: file.to_path_buf(),
             tree,

@@ -111,7 +111,7 @@ impl std::str::FromStr for Shard {
 /// `sweep.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Meta {
+pub(crate) struct Meta {
     spec: String,
     scenario: String,
     /// FNV-1a 64 of the scenario tree and the axes: shards of one sweep share it.
@@ -127,8 +127,8 @@ struct Meta {
 
 /// Parses the spec, checks every path against the scenario, and returns the scenario, the
 /// axes and the digest.
-fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
-    let spec: SpecFile = input::parse(input::read_tree(spec_file)?.0, spec_file, "")?;
+fn load(spec_file: &Path, text: Option<&str>) -> Result<(Scenario, Vec<Axis>, String), CliError> {
+    let spec: SpecFile = input::parse(input::read_tree_from(spec_file, text)?.0, spec_file, "")?;
     let scenario_file = spec_file
         .parent()
         .unwrap_or(Path::new("."))
@@ -279,13 +279,70 @@ pub(crate) fn main(
     shard: Option<Shard>,
     out: Option<&Path>,
 ) -> Result<(), CliError> {
-    let (scenario, axes, digest) = load(spec_file)?;
+    let (SweepTable { columns, rows }, meta) = table(spec_file, None, shard, &|| true)?;
+    let (points, n_points) = (meta.points, meta.n_points);
+    let default_out = || {
+        let base = output::default_out(spec_file);
+        match shard {
+            Some(Shard { k, n }) => {
+                let name = format!("{}-shard-{k}-of-{n}", file_name(&base));
+                base.with_file_name(name)
+            }
+            None => base,
+        }
+    };
+    let out = out.map_or_else(default_out, Path::to_path_buf);
+    let mut outputs = Outputs::default();
+    outputs.add(TABLE, output::csv(&columns, &rows));
+    outputs.add(META, output::json(&meta));
+    outputs.commit(&out)?;
+    println!(
+        "{}: points {}..{} of {n_points} written to {}",
+        file_name(spec_file),
+        points[0],
+        points[1],
+        out.display()
+    );
+    Ok(())
+}
+
+/// A sweep's table: `point[-]`, one column per grid path, then each metric of the kind (NaN
+/// where a run does not define it), one row per point in point order, as `famsim sweep`
+/// writes `sweep.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTable {
+    /// The columns, in order.
+    pub columns: Vec<Column>,
+    /// One row per point.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Runs the sweep of `spec_file` (or of `text` standing for it, [`input::read_tree_from`]),
+/// or one shard of it, in parallel on rayon's current pool, and returns its table and
+/// metadata. A point starts only while `keep_going()` is true; once it is false, the sweep
+/// ends with a [`CliError::Run`] saying it was interrupted.
+///
+/// # Errors
+/// As [`main`], without writing.
+pub(crate) fn table(
+    spec_file: &Path,
+    text: Option<&str>,
+    shard: Option<Shard>,
+    keep_going: &(dyn Fn() -> bool + Sync),
+) -> Result<(SweepTable, Meta), CliError> {
+    let (scenario, axes, digest) = load(spec_file, text)?;
     let n_points: usize = axes.iter().map(|a| a.values.len()).product();
     let points = slice(n_points, shard);
     let indices: Vec<usize> = (points[0]..points[1]).collect();
     let results: Vec<Result<PointResult, CliError>> = indices
         .par_iter()
-        .map(|&i| run_point(&scenario, &axes, i))
+        .map(|&i| {
+            if keep_going() {
+                run_point(&scenario, &axes, i)
+            } else {
+                Err(CliError::run(spec_file, "the sweep was interrupted"))
+            }
+        })
         .collect();
     let results: Vec<PointResult> = results.into_iter().collect::<Result<_, _>>()?;
     // An empty shard (more shards than points) still names the kind's metrics: from point 0.
@@ -319,29 +376,7 @@ pub(crate) fn main(
         points,
         shard,
     };
-    let default_out = || {
-        let base = output::default_out(spec_file);
-        match shard {
-            Some(Shard { k, n }) => {
-                let name = format!("{}-shard-{k}-of-{n}", file_name(&base));
-                base.with_file_name(name)
-            }
-            None => base,
-        }
-    };
-    let out = out.map_or_else(default_out, Path::to_path_buf);
-    let mut outputs = Outputs::default();
-    outputs.add(TABLE, output::csv(&columns, &rows));
-    outputs.add(META, output::json(&meta));
-    outputs.commit(&out)?;
-    println!(
-        "{}: points {}..{} of {n_points} written to {}",
-        file_name(spec_file),
-        points[0],
-        points[1],
-        out.display()
-    );
-    Ok(())
+    Ok((SweepTable { columns, rows }, meta))
 }
 
 /// A point's parameter values and the metrics of its run.
@@ -378,10 +413,12 @@ fn at_point(e: CliError, index: usize, axes: &[Axis], values: &[f64]) -> CliErro
             file,
             field,
             message,
+            param,
         } => CliError::Input {
             file,
             field,
             message: format!("{message} (at {prefix})"),
+            param,
         },
         CliError::Run { file, message } => CliError::Run {
             file,

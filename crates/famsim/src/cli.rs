@@ -1,0 +1,137 @@
+//! The command line (`famsim run`, `muscle`, `sweep`, `merge`, `kinds`, `blocks`): argument
+//! parsing, dispatch to the commands, and the exit status of each failure (module `error`).
+//! The `famsim` binary is [`main`].
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::error::CliError;
+use crate::{blocks, error, muscle, output, run, scenario, sweep};
+
+/// famsim: fluidic artificial muscles, their electrohydraulic supply and the robots they drive.
+#[derive(Debug, Parser)]
+#[command(name = "famsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one scenario file (TOML or JSON) and write trajectory.csv, summary.json,
+    /// summary.txt and traces.svg.
+    Run {
+        /// The scenario file, e.g. data/scenarios/supply_continuous.toml.
+        scenario: PathBuf,
+        /// Output directory (default: famsim-out/SCENARIO_STEM).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// A muscle's blocked force, free strain and threshold pressure, and its force-strain
+    /// curves (muscle.json, force_strain.csv, force_strain.svg).
+    Muscle {
+        /// A muscle parameter file, e.g. data/params/table3_fam.json.
+        params: PathBuf,
+        /// Gauge pressures in kPa, comma-separated (default: 200,400,600).
+        #[arg(
+            long = "pressure-kpa",
+            value_delimiter = ',',
+            allow_negative_numbers = true
+        )]
+        pressure_kpa: Vec<f64>,
+        /// Output directory (default: famsim-out/PARAMS_STEM).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run a grid over scenario parameters named by their path, in parallel.
+    Sweep {
+        /// The sweep spec, e.g. data/scenarios/sweep_supply_displacement.toml.
+        spec: PathBuf,
+        /// Run only the K-th of N slices of the grid (1-based), e.g. --shard 2/8.
+        #[arg(long)]
+        shard: Option<sweep::Shard>,
+        /// Output directory (default: famsim-out/SPEC_STEM, or SPEC_STEM-shard-K-of-N).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Join the shard directories of one sweep into the table an unsharded run writes.
+    Merge {
+        /// Output directory of the merged sweep.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard output directories, in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
+    /// List the scenario kinds.
+    Kinds,
+    /// List the block types of `kind = "system"` files, or describe one (equation, signals
+    /// with units, parameters with ranges).
+    Blocks {
+        /// A block type, e.g. muscle.
+        block_type: Option<String>,
+    },
+}
+
+/// Parses the arguments, runs the command and returns its exit status (0 success, 2 bad input,
+/// 3 valid input the model cannot run, 1 an output that cannot be written).
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            // A usage error is bad input (exit 2), as one line like every other error.
+            let text = e.to_string();
+            let lines: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !(l.is_empty() || l.starts_with("Usage:") || l.starts_with("For more")))
+                .collect();
+            let line = lines.join(" ");
+            eprintln!(
+                "error: {}",
+                error::tidy(line.strip_prefix("error: ").unwrap_or(&line))
+            );
+            return ExitCode::from(2);
+        }
+    };
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<(), CliError> {
+    let out = match &command {
+        Command::Run { out, .. } | Command::Muscle { out, .. } | Command::Sweep { out, .. } => {
+            out.as_deref()
+        }
+        Command::Merge { out, .. } => Some(out.as_path()),
+        Command::Kinds | Command::Blocks { .. } => None,
+    };
+    if let Some(out) = out {
+        output::check_out(out)?;
+    }
+    match command {
+        Command::Run { scenario, out } => run::main(&scenario, out.as_deref()),
+        Command::Muscle {
+            params,
+            pressure_kpa,
+            out,
+        } => muscle::main(&params, &pressure_kpa, out.as_deref()),
+        Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
+        Command::Merge { out, shards } => sweep::merge(&shards, &out),
+        Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
+        Command::Kinds => {
+            for kind in scenario::KINDS {
+                println!("{:16} {}", kind.name, kind.about);
+            }
+            Ok(())
+        }
+    }
+}
