@@ -48,13 +48,19 @@ impl Origins {
             .map_or(&self.file, |(_, file)| file)
     }
 
-    /// The paths in `tree` whose last key is `name` and whose value is the number `value`,
-    /// each with the file that holds it.
+    /// The paths in `tree` that end in `name` (a key, or a dotted path such as
+    /// `fam.geometry.initial_braid_radius_m`, as some models name a nested parameter) and whose
+    /// value is the number `value`, each with the file that holds it.
     pub(crate) fn locate(&self, tree: &Value, name: &str, value: f64) -> Vec<(String, PathBuf)> {
+        let tail = segments(name);
+        let Some(leaf) = tail.last() else {
+            return Vec::new();
+        };
         let mut found = Vec::new();
-        find_leaf(tree, name, value, "", &mut found);
+        find_leaf(tree, leaf, value, "", &mut found);
         found
             .into_iter()
+            .filter(|path| segments(path).ends_with(&tail))
             .map(|path| {
                 let file = self.file_of(&path).to_path_buf();
                 (path, file)

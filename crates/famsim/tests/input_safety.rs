@@ -177,6 +177,28 @@ fn messages_name_the_full_path_and_the_included_file_readably() {
             "allowed range",
         ],
     );
+    // A model that names a nested parameter by its dotted path (the robot's inlet follows
+    // fam.geometry.initial_braid_radius_m) is located too: the included file is named, not the
+    // scenario (which was named before).
+    let fam = root().join("data/params/table3_fam.json");
+    let mut tree: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&fam).unwrap()).unwrap();
+    tree["params"]["geometry"]["initial_braid_radius_m"] = serde_json::json!(-1.0);
+    std::fs::write(dir.join("my_fam.json"), tree.to_string()).unwrap();
+    let robot = std::fs::read_to_string(scenarios().join("climbing_robot.toml"))
+        .unwrap()
+        .replace("\"../params/table3_fam.json\"", "\"my_fam.json\"")
+        .replace(
+            "\"../params/",
+            &format!("\"{}/", path(&root().join("data/params"))),
+        );
+    let file = dir.join("robot.toml");
+    std::fs::write(&file, robot).unwrap();
+    rejects(
+        &["run", path(&file), "--out", o],
+        &out,
+        &["my_fam.json: field `fam.geometry.initial_braid_radius_m` = -1"],
+    );
     // A number far out of range prints as 1e300, not as 301 digits.
     let file = edited_scenario(&dir, "long.toml", |t| {
         t.replace("t_end_s = 2.0", "t_end_s = 1e300")
