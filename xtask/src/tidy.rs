@@ -30,6 +30,8 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     ("systems", 3),
     ("xtask", 4),
     ("famsim", 4),
+    // The Python bindings wrap famsim's library (`famsim::api`), so they sit above it.
+    ("famsim-py", 5),
 ];
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.
