@@ -27,6 +27,8 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     // uses it (coupled-sim, layer 2, is its one client).
     ("hybrid-ode", 1),
     ("coupled-sim", 2),
+    // Fits a fam-model muscle to measurements; nothing of layer 2 uses it (famsim does).
+    ("muscle-fit", 2),
     ("systems", 3),
     ("xtask", 4),
     ("famsim", 4),

@@ -230,7 +230,10 @@ impl Measurements {
         }
         s.push('\n');
         for r in &self.rows {
-            s.push_str(&format!("{},{},{}", r.gauge_pressure_pa, r.strain, r.force_n));
+            s.push_str(&format!(
+                "{},{},{}",
+                r.gauge_pressure_pa, r.strain, r.force_n
+            ));
             if let (true, Some(v)) = (rate, r.contraction_rate_m_per_s) {
                 s.push_str(&format!(",{v}"));
             }

@@ -115,7 +115,9 @@ pub enum FitError {
         name: &'static str,
     },
     /// A parameter belongs to another force law than the parameter file's.
-    #[error("parameter `{parameter}` belongs to the {belongs} force law; the parameter file's is `{kind}`")]
+    #[error(
+        "parameter `{parameter}` belongs to the {belongs} force law; the parameter file's is `{kind}`"
+    )]
     NotInForceLaw {
         /// The parameter.
         parameter: &'static str,

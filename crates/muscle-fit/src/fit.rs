@@ -2,9 +2,7 @@
 //! and the checks, from a start parameter file, the measurements and the names of the
 //! parameters to fit.
 
-use fam_model::{
-    ContactSurface, CorrectionParams, Fam, FamForceLaw, FamParams, ForceLawParams,
-};
+use fam_model::{ContactSurface, CorrectionParams, Fam, FamForceLaw, FamParams, ForceLawParams};
 use serde::Serialize;
 
 use crate::data::Measurements;
@@ -48,7 +46,9 @@ impl Estimate {
     /// Whether the estimate lies within one standard error of a bound (then the bound, not the
     /// data, decides it and the standard error does not describe it).
     pub fn at_bound(&self) -> bool {
-        let margin = self.standard_error.max(1e-9 * (self.upper_bound - self.lower_bound));
+        let margin = self
+            .standard_error
+            .max(1e-9 * (self.upper_bound - self.lower_bound));
         self.value - self.lower_bound <= margin || self.upper_bound - self.value <= margin
     }
 }

@@ -191,8 +191,113 @@ fn prestrain_derivative(fam: &Fam, b: &Bladder<'_>, eps: f64) -> Result<f64, Eva
     let delta = b.params.hoop_prestrain;
     let w = b.material.density(-eps, (1.0 + delta) * lambda - 1.0)?;
     let hoop_rate = (1.0 + delta) * dlambda;
-    let d_energy_rate = -w.d2_axial_hoop_pa * lambda
-        + w.d2_hoop_pa * lambda * hoop_rate
-        + w.d_hoop_pa * dlambda;
+    let d_energy_rate =
+        -w.d2_axial_hoop_pa * lambda + w.d2_hoop_pa * lambda * hoop_rate + w.d_hoop_pa * dlambda;
     Ok(-b.volume_m3 * d_energy_rate / geometry.initial_length_m())
+}
+
+#[cfg(test)]
+mod tests {
+    //! The analytic derivatives against central differences of the model force.
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+    use crate::param::DEFAULT_FRICTION;
+
+    fn data(geometry: &fam_model::FamGeometry, rates: bool) -> Measurements {
+        let mut rows = Vec::new();
+        for (k, p) in [150e3, 300e3, 450e3].into_iter().enumerate() {
+            for eps in [0.0, 0.04, 0.09, 0.13] {
+                let rate =
+                    rates.then_some([0.003, -0.02, 0.08][k] * if eps > 0.05 { -1.0 } else { 1.0 });
+                rows.push(Measurement {
+                    gauge_pressure_pa: p,
+                    strain: eps,
+                    force_n: 0.0,
+                    contraction_rate_m_per_s: rate,
+                    volume_m3: None,
+                });
+            }
+        }
+        Measurements::from_rows(rows, geometry).unwrap()
+    }
+
+    /// Largest difference between the analytic and the central-difference Jacobian, relative
+    /// to each column's largest entry.
+    fn worst_relative_error(params: FamParams, parameters: &[FitParam], rates: bool) -> f64 {
+        let fam = Fam::new(params.clone()).unwrap();
+        let data = data(fam.geometry(), rates);
+        let model = Model {
+            base: params,
+            parameters,
+            data: &data,
+        };
+        let values: Vec<f64> = parameters
+            .iter()
+            .map(|p| p.get(&model.base).unwrap())
+            .collect();
+        let (_, analytic) = model.evaluate(&values).unwrap();
+        let n = parameters.len();
+        let mut worst: f64 = 0.0;
+        for j in 0..n {
+            // Step 1e-6 relative: truncation ~1e-12 relative, rounding ~1e-10.
+            let h = 1e-6 * values[j].abs();
+            let mut plus = values.clone();
+            let mut minus = values.clone();
+            plus[j] += h;
+            minus[j] -= h;
+            let (fp, _) = model.evaluate(&plus).unwrap();
+            let (fm, _) = model.evaluate(&minus).unwrap();
+            let column: Vec<f64> = (0..fp.len()).map(|i| analytic[i * n + j]).collect();
+            let scale = column.iter().fold(0.0_f64, |a, c| a.max(c.abs()));
+            assert!(scale > 0.0, "column {j} is zero");
+            for i in 0..fp.len() {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                worst = worst.max((fd - column[i]).abs() / scale);
+            }
+        }
+        worst
+    }
+
+    fn geometry_json() -> &'static str {
+        r#""geometry": { "initial_length_m": 0.1, "initial_braid_radius_m": 0.006,
+                         "initial_braid_angle_rad": 0.4363323129985824 }"#
+    }
+
+    #[test]
+    fn corrected_and_friction_derivatives_match_central_differences() {
+        let mut params: FamParams = serde_json::from_str(&format!(
+            r#"{{ {}, "force_law": {{ "kind": "corrected", "force_correction": 0.93,
+                 "strain_correction": 1.4 }} }}"#,
+            geometry_json()
+        ))
+        .unwrap();
+        params.friction = Some(fam_model::FrictionParams {
+            static_coefficient: 0.03,
+            kinetic_coefficient: 0.012,
+            ..DEFAULT_FRICTION
+        });
+        let all = FitParam::ALL[..5].to_vec();
+        // Agreement to 1e-6 of the column's scale: the differences' own error is ~1e-9.
+        assert!(worst_relative_error(params.clone(), &all, true) < 1e-6);
+        if let Some(f) = params.friction.as_mut() {
+            f.contact_surface = fam_model::ContactSurface::Lateral;
+        }
+        assert!(worst_relative_error(params, &all, true) < 1e-6);
+    }
+
+    #[test]
+    fn bladder_derivatives_match_central_differences_for_both_materials() {
+        for (energy, nu) in [("hookean", 0.45), ("neo_hookean", 0.5)] {
+            let params: FamParams = serde_json::from_str(&format!(
+                r#"{{ {}, "force_law": {{ "kind": "elastic_bladder", "thickness_m": 0.001,
+                     "youngs_modulus_pa": 1.5e6, "poisson_ratio": {nu}, "hoop_prestrain": 0.15,
+                     "strain_energy": "{energy}" }} }}"#,
+                geometry_json()
+            ))
+            .unwrap();
+            let worst = worst_relative_error(params, &FitParam::ALL[5..], false);
+            assert!(worst < 1e-6, "{energy}: {worst}");
+        }
+    }
 }

@@ -160,9 +160,7 @@ impl FitParam {
         let friction = params.friction.as_ref();
         match (&params.force_law, self) {
             (ForceLawParams::Corrected(c), FitParam::ForceCorrection) => Some(c.force_correction),
-            (ForceLawParams::Corrected(c), FitParam::StrainCorrection) => {
-                Some(c.strain_correction)
-            }
+            (ForceLawParams::Corrected(c), FitParam::StrainCorrection) => Some(c.strain_correction),
             (ForceLawParams::ElasticBladder(b), FitParam::BladderModulus) => {
                 Some(b.youngs_modulus_pa)
             }

@@ -59,7 +59,14 @@ fn from_phi(phi: f64, (lo, hi): (f64, f64)) -> (f64, f64) {
 }
 
 fn to_phi(theta: f64, (lo, hi): (f64, f64)) -> f64 {
-    let u = ((theta - lo) / (hi - lo)).clamp(START_INSET, 1.0 - START_INSET);
+    let u = (theta - lo) / (hi - lo);
+    let u = if u > 0.0 && u < 1.0 {
+        u
+    } else if u <= 0.0 {
+        START_INSET
+    } else {
+        1.0 - START_INSET
+    };
     (u / (1.0 - u)).ln()
 }
 
@@ -201,7 +208,9 @@ pub(crate) fn inverse_normal_matrix(
         if s <= RANK_TOLERANCE * largest {
             let row = v_t.row(k);
             let top = row.amax();
-            let group: Vec<usize> = (0..n).filter(|&c| row[c].abs() >= NULL_SHARE * top).collect();
+            let group: Vec<usize> = (0..n)
+                .filter(|&c| row[c].abs() >= NULL_SHARE * top)
+                .collect();
             if !groups.contains(&group) {
                 groups.push(group);
             }
