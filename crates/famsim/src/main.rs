@@ -4,6 +4,7 @@
 //! ```text
 //! famsim run SCENARIO [--out DIR]                 one scenario: trajectory CSV, summary, plots
 //! famsim muscle PARAMS [--pressure-kpa P,...]     a muscle's blocked force, free strain, threshold
+//! famsim fit DATA --params PARAMS --fit NAMES      a muscle's parameters fitted to measurements
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
 //! famsim kinds                                    the scenario kinds
@@ -21,6 +22,7 @@
 
 mod blocks;
 mod error;
+mod fit;
 mod input;
 mod muscle;
 mod output;
@@ -70,6 +72,27 @@ enum Command {
         )]
         pressure_kpa: Vec<f64>,
         /// Output directory (default: famsim-out/PARAMS_STEM).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Fit a muscle's parameters to quasi-static measurements (fitted_params.json, fit.json,
+    /// fit.txt, residuals.csv, residuals.svg).
+    Fit {
+        /// The measurements: a CSV whose header states the units, e.g.
+        /// data/measurements/table3_fam_synthetic.csv.
+        data: PathBuf,
+        /// The muscle parameter file with the geometry and the start values.
+        #[arg(long)]
+        params: PathBuf,
+        /// The parameters to fit, comma-separated: gamma_f, k_eps, f_s, f_k, x_dot_s,
+        /// modulus, thickness, prestrain.
+        #[arg(long = "fit")]
+        fit: String,
+        /// The contact-surface reading of eq. 14 for friction: fibre_crossing or lateral
+        /// (default: the parameter file's).
+        #[arg(long = "contact-surface", value_parser = parse_contact_surface)]
+        contact_surface: Option<fam_model::ContactSurface>,
+        /// Output directory (default: famsim-out/DATA_STEM).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -132,11 +155,23 @@ fn main() -> ExitCode {
     }
 }
 
+/// `fibre_crossing` or `lateral`, as a parameter file writes the contact surface.
+fn parse_contact_surface(text: &str) -> Result<fam_model::ContactSurface, String> {
+    match text {
+        "fibre_crossing" => Ok(fam_model::ContactSurface::FibreCrossing),
+        "lateral" => Ok(fam_model::ContactSurface::Lateral),
+        _ => Err(format!(
+            "`{text}` is not a contact surface: fibre_crossing or lateral"
+        )),
+    }
+}
+
 fn dispatch(command: Command) -> Result<(), CliError> {
     let out = match &command {
-        Command::Run { out, .. } | Command::Muscle { out, .. } | Command::Sweep { out, .. } => {
-            out.as_deref()
-        }
+        Command::Run { out, .. }
+        | Command::Muscle { out, .. }
+        | Command::Fit { out, .. }
+        | Command::Sweep { out, .. } => out.as_deref(),
         Command::Merge { out, .. } => Some(out.as_path()),
         Command::Kinds | Command::Blocks { .. } => None,
     };
@@ -150,6 +185,13 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             pressure_kpa,
             out,
         } => muscle::main(&params, &pressure_kpa, out.as_deref()),
+        Command::Fit {
+            data,
+            params,
+            fit,
+            contact_surface,
+            out,
+        } => fit::main(&data, &params, &fit, contact_surface, out.as_deref()),
         Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
         Command::Blocks { block_type } => blocks::main(block_type.as_deref()),

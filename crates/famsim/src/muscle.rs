@@ -55,35 +55,7 @@ pub(crate) fn main(
     pressures_kpa: &[f64],
     out: Option<&Path>,
 ) -> Result<(), CliError> {
-    let (file_tree, origins) = input::read_tree(params_file)?;
-    let (tree, prefix) = match &file_tree {
-        Value::Object(map) if map.contains_key("params") => {
-            (map.get("params").cloned().unwrap_or(Value::Null), "params")
-        }
-        other => (other.clone(), ""),
-    };
-    if !tree.is_object() {
-        return Err(CliError::input(
-            params_file,
-            format!(
-                "{}a muscle parameter file is a table, not {}",
-                if prefix.is_empty() {
-                    ""
-                } else {
-                    "field `params`: "
-                },
-                input::kind_of(&tree)
-            ),
-        ));
-    }
-    let relocate = |e: CliError| origins.relocate(e, &file_tree);
-    let params: FamParams = input::parse(tree, params_file, prefix).map_err(relocate)?;
-    let fam = Fam::new(params).map_err(|error| {
-        relocate(CliError::Param {
-            file: params_file.to_path_buf(),
-            error,
-        })
-    })?;
+    let (fam, _) = read_params(params_file)?;
     let pressures_kpa = if pressures_kpa.is_empty() {
         &DEFAULT_PRESSURES_KPA[..]
     } else {
@@ -179,6 +151,48 @@ pub(crate) fn main(
     print!("{text}");
     println!("written to {}", out.display());
     Ok(())
+}
+
+/// Reads and validates a muscle parameter file (`{"source", "params"}`, or the bare `params`
+/// table), returning the muscle and the file's `source` note (if it has one).
+///
+/// # Errors
+/// [`CliError::Input`] for a bad file or field, located in the file that holds it.
+pub(crate) fn read_params(params_file: &Path) -> Result<(Fam, Option<String>), CliError> {
+    let (file_tree, origins) = input::read_tree(params_file)?;
+    let (tree, prefix) = match &file_tree {
+        Value::Object(map) if map.contains_key("params") => {
+            (map.get("params").cloned().unwrap_or(Value::Null), "params")
+        }
+        other => (other.clone(), ""),
+    };
+    if !tree.is_object() {
+        return Err(CliError::input(
+            params_file,
+            format!(
+                "{}a muscle parameter file is a table, not {}",
+                if prefix.is_empty() {
+                    ""
+                } else {
+                    "field `params`: "
+                },
+                input::kind_of(&tree)
+            ),
+        ));
+    }
+    let relocate = |e: CliError| origins.relocate(e, &file_tree);
+    let params: FamParams = input::parse(tree, params_file, prefix).map_err(relocate)?;
+    let fam = Fam::new(params).map_err(|error| {
+        relocate(CliError::Param {
+            file: params_file.to_path_buf(),
+            error,
+        })
+    })?;
+    let source = file_tree
+        .get("source")
+        .and_then(Value::as_str)
+        .map(str::to_owned);
+    Ok((fam, source))
 }
 
 /// `250` or `250p5`: a pressure in kPa as part of a column name.

@@ -1,5 +1,6 @@
-//! Minimal SVG plots of a run's main traces: one stacked panel per signal against a shared x
-//! axis, each labelled with the signal's name and unit. plotters' SVG backend without font
+//! Minimal SVG plots of a run's main traces (lines) or of measured points and residuals (dots):
+//! one stacked panel per signal against a shared x axis, each labelled with the signal's name
+//! and unit. plotters' SVG backend without font
 //! features writes text as SVG `<text>` in a generic sans-serif family, so no font file is
 //! needed, and renders into a string, so nothing is written before the run has succeeded.
 
@@ -10,7 +11,17 @@ use crate::output::Column;
 /// Height of one panel \[px\].
 const PANEL_PX: u32 = 220;
 
-/// An SVG of `ys` (indices into `columns`) against column `x` of `rows`, one panel each.
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mark {
+    /// A line through the rows in order (a trace over time or strain).
+    Line,
+    /// A dot per row (residuals, measured points in no particular order).
+    Dot,
+}
+
+/// An SVG of `ys` (indices into `columns`) against column `x` of `rows`, one panel each,
+/// drawn as lines.
 ///
 /// # Errors
 /// The message of plotters if drawing fails.
@@ -20,6 +31,31 @@ pub(crate) fn traces(
     x: usize,
     ys: &[usize],
     rows: &[Vec<f64>],
+) -> Result<String, String> {
+    panels(title, columns, x, ys, rows, Mark::Line)
+}
+
+/// As [`traces`], with a dot per row instead of a line (a residual plot).
+///
+/// # Errors
+/// The message of plotters if drawing fails.
+pub(crate) fn scatter(
+    title: &str,
+    columns: &[Column],
+    x: usize,
+    ys: &[usize],
+    rows: &[Vec<f64>],
+) -> Result<String, String> {
+    panels(title, columns, x, ys, rows, Mark::Dot)
+}
+
+fn panels(
+    title: &str,
+    columns: &[Column],
+    x: usize,
+    ys: &[usize],
+    rows: &[Vec<f64>],
+    mark: Mark,
 ) -> Result<String, String> {
     let mut svg = String::new();
     {
@@ -47,12 +83,16 @@ pub(crate) fn traces(
                 .draw()
                 .map_err(|e| e.to_string())?;
             let colour = Palette99::pick(k).to_rgba();
-            chart
-                .draw_series(LineSeries::new(
-                    rows.iter().map(|r| (r[x], r[y])),
-                    colour.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?;
+            let points = rows.iter().map(|r| (r[x], r[y]));
+            match mark {
+                Mark::Line => chart
+                    .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                    .map(|_| ()),
+                Mark::Dot => chart
+                    .draw_series(points.map(|p| Circle::new(p, 2, colour.filled())))
+                    .map(|_| ()),
+            }
+            .map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;
     }

@@ -94,18 +94,43 @@ pub struct Fit {
 }
 
 impl Fit {
-    /// `gamma_f = 0.9701 ± 0.0012 -; k_eps = ...`: each estimate with its standard error.
+    /// `gamma_f = 0.97037 ± 0.00090 [-]; k_eps = ...`: each estimate with its standard error
+    /// ([`with_error`]).
     pub fn summary(&self) -> String {
         self.estimates
             .iter()
             .map(|e| {
                 format!(
-                    "{} = {:.6e} ± {:.2e} {} (1 s.e.)",
-                    e.name, e.value, e.standard_error, e.unit
+                    "{} = {} [{}]",
+                    e.name,
+                    with_error(e.value, e.standard_error),
+                    e.unit
                 )
             })
             .collect::<Vec<_>>()
             .join("; ")
+    }
+}
+
+/// `value ± error` with the error to two significant digits and the value to the same
+/// decimal place (`0.97037 ± 0.00090`, `1.5012e6 ± 3.1e3`); an error of 0 prints the value in
+/// full.
+pub fn with_error(value: f64, error: f64) -> String {
+    if !(error > 0.0 && error.is_finite() && value.is_finite()) {
+        return format!("{value} ± {error}");
+    }
+    let error_exp = error.log10().floor() as i32;
+    let value_exp = if value == 0.0 {
+        error_exp
+    } else {
+        value.abs().log10().floor() as i32
+    };
+    if (-3..5).contains(&value_exp) {
+        let places = (1 - error_exp).max(0) as usize;
+        format!("{value:.places$} ± {error:.places$}")
+    } else {
+        let digits = (value_exp - error_exp + 1).max(1) as usize;
+        format!("{value:.digits$e} ± {error:.1e}")
     }
 }
 

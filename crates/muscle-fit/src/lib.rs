@@ -68,7 +68,7 @@ mod synthetic;
 
 pub use data::{MIN_ROWS, Measurement, Measurements};
 pub use error::{DataError, FitError};
-pub use fit::{Estimate, Fit, FitOptions, VolumeCheck, fit, prepare};
+pub use fit::{Estimate, Fit, FitOptions, VolumeCheck, fit, prepare, with_error};
 pub use model::model_force_n;
 pub use param::{DEFAULT_FRICTION, FitParam};
 pub use solve::{NULL_SHARE, PHI_MAX, RANK_TOLERANCE};

@@ -96,3 +96,12 @@ fn duplicates_ragged_rows_and_out_of_range_values_are_named() {
     let e = read("pressure_pa,contraction,force_n\n1e5,0,1\n2e5,35,1\n").unwrap_err();
     assert!(e.to_string().contains("contraction_mm"), "{e}");
 }
+
+#[test]
+fn values_print_with_their_errors_to_the_errors_digits() {
+    use muscle_fit::with_error;
+    assert_eq!(with_error(0.970_368, 0.000_902), "0.97037 ± 0.00090");
+    assert_eq!(with_error(1.570_82, 0.0166), "1.571 ± 0.017");
+    assert_eq!(with_error(1_501_234.0, 3_120.0), "1.5012e6 ± 3.1e3");
+    assert_eq!(with_error(0.97, 0.0), "0.97 ± 0");
+}
