@@ -185,3 +185,60 @@ fn data_that_cannot_separate_the_parameters_exit_3_naming_them() {
     assert!(message.contains("cannot separate `k_eps`"), "{message}");
     assert!(!out.exists());
 }
+
+#[test]
+fn friction_is_fitted_with_the_contact_surface_asked_for() {
+    use fam_model::{ContactSurface, Fam, FrictionParams};
+    use muscle_fit::{SyntheticPlan, synthetic};
+    let dir = scratch("fit-friction");
+    let params_file = table3();
+    let text = std::fs::read_to_string(&params_file).unwrap();
+    let mut truth = sim_core::ParamFile::<fam_model::FamParams>::from_json(&text)
+        .unwrap()
+        .params;
+    truth.friction = Some(FrictionParams {
+        static_coefficient: 0.02,
+        kinetic_coefficient: 0.008,
+        stribeck_velocity_m_per_s: 0.02,
+        contact_ratio: 1.1380859374999999,
+        contact_surface: ContactSurface::Lateral,
+        sign_smoothing_velocity_m_per_s: 1e-4,
+    });
+    let plan = SyntheticPlan {
+        pressures_pa: vec![200e3, 400e3, 600e3],
+        points_per_pressure: 10,
+        strain_fraction: 0.9,
+        rates_m_per_s: vec![0.003, -0.003, 0.015, -0.015, 0.04, -0.04, 0.1, -0.1],
+        force_noise_sd_n: 0.0,
+        seed: 1,
+    };
+    let data = synthetic(&Fam::new(truth).unwrap(), &plan).unwrap();
+    let file = table(&dir, "friction.csv", &data.to_csv());
+    let out = dir.join("out");
+    // Table 3's friction (S-a, f_s = 0.015, f_k = 0.105, x_dot_s = 0.15) is the start.
+    let r = famsim(&[
+        "fit",
+        path(&file),
+        "--params",
+        path(&params_file),
+        "--fit",
+        "f_s,f_k,x_dot_s",
+        "--contact-surface",
+        "lateral",
+        "--out",
+        path(&out),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let fitted = json(&out.join("fitted_params.json"));
+    let friction = &fitted["params"]["friction"];
+    assert_eq!(friction["contact_surface"], "lateral");
+    // Noise-free data: the truth to the solver's tolerance.
+    for (field, truth) in [
+        ("static_coefficient", 0.02),
+        ("kinetic_coefficient", 0.008),
+        ("stribeck_velocity_m_per_s", 0.02),
+    ] {
+        let v = friction[field].as_f64().unwrap();
+        assert!(((v - truth) / truth).abs() < 1e-6, "{field} = {v}");
+    }
+}
