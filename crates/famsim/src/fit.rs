@@ -77,7 +77,16 @@ pub(crate) fn main(
     // The written file must read back as a muscle (it does: every value is in its bounds).
     Fam::new(fitted.params.clone()).map_err(|e| CliError::run(data_file, e))?;
     let (columns, rows) = residual_table(&result, &data);
-    if let Some(why) = output::non_finite(&columns, &rows) {
+    let estimates = result
+        .estimates
+        .iter()
+        .flat_map(|e| [e.value, e.standard_error]);
+    if let Some(why) = output::non_finite(&columns, &rows).or_else(|| {
+        estimates
+            .filter(|x| !x.is_finite())
+            .map(|x| format!("the report would hold {x}"))
+            .next()
+    }) {
         return Err(CliError::run(data_file, why));
     }
     let report = Report {

@@ -105,3 +105,9 @@ fn values_print_with_their_errors_to_the_errors_digits() {
     assert_eq!(with_error(1_501_234.0, 3_120.0), "1.5012e6 ± 3.1e3");
     assert_eq!(with_error(0.97, 0.0), "0.97 ± 0");
 }
+
+#[test]
+fn a_byte_order_mark_before_the_header_is_not_part_of_a_column_name() {
+    let m = read("\u{feff}pressure_pa,contraction,force_n\n1e5,0,1\n2e5,0.1,1\n").unwrap();
+    assert_eq!(m.rows().len(), 2);
+}

@@ -7,6 +7,7 @@ mod data_errors;
 mod example_table;
 mod identifiability;
 mod recovery;
+mod robustness;
 mod table3;
 
 use fam_model::FamParams;
