@@ -24,8 +24,8 @@ use serde_json::Value;
 use crate::error::CliError;
 pub use crate::output::Column;
 pub use crate::runner::RunOutput;
-pub use crate::sweep::SweepTable;
 use crate::scenario::{self, Scenario};
+pub use crate::sweep::SweepTable;
 use crate::{input, run as run_cmd, sweep};
 
 /// The format of a text [`Source`].
@@ -128,6 +128,11 @@ pub fn sweep(
 /// [`CliError::Input`] for a bad file or field, or a parameter the muscle refuses (naming
 /// its full path, value and range).
 pub fn muscle(source: &Source<'_>) -> Result<Fam, CliError> {
+    read_muscle(source).map(|(fam, _)| fam)
+}
+
+/// [`muscle`], and the file's `source` note (if it has one).
+pub(crate) fn read_muscle(source: &Source<'_>) -> Result<(Fam, Option<String>), CliError> {
     let (file, text) = source.file_and_text();
     let (file_tree, origins) = input::read_tree_from(&file, text)?;
     let (tree, prefix) = match &file_tree {
@@ -152,7 +157,12 @@ pub fn muscle(source: &Source<'_>) -> Result<Fam, CliError> {
     }
     let relocate = |e: CliError| origins.relocate(e, &file_tree);
     let params: FamParams = input::parse(tree, &file, prefix).map_err(relocate)?;
-    Fam::new(params).map_err(|error| relocate(CliError::Param { file, error }))
+    let fam = Fam::new(params).map_err(|error| relocate(CliError::Param { file, error }))?;
+    let note = file_tree
+        .get("source")
+        .and_then(Value::as_str)
+        .map(str::to_owned);
+    Ok((fam, note))
 }
 
 /// The scenario kinds: tag and one line about each.

@@ -73,6 +73,42 @@ impl CliError {
         }
     }
 
+    /// The file at fault (for an I/O failure, the output path).
+    pub fn file(&self) -> &Path {
+        match self {
+            CliError::Input { file, .. }
+            | CliError::Param { file, .. }
+            | CliError::Run { file, .. } => file,
+            CliError::Io { path, .. } => path,
+        }
+    }
+
+    /// The field at fault: its full path, or the library's parameter name when the value
+    /// could not be located; `None` for errors not about one field.
+    pub fn field_path(&self) -> Option<String> {
+        match self {
+            CliError::Input { field: Some(f), .. } => Some(f.clone()),
+            CliError::Input { param: Some(p), .. } => Some(param_name(p).to_owned()),
+            CliError::Param { error, .. } => Some(param_name(error).to_owned()),
+            _ => None,
+        }
+    }
+
+    /// The value a library refused and what is allowed (the range, or the rule it broke), for
+    /// a refused parameter.
+    pub fn refused_value(&self) -> Option<(f64, String)> {
+        let param = match self {
+            CliError::Input { param: Some(p), .. } => p.as_ref(),
+            CliError::Param { error, .. } => error,
+            _ => return None,
+        };
+        match param {
+            ParamError::OutOfRange { value, range, .. } => Some((*value, range_text(range))),
+            ParamError::Inconsistent { value, reason, .. } => Some((*value, reason.clone())),
+            ParamError::Parse { .. } => None,
+        }
+    }
+
     /// A [`CliError::Input`] about `file`, the field named in `message` (if any).
     pub(crate) fn input(file: &Path, message: impl Into<String>) -> CliError {
         CliError::Input {

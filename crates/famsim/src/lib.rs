@@ -5,6 +5,7 @@
 //! ```text
 //! famsim run SCENARIO [--out DIR]                 one scenario: trajectory CSV, summary, plots
 //! famsim muscle PARAMS [--pressure-kpa P,...]     a muscle's blocked force, free strain, threshold
+//! famsim fit DATA --params PARAMS --fit NAMES      a muscle's parameters fitted to measurements
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
 //! famsim kinds                                    the scenario kinds
@@ -24,6 +25,7 @@ pub mod api;
 mod blocks;
 pub mod cli;
 mod error;
+mod fit;
 mod input;
 mod muscle;
 mod output;
