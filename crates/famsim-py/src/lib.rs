@@ -8,7 +8,8 @@
 //! Errors: bad input raises `ParameterError` (a `ValueError`) with the attributes `field` (the
 //! full path, or `None`), `file`, `value` and `allowed` (when a parameter's range was broken),
 //! and `message`; a valid input the model cannot run raises `SimulationError` (a
-//! `RuntimeError`) with `file` and `message` (which says when and in which block). A panic
+//! `RuntimeError`) with `file`, `message` (which says when and in which block), and for an
+//! integration failure `time_s` and `state` (the state at fault, `block.signal`, where one is). A panic
 //! inside Rust is caught and raised as `SimulationError` too, never an abort.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -51,9 +52,12 @@ fn to_py(py: Python<'_>, e: &famsim::Error) -> PyErr {
         _ => SimulationError::new_err(message.clone()),
     };
     let (value, allowed) = e.refused_value().unzip();
+    let (time_s, state) = e.failed_at();
     let instance = err.value(py);
     let set = || -> PyResult<()> {
         instance.setattr("message", &message)?;
+        instance.setattr("time_s", time_s)?;
+        instance.setattr("state", state)?;
         instance.setattr("file", e.file().display().to_string())?;
         instance.setattr("field", e.field_path())?;
         instance.setattr("value", value)?;
@@ -144,7 +148,8 @@ fn columns<'py>(py: Python<'py>, columns: &[api::Column]) -> PyResult<Bound<'py,
 
 /// Runs a scenario (`famsim run` without files). Returns a dict: `kind`, `columns` (name,
 /// unit), `data` (row-major bytes), `n_rows`, `main_traces`, `metrics` (name, unit, value or
-/// None, reason or None), `ledger` (term, J), `outcome`, `summary_json`.
+/// None, reason or None), `ledger` (term, J), `blocks` (block -> its ledger and channels),
+/// `outcome`, `summary_json`.
 #[pyfunction]
 #[pyo3(signature = (path=None, text=None, format="toml", base_dir="."))]
 fn run<'py>(
@@ -179,6 +184,22 @@ fn run<'py>(
         d.set_item("metrics", PyList::new(py, metrics)?)?;
         d.set_item("ledger", out.ledger.clone())?;
         d.set_item("outcome", out.outcome.clone())?;
+        let blocks = PyDict::new(py);
+        for entry in &out.blocks {
+            let b = PyDict::new(py);
+            b.set_item("input_j", entry.input_j)?;
+            b.set_item("output_j", entry.output_j)?;
+            b.set_item("dissipated_j", entry.dissipated_j)?;
+            b.set_item("event_loss_j", entry.event_loss_j)?;
+            b.set_item("stored_change_j", entry.stored_change_j)?;
+            let channels = PyDict::new(py);
+            for c in &entry.channels {
+                channels.set_item(c.name, c.energy_j)?;
+            }
+            b.set_item("channels_j", channels)?;
+            blocks.set_item(&entry.block, b)?;
+        }
+        d.set_item("blocks", blocks)?;
         d.set_item("summary_json", result.summary_json)?;
         Ok(d)
     })

@@ -57,6 +57,11 @@ def test_run_equals_the_cli_summary_bit_for_bit(scenario, tmp_path):
         assert result.metrics[name] == entry["value"]
         assert result.metric_units[name] == entry["unit"]
     assert result.ledger == expected["ledger_j"]
+    # Every block's ledger closes on its own: in - out - dissipated - event loss = stored.
+    for name, b in result.blocks.items():
+        balance = b["input_j"] - b["output_j"] - b["dissipated_j"] - b["event_loss_j"] - b["stored_change_j"]
+        scale = max(abs(b["input_j"]), abs(b["output_j"]), 1e-9)
+        assert abs(balance) <= 1e-3 * scale + 1e-9, (name, b)
     assert result.array.shape == (expected["n_samples"], len(result.columns))
     # The trajectory equals trajectory.csv (written with round-trip precision).
     with open(out / "trajectory.csv") as f:
@@ -222,3 +227,4 @@ def test_the_fig9_example_reproduces_the_figure():
     for a, eta in zip(angles_deg, efficiency):
         # The figure's own check tolerance (xtask figures --check): 1e-9 relative.
         assert eta == pytest.approx(rows[a], rel=1e-9)
+

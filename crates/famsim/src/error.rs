@@ -52,6 +52,10 @@ pub enum CliError {
         file: PathBuf,
         /// What failed (the library's message: when and in which block).
         message: String,
+        /// When the integrator stopped \[s\], for an integration failure.
+        time_s: Option<f64>,
+        /// The state at fault, named (`block.signal`), where one is.
+        state: Option<String>,
     },
     /// An output could not be written.
     #[error("{}: {}", shown(path), tidy(&source.to_string()))]
@@ -134,6 +138,31 @@ impl CliError {
         CliError::Run {
             file: file.to_path_buf(),
             message: message.to_string(),
+            time_s: None,
+            state: None,
+        }
+    }
+
+    /// A [`CliError::Run`] about `file` for a model's failure, with the time and the state
+    /// at fault of an integration failure.
+    pub(crate) fn model(file: &Path, e: &coupled_sim::SimError) -> CliError {
+        let (time_s, state) = match e {
+            coupled_sim::SimError::Integration { error, at } => (error.t_s(), at.clone()),
+            _ => (None, None),
+        };
+        CliError::Run {
+            file: file.to_path_buf(),
+            message: e.to_string(),
+            time_s,
+            state,
+        }
+    }
+
+    /// When the integrator stopped \[s\] and the state at fault, for a run that failed.
+    pub fn failed_at(&self) -> (Option<f64>, Option<&str>) {
+        match self {
+            CliError::Run { time_s, state, .. } => (*time_s, state.as_deref()),
+            _ => (None, None),
         }
     }
 
@@ -319,6 +348,32 @@ fn shorten_quoted(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_failed_integration_keeps_its_time_and_state() {
+        let failure = coupled_sim::SimError::Integration {
+            error: Box::new(hybrid_ode::IntegrationError::StepSizeTooSmall {
+                t_s: 1.25,
+                h_s: 1e-15,
+                state: vec![0.0; 3],
+            }),
+            at: Some("motor.armature_current".to_owned()),
+        };
+        let e = CliError::model(Path::new("s.toml"), &failure);
+        assert_eq!(e.exit_code(), 3);
+        assert_eq!(e.failed_at(), (Some(1.25), Some("motor.armature_current")));
+        let other = CliError::model(
+            Path::new("s.toml"),
+            &coupled_sim::SimError::Param(ParamError::Parse {
+                message: "x".to_owned(),
+            }),
+        );
+        assert_eq!(other.failed_at(), (None, None));
+        assert_eq!(
+            CliError::run(Path::new("s.toml"), "m").failed_at(),
+            (None, None)
+        );
+    }
 
     #[test]
     fn numbers_print_readably_and_long_things_are_cut() {

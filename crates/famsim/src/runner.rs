@@ -111,6 +111,9 @@ pub struct RunOutput {
     pub ledger: Vec<(String, f64)>,
     /// How the run ended (`completed`, `accumulator_empty`, ...).
     pub outcome: String,
+    /// The ledger of every block: energy in, out, dissipated, lost at events, stored, and
+    /// each power channel \[J\].
+    pub blocks: Vec<coupled_sim::LedgerEntry>,
 }
 
 /// Parses `params` into `M`'s parameters, builds `M`, runs it as `settings` ask and returns
@@ -187,6 +190,7 @@ pub(crate) fn run<M: Model>(
             .map(|&(name, v)| (name.to_owned(), v))
             .collect(),
         outcome: run.outcome.to_owned(),
+        blocks: run.blocks,
     })
 }
 
@@ -199,6 +203,6 @@ pub(crate) fn model_error(file: &Path, e: coupled_sim::SimError) -> CliError {
             file: file.to_path_buf(),
             error,
         },
-        other => CliError::run(file, other),
+        other => CliError::model(file, &other),
     }
 }

@@ -420,9 +420,16 @@ fn at_point(e: CliError, index: usize, axes: &[Axis], values: &[f64]) -> CliErro
             message: format!("{message} (at {prefix})"),
             param,
         },
-        CliError::Run { file, message } => CliError::Run {
+        CliError::Run {
+            file,
+            message,
+            time_s,
+            state,
+        } => CliError::Run {
             file,
             message: format!("{prefix}: {message}"),
+            time_s,
+            state,
         },
         other => other,
     }

@@ -16,7 +16,8 @@ resolved relative to the file, or to ``base_dir`` for a text or a dict.
 Units are SI throughout (pressures in Pa, strains as fractions). Errors:
 :class:`ParameterError` (a ``ValueError``) for bad input, naming the field's full path, the
 file that holds it, the value and the allowed range; :class:`SimulationError` (a
-``RuntimeError``) for valid input the model cannot run.
+``RuntimeError``) for valid input the model cannot run, with ``time_s`` and ``state`` where
+the integrator stopped.
 """
 
 from __future__ import annotations
@@ -81,7 +82,10 @@ class RunResult:
     ``result["time"]`` is a column; ``result.columns`` lists them in order; ``result.units``
     maps each to its unit. ``metrics`` maps a name to its value, or to ``None`` where the run
     does not define it (``undefined`` says why). ``ledger`` maps each term of the energy
-    balance to joules. ``summary`` is what ``famsim run`` writes as ``summary.json``.
+    balance to joules; ``blocks`` maps each block to its own ledger (``input_j``,
+    ``output_j``, ``dissipated_j``, ``event_loss_j``, ``stored_change_j``) and its power
+    channels (``channels_j``: loss or meter name -> J). ``summary`` is what ``famsim run``
+    writes as ``summary.json``.
     """
 
     def __init__(self, native: Dict[str, Any]) -> None:
@@ -96,6 +100,7 @@ class RunResult:
         self.metric_units: Dict[str, str] = {m[0]: m[1] for m in native["metrics"]}
         self.undefined: Dict[str, str] = {m[0]: m[3] for m in native["metrics"] if m[3] is not None}
         self.ledger: Dict[str, float] = dict(native["ledger"])
+        self.blocks: Dict[str, Dict[str, Any]] = native["blocks"]
         self.summary: Dict[str, Any] = json.loads(native["summary_json"])
 
     def __getitem__(self, column: str) -> np.ndarray:

@@ -5,6 +5,9 @@ from typing import Any, Dict, List, Optional, Tuple
 class ParameterError(ValueError):
     """Bad input; the field's full path, the file, the value and the allowed range."""
 
+    time_s: Optional[float]
+    state: Optional[str]
+
     message: str
     file: Optional[str]
     field: Optional[str]
@@ -13,6 +16,9 @@ class ParameterError(ValueError):
 
 class SimulationError(RuntimeError):
     """Valid input the model cannot run, or an internal error."""
+
+    time_s: Optional[float]
+    state: Optional[str]
 
     message: str
     file: Optional[str]
