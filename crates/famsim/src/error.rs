@@ -37,7 +37,7 @@ pub enum CliError {
         param: Option<Box<ParamError>>,
     },
     /// A library refused a parameter of `file`; the caller locates it in its tree
-    /// ([`CliError::locate_param`]), so this prints only if it could not.
+    /// (`CliError::locate_param`, internal), so this prints only if it could not.
     #[error("{}: {}", shown(file), tidy(&param_message(&format!("parameter `{}`", param_name(error)), error)))]
     Param {
         /// The file that was being read.
