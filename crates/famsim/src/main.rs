@@ -6,6 +6,7 @@
 //! famsim muscle PARAMS [--pressure-kpa P,...]     a muscle's blocked force, free strain, threshold
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
+//! famsim optimize SPEC [--out DIR]                the best design for a task (bounded, constrained)
 //! famsim kinds                                    the scenario kinds
 //! famsim blocks [TYPE]                            the block types of system files, or one in full
 //! ```
@@ -23,6 +24,7 @@ mod blocks;
 mod error;
 mod input;
 mod muscle;
+mod optimize;
 mod output;
 mod plot;
 mod read;
@@ -93,6 +95,15 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
+    /// Find the design variables (scenario numbers by path, within bounds) that maximise or
+    /// minimise a metric under constraints: a parallel start grid, then COBYLA.
+    Optimize {
+        /// The optimisation spec, e.g. data/scenarios/optimize/robot_alpha.toml.
+        spec: PathBuf,
+        /// Output directory (default: famsim-out/SPEC_STEM).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// List the scenario kinds.
     Kinds,
     /// List the block types of `kind = "system"` files, or describe one (equation, signals
@@ -134,9 +145,10 @@ fn main() -> ExitCode {
 
 fn dispatch(command: Command) -> Result<(), CliError> {
     let out = match &command {
-        Command::Run { out, .. } | Command::Muscle { out, .. } | Command::Sweep { out, .. } => {
-            out.as_deref()
-        }
+        Command::Run { out, .. }
+        | Command::Muscle { out, .. }
+        | Command::Sweep { out, .. }
+        | Command::Optimize { out, .. } => out.as_deref(),
         Command::Merge { out, .. } => Some(out.as_path()),
         Command::Kinds | Command::Blocks { .. } => None,
     };
@@ -152,6 +164,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         } => muscle::main(&params, &pressure_kpa, out.as_deref()),
         Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
+        Command::Optimize { spec, out } => optimize::main(&spec, out.as_deref()),
         Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
         Command::Kinds => {
             for kind in scenario::KINDS {

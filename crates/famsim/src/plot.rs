@@ -49,7 +49,9 @@ pub(crate) fn traces(
             let colour = Palette99::pick(k).to_rgba();
             chart
                 .draw_series(LineSeries::new(
-                    rows.iter().map(|r| (r[x], r[y])),
+                    rows.iter()
+                        .map(|r| (r[x], r[y]))
+                        .filter(|(a, b)| a.is_finite() && b.is_finite()),
                     colour.stroke_width(2),
                 ))
                 .map_err(|e| e.to_string())?;

@@ -49,14 +49,33 @@ struct Summary<'a> {
 /// As [`Scenario::load`] and [`Scenario::run`], or [`CliError::Io`] when writing.
 pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliError> {
     let scenario = Scenario::load(scenario_file)?;
-    let (kind, _, _) = scenario.split()?;
     let result = scenario.run()?;
     let out = out.map_or_else(|| output::default_out(scenario_file), Path::to_path_buf);
-    let name = scenario_file
+    let mut outputs = Outputs::default();
+    let text = add_run(&mut outputs, &scenario, &result)?;
+    outputs.commit(&out)?;
+    print!("{text}");
+    println!("written to {}", out.display());
+    Ok(())
+}
+
+/// Adds the files of `famsim run` for `result`, a run of `scenario` (trajectory, summary
+/// JSON and text, traces), to `outputs`, and returns the text summary.
+///
+/// # Errors
+/// [`CliError::Input`] for a scenario without a valid kind, [`CliError::Run`] if the plot
+/// cannot be drawn.
+pub(crate) fn add_run(
+    outputs: &mut Outputs,
+    scenario: &Scenario,
+    result: &RunOutput,
+) -> Result<String, CliError> {
+    let (kind, _, _) = scenario.split()?;
+    let name = scenario
+        .file
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut outputs = Outputs::default();
     outputs.add("trajectory.csv", output::csv(&result.columns, &result.rows));
     let summary = Summary {
         scenario: name.clone(),
@@ -86,7 +105,7 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
         n_samples: result.rows.len(),
     };
     outputs.add(MARKER, output::json(&summary));
-    let text = report(&name, kind.name, &result);
+    let text = report(&name, kind.name, result);
     outputs.add("summary.txt", text.clone());
     let svg = plot::traces(
         &format!("{name} ({})", kind.name),
@@ -95,12 +114,9 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
         &result.main_traces,
         &result.rows,
     )
-    .map_err(|e| CliError::run(scenario_file, format!("plot: {e}")))?;
+    .map_err(|e| CliError::run(&scenario.file, format!("plot: {e}")))?;
     outputs.add("traces.svg", svg);
-    outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
-    Ok(())
+    Ok(text)
 }
 
 /// The text summary: outcome, metrics, ledger.

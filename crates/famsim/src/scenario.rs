@@ -136,6 +136,53 @@ impl Scenario {
         Ok((kind, run, Value::Object(params)))
     }
 
+    /// Checks that `path` names a number of the scenario that a sweep or an optimisation may
+    /// set (anything but `kind`); `field` is where the spec file `spec_file` names it
+    /// (`grid[0]`, `variable[1]`). Returns whether the number is written as an integer.
+    ///
+    /// # Errors
+    /// [`CliError::Input`] naming `field` of `spec_file`, the path and the fields that exist.
+    pub(crate) fn check_path(
+        &self,
+        spec_file: &Path,
+        field: &str,
+        path: &str,
+    ) -> Result<bool, CliError> {
+        if path == "kind" || path.is_empty() {
+            return Err(CliError::input(
+                spec_file,
+                format!("field `{field}`: path `{path}` cannot be swept"),
+            ));
+        }
+        if let Err(why) = input::number_at(&self.tree, path) {
+            return Err(CliError::input(
+                spec_file,
+                format!(
+                    "field `{field}.path` = \"{path}\": scenario {} has no such number: {why}",
+                    self.file.display()
+                ),
+            ));
+        }
+        Ok(input::is_integer_at(&self.tree, path))
+    }
+
+    /// The scenario with the number at each `(path, value)` set (paths checked by
+    /// [`Scenario::check_path`]; an integer field gets an integer).
+    pub(crate) fn with_numbers<'a>(
+        &self,
+        numbers: impl IntoIterator<Item = (&'a str, f64)>,
+    ) -> Scenario {
+        let mut tree = self.tree.clone();
+        for (path, value) in numbers {
+            input::set_number(&mut tree, path, value);
+        }
+        Scenario {
+            file: self.file.clone(),
+            tree,
+            origins: self.origins.clone(),
+        }
+    }
+
     /// Runs the scenario.
     ///
     /// # Errors

@@ -186,20 +186,7 @@ fn load(spec_file: &Path) -> Result<(Scenario, Vec<Axis>, String), CliError> {
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(bad(format!("value {} is not a finite number", num(*v))));
         }
-        if a.path == "kind" || a.path.is_empty() {
-            return Err(bad(format!("path `{}` cannot be swept", a.path)));
-        }
-        if let Err(why) = input::number_at(&scenario.tree, &a.path) {
-            return Err(CliError::input(
-                spec_file,
-                format!(
-                    "field `{field}.path` = \"{}\": scenario {} has no such number: {why}",
-                    a.path,
-                    scenario.file.display()
-                ),
-            ));
-        }
-        if input::is_integer_at(&scenario.tree, &a.path)
+        if scenario.check_path(spec_file, &field, &a.path)?
             && let Some(v) = values
                 .iter()
                 .find(|v| v.fract() != 0.0 || v.abs() > MAX_SWEPT_INTEGER)
@@ -350,15 +337,11 @@ type PointResult = (Vec<f64>, Vec<(String, String, f64)>);
 /// Runs grid point `index`; errors name the point and its values.
 fn run_point(scenario: &Scenario, axes: &[Axis], index: usize) -> Result<PointResult, CliError> {
     let values = point(axes, index);
-    let mut tree = scenario.tree.clone();
-    for (axis, &v) in axes.iter().zip(&values) {
-        input::set_number(&mut tree, &axis.path, v);
-    }
-    let at = Scenario {
-        file: scenario.file.clone(),
-        tree,
-        origins: scenario.origins.clone(),
-    };
+    let at = scenario.with_numbers(
+        axes.iter()
+            .map(|a| a.path.as_str())
+            .zip(values.iter().copied()),
+    );
     match at.run() {
         Ok(output) => Ok((values, output.metrics)),
         Err(e) => Err(at_point(e, index, axes, &values)),
