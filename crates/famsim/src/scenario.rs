@@ -151,7 +151,7 @@ impl Scenario {
         if path == "kind" || path.is_empty() {
             return Err(CliError::input(
                 spec_file,
-                format!("field `{field}`: path `{path}` cannot be swept"),
+                format!("field `{field}`: path `{path}` cannot be varied"),
             ));
         }
         if let Err(why) = input::number_at(&self.tree, path) {
