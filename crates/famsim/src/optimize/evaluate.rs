@@ -244,3 +244,43 @@ pub(crate) fn evaluate(
     };
     Ok((evaluation, Some(result)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::Column;
+
+    fn run() -> RunOutput {
+        RunOutput {
+            columns: vec![Column::new("time", "s"), Column::new("current", "A")],
+            rows: vec![vec![0.0, 1.0], vec![0.5, 3.0], vec![1.0, 2.0]],
+            main_traces: vec![1],
+            metrics: vec![
+                ("efficiency".to_owned(), "-".to_owned(), f64::NAN),
+                ("average_velocity".to_owned(), "m/s".to_owned(), 0.007),
+            ],
+            undefined: [("efficiency".to_owned(), "did_not_complete")].into(),
+            ledger: Vec::new(),
+            outcome: "cannot_lift".to_owned(),
+        }
+    }
+
+    #[test]
+    fn metrics_are_the_summarys_or_a_columns_extreme_and_undefined_ones_say_why() {
+        let r = run();
+        assert!(matches!(lookup(&r, "average_velocity"), Some(Lookup::Value(v)) if v == 0.007));
+        assert!(matches!(lookup(&r, "max:current"), Some(Lookup::Value(v)) if v == 3.0));
+        assert!(matches!(lookup(&r, "min:current"), Some(Lookup::Value(v)) if v == 1.0));
+        assert!(
+            matches!(lookup(&r, "efficiency"), Some(Lookup::Undefined(why)) if why.contains("did_not_complete"))
+        );
+        assert!(lookup(&r, "nope").is_none());
+        assert!(lookup(&r, "mean:current").is_none());
+        assert!(lookup(&r, "max:nope").is_none());
+        assert_eq!(unit_of(&r, "max:current"), "A");
+        assert_eq!(unit_of(&r, "average_velocity"), "m/s");
+        assert!(known(&r).contains("efficiency, average_velocity, max:time, max:current"));
+        assert_eq!(scale(0.0), 1.0);
+        assert_eq!(scale(-0.5), 0.5);
+    }
+}

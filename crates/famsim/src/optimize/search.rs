@@ -260,3 +260,19 @@ fn local(state: State<'_>, from: usize) -> (String, State<'_>) {
     };
     (status, cell.into_inner())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_start_grid_spans_the_bounds_first_variable_slowest() {
+        let g = grid(2, 3);
+        assert_eq!(g.len(), 9);
+        assert_eq!(g[0], [0.0, 0.0]);
+        assert_eq!(g[1], [0.0, 0.5]);
+        assert_eq!(g[3], [0.5, 0.0]);
+        assert_eq!(g[8], [1.0, 1.0]);
+        assert_eq!(grid(1, 2), [vec![0.0], vec![1.0]]);
+    }
+}
