@@ -71,7 +71,6 @@ impl State<'_> {
         let i = self.history.len();
         self.memo.insert(State::key(u), i);
         self.history.push(evaluation);
-        self.progress.inc(1);
         i
     }
 
@@ -85,7 +84,9 @@ impl State<'_> {
         if self.fatal.is_some() {
             return None;
         }
-        match evaluate(self.spec, self.values(&u), phase) {
+        let result = evaluate(self.spec, self.values(&u), phase);
+        self.progress.inc(1);
+        match result {
             Ok((evaluation, _)) => Some(self.record(&u, evaluation)),
             Err(e) => {
                 self.fatal = Some(e);
@@ -133,7 +134,7 @@ fn local_start(spec: &Spec, history: &[Evaluation]) -> usize {
     best
 }
 
-/// Runs the search of `spec`, ticking `progress` once per run.
+/// Runs the search of `spec`, ticking `progress` once per run (the grid's as they end).
 ///
 /// # Errors
 /// [`CliError::Input`] if the objective or a constraint names a metric the runs do not
@@ -165,10 +166,7 @@ pub(crate) fn run(spec: &Spec, progress: &ProgressBar) -> Result<Found, CliError
             })
             .collect();
         for (u, result) in points.iter().zip(results) {
-            let (evaluation, _) = result?;
-            // `record` ticks again for the start and local runs; the grid ticked above.
-            progress.dec(1);
-            state.record(u, evaluation);
+            state.record(u, result?.0);
         }
     }
     if let Some(e) = state.fatal.take() {
