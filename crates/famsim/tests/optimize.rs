@@ -301,3 +301,40 @@ fn bad_specs_name_the_field() {
         assert!(!out.exists(), "case {i}");
     }
 }
+
+/// Minimum electrical energy for a given motion (the ten steps must complete): the optimum
+/// voltage is checked by independent `famsim run`s of the scenario at 0.1 V either side (a
+/// copy with the voltage written in), which must each need more energy, and it needs less
+/// than the figures' 8 V (the start). At 0.1 V the energy rises by about 2e-3 J of 131 J,
+/// 30 times the integrator's error at rtol 1e-6 (5e-7 relative, `xtask::climb::ROBOT_RTOL`).
+#[test]
+fn the_least_energy_voltage_is_a_minimum_of_independent_runs() {
+    let (result, _) = optimize("robot_voltage_energy.toml");
+    let best = result["optimum"]["objective"].as_f64().unwrap();
+    let volts = optimum_value(&result, "setup.voltage_v");
+    let start = &result["history"][0];
+    assert_eq!(start["values"]["setup.voltage_v"].as_f64(), Some(8.0));
+    assert!(best < start["objective"].as_f64().unwrap());
+    let dir = scratch("optimize-energy-check");
+    let text = std::fs::read_to_string(scenarios().join("figures/climbing_robot_1kg.toml"))
+        .unwrap()
+        .replace("../../params", path(&root().join("data/params")));
+    for v in [volts - 0.1, volts + 0.1] {
+        let file = dir.join(format!("at_{v}.toml"));
+        std::fs::write(
+            &file,
+            text.replace("voltage_v = 8.0", &format!("voltage_v = {v:?}")),
+        )
+        .unwrap();
+        let out = dir.join(format!("out_{v}"));
+        let r = famsim(&["run", path(&file), "--out", path(&out)]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let energy = json(&out.join("summary.json"))["metrics"]["electrical_input"]["value"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            energy > best,
+            "{energy} J at {v} V <= {best} J at {volts} V"
+        );
+    }
+}

@@ -20,7 +20,7 @@ use super::spec::{Constraint, Spec};
 
 /// `optimum.json`.
 #[derive(Debug, Serialize)]
-struct Result<'a> {
+struct ResultFile<'a> {
     spec: String,
     scenario: String,
     objective: ObjectiveOut<'a>,
@@ -131,13 +131,13 @@ pub(crate) fn add(
     found: &Found,
     best: usize,
     run: &RunOutput,
-) -> std::result::Result<String, CliError> {
+) -> Result<String, CliError> {
     let unit = objective_unit(spec, run);
     let mut runs = BTreeMap::new();
     for e in &found.history {
         *runs.entry(e.phase.name()).or_insert(0) += 1;
     }
-    let result = Result {
+    let result = ResultFile {
         spec: file_name(&spec.file),
         scenario: file_name(&spec.scenario.file),
         objective: ObjectiveOut {
@@ -181,15 +181,13 @@ pub(crate) fn add(
     outputs.add("optimum.json", output::json(&result));
     let (columns, rows) = history_table(spec, found, run, &unit);
     outputs.add("history.csv", output::csv(&columns, &rows));
-    // The plot shows the rows where both the objective and the best so far are defined.
+    // The objective's column, then the best so far; plotted where both are defined.
+    let k = 2 + spec.variables.len();
     let plotted: Vec<Vec<f64>> = rows
         .iter()
-        .filter(|r| {
-            r[2 + spec.variables.len()].is_finite() && r[3 + spec.variables.len()].is_finite()
-        })
+        .filter(|r| r[k].is_finite() && r[k + 1].is_finite())
         .cloned()
         .collect();
-    let k = 2 + spec.variables.len();
     let svg = plot::traces(
         &format!(
             "{} ({})",
