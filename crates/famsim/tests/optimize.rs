@@ -181,6 +181,24 @@ fn a_speed_limit_that_excludes_the_peak_holds_the_optimum_on_it() {
         (found - cross).abs() < 0.05,
         "optimum {found} deg vs the crossing {cross} deg"
     );
+    // The scenario is the figure's model: the start grid's 25 and 32.5 deg runs give the
+    // Fig. 9 efficiencies (1e-9 relative, the figures' own --check tolerance).
+    let (eh, erows) = read_csv(&root().join("data/figures/fig09/efficiency.csv"));
+    let ecol = eh.iter().position(|h| h == "efficiency_1kg[-]").unwrap();
+    let mut compared = 0;
+    for e in result["history"].as_array().unwrap() {
+        let deg = e["values"][ANGLE].as_f64().unwrap().to_degrees();
+        if e["phase"] == "grid"
+            && let Some(row) = erows.iter().find(|r| (r[0] - deg).abs() < 1e-9)
+        {
+            let f = e["objective"].as_f64().unwrap();
+            assert!(
+                (f - row[ecol]).abs() <= 1e-9 * row[ecol],
+                "{deg} deg: {f} vs {}",
+                row[ecol]
+            );
+        }
+    }
     // The unconstrained peak (32.5 deg on the grid) is in the history and infeasible.
     let peak_infeasible = result["history"].as_array().unwrap().iter().any(|e| {
         e["infeasible"]
