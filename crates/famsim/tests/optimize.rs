@@ -197,8 +197,10 @@ fn a_speed_limit_that_excludes_the_peak_holds_the_optimum_on_it() {
                 "{deg} deg: {f} vs {}",
                 row[ecol]
             );
+            compared += 1;
         }
     }
+    assert!(compared >= 2, "{compared} grid points compared");
     // The unconstrained peak (32.5 deg on the grid) is in the history and infeasible.
     let peak_infeasible = result["history"].as_array().unwrap().iter().any(|e| {
         e["infeasible"]
