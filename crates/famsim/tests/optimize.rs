@@ -358,3 +358,12 @@ fn the_least_energy_voltage_is_a_minimum_of_independent_runs() {
         );
     }
 }
+
+/// A refused `--out` (here `/`) is bad input before any run, as for every command.
+#[test]
+fn a_refused_out_is_refused_before_any_run() {
+    let spec = scenarios().join("optimize/robot_r0_alpha.toml");
+    let r = famsim(&["optimize", path(&spec), "--out", "/"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("refusing --out"), "{}", stderr(&r));
+}
