@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::error::CliError;
-use crate::{blocks, error, fit, muscle, output, run, scenario, sweep};
+use crate::{blocks, error, fit, muscle, optimize, output, run, scenario, sweep};
 
 /// famsim: fluidic artificial muscles, their electrohydraulic supply and the robots they drive.
 #[derive(Debug, Parser)]
@@ -86,6 +86,15 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
+    /// Find the design variables (scenario numbers by path, within bounds) that maximise or
+    /// minimise a metric under constraints: a parallel start grid, then COBYLA.
+    Optimize {
+        /// The optimisation spec, e.g. data/scenarios/optimize/robot_alpha.toml.
+        spec: PathBuf,
+        /// Output directory (default: famsim-out/SPEC_STEM).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// List the scenario kinds.
     Kinds,
     /// List the block types of `kind = "system"` files, or describe one (equation, signals
@@ -143,7 +152,8 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Run { out, .. }
         | Command::Muscle { out, .. }
         | Command::Fit { out, .. }
-        | Command::Sweep { out, .. } => out.as_deref(),
+        | Command::Sweep { out, .. }
+        | Command::Optimize { out, .. } => out.as_deref(),
         Command::Merge { out, .. } => Some(out.as_path()),
         Command::Kinds | Command::Blocks { .. } => None,
     };
@@ -166,6 +176,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         } => fit::main(&data, &params, &fit, contact_surface, out.as_deref()),
         Command::Sweep { spec, shard, out } => sweep::main(&spec, shard, out.as_deref()),
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
+        Command::Optimize { spec, out } => optimize::main(&spec, out.as_deref()),
         Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
         Command::Kinds => {
             for kind in scenario::KINDS {

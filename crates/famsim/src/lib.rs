@@ -8,6 +8,7 @@
 //! famsim fit DATA --params PARAMS --fit NAMES      a muscle's parameters fitted to measurements
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
+//! famsim optimize SPEC [--out DIR]                the best design for a task (bounded, constrained)
 //! famsim kinds                                    the scenario kinds
 //! famsim blocks [TYPE]                            the block types of system files, or one in full
 //! ```
@@ -28,6 +29,7 @@ mod error;
 mod fit;
 mod input;
 mod muscle;
+mod optimize;
 mod output;
 mod plot;
 mod read;

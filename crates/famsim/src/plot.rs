@@ -83,7 +83,11 @@ fn panels(
                 .draw()
                 .map_err(|e| e.to_string())?;
             let colour = Palette99::pick(k).to_rgba();
-            let points = rows.iter().map(|r| (r[x], r[y]));
+            // Non-finite points (an undefined value) are left out, not drawn.
+            let points = rows
+                .iter()
+                .map(|r| (r[x], r[y]))
+                .filter(|(a, b)| a.is_finite() && b.is_finite());
             match mark {
                 Mark::Line => chart
                     .draw_series(LineSeries::new(points, colour.stroke_width(2)))
