@@ -20,6 +20,7 @@
 
 use csv::{ReaderBuilder, StringRecord, Trim};
 use fam_model::FamGeometry;
+use sim_core::limits;
 use sim_core::units::{CM3, KPA, MM, MPA, PSI};
 
 use crate::error::DataError;
@@ -352,6 +353,12 @@ impl Layout {
                                 .into(),
                         ));
                     }
+                    if value * unit > limits::GAUGE_PRESSURE_PA.max {
+                        return Err(out_of_range(format!(
+                            "above the {} Pa of sim_core::limits::GAUGE_PRESSURE_PA",
+                            limits::GAUGE_PRESSURE_PA.max
+                        )));
+                    }
                     m.gauge_pressure_pa = value * unit;
                 }
                 Role::Strain | Role::Contraction(_) | Role::Length(_) => {
@@ -370,11 +377,31 @@ impl Layout {
                     }
                     m.strain = strain;
                 }
-                Role::Force => m.force_n = value,
-                Role::Rate(unit) => m.contraction_rate_m_per_s = Some(value * unit),
+                Role::Force => {
+                    if value.abs() > limits::FORCE_N.max {
+                        return Err(out_of_range(format!(
+                            "larger than the {} N of sim_core::limits::FORCE_N",
+                            limits::FORCE_N.max
+                        )));
+                    }
+                    m.force_n = value;
+                }
+                Role::Rate(unit) => {
+                    if (value * unit).abs() > limits::SPEED_M_PER_S.max {
+                        return Err(out_of_range(format!(
+                            "faster than the {} m/s of sim_core::limits::SPEED_M_PER_S",
+                            limits::SPEED_M_PER_S.max
+                        )));
+                    }
+                    m.contraction_rate_m_per_s = Some(value * unit);
+                }
                 Role::Volume(unit) => {
-                    if value <= 0.0 {
-                        return Err(out_of_range("a volume is positive".into()));
+                    if value <= 0.0 || value * unit > limits::VOLUME_M3.max {
+                        return Err(out_of_range(format!(
+                            "a volume is positive and at most the {} m^3 of \
+                             sim_core::limits::VOLUME_M3",
+                            limits::VOLUME_M3.max
+                        )));
                     }
                     m.volume_m3 = Some(value * unit);
                 }

@@ -262,6 +262,16 @@ pub fn fit(start: &FamParams, data: &Measurements, options: &FitOptions) -> Resu
         .map(|a| (0..n).map(|b| variance * inverse[(a, b)]).collect())
         .collect();
     let sd: Vec<f64> = (0..n).map(|a| covariance[a][a].sqrt()).collect();
+    // A residual or a covariance that overflows (forces of absurd size that still pass the
+    // table's checks) has no standard error: refuse it rather than report an infinite one.
+    if let Some(i) = sd.iter().position(|s| !s.is_finite()) {
+        return Err(FitError::Model {
+            message: format!(
+                "the standard error of `{}` is not finite (residual sum of squares {ssr:e} N^2)",
+                parameters[i].name()
+            ),
+        });
+    }
     let correlation = (0..n)
         .map(|a| {
             (0..n)
