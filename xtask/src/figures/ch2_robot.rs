@@ -669,13 +669,19 @@ pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     })
 }
 
-/// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa (radii every
-/// 0.5 mm, angles every 1°; quick mode: 3 angles); claims T20, T21.
+/// Fig. 19: efficiency maps over (r0, α0) for 1, 3, 5 kg at 500 and 750 kPa: heatmaps on a
+/// grid of 11 radii (every 0.25 mm) x 31 angles (every 0.5°), and the dissertation's line
+/// tables on every other radius and angle of it (every 0.5 mm and 1°, the grid famsim's
+/// figure-sweep test reads); quick mode: 6 radii x 3 angles, one table grid; claims T20, T21.
 pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = inlet_follows_radius(robot(ctx)?);
-    let angles: Vec<f64> = linspace(25.0, 40.0, ctx.resolution(3, 16)).collect();
-    // The radii are the columns, the same in quick and full mode (the manifest contract).
-    let radii: Vec<f64> = linspace(2.5, 5.0, 6).collect();
+    let angles: Vec<f64> = linspace(25.0, 40.0, ctx.resolution(3, 31)).collect();
+    let radii: Vec<f64> = linspace(2.5, 5.0, ctx.resolution(6, 11)).collect();
+    // The line tables take every `step`-th value, exactly the doubles of linspace(.., 16) and
+    // linspace(.., 6): i·(b − a)/(n − 1) is the same division at twice the numbers.
+    let step = ctx.resolution(1, 2);
+    let every = |v: &[f64]| -> Vec<usize> { (0..v.len()).step_by(step).collect() };
+    let (line_angles, line_radii) = (every(&angles), every(&radii));
     let mut best_at_corner = Vec::new();
     for mass in [1.0, 3.0, 5.0] {
         for kpa in [500.0, 750.0] {
@@ -694,28 +700,27 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                     ],
                 )
             })?;
-            let names: Vec<String> = radii
+            let eff = |i: usize, j: usize| points[i * radii.len() + j].efficiency;
+            let names: Vec<String> = line_radii
                 .iter()
-                .map(|r| format!("efficiency_r0_{}mm", format!("{r:.2}").replace('.', "p")))
+                .map(|&j| {
+                    let r = radii[j];
+                    format!("efficiency_r0_{}mm", format!("{r:.2}").replace('.', "p"))
+                })
                 .collect();
             let mut columns = vec![ANGLE];
             columns.extend(names.into_iter().map(|n| column(n, "-")));
-            let rows: Vec<Vec<f64>> = angles
+            let rows: Vec<Vec<f64>> = line_angles
                 .iter()
-                .enumerate()
-                .map(|(i, &a)| {
-                    let mut row = vec![a];
-                    row.extend((0..radii.len()).map(|j| points[i * radii.len() + j].efficiency));
+                .map(|&i| {
+                    let mut row = vec![angles[i]];
+                    row.extend(line_radii.iter().map(|&j| eff(i, j)));
                     row
                 })
                 .collect();
             ctx.table(&format!("map_{mass:.0}kg_{kpa:.0}kpa"), &columns, &rows)?;
             let z: Vec<Vec<f64>> = (0..angles.len())
-                .map(|i| {
-                    (0..radii.len())
-                        .map(|j| points[i * radii.len() + j].efficiency)
-                        .collect()
-                })
+                .map(|i| (0..radii.len()).map(|j| eff(i, j)).collect())
                 .collect();
             let lifts = z
                 .iter()
@@ -741,10 +746,23 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 optimum_among: None,
                 optimum_label: "best efficiency".into(),
                 boundary: Some((lifts, "cannot-lift boundary (efficiency 0 beyond)".into())),
+                blank_label: None,
             };
-            ctx.drawing(&format!("heatmap_{mass:.0}kg_{kpa:.0}kpa"), |path| {
-                heatmap::render(path, &map)
-            })?;
+            let heat_rows: Vec<[f64; 3]> = grid
+                .iter()
+                .zip(&points)
+                .map(|(&(a, r), pt)| [r, a, pt.efficiency])
+                .collect();
+            ctx.table_drawn(
+                &format!("heatmap_{mass:.0}kg_{kpa:.0}kpa"),
+                &[
+                    Signal::new("initial_braid_radius", "mm"),
+                    ANGLE,
+                    Signal::new("efficiency", "-"),
+                ],
+                &heat_rows,
+                |path| heatmap::render(path, &map),
+            )?;
             let k = points
                 .iter()
                 .enumerate()

@@ -5,7 +5,6 @@
 //! `ch4_avr_bundle.json`, `ch4_tracking.json`). Grids are coarse on purpose (full mode of all
 //! Chapter IV figures stays near a minute on two cores); the notes of each figure say which.
 
-use coupled_sim::MetricValue;
 use coupled_sim::tracking::analytic::{LevelLimit, MotorPumpPoint, motor_pump_point, steady_limit};
 use coupled_sim::tracking::metrics::{
     BandwidthCriterion, CycleMetrics, CycleSettings, bandwidth, cycle_metrics,
@@ -20,12 +19,27 @@ use sim_core::{Signal, units};
 
 use super::heatmap;
 use super::inputs::{column, linspace, load_params};
+use super::status::cells;
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 
-/// Strain amplitudes of the maps and dynamic bandwidth tables (x_max / l0), the same in quick
-/// and full mode so the tables keep their columns.
-const MAP_STRAINS: [f64; 4] = [0.05, 0.10, 0.15, 0.20];
+/// Strain amplitudes (x_max / l0) of the dynamic bandwidth tables (each a bracketing and
+/// bisection search) and of the quick-mode maps.
+const BANDWIDTH_STRAINS: [f64; 4] = [0.05, 0.10, 0.15, 0.20];
+
+/// Strain amplitudes of a full-resolution map: 2.5 % to 30 % every 2.5 % (12, issue 18; the
+/// range of Fig. 43's strain axis, and it holds [`BANDWIDTH_STRAINS`]).
+fn map_strains() -> Vec<f64> {
+    (1..=12).map(|k| 0.025 * f64::from(k)).collect()
+}
+
+/// Frequencies of a full-resolution map: 24 log-spaced over the bandwidth search range of
+/// `criterion` (0.05–8 Hz in ch4_tracking.json), so every bandwidth the search can find lies
+/// on the map.
+fn map_frequencies(criterion: &BandwidthCriterion) -> Vec<f64> {
+    let (lo, hi) = (criterion.min_hz.ln(), criterion.max_hz.ln());
+    linspace(lo, hi, 24).map(f64::exp).collect()
+}
 
 /// The Chapter IV inputs, read once per figure.
 struct Setup {
@@ -151,15 +165,6 @@ fn tracked_load(p: &TrackingParams) -> Result<TrackedLoad, XtaskError> {
 
 fn flag(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
-}
-
-/// A metric as two table cells: its value (NaN, an empty cell, when undefined) and its
-/// `_defined` code (1, or the reason's [`coupled_sim::Undefined::code`]).
-fn cells(v: MetricValue) -> [f64; 2] {
-    match v {
-        MetricValue::Defined(x) => [x, 1.0],
-        MetricValue::Undefined(u) => [f64::NAN, u.code()],
-    }
 }
 
 fn label(actuator: Actuator, configuration: PumpOperation) -> String {
@@ -304,7 +309,7 @@ fn time_response(
     ctx.value("peak_tracking_error", "m", m.peak_error_m)?;
     ctx.value("rms_tracking_error", "m", m.rms_error_m)?;
     let [eta, code] = cells(m.efficiency);
-    ctx.value("cycle_efficiency_defined", "-", code)?;
+    ctx.value("cycle_efficiency_status", "-", code)?;
     if eta.is_finite() {
         ctx.value("cycle_efficiency", "-", eta)?;
     }
@@ -429,7 +434,7 @@ pub(crate) fn fig43(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let l0 = s.length_m();
     let (semu, _, _) = analytic_at(&s, Actuator::Semu, ratio, 0.15, &pump)?;
     ctx.value("semu_stroke_limit_strain", "-", semu.stroke_limit_m / l0)?;
-    // T29: the three loads of the study, at the nominal stroke and at the smallest map strain.
+    // T29: the three loads of the study, at the nominal stroke and at 5 % strain.
     let mut feasible = 0;
     let mut nominal_feasible = 0;
     for &r in &s.case.load_ratios {
@@ -438,8 +443,9 @@ pub(crate) fn fig43(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         let (_, bw_avr, _) = analytic_at(&s, Actuator::Avr, r, eps, &pump)?;
         ctx.value(&format!("semu_bandwidth_load_{}", tag(r)), "Hz", bw_semu)?;
         ctx.value(&format!("avr_bandwidth_load_{}", tag(r)), "Hz", bw_avr)?;
-        let (_, small_semu, _) = analytic_at(&s, Actuator::Semu, r, MAP_STRAINS[0], &pump)?;
-        let (_, small_avr, _) = analytic_at(&s, Actuator::Avr, r, MAP_STRAINS[0], &pump)?;
+        let small = BANDWIDTH_STRAINS[0];
+        let (_, small_semu, _) = analytic_at(&s, Actuator::Semu, r, small, &pump)?;
+        let (_, small_avr, _) = analytic_at(&s, Actuator::Avr, r, small, &pump)?;
         if small_semu.max(small_avr) > 0.0 {
             feasible += 1;
         }
@@ -456,7 +462,7 @@ pub(crate) fn fig43(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         unit: "-",
         criterion: format!(
             "the three loads of ch4_tracking.json ({:?}) are run in Figs 43-52; each is a working \
-             point of the model: positive analytic bandwidth at the smallest map strain (5 %) \
+             point of the model: positive analytic bandwidth at 5 % strain \
              for the SEMU or the AVR ({feasible} of {n_loads}; model_value counts them). At the \
              nominal x_max = 0.018 m (15 %) only {nominal_feasible} of them are: the 0.54 load \
              is stroke-limited there (its largest strain at 450 kPa is below 15 %)",
@@ -549,8 +555,8 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             Signal::new("efficiency_dynamic_intermittent", "-"),
             Signal::new("tracked_continuous", "-"),
             Signal::new("tracked_intermittent", "-"),
-            Signal::new("efficiency_dynamic_continuous_defined", "-"),
-            Signal::new("efficiency_dynamic_intermittent_defined", "-"),
+            Signal::new("efficiency_dynamic_continuous_status", "-"),
+            Signal::new("efficiency_dynamic_intermittent_status", "-"),
         ],
         &rows,
     )?;
@@ -615,7 +621,7 @@ pub(crate) fn fig45(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         &rows,
     )?;
     let (settings, criterion) = (s.settings(ctx), s.criterion(ctx));
-    let bw_strains: Vec<f64> = ctx.resolution(vec![0.10], MAP_STRAINS.to_vec());
+    let bw_strains: Vec<f64> = ctx.resolution(vec![0.10], BANDWIDTH_STRAINS.to_vec());
     let points: Vec<(f64, Actuator)> = bw_strains
         .iter()
         .flat_map(|&e| [(e, Actuator::Semu), (e, Actuator::Avr)])
@@ -771,6 +777,9 @@ fn heatmap_of(
         ),
         optimum_label: "best tracked efficiency".into(),
         boundary: Some((tracked, "tracking boundary (bandwidth)".into())),
+        blank_label: Some(
+            "undefined: no periodic steady state, or the run did not complete".into(),
+        ),
     }
 }
 
@@ -789,16 +798,17 @@ fn maps(
     ratio: f64,
 ) -> Result<Vec<MapResult>, XtaskError> {
     let pump = s.source_pump()?;
-    let freqs: Vec<f64> = ctx.resolution(vec![0.25], vec![0.05, 0.1, 0.2, 0.4, 0.8]);
+    let freqs: Vec<f64> = ctx.resolution(vec![0.25], map_frequencies(&s.case.criterion));
+    let strains: Vec<f64> = ctx.resolution(BANDWIDTH_STRAINS.to_vec(), map_strains());
     let (settings, criterion) = (s.settings(ctx), s.criterion(ctx));
     ctx.input("frequencies_hz", &freqs)?;
-    ctx.input("strain_amplitudes", &MAP_STRAINS)?;
+    ctx.input("strain_amplitudes", &strains)?;
     let mut out = Vec::new();
     for &(a, c) in runs {
         let name = label(a, c);
         let points: Vec<(f64, f64)> = freqs
             .iter()
-            .flat_map(|&f| MAP_STRAINS.iter().map(move |&e| (f, e)))
+            .flat_map(|&f| strains.iter().map(move |&e| (f, e)))
             .collect();
         let metrics = ctx.sweep(&points, |&(f, e)| {
             cycle_metrics(&s.params(a, c, ratio, e, f)?, &settings, &criterion)
@@ -808,9 +818,9 @@ fn maps(
             Signal::new("frequency", "Hz"),
             Signal::new("strain_amplitude", "-"),
             Signal::new("efficiency", "-"),
-            Signal::new("efficiency_defined", "-"),
+            Signal::new("efficiency_status", "-"),
             Signal::new("net_efficiency", "-"),
-            Signal::new("net_efficiency_defined", "-"),
+            Signal::new("net_efficiency_status", "-"),
             Signal::new("tracked", "-"),
         ];
         let rows: Vec<Vec<f64>> = points
@@ -830,13 +840,13 @@ fn maps(
                 reader_label(a, c)
             ),
             &freqs,
-            &MAP_STRAINS,
+            &strains,
             &metrics,
         );
         ctx.table_drawn(&format!("{name}_map"), &columns, &rows, |path| {
             heatmap::render(path, &map)
         })?;
-        let bw_strains: Vec<f64> = ctx.resolution(vec![0.10], MAP_STRAINS.to_vec());
+        let bw_strains: Vec<f64> = ctx.resolution(vec![0.10], BANDWIDTH_STRAINS.to_vec());
         let bws = ctx.sweep(&bw_strains, |&e| {
             let p = s.params(a, c, ratio, e, 0.25)?;
             let analytic = steady_limit(&tracked_load(&p)?, &pump)?.bandwidth_hz;
@@ -871,15 +881,15 @@ fn maps(
         "mg/F_bl = {ratio}; cycle efficiency (useful work = upstroke potential energy, over \
          electrical energy) on a grid of {} strain amplitudes x {} frequencies, defined only at \
          periodic steady state (the run completes and the accumulator loses at most 1 % of the \
-         cycle volume per cycle); elsewhere the cell is empty and efficiency_defined says why \
-         (0 = no periodic steady state: the accumulator drains, so the useful work is paid \
-         partly from its charge; -1 = the run did not complete); net_efficiency = useful work \
+         cycle volume per cycle); elsewhere the cell is empty and efficiency_status says why \
+         (0 = defined, 1 = no periodic steady state: the accumulator drains, so the useful work \
+         is paid partly from its charge, 2 = the run did not complete); net_efficiency = useful work \
          over the electrical energy less the rise of every stored energy but the load's \
          potential energy, defined for every completed run; tracked = 1 if the peak error \
          stays within 5 % of x_max and the supply keeps up; dynamic bandwidth by bracketing \
          from 0.25 Hz and bisection to 5 % (quick mode: bracketing only, at 10 % strain only, \
          one frequency, one settling cycle), analytic bandwidth from section 1.12",
-        MAP_STRAINS.len(),
+        strains.len(),
         freqs.len()
     ));
     Ok(out)

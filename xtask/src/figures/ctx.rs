@@ -22,8 +22,9 @@
 //! without spaces, commas or brackets (`"-"`, `"N"`, `"m^3/s"`, style guide P11), and every
 //! number must be finite: a figure that would write NaN or infinity fails with its id, table,
 //! row and column instead. The one exception is an undefined value (an efficiency the run does
-//! not define): NaN in column `x` where the row's `x_defined` code is not 1; the CSV cell is
-//! empty. Each name may be used once per figure.
+//! not define): NaN in column `x` where the row's `x_status` code (see [`Status`]) is not
+//! [`Status::Defined`]; the CSV cell is empty. A `*_status` column must hold status codes and
+//! pair with a column of its table. Each name may be used once per figure.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -38,6 +39,7 @@ use super::manifest::{
     ValueEntry, Verdict,
 };
 use super::plot;
+use super::status::{STATUS_SUFFIX, Status, is_status};
 use crate::XtaskError;
 
 /// The output side of one figure run. See the module doc for the API at a glance.
@@ -236,7 +238,9 @@ impl FigureCtx {
         columns: &[Signal],
         rows: &[R],
     ) -> Result<(), XtaskError> {
-        let title = format!("{} {name}", self.id);
+        // "Fig. 10: efficiency" (the figure's number and the table's name in words).
+        let number = self.id.strip_prefix("fig").unwrap_or(self.id);
+        let title = format!("Fig. {number}: {}", super::reader::words(name));
         self.table_with_plot(name, columns, rows, |svg, entries| {
             plot::render(svg, &title, entries, rows)
         })
@@ -288,6 +292,14 @@ impl FigureCtx {
                     column.name
                 )));
             }
+            if let Some(base) = column.name.strip_suffix(STATUS_SUFFIX)
+                && !columns.iter().any(|c| c.name == base)
+            {
+                return Err(XtaskError::Invalid(format!(
+                    "table `{name}`: status column `{}` has no column `{base}`",
+                    column.name
+                )));
+            }
         }
         for (i, row) in rows.iter().enumerate() {
             let row = row.as_ref();
@@ -298,10 +310,19 @@ impl FigureCtx {
                     columns.len()
                 )));
             }
+            if let Some(j) = (0..row.len())
+                .find(|&j| is_status(columns[j].name) && Status::from_code(row[j]).is_none())
+            {
+                return Err(XtaskError::Invalid(format!(
+                    "table `{name}` row {i} column `{}`: {} is not a status code (0 defined, \
+                     1 no periodic steady state, 2 did not complete, 3 no energy in)",
+                    columns[j].name, row[j]
+                )));
+            }
             if let Some(j) = (0..row.len()).find(|&j| !admissible(columns, row, j)) {
                 return Err(XtaskError::Invalid(format!(
                     "table `{name}` row {i} column `{}`: non-finite value {} (an undefined \
-                     value is NaN beside a `{}_defined` code other than 1)",
+                     value is NaN beside a `{}{STATUS_SUFFIX}` code other than 0)",
                     columns[j].name, row[j], columns[j].name
                 )));
             }
@@ -435,11 +456,17 @@ impl FigureCtx {
     /// Records a scalar validation value (a peak force, an efficiency, an error norm, ...).
     ///
     /// # Errors
-    /// [`XtaskError::Invalid`] for a bad or repeated name, a bad unit or a non-finite value.
+    /// [`XtaskError::Invalid`] for a bad or repeated name, a bad unit, a non-finite value or
+    /// a `*_status` value that is not a status code.
     pub(crate) fn value(&mut self, name: &str, unit: &str, value: f64) -> Result<(), XtaskError> {
         check_unit(unit)?;
         if !value.is_finite() {
             return Err(XtaskError::Invalid(format!("value `{name}` is {value}")));
+        }
+        if is_status(name) && Status::from_code(value).is_none() {
+            return Err(XtaskError::Invalid(format!(
+                "value `{name}`: {value} is not a status code"
+            )));
         }
         let entry = ValueEntry {
             unit: unit.to_owned(),
@@ -522,19 +549,20 @@ impl FigureCtx {
     }
 }
 
-/// The undefined cell (NaN) of column `j` is admissible where the row's `<column>_defined` code
-/// is not 1 (it says why, docs/FIGURES.md); every other cell must be finite.
+/// The undefined cell (NaN) of column `j` is admissible where the row's `<column>_status` code
+/// is a reason (not [`Status::Defined`], docs/FIGURES.md); every other cell must be finite.
 fn admissible(columns: &[Signal], row: &[f64], j: usize) -> bool {
     let x = row[j];
     if x.is_finite() {
         return true;
     }
-    let code = format!("{}_defined", columns[j].name);
+    let code = format!("{}{STATUS_SUFFIX}", columns[j].name);
     x.is_nan()
         && columns
             .iter()
             .position(|c| c.name == code)
-            .is_some_and(|k| row[k].is_finite() && row[k] != 1.0)
+            .and_then(|k| Status::from_code(row[k]))
+            .is_some_and(|s| s != Status::Defined)
 }
 
 fn to_json(name: &str, value: &impl Serialize) -> Result<serde_json::Value, XtaskError> {

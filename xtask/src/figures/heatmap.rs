@@ -51,6 +51,9 @@ pub(crate) struct Heatmap {
     pub(crate) optimum_label: String,
     /// A 0/1 flag grid whose 0.5 level is drawn over the map, and the line's legend.
     pub(crate) boundary: Option<(Vec<Vec<f64>>, String)>,
+    /// What a blank cell means, beside the blank swatch under the colour bar (`undefined`,
+    /// `not reached at 450 kPa`); `None` for a map without blank cells (no swatch).
+    pub(crate) blank_label: Option<String>,
 }
 
 /// Renders `map` to an SVG file at `path`.
@@ -148,17 +151,30 @@ pub(crate) fn render(path: &Path, map: &Heatmap) -> Result<(), String> {
         legend.push((
             true,
             format!(
-                "{} {} at ({}, {})",
+                "{} {} at {}, {}",
                 map.optimum_label,
                 tick_label(v),
-                tick_label(map.x.values[ix]),
-                tick_label(map.y.values[iy])
+                at(map.x.values[ix], &map.x),
+                at(map.y.values[iy], &map.y)
             ),
         ));
     }
     draw_legend(&bar_area, &legend)?;
-    colour_bar(&bar_area, &map.z_label, lo, hi)?;
+    colour_bar(&bar_area, &map.z_label, lo, hi, map.blank_label.as_deref())?;
     root.present().map_err(|e| e.to_string())
+}
+
+/// A grid value with its axis's unit (the label's `[unit]`, omitted if `-`): `0.23 Hz`.
+fn at(v: f64, axis: &Axis) -> String {
+    let unit = axis
+        .label
+        .rsplit_once('[')
+        .and_then(|(_, u)| u.strip_suffix(']'))
+        .filter(|u| *u != "-");
+    match unit {
+        Some(u) => format!("{} {u}", tick_label(v)),
+        None => tick_label(v),
+    }
 }
 
 /// A tick label; on a log axis (drawn in log10 units) the value to two significant digits.
@@ -292,7 +308,7 @@ fn draw_legend(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     entries: &[(bool, String)],
 ) -> Result<(), String> {
-    let mut y = 480;
+    let mut y = 500;
     for (cross, text) in entries {
         if *cross {
             area.draw(&Cross::new((27, y + 6), 6, RED.stroke_width(3)))
@@ -353,12 +369,13 @@ fn colour(t: f64) -> RGBColor {
 }
 
 /// The colour bar: a vertical strip from `lo` (bottom) to `hi` (top), five tick labels and the
-/// quantity's label, plus the blank swatch for undefined cells.
+/// quantity's label, plus the blank swatch and what a blank cell means.
 fn colour_bar(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     label: &str,
     lo: f64,
     hi: f64,
+    blank: Option<&str>,
 ) -> Result<(), String> {
     let (top, bottom, left, width) = (60, 420, 14, 26);
     let steps = 64;
@@ -402,6 +419,9 @@ fn colour_bar(
         ))
         .map_err(|e| e.to_string())?;
     }
+    let Some(blank) = blank else {
+        return Ok(());
+    };
     let sw = bottom + 30;
     area.draw(&Rectangle::new(
         [(left, sw), (left + width, sw + 16)],
@@ -413,12 +433,14 @@ fn colour_bar(
         RGBColor(200, 200, 200).stroke_width(1),
     ))
     .map_err(|e| e.to_string())?;
-    area.draw(&Text::new(
-        "undefined".to_owned(),
-        (left + width + 8, sw + 2),
-        ("sans-serif", 12).into_font(),
-    ))
-    .map_err(|e| e.to_string())?;
+    for (i, line) in wrap(blank, 26).into_iter().enumerate() {
+        area.draw(&Text::new(
+            line,
+            (left + width + 8, sw + 2 + 15 * i as i32),
+            ("sans-serif", 12).into_font(),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
     Ok(())
 }
 
@@ -443,6 +465,12 @@ mod tests {
         assert!((index_to_value(0.5, &[1.0, 100.0], true) - 10.0).abs() < 1e-9);
         assert_eq!(axis_tick(0.063f64.log10(), true), "0.063");
         assert_eq!(axis_tick(0.0, true), "1");
+        let hz = Axis {
+            label: "path frequency [Hz]".into(),
+            ..axis(vec![0.25], true)
+        };
+        assert_eq!(at(0.25, &hz), "0.25 Hz");
+        assert_eq!(at(0.1, &axis(vec![0.1], false)), "0.1");
         assert_eq!(
             wrap("best tracked efficiency 0.46 at (0.4, 0.1)", 26),
             ["best tracked efficiency", "0.46 at (0.4, 0.1)"]
@@ -456,6 +484,7 @@ mod tests {
             optimum_among: Some(vec![vec![true, true], vec![true, false]]),
             optimum_label: "best".into(),
             boundary: None,
+            blank_label: Some("undefined".into()),
         };
         assert_eq!(optimum(&map), Some((0, 1, 0.3)));
     }
@@ -495,6 +524,7 @@ mod tests {
             optimum_among: None,
             optimum_label: "optimum".into(),
             boundary: Some((flag, "tracked below".into())),
+            blank_label: Some("undefined".into()),
         };
         render(&path, &map).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();

@@ -103,7 +103,11 @@ mod heatmap;
 mod inputs;
 mod manifest;
 mod plot;
+mod reader;
 mod schematics;
+mod status;
+#[cfg(test)]
+mod svg_fit;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -7,11 +7,13 @@
 //! vertically and labelled `(a)`, `(b)`, ... the way the dissertation lays out a figure with
 //! panels (for example `(a)` efficiency `[-]` and `(b)` velocity `[m/s]` against one time axis).
 //! A table whose y columns share one unit is a single panel without a letter. Each panel's
-//! y axis is labelled with the shared name of its curves (the longest common `_`-separated
-//! prefix, for example `pressure` for `pressure_pvr` and `pressure_semu`) and the unit; the
-//! x axis with the first column's name and unit. A legend to the right of each panel names
-//! every curve (its column name), with its colour and line, outside the plot area so it never
-//! hides data. Tick labels use a compact form (`4.5e5`, `0.012`).
+//! y axis and title name the shared quantity of its curves in words (the longest common
+//! `_`-separated prefix, for example `pressure` for `pressure_pvr` and `pressure_semu`; without
+//! one, the curves' distinct first words, `efficiency, tracked`) and the unit; the x axis the
+//! first column's name in words and unit. A legend to the right of each panel names every
+//! curve for a reader (module `reader`: `efficiency_1kg` is "1 kg"), with its colour and line,
+//! outside the plot area so it never hides data. Tick labels use a compact form (`4.5e5`,
+//! `0.012`).
 //!
 //! # Text and fonts
 //!
@@ -28,6 +30,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::manifest::ColumnEntry;
+use super::reader;
 use crate::XtaskError;
 
 /// Tables with at most this many rows also get a marker per point.
@@ -96,19 +99,33 @@ fn common_stem(names: &[&str]) -> String {
     stem.join("_")
 }
 
-/// The y-axis label of a panel: `stem [unit]`, or `[unit]` without a common stem.
-fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
+/// The common stem of a panel's column names ([`common_stem`]).
+fn panel_stem(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
     let names: Vec<&str> = panel
         .columns
         .iter()
         .map(|&j| columns[j].name.as_str())
         .collect();
-    let stem = common_stem(&names);
-    if stem.is_empty() {
-        format!("[{}]", panel.unit)
+    common_stem(&names)
+}
+
+/// The y-axis label of a panel: its quantity in words and `[unit]`; without a common stem,
+/// the distinct first words of its columns (`efficiency, tracked [-]`).
+fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
+    let stem = panel_stem(columns, panel);
+    let what = if stem.is_empty() {
+        let mut firsts: Vec<&str> = Vec::new();
+        for &j in &panel.columns {
+            let first = columns[j].name.split('_').next().unwrap_or("");
+            if !firsts.contains(&first) {
+                firsts.push(first);
+            }
+        }
+        firsts.join(", ")
     } else {
-        format!("{stem} [{}]", panel.unit)
-    }
+        reader::quantity_of(&stem)
+    };
+    format!("{what} [{}]", panel.unit)
 }
 
 /// A compact tick label: plain decimals between 1e-3 and 1e4, else `m.mmme±x` trimmed.
@@ -150,7 +167,7 @@ fn draw<R: AsRef<[f64]>>(
         .titled(title, ("sans-serif", 18))
         .map_err(|e| e.to_string())?;
     let x_range = padded_range(rows.iter().map(|r| r.as_ref()[0]), 0.0);
-    let x_desc = format!("{} [{}]", x_col.name, x_col.unit);
+    let x_desc = format!("{} [{}]", reader::words(&x_col.name), x_col.unit);
 
     if panels.is_empty() {
         // A one-column table: its values along x, as points on a zero line.
@@ -188,6 +205,7 @@ fn draw<R: AsRef<[f64]>>(
         };
         let (plot_area, legend_area) = area.split_horizontally(WIDTH_PX - LEGEND_WIDTH_PX);
         let y_label = axis_label(columns, panel);
+        let stem = panel_stem(columns, panel);
         let ys = rows
             .iter()
             .flat_map(|r| panel.columns.iter().map(move |&j| r.as_ref()[j]));
@@ -227,7 +245,7 @@ fn draw<R: AsRef<[f64]>>(
                     .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
                     .map_err(|e| e.to_string())?;
             }
-            legend.push((columns[j].name.as_str(), color));
+            legend.push((reader::series(&columns[j].name, &stem), color));
         }
         draw_legend(&legend_area, &legend)?;
     }
@@ -237,7 +255,7 @@ fn draw<R: AsRef<[f64]>>(
 /// The legend column: one line sample and name per curve, top-aligned beside the panel.
 fn draw_legend(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
-    entries: &[(&str, RGBAColor)],
+    entries: &[(String, RGBAColor)],
 ) -> Result<(), String> {
     let top = 30;
     for (i, (name, color)) in entries.iter().enumerate() {
@@ -248,7 +266,7 @@ fn draw_legend(
         ))
         .map_err(|e| e.to_string())?;
         area.draw(&Text::new(
-            (*name).to_owned(),
+            name.clone(),
             (36, y - 6),
             ("sans-serif", 12).into_font(),
         ))
@@ -348,8 +366,8 @@ mod tests {
             "(a) efficiency [-]",
             "(b) velocity [m/s]",
             "time [s]",
-            "velocity_body",
-            "velocity_foot",
+            "\nbody\n",
+            "\nfoot\n",
         ] {
             assert!(svg.contains(text), "{text} missing");
         }

@@ -580,7 +580,7 @@ fn draw_linkage(
     let notes = [
         "A, B: body pins (ground link r4)",
         "A-C crank r3, B-D rocker r1",
-        "C-D-W coupler r2 extended to the claw W",
+        "C-D-W coupler r2, on to the claw W",
         "triangle: claw W; grey: claw path",
     ];
     for (i, note) in notes.iter().enumerate() {

@@ -99,16 +99,17 @@ fn line(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     )
 }
 
-/// A map with an undefined efficiency (NaN beside its `_defined` code 0).
+/// A map with an undefined efficiency (NaN beside its status code 1, no periodic steady
+/// state).
 fn efficiency_map(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     ctx.table(
         "map",
         &[
             Signal::new("frequency", "Hz"),
             Signal::new("efficiency", "-"),
-            Signal::new("efficiency_defined", "-"),
+            Signal::new("efficiency_status", "-"),
         ],
-        &[[0.1, 0.25, 1.0], [0.8, f64::NAN, 0.0]],
+        &[[0.1, 0.25, 0.0], [0.8, f64::NAN, 1.0]],
     )
 }
 
@@ -454,7 +455,7 @@ fn check_fails_on_an_efficiency_above_one() {
     main(&figures, &options(&root, &[], false, false)).unwrap();
     let path = root.join("data/figures/fig47/map.csv");
     let csv = read(&path);
-    assert!(csv.contains("\n8e-1,,0e0\n"), "{csv}");
+    assert!(csv.contains("\n8e-1,,1e0\n"), "{csv}");
     main(&figures, &options(&root, &[], false, true)).unwrap();
     std::fs::write(&path, csv.replace("\n1e-1,2.5e-1,", "\n1e-1,1.25e0,")).unwrap();
     for quick in [true, false] {
@@ -500,6 +501,32 @@ fn figure_errors_name_the_figure() {
     assert!(failures[1].starts_with("fig09: table `bad` row 0 column `y`: non-finite"));
     // Nothing is written to the manifest when a figure fails.
     assert!(!root.join("target/figures-quick/manifest.json").exists());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// A status column holds one of the codes and pairs with a column of its table; a status
+/// value holds a code.
+#[test]
+fn status_columns_and_values_hold_codes() {
+    let root = test_dir("status");
+    let mut ctx = FigureCtx::new("fig49", "c", root.clone(), true);
+    let cols = [
+        Signal::new("efficiency", "-"),
+        Signal::new("efficiency_status", "-"),
+    ];
+    let err = ctx.table("a", &cols, &[[f64::NAN, -1.0]]).unwrap_err();
+    assert!(err.to_string().contains("-1 is not a status code"), "{err}");
+    // Defined (0) beside an empty cell is refused as a non-finite value.
+    let err = ctx.table("b", &cols, &[[f64::NAN, 0.0]]).unwrap_err();
+    assert!(err.to_string().contains("non-finite"), "{err}");
+    let err = ctx
+        .table("c", &[Signal::new("x_status", "-")], &[[0.0]])
+        .unwrap_err();
+    assert!(err.to_string().contains("has no column `x`"), "{err}");
+    ctx.table("d", &cols, &[[0.5, 0.0], [f64::NAN, 2.0]])
+        .unwrap();
+    assert!(ctx.value("cycle_efficiency_status", "-", 0.5).is_err());
+    ctx.value("cycle_efficiency_status", "-", 3.0).unwrap();
     std::fs::remove_dir_all(&root).unwrap();
 }
 

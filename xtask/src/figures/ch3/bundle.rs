@@ -1,14 +1,15 @@
 //! Chapter III figures of the PVR bundle and its SEMU: force against strain and pressure
-//! (Figs 21, 25, 28) and the efficiency maps (Figs 26–27).
+//! (Figs 21, 25, 28) and the efficiency maps (Figs 26–27, drawn as heatmaps).
 
 use recruitment::{Maps, OperatingEfficiency, OperatingPoint, UnitRegime, high_threshold_unit};
-use sim_core::{EvalError, Signal};
+use sim_core::{EvalError, Signal, units};
 
 use super::{
     LAG_STRAIN, Pressures, RECRUITMENT_BASIS, SOURCE_PRESSURE_PA, pressures, pvr_bundle,
     record_semu,
 };
 use crate::XtaskError;
+use crate::figures::heatmap;
 use crate::figures::inputs::linspace;
 use crate::figures::{Claim, FigureCtx, Verdict};
 
@@ -150,6 +151,47 @@ fn map_rows(forces: &[f64], strokes: &[f64], map: &[Option<OperatingEfficiency>]
     rows
 }
 
+/// A heatmap over the (stroke, force) grid of `m`: stroke in mm across, force up, `z(k)` of
+/// grid point `k` (force-major, NaN blank: not reached at the source pressure), the largest
+/// value marked, and optionally a 0/1 flag whose boundary is drawn.
+fn force_stroke_map(
+    m: &Maps,
+    title: String,
+    z_label: &str,
+    optimum_label: &str,
+    z: &dyn Fn(usize) -> f64,
+    boundary: Option<(&dyn Fn(usize) -> f64, &str)>,
+) -> heatmap::Heatmap {
+    let n = m.strokes.len();
+    let grid = |f: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
+        (0..m.forces.len())
+            .map(|i| (0..n).map(|j| f(i * n + j)).collect())
+            .collect()
+    };
+    heatmap::Heatmap {
+        title,
+        x: heatmap::Axis {
+            values: m.strokes.iter().map(|x| x / units::MM).collect(),
+            label: "stroke [mm]".into(),
+            log: false,
+        },
+        y: heatmap::Axis {
+            values: m.forces.clone(),
+            label: "force [N]".into(),
+            log: false,
+        },
+        z_label: z_label.into(),
+        z: grid(z),
+        optimum_among: None,
+        optimum_label: optimum_label.into(),
+        boundary: boundary.map(|(f, label)| (grid(f), label.to_owned())),
+        blank_label: Some(format!(
+            "not reached at the {:.0} kPa source",
+            SOURCE_PRESSURE_PA / units::KPA
+        )),
+    }
+}
+
 const MAP_COLUMNS: [(&str, &str); 6] = [
     ("stroke", "m"),
     ("force", "N"),
@@ -168,8 +210,25 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         .iter()
         .map(|&(n, u)| Signal::new(n, u))
         .collect();
-    ctx.table("a_pvr", &columns, &map_rows(&m.forces, &m.strokes, pvr))?;
-    ctx.table("b_semu", &columns, &map_rows(&m.forces, &m.strokes, single))?;
+    for (name, map, what) in [
+        ("a_pvr", pvr, "(a) 2-MU PVR bundle"),
+        ("b_semu", single, "(b) its SEMU"),
+    ] {
+        let heat = force_stroke_map(
+            &m,
+            format!("{what}: throttled actuator efficiency F x / (P_source dV)"),
+            "throttled efficiency [-]",
+            "best efficiency",
+            &|k| map[k].map_or(f64::NAN, |e| e.throttled_efficiency),
+            None,
+        );
+        ctx.table_drawn(
+            name,
+            &columns,
+            &map_rows(&m.forces, &m.strokes, map),
+            |path| heatmap::render(path, &heat),
+        )?;
+    }
     // T24: compare where both reach, split by the HTPMU's regime at the PVR operating point.
     let (mut below, mut below_better, mut lag, mut lag_worse) = (0, 0, 0, 0);
     for p in m.both_reach().map_err(XtaskError::model)? {
@@ -233,7 +292,8 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let l0 = bundle.initial_length_m();
     let mut rows = Vec::new();
     let (mut below, mut below_better) = (0, 0);
-    for p in m.both_reach().map_err(XtaskError::model)? {
+    let both = m.both_reach().map_err(XtaskError::model)?;
+    for p in &both {
         let (a, b) = (p.pvr, p.semu);
         let code = match p.htpmu {
             UnitRegime::BelowThreshold => {
@@ -252,7 +312,30 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             code,
         ]);
     }
-    ctx.table(
+    // The grid index of each point both reach (the library keeps the grid's values).
+    let n = m.strokes.len();
+    let mut difference = vec![f64::NAN; m.forces.len() * n];
+    let mut below_threshold = vec![0.0; m.forces.len() * n];
+    for p in &both {
+        let i = m.forces.iter().position(|&f| f == p.force_n);
+        let j = m.strokes.iter().position(|&x| x == p.stroke_m);
+        if let (Some(i), Some(j)) = (i, j) {
+            difference[i * n + j] = p.pvr.throttled_efficiency - p.semu.throttled_efficiency;
+            below_threshold[i * n + j] = f64::from(u8::from(p.htpmu == UnitRegime::BelowThreshold));
+        }
+    }
+    let heat = force_stroke_map(
+        &m,
+        "PVR bundle minus SEMU: throttled efficiency difference".into(),
+        "efficiency difference [-]",
+        "largest PVR advantage",
+        &|k| difference[k],
+        Some((
+            &|k| below_threshold[k],
+            "HTPMU threshold (PVR better on the low-force side)",
+        )),
+    );
+    ctx.table_drawn(
         "difference",
         &[
             Signal::new("stroke", "m"),
@@ -262,6 +345,7 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             Signal::new("htpmu_regime", "-"),
         ],
         &rows,
+        |path| heatmap::render(path, &heat),
     )?;
     // Along P_req,PVR = P_th,HTPMU: the load the bundle holds at that pressure at each stroke.
     let mut line = Vec::new();
