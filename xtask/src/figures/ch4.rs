@@ -37,8 +37,15 @@ fn map_strains() -> Vec<f64> {
 /// `criterion` (0.05–8 Hz in ch4_tracking.json), so every bandwidth the search can find lies
 /// on the map.
 fn map_frequencies(criterion: &BandwidthCriterion) -> Vec<f64> {
-    let (lo, hi) = (criterion.min_hz.ln(), criterion.max_hz.ln());
-    linspace(lo, hi, 24).map(f64::exp).collect()
+    let (lo, hi, n) = (criterion.min_hz, criterion.max_hz, 24);
+    // lo (hi/lo)^t, with the ends exactly the file's numbers (not exp(ln 0.05)).
+    (0..n)
+        .map(|k| match k {
+            0 => lo,
+            k if k == n - 1 => hi,
+            k => lo * (hi / lo).powf(k as f64 / (n - 1) as f64),
+        })
+        .collect()
 }
 
 /// The Chapter IV inputs, read once per figure.
