@@ -2,8 +2,10 @@
 //! continuous, intermittent or variable-displacement pumping (`coupled_sim::tracking`).
 //!
 //! Every figure reads the same four parameter files (the Table 3 motor, `ch4_supply.json`,
-//! `ch4_avr_bundle.json`, `ch4_tracking.json`). Grids are coarse on purpose (full mode of all
-//! Chapter IV figures stays near a minute on two cores); the notes of each figure say which.
+//! `ch4_avr_bundle.json`, `ch4_tracking.json`). The efficiency maps (Figs 47–52) are 24
+//! frequencies x 12 strain amplitudes (issue 18; they dominate the full run's time, measured in
+//! docs/reproduction.md); the line figures' grids are coarser; the notes of each figure say
+//! which.
 
 use coupled_sim::tracking::analytic::{LevelLimit, MotorPumpPoint, motor_pump_point, steady_limit};
 use coupled_sim::tracking::metrics::{
