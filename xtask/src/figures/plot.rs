@@ -12,8 +12,9 @@
 //! one, the curves' distinct first words, `efficiency, tracked`) and the unit; the x axis the
 //! first column's name in words and unit. A legend to the right of each panel names every
 //! curve for a reader (module `reader`: `efficiency_1kg` is "1 kg"), with its colour and line,
-//! outside the plot area so it never hides data. Tick labels use a compact form (`4.5e5`,
-//! `0.012`).
+//! outside the plot area so it never hides data. An undefined value (NaN) is a gap in its
+//! curve, and status columns (`*_status`) are not drawn. Tick labels use a compact form
+//! (`4.5e5`, `0.012`).
 //!
 //! # Text and fonts
 //!
@@ -31,6 +32,7 @@ use plotters::prelude::*;
 
 use super::manifest::ColumnEntry;
 use super::reader;
+use super::status::is_status;
 use crate::XtaskError;
 
 /// Tables with at most this many rows also get a marker per point.
@@ -73,6 +75,10 @@ pub(crate) fn render<R: AsRef<[f64]>>(
 fn panels(columns: &[ColumnEntry]) -> Vec<Panel<'_>> {
     let mut panels: Vec<Panel<'_>> = Vec::new();
     for (j, column) in columns.iter().enumerate().skip(1) {
+        // A status code says why a value is undefined; it is data, not a curve.
+        if is_status(&column.name) {
+            continue;
+        }
         match panels.iter_mut().find(|p| p.unit == column.unit) {
             Some(panel) => panel.columns.push(j),
             None => panels.push(Panel {
@@ -234,15 +240,20 @@ fn draw<R: AsRef<[f64]>>(
                 .iter()
                 .map(|r| (r.as_ref()[0], r.as_ref()[j]))
                 .collect();
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?;
+            // An undefined value (NaN) is a gap: the line stops there, with no marker.
+            for run in points.split(|p| !p.1.is_finite()) {
+                chart
+                    .draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(2)))
+                    .map_err(|e| e.to_string())?;
+            }
             if rows.len() <= MARKER_MAX_ROWS {
                 chart
-                    .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .draw_series(
+                        points
+                            .iter()
+                            .filter(|p| p.1.is_finite())
+                            .map(|&p| Circle::new(p, 3, color.filled())),
+                    )
                     .map_err(|e| e.to_string())?;
             }
             legend.push((reader::series(&columns[j].name, &stem), color));
@@ -353,11 +364,13 @@ mod tests {
             col("efficiency", "-"),
             col("velocity_body", "m/s"),
             col("velocity_foot", "m/s"),
+            col("velocity_foot_status", "m/s"),
         ];
-        let rows: Vec<[f64; 4]> = (0..50)
+        let rows: Vec<[f64; 5]> = (0..50)
             .map(|i| {
                 let t = f64::from(i) * 0.1;
-                [t, 0.5, t.sin(), t.cos()]
+                let foot = if i == 20 { f64::NAN } else { t.cos() };
+                [t, 0.5, t.sin(), foot, 0.0]
             })
             .collect();
         render(&path, "fig99 t", &columns, &rows).unwrap();
@@ -371,6 +384,21 @@ mod tests {
         ] {
             assert!(svg.contains(text), "{text} missing");
         }
+        // The status column is not a curve, and the NaN splits the foot curve in two: one
+        // polyline more than the same table without the gap.
+        assert!(!svg.contains("status"));
+        assert!(!svg.contains("NaN"));
+        let whole: Vec<[f64; 5]> = rows
+            .iter()
+            .map(|r| [r[0], r[1], r[2], r[0].cos(), r[4]])
+            .collect();
+        let path_whole = dir.join("whole.svg");
+        render(&path_whole, "fig99 t", &columns, &whole).unwrap();
+        let svg_whole = std::fs::read_to_string(&path_whole).unwrap();
+        assert_eq!(
+            svg.matches("<polyline").count(),
+            svg_whole.matches("<polyline").count() + 1
+        );
         // Text is SVG text in a generic family: nothing names a font file.
         assert!(svg.contains("font-family=\"sans-serif\""));
         assert!(!svg.contains(".ttf"));
