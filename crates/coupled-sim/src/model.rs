@@ -110,15 +110,6 @@ impl Undefined {
             Undefined::NoEnergyIn => "no_energy_in",
         }
     }
-
-    /// The code of a figure table's `*_defined` column (1 there means defined).
-    pub fn code(self) -> f64 {
-        match self {
-            Undefined::NoPeriodicSteadyState => 0.0,
-            Undefined::DidNotComplete => -1.0,
-            Undefined::NoEnergyIn => -2.0,
-        }
-    }
 }
 
 /// A run, self-described: every sample row has one value per column of

@@ -167,7 +167,7 @@ pub(crate) fn write_manifest(path: &Path, manifest: &Manifest) -> Result<(), Xta
 /// undefined value (NaN) is an empty cell.
 pub(crate) fn format_number(x: f64) -> String {
     if x.is_nan() {
-        // An undefined value (FigureCtx::table admits it only beside its `_defined` code).
+        // An undefined value (FigureCtx::table admits it only beside its `_status` code).
         String::new()
     } else {
         format!("{x:e}")
