@@ -10,6 +10,7 @@ import csv
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -24,10 +25,18 @@ import famsim
 ROOT = Path(__file__).resolve().parents[3]
 SCENARIOS = ROOT / "data" / "scenarios"
 PARAMS = ROOT / "data" / "params"
-# Every example scenario (the sweep specs are not scenarios).
-EXAMPLES = sorted(
-    p for p in SCENARIOS.rglob("*") if p.suffix in (".toml", ".json") and not p.name.startswith("sweep_")
-)
+
+
+def is_scenario(path: Path) -> bool:
+    """A scenario file names its kind (sweep and optimisation specs name a scenario instead)."""
+    text = path.read_text()
+    if path.suffix == ".json":
+        return "kind" in json.loads(text)
+    return re.search(r"^kind\s*=", text, re.MULTILINE) is not None
+
+
+# Every example scenario.
+EXAMPLES = sorted(p for p in SCENARIOS.rglob("*") if p.suffix in (".toml", ".json") and is_scenario(p))
 
 
 def famsim_bin() -> Path:
