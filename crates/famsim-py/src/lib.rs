@@ -425,6 +425,49 @@ impl NativeMuscle {
     }
 }
 
+/// Fits a muscle to measurements (`famsim fit` without files): the files it would write, as
+/// `(name, contents)`.
+#[pyfunction]
+#[pyo3(signature = (data, params, names, contact_surface=None))]
+fn fit(
+    py: Python<'_>,
+    data: &str,
+    params: &str,
+    names: &str,
+    contact_surface: Option<&str>,
+) -> PyResult<Vec<(String, String)>> {
+    guarded(|| {
+        let surface = match contact_surface {
+            None => None,
+            Some("fibre_crossing") => Some(fam_model::ContactSurface::FibreCrossing),
+            Some("lateral") => Some(fam_model::ContactSurface::Lateral),
+            Some(other) => {
+                return Err(ParameterError::new_err(format!(
+                    "contact_surface = {other:?} is not one of: None, \"fibre_crossing\", \"lateral\""
+                )));
+            }
+        };
+        py.detach(|| {
+            catch_unwind(AssertUnwindSafe(|| {
+                api::fit(Path::new(data), Path::new(params), names, surface)
+            }))
+        })
+        .map_err(|panic| panic_err(&*panic))?
+        .map_err(|e| to_py(py, &e))
+    })
+}
+
+/// Optimises a design (`famsim optimize` without files or progress bar), without the GIL:
+/// the files it would write, as `(name, contents)`.
+#[pyfunction]
+fn optimize(py: Python<'_>, spec: &str) -> PyResult<Vec<(String, String)>> {
+    guarded(|| {
+        py.detach(|| catch_unwind(AssertUnwindSafe(|| api::optimize(Path::new(spec)))))
+            .map_err(|panic| panic_err(&*panic))?
+            .map_err(|e| to_py(py, &e))
+    })
+}
+
 /// The scenario kinds: (tag, one line).
 #[pyfunction]
 fn kinds() -> Vec<(&'static str, &'static str)> {
@@ -455,6 +498,8 @@ fn _famsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(kinds, m)?)?;
     m.add_function(wrap_pyfunction!(blocks, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;

@@ -237,3 +237,43 @@ def test_the_fig9_example_reproduces_the_figure():
         # The figure's own check tolerance (xtask figures --check): 1e-9 relative.
         assert eta == pytest.approx(rows[a], rel=1e-9)
 
+
+
+MEASUREMENTS = ROOT / "data" / "measurements" / "table3_fam_synthetic.csv"
+
+
+def test_fit_equals_the_cli_and_recovers_the_synthetic_truth(tmp_path):
+    out = tmp_path / "fit"
+    cli("fit", str(MEASUREMENTS), "--params", str(PARAMS / "table3_fam.json"), "--fit", "gamma_f,k_eps", "--out", str(out))
+    result = famsim.fit(MEASUREMENTS, PARAMS / "table3_fam.json", ["gamma_f", "k_eps"])
+    assert result.report == json.loads((out / "fit.json").read_text())
+    assert result.fitted_params == json.loads((out / "fitted_params.json").read_text())
+    # The file is synthetic: gamma_F = 0.97 and k_eps = 1.57 plus seeded noise (its header);
+    # each estimate lies within 4 standard errors of the truth.
+    for name, truth in (("gamma_f", 0.97), ("k_eps", 1.57)):
+        e = result.estimates[name]
+        assert abs(e["value"] - truth) < 4 * e["standard_error"], e
+    fitted = result.muscle()
+    assert fitted.blocked_force(689e3) > 0
+    assert result.residuals.shape[0] > 2 and len(result.residual_headers) == result.residuals.shape[1]
+
+
+def test_fit_errors_are_named():
+    with pytest.raises(famsim.ParameterError) as err:
+        famsim.fit(MEASUREMENTS, PARAMS / "table3_fam.json", "gamma_f,bogus")
+    assert "bogus" in str(err.value)
+    with pytest.raises(famsim.ParameterError):
+        famsim.fit(MEASUREMENTS, PARAMS / "table3_fam.json", "gamma_f", contact_surface="sideways")
+
+
+def test_optimize_equals_the_cli(tmp_path):
+    spec = SCENARIOS / "optimize" / "robot_alpha.toml"
+    out = tmp_path / "opt"
+    cli("optimize", str(spec), "--out", str(out))
+    result = famsim.optimize(spec)
+    assert result.optimum == json.loads((out / "optimum.json").read_text())
+    assert result.summary == json.loads((out / "summary.json").read_text())
+    assert (out / "history.csv").read_text() == result.files["history.csv"]
+    assert len(result.history) == result.history.shape[0] > 1
+    with pytest.raises(famsim.ParameterError):
+        famsim.optimize(SCENARIOS / "optimize" / "no_such_spec.toml")

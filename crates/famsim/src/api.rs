@@ -1,5 +1,5 @@
-//! famsim as function calls: what `famsim run`, `sweep` and `muscle` compute, returned as
-//! values instead of written as files (the Python package `famsim` is a thin layer over this
+//! famsim as function calls: what `famsim run`, `sweep`, `muscle`, `fit` and `optimize`
+//! compute, returned as values instead of written as files (the Python package `famsim` is a thin layer over this
 //! module).
 //!
 //! Every input is a [`Source`]: a file, or text standing for one (a TOML or JSON string, or a
@@ -18,7 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
-use fam_model::{Fam, FamParams};
+use fam_model::{ContactSurface, Fam, FamParams};
 use serde_json::Value;
 
 use crate::error::CliError;
@@ -26,7 +26,7 @@ pub use crate::output::Column;
 pub use crate::runner::RunOutput;
 use crate::scenario::{self, Scenario};
 pub use crate::sweep::SweepTable;
-use crate::{input, run as run_cmd, sweep};
+use crate::{fit as fit_cmd, input, optimize as optimize_cmd, run as run_cmd, sweep};
 
 /// The format of a text [`Source`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -163,6 +163,40 @@ pub(crate) fn read_muscle(source: &Source<'_>) -> Result<(Fam, Option<String>), 
         .and_then(Value::as_str)
         .map(str::to_owned);
     Ok((fam, note))
+}
+
+/// The files a command writes, by name, with their contents (text: JSON, CSV, SVG), in the
+/// order it writes them; nothing is written to disk.
+pub type Files = Vec<(String, String)>;
+
+/// Fits a muscle to measurements, as `famsim fit` does: `data` is the measurement CSV,
+/// `params` the muscle parameter file, `names` the parameters to fit (comma-separated, as
+/// `--fit`). Returns the files the command writes (`fit.json`, `fit.txt`,
+/// `fitted_params.json`, `residuals.csv`, `residuals.svg`).
+///
+/// # Errors
+/// [`CliError::Input`] for a bad table, file or list; [`CliError::Run`] for a fit the data
+/// cannot give (the parameters they cannot separate are named).
+pub fn fit(
+    data: &Path,
+    params: &Path,
+    names: &str,
+    contact_surface: Option<ContactSurface>,
+) -> Result<Files, CliError> {
+    let (outputs, _) = fit_cmd::outputs(data, params, names, contact_surface)?;
+    Ok(outputs.into_files())
+}
+
+/// Optimises a design, as `famsim optimize` does (without a progress bar). Returns the files
+/// the command writes: the optimum's run as `famsim run` writes it, `optimum.json`,
+/// `history.csv`, `convergence.svg` and `optimize.txt`.
+///
+/// # Errors
+/// [`CliError::Input`] for a bad spec, [`CliError::Run`] if no evaluated design is feasible
+/// (naming the constraints never met).
+pub fn optimize(spec: &Path) -> Result<Files, CliError> {
+    let (outputs, _, _) = optimize_cmd::outputs(spec, indicatif::ProgressDrawTarget::hidden())?;
+    Ok(outputs.into_files())
 }
 
 /// The scenario kinds: tag and one line about each.

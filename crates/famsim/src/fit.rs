@@ -47,8 +47,7 @@ struct Report<'a> {
 /// Fits and writes the outputs.
 ///
 /// # Errors
-/// [`CliError::Input`] for a bad table, parameter file or list; [`CliError::Run`] for a fit
-/// that cannot be made; [`CliError::Io`] when writing.
+/// As [`outputs`], or [`CliError::Io`] when writing.
 pub(crate) fn main(
     data_file: &Path,
     params_file: &Path,
@@ -56,6 +55,25 @@ pub(crate) fn main(
     contact_surface: Option<ContactSurface>,
     out: Option<&Path>,
 ) -> Result<(), CliError> {
+    let (outputs, text) = outputs(data_file, params_file, names, contact_surface)?;
+    let out = out.map_or_else(|| output::default_out(data_file), Path::to_path_buf);
+    outputs.commit(&out)?;
+    print!("{text}");
+    println!("written to {}", out.display());
+    Ok(())
+}
+
+/// Fits and returns the files `famsim fit` writes, and its text report.
+///
+/// # Errors
+/// [`CliError::Input`] for a bad table, parameter file or list; [`CliError::Run`] for a fit
+/// that cannot be made.
+pub(crate) fn outputs(
+    data_file: &Path,
+    params_file: &Path,
+    names: &str,
+    contact_surface: Option<ContactSurface>,
+) -> Result<(Outputs, String), CliError> {
     let (fam, source) = api::read_muscle(&api::Source::File(params_file))?;
     let parameters = FitParam::parse_list(names)
         .map_err(|e| CliError::input(data_file, format!("argument `--fit`: {e}")))?;
@@ -119,11 +137,7 @@ pub(crate) fn main(
     outputs.add("fitted_params.json", output::json(&fitted));
     outputs.add("residuals.csv", output::csv(&columns, &rows));
     outputs.add("residuals.svg", svg);
-    let out = out.map_or_else(|| output::default_out(data_file), Path::to_path_buf);
-    outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
-    Ok(())
+    Ok((outputs, text))
 }
 
 /// A fit error as a command-line error: the user's input (2) or a fit valid input cannot

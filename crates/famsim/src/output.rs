@@ -141,6 +141,11 @@ impl Outputs {
         self.files.push((name.to_owned(), contents));
     }
 
+    /// The files, by name, without writing them (for `famsim::api`).
+    pub(crate) fn into_files(self) -> Vec<(String, String)> {
+        self.files
+    }
+
     /// Writes every file (and the marker) into the folder `out`, as the module docs say.
     ///
     /// # Errors

@@ -23,6 +23,7 @@ the integrator stopped.
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
@@ -39,8 +40,12 @@ __all__ = [
     "RunResult",
     "SweepTable",
     "Muscle",
+    "FitResult",
+    "OptimizeResult",
     "run",
     "sweep",
+    "fit",
+    "optimize",
     "kinds",
     "blocks",
 ]
@@ -282,6 +287,89 @@ class Muscle:
         pressure (dissertation eq. 34): output work over the fluid energy P dV [-]."""
         shape, (e, p) = _flat(strain, pressure_pa)
         return _shaped(self._native.efficiency(e, p, friction), shape)
+
+
+def _csv_table(text: str) -> Tuple[List[str], np.ndarray]:
+    """A famsim CSV (header ``name[unit]``, an empty cell for an undefined value) as its
+    headers and a float array."""
+    import csv
+    import io
+
+    rows = list(csv.reader(io.StringIO(text)))
+    values = [[float(x) if x else math.nan for x in row] for row in rows[1:]]
+    return rows[0], np.array(values, dtype=np.float64).reshape(len(values), len(rows[0]))
+
+
+class FitResult:
+    """What ``famsim fit`` computes: ``estimates`` (name -> value, standard error and bounds),
+    ``fitted_params`` (the parameter file the command writes, as a dict: ``source`` says what
+    data the values were fitted to, ``params`` reads back with ``Muscle.from_dict``),
+    ``report`` (``fit.json`` as a dict), ``residuals`` (headers and array of
+    ``residuals.csv``) and ``text`` (``fit.txt``)."""
+
+    def __init__(self, files: Dict[str, str]) -> None:
+        self.files = files
+        self.report: Dict[str, Any] = json.loads(files["fit.json"])
+        self.fitted_params: Dict[str, Any] = json.loads(files["fitted_params.json"])
+        self.estimates: Dict[str, Dict[str, Any]] = {e["name"]: e for e in self.report["fit"]["estimates"]}
+        self.residual_headers, self.residuals = _csv_table(files["residuals.csv"])
+        self.text: str = files["fit.txt"]
+
+    def muscle(self) -> "Muscle":
+        """The fitted muscle."""
+        return Muscle.from_dict(self.fitted_params)
+
+    def __repr__(self) -> str:
+        fitted = ", ".join(f"{n} = {e['value']:.6g} +- {e['standard_error']:.2g}" for n, e in self.estimates.items())
+        return f"FitResult({fitted})"
+
+
+class OptimizeResult:
+    """What ``famsim optimize`` computes: ``optimum`` (``optimum.json`` as a dict: the design,
+    its objective and constraints), ``history`` (headers and array of ``history.csv``, one
+    row per run), ``summary`` (the optimum's run, ``summary.json``), ``text``
+    (``optimize.txt``) and ``files`` (every file the command writes, by name)."""
+
+    def __init__(self, files: Dict[str, str]) -> None:
+        self.files = files
+        self.optimum: Dict[str, Any] = json.loads(files["optimum.json"])
+        self.history_headers, self.history = _csv_table(files["history.csv"])
+        self.summary: Dict[str, Any] = json.loads(files["summary.json"])
+        self.text: str = files["optimize.txt"]
+
+    def __repr__(self) -> str:
+        return f"OptimizeResult({len(self.history)} runs, optimum={self.optimum})"
+
+
+def fit(
+    data: Union[str, "os.PathLike[str]"],
+    params: Union[str, "os.PathLike[str]"],
+    parameters: Union[str, List[str]],
+    *,
+    contact_surface: Optional[str] = None,
+) -> FitResult:
+    """Fit a muscle's parameters to quasi-static measurements, as ``famsim fit`` does.
+
+    ``data`` is a CSV whose header states the units (``pressure_kpa``, ``contraction``,
+    ``force_n``, ...; see the README), ``params`` the muscle parameter file with the geometry
+    and the start values, ``parameters`` the ones to fit (``["gamma_f", "k_eps"]`` or
+    ``"gamma_f,k_eps"``: also ``f_s``, ``f_k``, ``x_dot_s``, ``modulus``, ``thickness``,
+    ``prestrain``). ``contact_surface`` (``"fibre_crossing"`` or ``"lateral"``) overrides the
+    file's reading of eq. 14. Raises :class:`ParameterError` for bad input and
+    :class:`SimulationError` when the data cannot determine the parameters (naming them).
+    """
+    names = parameters if isinstance(parameters, str) else ",".join(parameters)
+    files = _famsim.fit(os.fspath(data), os.fspath(params), names, contact_surface)
+    return FitResult(dict(files))
+
+
+def optimize(spec: Union[str, "os.PathLike[str]"]) -> OptimizeResult:
+    """Find the best design for a task, as ``famsim optimize`` does: ``spec`` names a scenario,
+    design variables by path with bounds, an objective and constraints (see the README and
+    ``data/scenarios/optimize/``). Runs without the GIL. Raises :class:`ParameterError` for a
+    bad spec and :class:`SimulationError` when no design is feasible (naming the constraints
+    never met)."""
+    return OptimizeResult(dict(_famsim.optimize(os.fspath(spec))))
 
 
 def kinds() -> Dict[str, str]:

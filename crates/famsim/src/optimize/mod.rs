@@ -58,8 +58,30 @@ use crate::run;
 /// [`CliError::Input`] for a bad spec, [`CliError::Run`] if no evaluated design is feasible,
 /// [`CliError::Io`] when writing.
 pub(crate) fn main(spec_file: &Path, out: Option<&Path>) -> Result<(), CliError> {
-    let spec = spec::load(spec_file)?;
     let started = Instant::now();
+    let (outputs, text, runs) = outputs(spec_file, ProgressDrawTarget::stderr())?;
+    let out = out.map_or_else(|| output::default_out(spec_file), Path::to_path_buf);
+    outputs.commit(&out)?;
+    print!("{text}");
+    println!(
+        "{runs} runs in {:.1} s, written to {}",
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// Runs the optimisation of `spec_file`, with its progress bar drawn on `progress` (hidden
+/// where that is not a terminal), and returns the files `famsim optimize` writes, its text
+/// report and the number of runs made.
+///
+/// # Errors
+/// [`CliError::Input`] for a bad spec, [`CliError::Run`] if no evaluated design is feasible.
+pub(crate) fn outputs(
+    spec_file: &Path,
+    progress: ProgressDrawTarget,
+) -> Result<(Outputs, String, usize), CliError> {
+    let spec = spec::load(spec_file)?;
     let grid = match spec.search.start_grid {
         0 | 1 => 0,
         g => g.pow(spec.variables.len() as u32),
@@ -67,7 +89,7 @@ pub(crate) fn main(spec_file: &Path, out: Option<&Path>) -> Result<(), CliError>
     // Drawn only on a terminal (indicatif hides it otherwise); the length is the most runs.
     let progress = ProgressBar::with_draw_target(
         Some((1 + grid + spec.search.max_evaluations) as u64),
-        ProgressDrawTarget::stderr(),
+        progress,
     );
     if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed}") {
         progress.set_style(style);
@@ -95,14 +117,5 @@ pub(crate) fn main(spec_file: &Path, out: Option<&Path>) -> Result<(), CliError>
     let mut outputs = Outputs::default();
     run::add_run(&mut outputs, &at, &result)?;
     let text = report::add(&mut outputs, &spec, &found, best, &result)?;
-    let out = out.map_or_else(|| output::default_out(spec_file), Path::to_path_buf);
-    outputs.commit(&out)?;
-    print!("{text}");
-    println!(
-        "{} runs in {:.1} s, written to {}",
-        found.history.len() + 1,
-        started.elapsed().as_secs_f64(),
-        out.display()
-    );
-    Ok(())
+    Ok((outputs, text, found.history.len() + 1))
 }
