@@ -2,6 +2,7 @@
 //! robot run, and the library's studies (`coupled_sim::robot::study`) at that tolerance on
 //! rayon's pool.
 
+use coupled_sim::MetricValue;
 use coupled_sim::robot::study::{self, ClimbPoint, Knob, Peak, PeakSearch, PointMap, with_knobs};
 use coupled_sim::robot::{ClimbRun, RobotModel, RobotParams};
 use rayon::prelude::*;
@@ -67,6 +68,21 @@ pub(crate) fn run_model(model: &RobotModel, times_s: &[f64]) -> Result<ClimbRun,
 /// [`XtaskError::Model`] if the robot cannot be built or integrated.
 pub(crate) fn climb_point(params: &RobotParams, knobs: &[Knob]) -> Result<ClimbPoint, XtaskError> {
     study::climb_point(params, knobs, ROBOT_RTOL).map_err(XtaskError::model)
+}
+
+/// The system efficiency (eq. 33) of `params` with `knobs` at [`ROBOT_RTOL`], undefined when
+/// the climb stopped short ([`ClimbRun::efficiency`]): for a map that leaves such cells blank,
+/// where a study ([`climb_point`]) refuses them.
+///
+/// # Errors
+/// [`XtaskError::Model`] if the robot cannot be built or integrated.
+pub(crate) fn climb_efficiency(
+    params: &RobotParams,
+    knobs: &[Knob],
+) -> Result<MetricValue, XtaskError> {
+    Ok(study::climb(params, knobs, ROBOT_RTOL)
+        .map_err(XtaskError::model)?
+        .efficiency)
 }
 
 /// The library's studies on rayon's pool: every point of a [`PointMap`] in parallel.

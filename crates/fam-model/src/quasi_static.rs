@@ -13,11 +13,15 @@
 
 use crate::force::ForceLaw;
 use crate::friction::{BraidFriction, QuasiStaticRegime};
-use sim_core::{EvalError, validate};
+use sim_core::{Bound, EvalError, Range, validate};
 
 /// Number of panels of the composite Gauss–Legendre rule; with 5 nodes per panel it integrates
 /// polynomials up to degree 9 exactly and the smooth force laws here to about 1e-14.
 const QUADRATURE_PANELS: usize = 16;
+/// Relative size of the deficit's round-off: its integrand `P dV/dε − l0 F` is a difference of
+/// two equal quantities for the ideal law, each good to a few ulps, summed over 80 nodes
+/// (about 1e-15 of the input; 1e-12 leaves a margin and is far below any real shortfall).
+const ROUND_OFF: f64 = 1e-12;
 /// Subintervals scanned for the first sign change of the net force before bisection.
 const ROOT_SCAN_INTERVALS: usize = 400;
 
@@ -118,6 +122,12 @@ impl<'a> QuasiStaticActuator<'a> {
     /// contraction from rest to `strain` at constant pressure. At `strain = 0` it is the limit
     /// `F_net(0) / (P dV/dx(0))`.
     ///
+    /// Evaluated as one minus the deficit, `η = 1 − ∫0^ε (P dV/dε' − l0 F_net) dε' / (P ΔV)`,
+    /// which is eq. 34 rearranged: the integrand is the force the muscle falls short of the
+    /// ideal (virtual-work) law by, so the ideal law's efficiency is 1 to round-off in the
+    /// integrand instead of to the quadrature's error in `∫ F dx` against the exact `ΔV`
+    /// (about 1e-13, which put it on both sides of 1).
+    ///
     /// # Errors
     /// [`EvalError::OutOfDomain`] for a negative or out-of-domain strain, or a pressure that is
     /// not positive (no input energy to divide by).
@@ -130,14 +140,44 @@ impl<'a> QuasiStaticActuator<'a> {
             f64::MAX,
         )?;
         let geometry = self.law.geometry();
+        let l0 = geometry.initial_length_m();
         if strain == 0.0 {
-            let dv_dx = geometry.volume(0.0)?.dvolume_dstrain_m3 / geometry.initial_length_m();
-            return Ok(self.blocked_force_n(p)? / (p * dv_dx));
+            let dv_de = geometry.volume(0.0)?.dvolume_dstrain_m3;
+            let deficit = p * dv_de - l0 * self.blocked_force_n(p)?;
+            return efficiency_from_deficit(deficit, p * dv_de);
         }
-        let work = self.output_work_j(strain, p)?;
+        let end = validate::domain("fam_quasi_static", "strain", strain, 0.0, f64::MAX)?;
+        let deficit = gauss_legendre(
+            |e| Ok(p * geometry.volume(e)?.dvolume_dstrain_m3 - l0 * self.net_force_n(e, p)?),
+            0.0,
+            end,
+        )?;
         let delta_v = geometry.volume(strain)?.volume_m3 - geometry.volume(0.0)?.volume_m3;
-        Ok(work / (p * delta_v))
+        efficiency_from_deficit(deficit, p * delta_v)
     }
+}
+
+/// `1 − deficit / input`, the efficiency of a muscle that falls short of the virtual-work law by
+/// `deficit` of the hydraulic `input` (both J, or both per unit strain at rest).
+///
+/// A deficit within [`ROUND_OFF`] of the input below zero is the ideal law's round-off and
+/// counts as none; a larger negative deficit means the force law delivers more than the
+/// hydraulic work `P dV` (a force correction `γ_F > 1` or a strain correction `k_ε < 1`),
+/// which no passive muscle does, so it is refused rather than shown as an efficiency above 1.
+fn efficiency_from_deficit(deficit: f64, input: f64) -> Result<f64, EvalError> {
+    let shortfall = deficit / input;
+    if shortfall >= -ROUND_OFF {
+        return Ok(1.0 - shortfall.max(0.0));
+    }
+    Err(EvalError::OutOfDomain {
+        subsystem: "fam_quasi_static",
+        quantity: "efficiency (force above the virtual-work law P dV/dx)",
+        value: 1.0 - shortfall,
+        range: Range {
+            min: Bound::Inclusive(0.0),
+            max: Bound::Inclusive(1.0),
+        },
+    })
 }
 
 /// Bisection of a bracket with `f(lo) > 0 ≥ f(hi)` down to 1e-14.

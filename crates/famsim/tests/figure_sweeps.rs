@@ -94,7 +94,8 @@ fn radius_and_angle_sweep_equals_the_fig19_map() {
         column(&header, "fam.geometry.initial_braid_radius_m"),
         column(&header, "efficiency[-]"),
     );
-    let n_r = map_header.len() - 1;
+    // After the angle, each radius has its efficiency column and its status column.
+    let n_r = (map_header.len() - 1) / 2;
     assert_eq!(rows.len(), map.len() * n_r);
     let mut lifted = 0;
     for (i, map_row) in map.iter().enumerate() {
@@ -103,11 +104,18 @@ fn radius_and_angle_sweep_equals_the_fig19_map() {
             // The map's first column is the angle in degrees, its headers name r0 in mm.
             assert!((map_row[0].to_radians() - row[alpha]).abs() < 1e-12);
             let mm = format!("{:.2}", row[r0] * 1e3).replace('.', "p");
-            assert_eq!(map_header[j + 1], format!("efficiency_r0_{mm}mm[-]"));
-            lifted += usize::from(map_row[j + 1] > 0.0);
+            let (value, status) = (1 + 2 * j, 2 + 2 * j);
+            assert_eq!(map_header[value], format!("efficiency_r0_{mm}mm[-]"));
+            assert_eq!(
+                map_header[status],
+                format!("efficiency_r0_{mm}mm_status[-]")
+            );
+            // Every climb of this map completes or cannot lift, so each is defined.
+            assert_eq!(map_row[status], 0.0, "alpha0 row {i}, r0 column {j}");
+            lifted += usize::from(map_row[value] > 0.0);
             assert_close(
                 row[eff],
-                map_row[j + 1],
+                map_row[value],
                 &format!("alpha0 row {i}, r0 column {j}"),
             );
         }

@@ -2,64 +2,24 @@
 //!
 //! An efficiency is a table column or a manifest value whose name contains `efficiency` and
 //! is not a status code (`*_status`, [`super::status`]: those must be one of the codes). An
-//! undefined efficiency (an empty cell, next to its status code) is not a number and passes;
-//! a number outside `[-SLACK, 1 + SLACK]` is a difference. The names in [`EXCEPTIONS`] are
-//! not efficiencies in [0, 1] and carry their own range and reason (docs/FIGURES.md).
+//! undefined efficiency (an empty cell, next to its status code) is not a number and passes.
+//! The bound is exact: no rounding slack, no exceptions. A quantity that is not an efficiency
+//! in [0, 1] does not carry the word (Fig. 27's `pvr_minus_semu_*` differences, Fig. 52's
+//! `largest_relative_gain`), so a reader never meets an "efficiency" of -0.3 or 3.97.
 
 use super::manifest::CsvTable;
 use super::status::{Status, is_status};
 
-/// Rounding allowed beyond 0 and 1. An efficiency that is exactly 1 in exact arithmetic (the
-/// ideal FAM's, Figs 8 and 12) comes out within 2.5e-13 of 1 in the committed data (about
-/// 1100 ulp, largest at alpha0 = 40 deg, Fig. 8, the smallest contractions); 1e-9 bounds that
-/// rounding with margin and lies far below any physical excess (the 1.25 of a drained
-/// accumulator). No value is clamped: a rounding excess is written as computed.
-const SLACK: f64 = 1e-9;
+/// The range of an efficiency.
+const UNIT_INTERVAL: (f64, f64) = (0.0, 1.0);
 
-/// An efficiency-named quantity that is not an efficiency in [0, 1].
-pub(crate) struct Exception {
-    /// Matched as a part of the column or value name.
-    pub(crate) pattern: &'static str,
-    /// Its allowed range.
-    pub(crate) range: (f64, f64),
-    /// Why.
-    pub(crate) reason: &'static str,
+/// Whether `name` is an efficiency (bounded by [`UNIT_INTERVAL`]).
+fn is_efficiency(name: &str) -> bool {
+    name.contains("efficiency") && !is_status(name)
 }
 
-/// The stated exceptions, matched in order (the first match decides).
-pub(crate) const EXCEPTIONS: &[Exception] = &[
-    Exception {
-        pattern: "efficiency_difference",
-        range: (-1.0, 1.0),
-        reason: "a difference of two efficiencies (Fig. 27: PVR minus SEMU)",
-    },
-    Exception {
-        pattern: "efficiency_gain",
-        range: (-1.0, f64::INFINITY),
-        reason: "a relative gain eta_b / eta_a - 1 (Fig. 52, claim T31), unbounded above",
-    },
-];
-
-/// The range `name` must lie in, if it is an efficiency or an exception, and what it is.
-fn bound(name: &str) -> Option<((f64, f64), &'static str)> {
-    if !name.contains("efficiency") || is_status(name) {
-        return None;
-    }
-    Some(
-        EXCEPTIONS
-            .iter()
-            .find(|e| name.contains(e.pattern))
-            .map_or(((0.0, 1.0), "an efficiency"), |e| (e.range, e.reason)),
-    )
-}
-
-/// Whether `x` is undefined (NaN) or within `(lo, hi)` to [`SLACK`].
-fn within(x: f64, (lo, hi): (f64, f64)) -> bool {
-    x.is_nan() || (x >= lo - SLACK && x <= hi + SLACK)
-}
-
-/// Whether `x` is admissible for `name`: a status code if `name` is a status, else within
-/// the bound of `name` if it has one; the bound and what it is.
+/// Whether `x` is admissible for `name`: a status code if `name` is a status, in [0, 1] or
+/// undefined (NaN) if it is an efficiency; the range and what it is otherwise.
 fn admissible(name: &str, x: f64) -> Result<(), ((f64, f64), &'static str)> {
     if is_status(name) {
         return match Status::from_code(x) {
@@ -71,10 +31,11 @@ fn admissible(name: &str, x: f64) -> Result<(), ((f64, f64), &'static str)> {
             )),
         };
     }
-    match bound(name) {
-        Some((r, what)) if !within(x, r) => Err((r, what)),
-        _ => Ok(()),
+    let (lo, hi) = UNIT_INTERVAL;
+    if is_efficiency(name) && !(x.is_nan() || (lo..=hi).contains(&x)) {
+        return Err((UNIT_INTERVAL, "an efficiency"));
     }
+    Ok(())
 }
 
 /// One line per efficiency or status cell of `table` (from `file` of figure `id`) out of its
@@ -114,22 +75,19 @@ pub(crate) fn check_value(id: &str, name: &str, x: f64, out: &mut Vec<String>) {
 mod tests {
     use super::*;
 
-    fn range(name: &str) -> Option<(f64, f64)> {
-        bound(name).map(|b| b.0)
-    }
-
     #[test]
-    fn efficiencies_are_bounded_except_the_stated_exceptions() {
-        assert_eq!(range("velocity"), None);
-        assert_eq!(range("efficiency_strain_05pct"), Some((0.0, 1.0)));
-        assert_eq!(range("efficiency_status"), None);
-        assert_eq!(range("efficiency_defined"), Some((0.0, 1.0)));
-        assert_eq!(range("efficiency_difference_integral"), Some((-1.0, 1.0)));
-        assert_eq!(range("largest_efficiency_gain").map(|r| r.0), Some(-1.0));
-        assert!(within(1.0 + 1e-15, (0.0, 1.0)));
-        assert!(within(f64::NAN, (0.0, 1.0)));
-        assert!(!within(1.25, (0.0, 1.0)));
-        assert!(!within(-1e-6, (0.0, 1.0)));
+    fn efficiencies_are_bounded_exactly() {
+        assert!(!is_efficiency("velocity"));
+        assert!(is_efficiency("efficiency_strain_05pct"));
+        assert!(!is_efficiency("efficiency_status"));
+        assert!(is_efficiency("efficiency_defined"));
+        assert!(!is_efficiency("pvr_minus_semu_integral"));
+        assert!(admissible("efficiency", 1.0).is_ok());
+        assert!(admissible("efficiency", 0.0).is_ok());
+        assert!(admissible("efficiency", f64::NAN).is_ok());
+        assert!(admissible("efficiency", 1.0 + f64::EPSILON).is_err());
+        assert!(admissible("efficiency", -1e-300).is_err());
+        assert!(admissible("efficiency", 1.25).is_err());
         let table = CsvTable {
             header: vec!["frequency[Hz]".into(), "efficiency[-]".into()],
             rows: vec![vec![0.1, 0.5], vec![0.8, 1.25], vec![0.9, 1.5]],
@@ -140,7 +98,7 @@ mod tests {
         assert!(out[0].contains("row 1 column `efficiency[-]`"), "{out:?}");
         assert!(out[0].contains("(2 cells in all)"), "{out:?}");
         out.clear();
-        check_value("fig52", "largest_efficiency_gain", 3.97, &mut out);
+        check_value("fig52", "largest_relative_gain", 3.97, &mut out);
         check_value("fig38", "cycle_efficiency", 0.2, &mut out);
         assert!(out.is_empty(), "{out:?}");
         check_value("fig38", "cycle_efficiency_status", 2.0, &mut out);

@@ -14,10 +14,12 @@ use sim_core::{Signal, units};
 
 use super::heatmap;
 use super::inputs::{column, linspace, load_params};
+use super::status::cells;
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 use crate::climb::{
-    ROBOT_FILES, ROBOT_RTOL, climb_point, peak_braid_angle, robot_model, run_model,
+    ROBOT_FILES, ROBOT_RTOL, climb_efficiency, climb_point, peak_braid_angle, robot_model,
+    run_model,
 };
 
 /// Reads the five robot files, recording each as an input of the figure.
@@ -683,6 +685,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let every = |v: &[f64]| -> Vec<usize> { (0..v.len()).step_by(step).collect() };
     let (line_angles, line_radii) = (every(&angles), every(&radii));
     let mut best_at_corner = Vec::new();
+    let mut corner_short = Vec::new();
     for mass in [1.0, 3.0, 5.0] {
         for kpa in [500.0, 750.0] {
             let grid: Vec<(f64, f64)> = angles
@@ -690,7 +693,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 .flat_map(|&a| radii.iter().map(move |&r| (a, r)))
                 .collect();
             let points = ctx.sweep(&grid, |&(a, r)| {
-                climb_point(
+                climb_efficiency(
                     &p,
                     &[
                         Knob::Mass(mass),
@@ -700,31 +703,41 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                     ],
                 )
             })?;
-            let eff = |i: usize, j: usize| points[i * radii.len() + j].efficiency;
-            let names: Vec<String> = line_radii
+            let eff = |i: usize, j: usize| points[i * radii.len() + j];
+            let tags: Vec<String> = line_radii
                 .iter()
-                .map(|&j| {
-                    let r = radii[j];
-                    format!("efficiency_r0_{}mm", format!("{r:.2}").replace('.', "p"))
-                })
+                .map(|&j| format!("{:.2}", radii[j]).replace('.', "p"))
                 .collect();
             let mut columns = vec![ANGLE];
-            columns.extend(names.into_iter().map(|n| column(n, "-")));
+            for tag in &tags {
+                columns.push(column(format!("efficiency_r0_{tag}mm"), "-"));
+                columns.push(column(format!("efficiency_r0_{tag}mm_status"), "-"));
+            }
             let rows: Vec<Vec<f64>> = line_angles
                 .iter()
                 .map(|&i| {
                     let mut row = vec![angles[i]];
-                    row.extend(line_radii.iter().map(|&j| eff(i, j)));
+                    row.extend(line_radii.iter().flat_map(|&j| cells(eff(i, j))));
                     row
                 })
                 .collect();
             ctx.table(&format!("map_{mass:.0}kg_{kpa:.0}kpa"), &columns, &rows)?;
             let z: Vec<Vec<f64>> = (0..angles.len())
-                .map(|i| (0..radii.len()).map(|j| eff(i, j)).collect())
+                .map(|i| {
+                    (0..radii.len())
+                        .map(|j| eff(i, j).defined().unwrap_or(f64::NAN))
+                        .collect()
+                })
                 .collect();
+            // A blank cell (a climb that stopped short, its accumulator empty) is not a
+            // cannot-lift run, so it stays off that side of the boundary.
             let lifts = z
                 .iter()
-                .map(|r| r.iter().map(|&e| if e > 0.0 { 1.0 } else { 0.0 }).collect())
+                .map(|r| {
+                    r.iter()
+                        .map(|&e| if e > 0.0 || e.is_nan() { 1.0 } else { 0.0 })
+                        .collect()
+                })
                 .collect();
             let map = heatmap::Heatmap {
                 title: format!(
@@ -746,12 +759,15 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                 optimum_among: None,
                 optimum_label: "best efficiency".into(),
                 boundary: Some((lifts, "cannot-lift boundary (efficiency 0 beyond)".into())),
-                blank_label: None,
+                blank_label: Some("climb stopped short (accumulator empty)".into()),
             };
-            let heat_rows: Vec<[f64; 3]> = grid
+            let heat_rows: Vec<[f64; 4]> = grid
                 .iter()
                 .zip(&points)
-                .map(|(&(a, r), pt)| [r, a, pt.efficiency])
+                .map(|(&(a, r), &eta)| {
+                    let [value, code] = cells(eta);
+                    [r, a, value, code]
+                })
                 .collect();
             ctx.table_drawn(
                 &format!("heatmap_{mass:.0}kg_{kpa:.0}kpa"),
@@ -759,6 +775,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
                     Signal::new("initial_braid_radius", "mm"),
                     ANGLE,
                     Signal::new("efficiency", "-"),
+                    Signal::new("efficiency_status", "-"),
                 ],
                 &heat_rows,
                 |path| heatmap::render(path, &map),
@@ -766,20 +783,34 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             let k = points
                 .iter()
                 .enumerate()
-                .max_by(|a, b| a.1.efficiency.total_cmp(&b.1.efficiency))
+                .filter_map(|(k, eta)| Some((k, eta.defined()?)))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(0, |(k, _)| k);
             // The actuator-level optimum is the smallest angle and the largest radius.
-            if k == radii.len() - 1 {
-                best_at_corner.push(format!("{mass:.0} kg at {kpa:.0} kPa"));
+            let corner = radii.len() - 1;
+            let map_name = format!("{mass:.0} kg at {kpa:.0} kPa");
+            if points[corner].defined().is_none() {
+                corner_short.push(map_name);
+            } else if k == corner {
+                best_at_corner.push(map_name);
             }
         }
     }
     let carried = best_at_corner.len();
-    let which = if best_at_corner.is_empty() {
-        "none".to_owned()
-    } else {
-        best_at_corner.join(", ")
+    let list = |maps: &[String]| {
+        if maps.is_empty() {
+            "none".to_owned()
+        } else {
+            maps.join(", ")
+        }
     };
+    let which = list(&best_at_corner);
+    let short = format!(
+        "the corner climb itself stops short (its accumulator runs empty, so it has no \
+         efficiency) in {} of 6 maps: {}",
+        corner_short.len(),
+        list(&corner_short)
+    );
     ctx.claim(Claim {
         id: "T20",
         text: "actuator-level trends (small alpha0, large r0 are better) do not carry over to system efficiency",
@@ -788,7 +819,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         unit: "-",
         criterion: format!(
             "number of the 6 maps whose best system efficiency sits at the actuator-level optimum \
-             (smallest angle, largest radius): {carried} ({which}; holds if 0)"
+             (smallest angle, largest radius): {carried} ({which}); {short}; holds if 0"
         ),
         verdict: Verdict::of(carried == 0),
         calibrated: false,
@@ -804,7 +835,7 @@ pub(crate) fn fig19(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             "the actuator efficiency falls with alpha0 and rises with r0 (T7, T13), so it is \
              largest at the smallest-angle, largest-radius corner of each Fig. 19 map; holds if \
              the system efficiency peaks elsewhere in every map; it peaks at that corner in \
-             {carried} of 6 maps (model_value)"
+             {carried} of 6 maps (model_value); {short}"
         ),
         verdict: Verdict::of(carried == 0),
         calibrated: false,

@@ -1024,7 +1024,7 @@ pub(crate) fn fig52(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         "Hz",
         bw.bandwidth_hz,
     )?;
-    ctx.value("largest_efficiency_gain", "-", gain)?;
+    ctx.value("largest_relative_gain", "-", gain)?;
     let tracks = bw.bandwidth_hz > 0.5;
     let gain_close = gain.is_finite() && (0.85..=3.4).contains(&gain);
     ctx.claim(Claim {

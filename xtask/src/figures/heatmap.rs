@@ -2,6 +2,10 @@
 //! colour bar with its unit, the optimum marked, and optionally a boundary line drawn over the
 //! map (the 0.5 level of a 0/1 flag, traced by marching squares with the `contour` crate).
 //!
+//! A quantity that changes sign over the map (a difference, Fig. 27) is drawn on a diverging
+//! scale symmetric about 0 (blue below, pale yellow at 0, red above), so the sign is what the
+//! eye reads first; any other on viridis from its smallest to its largest value.
+//!
 //! Cells whose value is undefined (NaN) are left blank (white with a grey outline), so a
 //! reader never sees a colour for a number the run does not define. Cell edges sit halfway
 //! between neighbouring grid values (geometrically halfway on a logarithmic axis). Text is SVG
@@ -68,6 +72,15 @@ pub(crate) fn render(path: &Path, map: &Heatmap) -> Result<(), String> {
     let xe = edges(&map.x);
     let ye = edges(&map.y);
     let (lo, hi) = z_range(&map.z);
+    let palette = if lo < 0.0 && hi > 0.0 {
+        Palette::Diverging
+    } else {
+        Palette::Sequential
+    };
+    let (lo, hi) = match palette {
+        Palette::Diverging => (-lo.abs().max(hi), lo.abs().max(hi)),
+        Palette::Sequential => (lo, hi),
+    };
     let root = SVGBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
@@ -115,7 +128,7 @@ pub(crate) fn render(path: &Path, map: &Heatmap) -> Result<(), String> {
                     )])
                     .map_err(|e| e.to_string())?;
             } else {
-                let c = colour((v - lo) / (hi - lo));
+                let c = palette.colour((v - lo) / (hi - lo));
                 chart
                     .draw_series([Rectangle::new(corners, c.filled())])
                     .map_err(|e| e.to_string())?;
@@ -160,7 +173,13 @@ pub(crate) fn render(path: &Path, map: &Heatmap) -> Result<(), String> {
         ));
     }
     draw_legend(&bar_area, &legend)?;
-    colour_bar(&bar_area, &map.z_label, lo, hi, map.blank_label.as_deref())?;
+    colour_bar(
+        &bar_area,
+        &map.z_label,
+        (lo, hi),
+        palette,
+        map.blank_label.as_deref(),
+    )?;
     root.present().map_err(|e| e.to_string())
 }
 
@@ -345,27 +364,50 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
-/// A perceptually ordered colour for `t` in [0, 1] (viridis, piecewise linear through five
-/// of its anchor colours).
-fn colour(t: f64) -> RGBColor {
-    const ANCHORS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = t * (ANCHORS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(ANCHORS.len() - 2);
-    let f = s - i as f64;
-    let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
-    let mix = |p: f64, q: f64| (p + (q - p) * f).round().clamp(0.0, 255.0) as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+/// How values map to colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Palette {
+    /// Viridis, perceptually ordered, for a quantity of one sign.
+    Sequential,
+    /// Blue, pale yellow, red (ColorBrewer's RdYlBu, reversed), for a quantity that changes
+    /// sign; the range is symmetric about 0, so 0 is the middle colour.
+    Diverging,
+}
+
+impl Palette {
+    /// The colour of `t` in [0, 1], piecewise linear through five anchor colours (a
+    /// non-finite `t` gets the lowest colour).
+    fn colour(self, t: f64) -> RGBColor {
+        const VIRIDIS: [(f64, f64, f64); 5] = [
+            (68.0, 1.0, 84.0),
+            (59.0, 82.0, 139.0),
+            (33.0, 145.0, 140.0),
+            (94.0, 201.0, 98.0),
+            (253.0, 231.0, 37.0),
+        ];
+        const BLUE_YELLOW_RED: [(f64, f64, f64); 5] = [
+            (49.0, 54.0, 149.0),
+            (116.0, 173.0, 209.0),
+            (255.0, 255.0, 191.0),
+            (244.0, 109.0, 67.0),
+            (165.0, 0.0, 38.0),
+        ];
+        let anchors = match self {
+            Palette::Sequential => &VIRIDIS,
+            Palette::Diverging => &BLUE_YELLOW_RED,
+        };
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let s = t * (anchors.len() - 1) as f64;
+        let i = (s.floor() as usize).min(anchors.len() - 2);
+        let f = s - i as f64;
+        let (a, b) = (anchors[i], anchors[i + 1]);
+        let mix = |p: f64, q: f64| (p + (q - p) * f).round().clamp(0.0, 255.0) as u8;
+        RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    }
 }
 
 /// The colour bar: a vertical strip from `lo` (bottom) to `hi` (top), five tick labels and the
@@ -373,8 +415,8 @@ fn colour(t: f64) -> RGBColor {
 fn colour_bar(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     label: &str,
-    lo: f64,
-    hi: f64,
+    (lo, hi): (f64, f64),
+    palette: Palette,
     blank: Option<&str>,
 ) -> Result<(), String> {
     let (top, bottom, left, width) = (60, 420, 14, 26);
@@ -385,7 +427,7 @@ fn colour_bar(
         let y0 = bottom - ((bottom - top) as f64 * (t0 + 1.0 / f64::from(steps))) as i32;
         area.draw(&Rectangle::new(
             [(left, y0), (left + width, y1)],
-            colour(t0 + 0.5 / f64::from(steps)).filled(),
+            palette.colour(t0 + 0.5 / f64::from(steps)).filled(),
         ))
         .map_err(|e| e.to_string())?;
     }
@@ -540,6 +582,37 @@ mod tests {
         }
         // A grey outline per undefined value (the 4 cells at 1.6 Hz) and the bar's swatch.
         assert!(svg.matches("stroke=\"#C8C8C8\"").count() >= 5);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A difference that changes sign is drawn on the diverging scale, symmetric about 0 (its
+    /// middle colour appears, and the bar runs from -0.3 to 0.3 for values in [-0.1, 0.3]);
+    /// an efficiency map keeps viridis.
+    #[test]
+    fn a_sign_changing_map_is_diverging_about_zero() {
+        let middle = Palette::Diverging.colour(0.5);
+        assert_eq!((middle.0, middle.1, middle.2), (255, 255, 191));
+        assert_eq!(z_range(&[vec![-0.1, 0.3]]), (-0.1, 0.3));
+        let dir = crate::figures::test_dir("heatmap_diverging");
+        let path = dir.join("d.svg");
+        let map = Heatmap {
+            title: "PVR minus SEMU".into(),
+            x: axis(vec![1.0, 2.0], false),
+            y: axis(vec![1.0, 2.0], false),
+            z_label: "difference [-]".into(),
+            z: vec![vec![-0.1, 0.0], vec![0.1, 0.3]],
+            optimum_among: None,
+            optimum_label: "largest".into(),
+            boundary: None,
+            blank_label: None,
+        };
+        render(&path, &map).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("#FFFFBF"), "no middle colour");
+        assert!(
+            svg.contains("-0.3") && svg.contains("-0.15"),
+            "bar not symmetric"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -37,7 +37,11 @@
 //! velocity `Δy / t_end`. A robot that cannot lift has `Δy = 0`, so `η = 0` (never NaN): it
 //! drew energy and lifted nothing, the dissertation's reading (Fig. 9, claim T9). Eq. 33
 //! ignores the stored energies; [`ClimbRun::net_efficiency`] counts them (the energy drawn is
-//! the input less the rise of the gas, spring, kinetic, inductor and rotor energies).
+//! the input less the rise of the gas, spring, kinetic, inductor and rotor energies). A run
+//! that stopped short of its steps (the accumulator ran empty or full, or the time limit) has
+//! no eq. 33 efficiency: over a part of a step it counts the accumulator's pre-charge as work
+//! the pump paid for (a 1 kg robot that empties its accumulator in the first step would show
+//! 0.22 against 0.01 around it).
 
 pub mod climber;
 mod derived;
@@ -214,8 +218,12 @@ pub struct ClimbRun {
     pub ledger: ClimbLedger,
     /// How it ended.
     pub outcome: ClimbOutcome,
-    /// System efficiency `m g Δy / ∫ V I dt` (eq. 33, from rest, stored energy ignored) [-].
-    pub efficiency: f64,
+    /// System efficiency `m g Δy / ∫ V I dt` (eq. 33, from rest, stored energy ignored) [-]:
+    /// defined for a climb that completed its steps or could not lift (then 0: no rise);
+    /// undefined when the run stopped short (an accumulator limit or the time limit), because
+    /// eq. 33 over a part of a step counts the accumulator's pre-charge as if the pump had
+    /// paid for the rise, or when no electrical energy went in.
+    pub efficiency: MetricValue,
     /// System efficiency net of storage `m g Δy / (∫ V I dt − ΔE_stored)`
     /// ([`ClimbLedger::stored_change_j`]) [-].
     pub net_efficiency: MetricValue,
@@ -431,10 +439,15 @@ impl RobotModel {
             .body_height_m(&trajectory.final_x[self.gait.indices().theta..n])?
             - climber.body_height_m(&start.x[self.gait.indices().theta..n])?;
         let input = ledger.supply.electrical_input_j;
-        let efficiency = if input > 0.0 {
-            climber.weight_n() * total_rise_m / input
-        } else {
-            0.0
+        let efficiency = match outcome {
+            _ if input <= 0.0 => MetricValue::Undefined(Undefined::NoEnergyIn),
+            ClimbOutcome::Completed | ClimbOutcome::CannotLift => {
+                MetricValue::Defined(climber.weight_n() * total_rise_m / input)
+            }
+            ClimbOutcome::Running
+            | ClimbOutcome::AccumulatorEmpty
+            | ClimbOutcome::AccumulatorFull
+            | ClimbOutcome::Timeout => MetricValue::Undefined(Undefined::DidNotComplete),
         };
         let average_velocity_m_per_s = if trajectory.final_t_s > 0.0 {
             total_rise_m / trajectory.final_t_s
@@ -556,7 +569,7 @@ const ROBOT_COLUMNS: &[Signal] = &[
 
 /// The climbing robot as a [`Model`]: it runs until its gait stops it (at most
 /// [`GaitParams::max_duration_s`]); metrics are the system efficiency (eq. 33; undefined if
-/// no electrical energy went in), the system efficiency net of storage, the average
+/// the climb stopped short or no electrical energy went in, [`ClimbRun::efficiency`]), the system efficiency net of storage, the average
 /// velocity, the total rise, the steps completed, the electrical input, the end time and the
 /// ledger's relative residual.
 impl Model for RobotModel {
@@ -612,15 +625,7 @@ impl Model for RobotModel {
         let l = &run.ledger;
         let input = l.supply.electrical_input_j;
         let metrics = vec![
-            Metric::with(
-                "efficiency",
-                "-",
-                if input > 0.0 {
-                    MetricValue::Defined(run.efficiency)
-                } else {
-                    MetricValue::Undefined(Undefined::NoEnergyIn)
-                },
-            ),
+            Metric::with("efficiency", "-", run.efficiency),
             Metric::with("net_efficiency", "-", run.net_efficiency),
             Metric::new("average_velocity", "m/s", run.average_velocity_m_per_s),
             Metric::new("total_rise", "m", run.total_rise_m),

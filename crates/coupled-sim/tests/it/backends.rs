@@ -22,14 +22,18 @@ fn both_backends_give_the_robots_efficiency() {
         .run(&[], &config.clone().with_backend(BackendKind::Cvode))
         .unwrap();
     let relative = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs());
-    assert!(diffsol.efficiency > 0.0);
+    let (Some(eta_d), Some(eta_c)) = (diffsol.efficiency.defined(), cvode.efficiency.defined())
+    else {
+        panic!("{:?} {:?}", diffsol.outcome, cvode.outcome);
+    };
+    assert!(eta_d > 0.0);
     assert_eq!(diffsol.outcome, cvode.outcome);
     assert_eq!(diffsol.steps.len(), cvode.steps.len());
     assert_eq!(
         diffsol.trajectory.events.len(),
         cvode.trajectory.events.len()
     );
-    let efficiency = relative(diffsol.efficiency, cvode.efficiency);
+    let efficiency = relative(eta_d, eta_c);
     let velocity = relative(
         diffsol.average_velocity_m_per_s,
         cvode.average_velocity_m_per_s,

@@ -3,6 +3,7 @@
 //! and the energy ledger over random valid robots.
 
 use coupled_sim::robot::{ClimbOutcome, ClimbRun, Climber, Motion, RobotModel, RobotParams};
+use coupled_sim::{MetricValue, Undefined};
 use fam_model::Fam;
 use hybrid_ode::EventKind;
 use linkage_kinematics::HoekenLeg;
@@ -159,7 +160,8 @@ fn baseline_gait_obeys_its_rule() {
     assert!((rise - r.total_rise_m).abs() < 1e-12);
     let weight = p.setup.body.mass_kg * STANDARD_GRAVITY;
     let eta = weight * rise / r.ledger.supply.electrical_input_j;
-    assert!((eta - r.efficiency).abs() < 1e-12 * eta);
+    assert_eq!(r.outcome, ClimbOutcome::Completed);
+    assert!((eta - r.efficiency.defined().unwrap()).abs() < 1e-12 * eta);
     assert!(r.ledger.relative_residual() < 1e-5, "{:?}", r.ledger);
 }
 
@@ -172,9 +174,28 @@ fn a_robot_that_cannot_lift_reports_zero_efficiency() {
     let (_, r) = run(&p, 1e-7);
     assert_eq!(r.outcome, ClimbOutcome::CannotLift);
     assert_eq!(r.total_rise_m, 0.0);
-    assert_eq!(r.efficiency, 0.0);
+    assert_eq!(r.efficiency, MetricValue::Defined(0.0));
     assert!(r.average_velocity_m_per_s == 0.0);
     assert!(r.ledger.relative_residual() < 1e-6);
+}
+
+/// An accumulator with 1 cm³ of liquid runs empty in the first step: the run stops short, so
+/// eq. 33's efficiency is undefined (over part of a step it would count the pre-charge as work
+/// the pump paid for), while the ledger still closes and a study refuses the point by name.
+#[test]
+fn a_climb_that_empties_its_accumulator_defines_no_efficiency() {
+    let mut p = baseline();
+    p.supply.accumulator.total_volume_m3 = p.supply.accumulator.precharge_gas_volume_m3 + 1e-6;
+    let (_, r) = run(&p, 1e-7);
+    assert_eq!(r.outcome, ClimbOutcome::AccumulatorEmpty);
+    assert!(r.total_rise_m > 0.0, "{}", r.total_rise_m);
+    assert_eq!(
+        r.efficiency,
+        MetricValue::Undefined(Undefined::DidNotComplete)
+    );
+    assert!(r.ledger.relative_residual() < 1e-6);
+    let err = coupled_sim::robot::study::climb_point(&p, &[], 1e-7).unwrap_err();
+    assert!(err.to_string().contains("accumulator_empty"), "{err}");
 }
 
 /// A frictionless, light robot (0.3 kg: at 75° the leg's mechanical advantage is a third of
@@ -234,7 +255,12 @@ proptest! {
             f.contact_ratio = contact;
         }
         let (model, r) = run(&p, RTOL);
-        prop_assert!(r.efficiency.is_finite() && r.efficiency >= 0.0);
+        // Defined exactly when the climb completed or could not lift, and then in [0, 1].
+        let complete = matches!(r.outcome, ClimbOutcome::Completed | ClimbOutcome::CannotLift);
+        match r.efficiency {
+            MetricValue::Defined(eta) => prop_assert!(complete && (0.0..=1.0).contains(&eta), "{eta} {:?}", r.outcome),
+            MetricValue::Undefined(why) => prop_assert!(!complete && why == Undefined::DidNotComplete, "{:?}", r.outcome),
+        }
         prop_assert!(r.ledger.relative_residual() < 1e-6, "{:?} {:?}", r.outcome, r.ledger);
         let climber = &r.ledger.supply.blocks[model.blocks().climber.0];
         let booked = r.ledger.vent_loss_j + r.ledger.impact_loss_j;

@@ -2,8 +2,8 @@
 
 use crate::{deg, geometry, param_file};
 use fam_model::{
-    BladderParams, ElasticBladderForce, Fam, FamGeometry, ForceLaw, GeometryParams, IdealForce,
-    QuasiStaticActuator, StrainEnergyKind,
+    BladderParams, CorrectedForce, CorrectionParams, ElasticBladderForce, Fam, FamGeometry,
+    ForceLaw, GeometryParams, IdealForce, QuasiStaticActuator, StrainEnergyKind,
 };
 use sim_core::{EvalError, ParamError};
 
@@ -67,6 +67,44 @@ fn nan_pressure_and_out_of_domain_strain_are_eval_errors() {
     let act = QuasiStaticActuator::new(&law, None);
     assert!(act.efficiency(0.1, 0.0).is_err());
     assert!(act.free_strain(f64::NAN).is_err());
+}
+
+/// A force law above the virtual-work bound (here `γ_F = 1.1`, or `k_ε = 0.8`: the muscle would
+/// give more work than `P dV`) has no efficiency in [0, 1]; it is refused, naming the value it
+/// would have had, and a law just below the bound still gives one.
+#[test]
+fn a_force_above_the_virtual_work_law_has_no_efficiency() {
+    let g = geometry(0.165, 3.225e-3, 30.0);
+    let corrected = |force_correction, strain_correction| {
+        CorrectedForce::new(
+            g,
+            CorrectionParams {
+                force_correction,
+                strain_correction,
+            },
+        )
+        .unwrap()
+    };
+    for (gamma, k, strain) in [(1.1, 1.0, 0.0), (1.1, 1.0, 0.1), (1.0, 0.8, 0.1)] {
+        let law = corrected(gamma, k);
+        let err = QuasiStaticActuator::new(&law, None)
+            .efficiency(strain, 689e3)
+            .unwrap_err();
+        match err {
+            EvalError::OutOfDomain {
+                quantity, value, ..
+            } => {
+                assert!(quantity.starts_with("efficiency"), "{quantity}");
+                assert!(value > 1.0, "{value}");
+            }
+            other => panic!("{other}"),
+        }
+    }
+    let below = corrected(0.999, 1.0);
+    let eta = QuasiStaticActuator::new(&below, None)
+        .efficiency(0.1, 689e3)
+        .unwrap();
+    assert!((eta - 0.999).abs() < 1e-12, "{eta}");
 }
 
 #[test]

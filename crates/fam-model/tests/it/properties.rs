@@ -74,12 +74,15 @@ proptest! {
         prop_assert!(close(v.d2volume_dstrain2_m3, fd2, FD_RTOL, FD_RTOL * scale));
     }
 
-    /// Without losses all hydraulic work becomes output work: η_act = 1 to 1e-9 (eq. 34).
+    /// Without losses all hydraulic work becomes output work: η_act = 1 (eq. 34), to the
+    /// round-off of the deficit's integrand (a few ulps of `P dV/dε` each, 1e-14 in all), and
+    /// never above 1 (the value a figure shows is an efficiency).
     #[test]
-    fn ideal_actuator_efficiency_is_one(g in geometries(), p in 1e3..2e6_f64, fraction in 0.01..0.99_f64) {
+    fn ideal_actuator_efficiency_is_one(g in geometries(), p in 1e3..2e6_f64, fraction in 0.0..0.99_f64) {
         let law = IdealForce::new(g);
         let eta = QuasiStaticActuator::new(&law, None).efficiency(strain_in(&g, fraction), p).unwrap();
-        prop_assert!((eta - 1.0).abs() < 1e-9, "{eta}");
+        prop_assert!((eta - 1.0).abs() < 1e-14, "{eta}");
+        prop_assert!(eta <= 1.0, "{eta}");
     }
 
     #[test]

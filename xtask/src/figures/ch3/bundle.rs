@@ -340,8 +340,8 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         &[
             Signal::new("stroke", "m"),
             Signal::new("force", "N"),
-            Signal::new("efficiency_difference_throttled", "-"),
-            Signal::new("efficiency_difference_integral", "-"),
+            Signal::new("pvr_minus_semu_throttled", "-"),
+            Signal::new("pvr_minus_semu_integral", "-"),
             Signal::new("htpmu_regime", "-"),
         ],
         &rows,
@@ -381,8 +381,8 @@ pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         &[
             Signal::new("stroke", "m"),
             Signal::new("force", "N"),
-            Signal::new("efficiency_difference_throttled", "-"),
-            Signal::new("efficiency_difference_integral", "-"),
+            Signal::new("pvr_minus_semu_throttled", "-"),
+            Signal::new("pvr_minus_semu_integral", "-"),
         ],
         &line,
     )?;

@@ -4,6 +4,7 @@
 use sim_core::{ParamError, validate};
 
 use super::{StudyError, check_rtol};
+use crate::MetricValue;
 use crate::robot::{ClimbRun, RobotModel, RobotParams};
 
 /// One parameter of the Ch. II sensitivity studies and its value. Each knob sets exactly one
@@ -85,7 +86,7 @@ pub fn with_knobs(params: &RobotParams, knobs: &[Knob]) -> Result<RobotParams, S
 /// A run reduced to what the sweeps plot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClimbPoint {
-    /// System efficiency (eq. 33) [-].
+    /// System efficiency (eq. 33) [-], of a run that defines it.
     pub efficiency: f64,
     /// Average velocity \[m/s\].
     pub velocity_m_per_s: f64,
@@ -106,15 +107,24 @@ pub fn climb(params: &RobotParams, knobs: &[Knob], rtol: f64) -> Result<ClimbRun
 /// [`climb`] reduced to a [`ClimbPoint`].
 ///
 /// # Errors
-/// As [`climb`].
+/// As [`climb`]; [`StudyError::Undefined`] if the run defines no efficiency (it stopped short
+/// of its steps, [`ClimbRun::efficiency`]), so that no study plots one. A map that shows such
+/// cells blank runs [`climb`] and reads [`ClimbRun::efficiency`] instead.
 pub fn climb_point(
     params: &RobotParams,
     knobs: &[Knob],
     rtol: f64,
 ) -> Result<ClimbPoint, StudyError> {
     let run = climb(params, knobs, rtol)?;
-    Ok(ClimbPoint {
-        efficiency: run.efficiency,
-        velocity_m_per_s: run.average_velocity_m_per_s,
-    })
+    match run.efficiency {
+        MetricValue::Defined(efficiency) => Ok(ClimbPoint {
+            efficiency,
+            velocity_m_per_s: run.average_velocity_m_per_s,
+        }),
+        MetricValue::Undefined(reason) => Err(StudyError::Undefined {
+            knobs: knobs.to_vec(),
+            outcome: run.outcome.name(),
+            reason,
+        }),
+    }
 }

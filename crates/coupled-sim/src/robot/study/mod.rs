@@ -43,6 +43,19 @@ pub enum StudyError {
     /// A static relation could not be evaluated.
     #[error(transparent)]
     Eval(#[from] EvalError),
+    /// A point of a study whose run defines no efficiency (it stopped short of its steps).
+    #[error(
+        "study: the climb with {knobs:?} defines no efficiency ({}): it ended `{outcome}`",
+        reason.name()
+    )]
+    Undefined {
+        /// The knobs of the point.
+        knobs: Vec<Knob>,
+        /// How the run ended ([`crate::robot::ClimbOutcome::name`]).
+        outcome: &'static str,
+        /// Why the efficiency is undefined.
+        reason: crate::Undefined,
+    },
     /// Static friction alone holds the leg at rest: no crank length breaks away.
     #[error(
         "no crank length breaks away at alpha0 = {alpha0_rad} rad: static friction {holding_n} N \
