@@ -14,6 +14,7 @@ use coupled_sim::tracking::metrics::{
 use coupled_sim::tracking::{
     Actuator, PumpOperation, TrackedLoad, TrackingCase, TrackingModel, TrackingParams,
 };
+use coupled_sim::{MetricValue, Undefined};
 use dc_motor::{DcMotor, DcMotorParams};
 use hydraulics::SupplyParams;
 use recruitment::{Bundle, BundleParams};
@@ -428,15 +429,15 @@ pub(crate) fn fig43(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         "limits",
         &[
             Signal::new("strain_amplitude", "-"),
-            Signal::new("semu_flow_limited", "Hz"),
-            Signal::new("semu_force_limited", "Hz"),
-            Signal::new("semu_stroke_feasible", "-"),
-            Signal::new("semu_bandwidth", "Hz"),
-            Signal::new("avr_flow_limited", "Hz"),
-            Signal::new("avr_force_limited", "Hz"),
-            Signal::new("avr_stroke_feasible", "-"),
-            Signal::new("avr_bandwidth", "Hz"),
-            Signal::new("avr_recruited_muscles", "-"),
+            Signal::new("bandwidth_flow_limit_semu", "Hz"),
+            Signal::new("bandwidth_force_limit_semu", "Hz"),
+            Signal::new("stroke_feasible_semu", "-"),
+            Signal::new("bandwidth_semu", "Hz"),
+            Signal::new("bandwidth_flow_limit_avr", "Hz"),
+            Signal::new("bandwidth_force_limit_avr", "Hz"),
+            Signal::new("stroke_feasible_avr", "-"),
+            Signal::new("bandwidth_avr", "Hz"),
+            Signal::new("recruited_muscles_avr", "-"),
         ],
         &rows,
     )?;
@@ -538,18 +539,27 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         }
         let [dc, dc_code] = cells(mc.efficiency);
         let [di, di_code] = cells(mi.efficiency);
+        // Above the analytic bandwidth the steady cycle needs more flow than the pump gives:
+        // the analytic model has no periodic steady state there, so no efficiency.
+        let analytic = |eta: f64| {
+            cells(if within {
+                MetricValue::Defined(eta)
+            } else {
+                MetricValue::Undefined(Undefined::NoPeriodicSteadyState)
+            })
+        };
+        let [ac, ac_code] = analytic(w * f / pump.electrical_power_w);
+        let [ai, ai_code] = analytic(limit.efficiency_bound);
         rows.push([
             f,
-            if within {
-                w * f / pump.electrical_power_w
-            } else {
-                0.0
-            },
-            if within { limit.efficiency_bound } else { 0.0 },
+            ac,
+            ai,
             dc,
             di,
             flag(mc.tracked),
             flag(mi.tracked),
+            ac_code,
+            ai_code,
             dc_code,
             di_code,
         ]);
@@ -564,6 +574,8 @@ pub(crate) fn fig44(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             Signal::new("efficiency_dynamic_intermittent", "-"),
             Signal::new("tracked_continuous", "-"),
             Signal::new("tracked_intermittent", "-"),
+            Signal::new("efficiency_analytic_continuous_status", "-"),
+            Signal::new("efficiency_analytic_intermittent_status", "-"),
             Signal::new("efficiency_dynamic_continuous_status", "-"),
             Signal::new("efficiency_dynamic_intermittent_status", "-"),
         ],

@@ -16,7 +16,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::tick_label;
+use super::plot::{tick_label, tick_label_at};
 
 /// Width of the whole plot \[px\].
 const WIDTH_PX: u32 = 940;
@@ -445,7 +445,7 @@ fn colour_bar(
         ))
         .map_err(|e| e.to_string())?;
         area.draw(&Text::new(
-            tick_label(lo + (hi - lo) * t),
+            tick_label_at(lo + (hi - lo) * t, (hi - lo) / 4.0),
             (left + width + 8, y - 6),
             ("sans-serif", 12).into_font(),
         ))

@@ -71,21 +71,45 @@ pub(crate) fn render<R: AsRef<[f64]>>(
     })
 }
 
-/// The y columns (1..) grouped by unit, groups in order of first appearance.
+/// The y columns (1..) grouped by unit, groups in order of first appearance; a group whose
+/// names share neither a first nor a last word (`efficiency_*` beside `tracked_*`) is split by
+/// first word, so a panel holds one quantity.
 fn panels(columns: &[ColumnEntry]) -> Vec<Panel<'_>> {
-    let mut panels: Vec<Panel<'_>> = Vec::new();
+    let mut by_unit: Vec<Panel<'_>> = Vec::new();
     for (j, column) in columns.iter().enumerate().skip(1) {
         // A status code says why a value is undefined; it is data, not a curve.
         if is_status(&column.name) {
             continue;
         }
-        match panels.iter_mut().find(|p| p.unit == column.unit) {
+        match by_unit.iter_mut().find(|p| p.unit == column.unit) {
             Some(panel) => panel.columns.push(j),
-            None => panels.push(Panel {
+            None => by_unit.push(Panel {
                 unit: &column.unit,
                 columns: vec![j],
             }),
         }
+    }
+    let first_word = |j: usize| columns[j].name.split('_').next().unwrap_or("");
+    let mut panels: Vec<Panel<'_>> = Vec::new();
+    for group in by_unit {
+        if !panel_quantity(columns, &group).is_empty() {
+            panels.push(group);
+            continue;
+        }
+        let mut split: Vec<Panel<'_>> = Vec::new();
+        for j in group.columns {
+            match split
+                .iter_mut()
+                .find(|p| first_word(p.columns[0]) == first_word(j))
+            {
+                Some(panel) => panel.columns.push(j),
+                None => split.push(Panel {
+                    unit: group.unit,
+                    columns: vec![j],
+                }),
+            }
+        }
+        panels.extend(split);
     }
     panels
 }
@@ -105,47 +129,81 @@ fn common_stem(names: &[&str]) -> String {
     stem.join("_")
 }
 
-/// The common stem of a panel's column names ([`common_stem`]).
-fn panel_stem(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
+/// The longest common `_`-separated suffix of `names` (`bandwidth` for `semu_bandwidth` and
+/// `avr_bandwidth`); empty if they share no last word.
+fn common_suffix(names: &[&str]) -> String {
+    let reversed: Vec<String> = names
+        .iter()
+        .map(|n| n.rsplit('_').collect::<Vec<_>>().join("_"))
+        .collect();
+    let refs: Vec<&str> = reversed.iter().map(String::as_str).collect();
+    let stem = common_stem(&refs);
+    stem.rsplit('_').collect::<Vec<_>>().join("_")
+}
+
+/// What a panel's columns share: `(prefix, suffix)`, the suffix only looked for when there is
+/// no common prefix.
+fn panel_affixes(columns: &[ColumnEntry], panel: &Panel<'_>) -> (String, String) {
     let names: Vec<&str> = panel
         .columns
         .iter()
         .map(|&j| columns[j].name.as_str())
         .collect();
-    common_stem(&names)
+    let prefix = common_stem(&names);
+    let suffix = if prefix.is_empty() {
+        common_suffix(&names)
+    } else {
+        String::new()
+    };
+    (prefix, suffix)
 }
 
-/// The y-axis label of a panel: its quantity in words and `[unit]`; without a common stem,
-/// the distinct first words of its columns (`efficiency, tracked [-]`).
+/// The quantity a panel shows, as a snake-case name: its common prefix, else its common suffix;
+/// empty if neither.
+fn panel_quantity(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
+    let (prefix, suffix) = panel_affixes(columns, panel);
+    if prefix.is_empty() { suffix } else { prefix }
+}
+
+/// The legend name of column `j` in `panel`: what its name adds to the panel's common prefix
+/// ([`reader::series`]) or common suffix.
+fn series_name(columns: &[ColumnEntry], panel: &Panel<'_>, j: usize) -> String {
+    let name = &columns[j].name;
+    let (prefix, suffix) = panel_affixes(columns, panel);
+    match name.strip_suffix(&suffix).and_then(|r| r.strip_suffix('_')) {
+        Some(rest) if prefix.is_empty() && !rest.is_empty() => reader::words(rest),
+        _ => reader::series(name, &prefix),
+    }
+}
+
+/// The y-axis label of a panel: its quantity in words and `[unit]`.
 fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
-    let stem = panel_stem(columns, panel);
-    let what = if stem.is_empty() {
-        let mut firsts: Vec<&str> = Vec::new();
-        for &j in &panel.columns {
-            let first = columns[j].name.split('_').next().unwrap_or("");
-            if !firsts.contains(&first) {
-                firsts.push(first);
-            }
-        }
-        firsts.join(", ")
-    } else {
-        reader::quantity_of(&stem)
-    };
+    let what = reader::quantity_of(&panel_quantity(columns, panel));
     format!("{what} [{}]", panel.unit)
 }
 
 /// A compact tick label: plain decimals between 1e-3 and 1e4, else `m.mmme±x` trimmed.
 pub(crate) fn tick_label(v: f64) -> String {
+    tick_label_at(v, f64::INFINITY)
+}
+
+/// As [`tick_label`], with as many more digits as ticks `step` apart need to differ (Fig. 7's
+/// rise per step spans 0.0204 m to a part in 1e5: four decimals would print every tick alike).
+pub(crate) fn tick_label_at(v: f64, step: f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    if a == 0.0 || (step.is_finite() && a < 1e-9 * step) {
         return "0".to_owned();
     }
+    // Digits below the leading one that keep `step` apart: at least the compact label's.
+    let needed = |least: f64, digits: f64| digits.ceil().max(least).min(15.0) as usize;
     if (1e-3..1e4).contains(&a) {
-        let s = format!("{v:.4}");
+        let decimals = needed(4.0, -step.log10());
+        let s = format!("{v:.decimals$}");
         let s = s.trim_end_matches('0').trim_end_matches('.');
         return s.to_owned();
     }
-    let s = format!("{v:.3e}");
+    let mantissa_digits = needed(3.0, (a / step).log10());
+    let s = format!("{v:.mantissa_digits$e}");
     match s.split_once('e') {
         Some((mantissa, exponent)) => {
             let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
@@ -153,6 +211,12 @@ pub(crate) fn tick_label(v: f64) -> String {
         }
         None => s,
     }
+}
+
+/// The tick step plotters draws about ten ticks with over `(lo, hi)` (at most a tenth of the
+/// span: a label only needs to tell neighbours apart).
+fn tick_step((lo, hi): (f64, f64)) -> f64 {
+    (hi - lo) / 10.0
 }
 
 fn draw<R: AsRef<[f64]>>(
@@ -186,7 +250,7 @@ fn draw<R: AsRef<[f64]>>(
         chart
             .configure_mesh()
             .x_desc(x_desc)
-            .x_label_formatter(&|v| tick_label(*v))
+            .x_label_formatter(&|v| tick_label_at(*v, tick_step(x_range)))
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -211,7 +275,6 @@ fn draw<R: AsRef<[f64]>>(
         };
         let (plot_area, legend_area) = area.split_horizontally(WIDTH_PX - LEGEND_WIDTH_PX);
         let y_label = axis_label(columns, panel);
-        let stem = panel_stem(columns, panel);
         let ys = rows
             .iter()
             .flat_map(|r| panel.columns.iter().map(move |&j| r.as_ref()[j]));
@@ -227,8 +290,8 @@ fn draw<R: AsRef<[f64]>>(
             .configure_mesh()
             .x_desc(x_desc.as_str())
             .y_desc(y_label)
-            .x_label_formatter(&|v| tick_label(*v))
-            .y_label_formatter(&|v| tick_label(*v))
+            .x_label_formatter(&|v| tick_label_at(*v, tick_step(x_range)))
+            .y_label_formatter(&|v| tick_label_at(*v, tick_step(y_range)))
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -256,7 +319,7 @@ fn draw<R: AsRef<[f64]>>(
                     )
                     .map_err(|e| e.to_string())?;
             }
-            legend.push((reader::series(&columns[j].name, &stem), color));
+            legend.push((series_name(columns, panel, j), color));
         }
         draw_legend(&legend_area, &legend)?;
     }
@@ -340,6 +403,43 @@ mod tests {
         assert_eq!(axis_label(&columns, &panels[1]), "volume [m^3]");
     }
 
+    /// Fig. 44's efficiencies and tracked flags share a unit but not a quantity: two panels;
+    /// Fig. 45's bandwidths share their last word: one panel, named by it.
+    #[test]
+    fn a_panel_holds_one_quantity_named_by_a_shared_first_or_last_word() {
+        let columns = [
+            col("frequency", "Hz"),
+            col("efficiency_analytic", "-"),
+            col("tracked_continuous", "-"),
+            col("efficiency_dynamic", "-"),
+            col("tracked_intermittent", "-"),
+            col("semu_bandwidth", "Hz"),
+            col("avr_bandwidth", "Hz"),
+        ];
+        let panels = panels(&columns);
+        let shown: Vec<(String, Vec<String>)> = panels
+            .iter()
+            .map(|p| {
+                let names = p.columns.iter().map(|&j| series_name(&columns, p, j));
+                (axis_label(&columns, p), names.collect())
+            })
+            .collect();
+        let expect = |label: &str, names: &[&str]| {
+            (
+                label.to_owned(),
+                names.iter().map(|n| (*n).to_owned()).collect(),
+            )
+        };
+        assert_eq!(
+            shown,
+            vec![
+                expect("efficiency [-]", &["analytic", "dynamic"]),
+                expect("tracked [-]", &["continuous", "intermittent"]),
+                expect("bandwidth [Hz]", &["SEMU", "AVR"]),
+            ]
+        );
+    }
+
     #[test]
     fn stems_and_tick_labels() {
         assert_eq!(
@@ -348,11 +448,25 @@ mod tests {
         );
         assert_eq!(common_stem(&["current"]), "current");
         assert_eq!(common_stem(&["a_b", "c_b"]), "");
+        assert_eq!(
+            common_suffix(&["semu_gauge_pressure", "avr_gauge_pressure"]),
+            "gauge_pressure"
+        );
+        assert_eq!(common_suffix(&["a_b", "a_c"]), "");
         assert_eq!(tick_label(450_000.0), "4.5e5");
         assert_eq!(tick_label(0.012), "0.012");
         assert_eq!(tick_label(-2.5), "-2.5");
         assert_eq!(tick_label(1.25e-6), "1.25e-6");
         assert_eq!(tick_label(0.0), "0");
+        // Ticks 1e-7 apart on a 0.0204 axis differ; on a wide axis nothing changes.
+        assert_eq!(tick_label_at(0.0204001, 1e-7), "0.0204001");
+        assert_ne!(
+            tick_label_at(0.0204001, 1e-7),
+            tick_label_at(0.0204002, 1e-7)
+        );
+        assert_eq!(tick_label_at(0.0204001, 0.01), "0.0204");
+        assert_eq!(tick_label_at(689_050.0, 10.0), "6.8905e5");
+        assert_eq!(tick_label_at(1e-12, 1.0), "0");
     }
 
     #[test]

@@ -16,6 +16,15 @@ const UNITS: [(&str, &str); 6] = [
     ("v", "V"),
 ];
 
+/// Abbreviations a reader writes in capitals (the dissertation's unit and bundle names).
+const ACRONYMS: [(&str, &str); 5] = [
+    ("semu", "SEMU"),
+    ("avr", "AVR"),
+    ("pvr", "PVR"),
+    ("htpmu", "HTPMU"),
+    ("ltpmu", "LTPMU"),
+];
+
 /// Words that qualify the quantity after them (`strain 5 %` reads "5 % strain", `r0 2.5 mm`
 /// reads "r0 = 2.5 mm").
 const QUALIFIERS: [&str; 2] = ["strain", "r0"];
@@ -44,7 +53,16 @@ pub(crate) fn words(name: &str) -> String {
     let words: Vec<String> = name
         .split('_')
         .filter(|w| !w.is_empty())
-        .map(|w| quantity(w).unwrap_or_else(|| w.to_owned()))
+        .map(|w| {
+            quantity(w)
+                .or_else(|| {
+                    ACRONYMS
+                        .iter()
+                        .find(|(a, _)| *a == w)
+                        .map(|(_, c)| (*c).into())
+                })
+                .unwrap_or_else(|| w.to_owned())
+        })
         .collect();
     words.join(" ")
 }
@@ -97,6 +115,7 @@ mod tests {
         assert_eq!(quantity("semu"), None);
         assert_eq!(quantity("kg"), None);
         assert_eq!(words("free_strain_500kpa"), "free strain 500 kPa");
+        assert_eq!(words("pvr_minus_semu_integral"), "PVR minus SEMU integral");
         assert_eq!(series("efficiency_1kg", "efficiency"), "1 kg");
         assert_eq!(series("velocity_900kpa", "velocity"), "900 kPa");
         assert_eq!(
@@ -107,7 +126,7 @@ mod tests {
             series("efficiency_r0_2p50mm", "efficiency_r0"),
             "r0 = 2.50 mm"
         );
-        assert_eq!(series("pressure_semu", "pressure"), "semu");
+        assert_eq!(series("pressure_semu", "pressure"), "SEMU");
         assert_eq!(series("current", "current"), "current");
         assert_eq!(series("tracked_continuous", ""), "tracked continuous");
         assert_eq!(quantity_of("efficiency_strain"), "efficiency");
