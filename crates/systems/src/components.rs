@@ -8,13 +8,17 @@
 //! | `pressure_switch` | the motor voltage | `accumulator` (block), `switch` (`low_gauge_pressure_pa`, `high_gauge_pressure_pa`), `on_value` \[V\] |
 //! | `constant` | any input | `value` |
 //! | `schedule` | any input | `initial`, `edges = [[t_s, value], ...]` (times increasing) |
+//! | `rest_stop` | a `tracked_load`'s `resting` | `load` (block), `accumulator` (block): the inelastic end stop at `x = 0`, landing and lift-off |
+//! | `recruitment` | – | `load` (block), `accumulator` (block): the AVR recruitment ladder, planned by inverse dynamics, with hysteresis |
 //!
 //! They are [`coupled_sim::components`] (`AccumulatorLimits`, `PressureSwitchControl`,
-//! `Schedule`), so a system file runs the very logic of the built-in kinds.
+//! `Schedule`) and the Ch. IV components of [`coupled_sim::tracking`] (`RestStop`,
+//! `RecruitmentLadder`), so a system file runs the very logic of the built-in kinds.
 
 use coupled_sim::ExternalId;
 use coupled_sim::components::{AccumulatorLimits, PressureSwitchControl, Schedule};
 use coupled_sim::scenario::{ModeSlot, ScenarioBuilder};
+use coupled_sim::tracking::{LoadState, RecruitmentLadder, RestStop, TrackedLoad};
 use hydraulics::{Accumulator, PressureSwitch, PressureSwitchParams};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
@@ -78,6 +82,32 @@ impl AddContext<'_, '_> {
         let acc = crate::library::supply::accumulator(info.params)
             .map_err(|e| self.error(e.to_string()))?;
         Ok((acc, info.state_offset, info.initial[0]))
+    }
+
+    /// The `tracked_load` block named `name`, its first state's index and initial state.
+    fn tracked_load(&self, name: &str) -> Result<(TrackedLoad, usize, Vec<f64>), SystemError> {
+        let info = (self.blocks)(name)
+            .ok_or_else(|| self.error(format!("field `load` = `{name}` names no block")))?;
+        if info.kind != "tracked_load" {
+            return Err(self.error(format!(
+                "field `load` = `{name}` is a `{}` block, expected a `tracked_load`",
+                info.kind
+            )));
+        }
+        let load = crate::library::tracking::tracked_load(info.params)
+            .map_err(|e| self.error(e.to_string()))?;
+        Ok((load, info.state_offset, info.initial.to_vec()))
+    }
+
+    /// The load and accumulator named in `p`, as the Ch. IV components see them, with the
+    /// load's initial state and the accumulator's initial pressure.
+    fn load_state(&self, p: &LoadLogicParams) -> Result<(LoadState, Vec<f64>, f64), SystemError> {
+        let (load, load_index, x0) = self.tracked_load(&p.load)?;
+        let (acc, gas_index, gas0) = self.accumulator(&p.accumulator)?;
+        let p0 = acc
+            .gauge_pressure_pa(gas0)
+            .map_err(|e| self.error(e.to_string()))?;
+        Ok((LoadState::new(load, acc, gas_index, load_index), x0, p0))
     }
 
     fn scenario<T>(
@@ -174,6 +204,30 @@ pub const COMPONENT_TYPES: &[ComponentType] = &[
         ],
         add: add_schedule,
     },
+    ComponentType {
+        name: "rest_stop",
+        about: "the tracked load's inelastic end stop at x = 0: lands (velocity to 0) and rests until the bundle pulls more than m g (coupled_sim::tracking::RestStop)",
+        drives: true,
+        params: LOAD_LOGIC_PARAMS,
+        add: add_rest_stop,
+    },
+    ComponentType {
+        name: "recruitment",
+        about: "the tracked load's AVR recruitment ladder: recruit when P_req > rho_up P_acc (the new units filled from the accumulator), release when the level below peaks under rho_down P_acc (coupled_sim::tracking::RecruitmentLadder)",
+        drives: false,
+        params: LOAD_LOGIC_PARAMS,
+        add: add_recruitment,
+    },
+];
+
+const LOAD_LOGIC_PARAMS: &[ParamDoc] = &[
+    ParamDoc::new("load", "-", "a tracked_load block", "the load"),
+    ParamDoc::new(
+        "accumulator",
+        "-",
+        "an accumulator block",
+        "the accumulator that feeds it",
+    ),
 ];
 
 /// The component type named `name`.
@@ -266,5 +320,36 @@ fn add_schedule(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemE
     }
     let name = cx.def.name.clone();
     let added = Schedule::add(cx.builder, &name, input, p.initial, p.edges);
+    cx.scenario(added).map(|_| None)
+}
+
+/// Parameters of the Ch. IV components: the load and the accumulator that feeds it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoadLogicParams {
+    load: String,
+    accumulator: String,
+}
+
+fn add_rest_stop(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: LoadLogicParams = cx.params()?;
+    let input = cx.driven()?;
+    let (at, x0, p0) = cx.load_state(&p)?;
+    // On the stop at the start unless the bundle already lifts the load there.
+    let resting = at
+        .load()
+        .rests(0.0, &x0, p0)
+        .map_err(|e| cx.error(e.to_string()))?;
+    let name = cx.def.name.clone();
+    let added = RestStop::add(cx.builder, &name, at, input, resting);
+    cx.scenario(added).map(|_| None)
+}
+
+fn add_recruitment(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: LoadLogicParams = cx.params()?;
+    let (at, _, p0) = cx.load_state(&p)?;
+    let plan = at.load().plan(p0).map_err(|e| cx.error(e.to_string()))?;
+    let name = cx.def.name.clone();
+    let added = RecruitmentLadder::add(cx.builder, &name, at, plan.peak_pressure_pa);
     cx.scenario(added).map(|_| None)
 }

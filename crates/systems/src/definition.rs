@@ -1,4 +1,5 @@
-//! The system file as data: blocks, wires, components, recorded outputs and ledger boundaries.
+//! The system file as data: blocks, wires, components, recorded outputs, ledger boundaries and
+//! cycle metrics.
 //!
 //! ```toml
 //! [[block]]
@@ -46,6 +47,9 @@ pub struct SystemDefinition {
     /// Where energy enters and leaves the system.
     #[serde(default)]
     pub ledger: LedgerDef,
+    /// A periodic run's cycle metrics, if wanted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycle: Option<CycleDef>,
 }
 
 /// One `[[block]]`.
@@ -117,6 +121,31 @@ pub struct LedgerDef {
     /// is a sink, the supply line's prescribed demand).
     #[serde(default)]
     pub delivered: Option<Vec<String>>,
+}
+
+/// `[cycle]`: the cycle efficiency of a periodic run (crate `cycle` module docs). The run is
+/// measured over `measure_cycles` periods after `settle_cycles`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleDef {
+    /// The period \[s\] (the path's, `1 / frequency_hz`).
+    pub period_s: f64,
+    /// Periods run before measuring.
+    pub settle_cycles: u32,
+    /// Periods measured, at least 1.
+    pub measure_cycles: u32,
+    /// The useful work, summed: `block.channel` (a power channel's energy, e.g.
+    /// `load.lift_work`), `block.input` or `block.output` (a block's ledger input or output).
+    pub useful: Vec<String>,
+    /// Periodic steady state: the stored energies of the blocks change over the measured
+    /// window by at most this fraction of the energy in, summed block by block in absolute
+    /// value, in (0, 1]; default 0.01.
+    #[serde(default = "stored_change_fraction")]
+    pub max_stored_change_fraction: f64,
+}
+
+fn stored_change_fraction() -> f64 {
+    0.01
 }
 
 fn empty_table() -> Value {

@@ -158,6 +158,14 @@ pub enum SystemError {
         /// The name.
         block: String,
     },
+    /// A `[cycle]` field out of its range.
+    #[error("`cycle.{field}`: {message}")]
+    Cycle {
+        /// The field.
+        field: &'static str,
+        /// What was expected.
+        message: String,
+    },
     /// Any other rejection by the assembly or scenario builders (an invariant they check).
     #[error("{0}")]
     Composition(String),

@@ -10,7 +10,7 @@
 //!   schedule), wired by signal name ([`COMPONENT_TYPES`]).
 //! - [`SystemModel`]: the validated, assembled system (named [`SystemError`]s for every
 //!   mistake in a file, naming the block or wire by index and text) and its run, with a ledger
-//!   per block and per loss channel.
+//!   per block and per loss channel, and the cycle metrics of a periodic run (`[cycle]`).
 //!
 //! Library crates parse values, never files: `include`s of parameter files are resolved by the
 //! caller (famsim) before the definition reaches [`SystemModel::new`].
@@ -93,6 +93,7 @@
 #![warn(rustdoc::broken_intra_doc_links)]
 
 pub mod components;
+mod cycle;
 pub mod definition;
 mod error;
 mod intern;

@@ -20,7 +20,7 @@ use coupled_sim::{
 };
 use hybrid_ode::IntegratorConfig;
 use hydraulics::AccumulatorLimit;
-use sim_core::{ChannelKind, EvalError, Signal};
+use sim_core::{ChannelKind, EvalError, ParamError, Signal};
 
 use crate::definition::SystemDefinition;
 use crate::intern;
@@ -102,7 +102,7 @@ impl SystemModel {
 /// The system as a [`Model`]: it runs for the time given; its metrics are the energy in, the
 /// energy delivered, the efficiency net of storage (`delivered / (energy in − Σ stored
 /// change)`, undefined when nothing was drawn; docs/DECISIONS.md), the end time and the
-/// ledger's relative residual. The run is checked as every model's is
+/// ledger's relative residual, and with `[cycle]` the cycle metrics of module `cycle`. The run is checked as every model's is
 /// ([`coupled_sim::model::checked`]: the ledger closes, efficiencies lie in [0, 1]).
 impl Model for SystemModel {
     type Params = SystemDefinition;
@@ -130,13 +130,42 @@ impl Model for SystemModel {
         let rtol = settings.rtol;
         let model_atol: Vec<f64> = self.scales.iter().map(|s| rtol * s).collect();
         let config = IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol));
-        let trajectory = coupled_sim::simulate(
-            &coupled,
-            &start,
-            settings.t_end_s,
-            &settings.output_times_s,
-            &config,
-        )?;
+        // The cycle window's ends are sampled exactly (module `cycle`).
+        let window = self.cycle.as_ref().map(|c| c.window());
+        let mut times = settings.output_times_s.clone();
+        if let Some((t_a, t_b)) = window {
+            if t_b > settings.t_end_s {
+                return Err(SimError::Param(ParamError::Inconsistent {
+                    name: "cycle.measure_cycles",
+                    value: t_b,
+                    reason: format!(
+                        "the measured cycles end at {t_b} s, after the run's end, run.t_end_s = {} s",
+                        settings.t_end_s
+                    ),
+                }));
+            }
+            for t in [t_a, t_b] {
+                if !times.contains(&t) {
+                    let at = times.partition_point(|&s| s < t);
+                    times.insert(at, t);
+                }
+            }
+        }
+        let mut trajectory =
+            coupled_sim::simulate(&coupled, &start, settings.t_end_s, &times, &config)?;
+        let mut cycle_metrics = Vec::new();
+        if let (Some(cycle), Some((t_a, t_b))) = (&self.cycle, window) {
+            let at = |t: f64| trajectory.samples.iter().find(|s| s.t_s == t);
+            let ledger = match (at(t_a), at(t_b)) {
+                (Some(a), Some(b)) if trajectory.final_t_s >= t_b => {
+                    Some(coupled.ledger(&a.x, &b.x)?)
+                }
+                _ => None,
+            };
+            cycle_metrics = cycle.metrics(ledger.as_deref(), &self.energy_in);
+            let asked = &settings.output_times_s;
+            trajectory.samples.retain(|s| asked.contains(&s.t_s));
+        }
         let rows = trajectory
             .samples
             .iter()
@@ -147,7 +176,7 @@ impl Model for SystemModel {
         let residual = ledger.last().map_or(0.0, |r| r.1);
         let ratio = |a: f64, b: f64| if b != 0.0 { a / b } else { 0.0 };
         let stored_change: f64 = entries.iter().map(|e| e.stored_change_j).sum();
-        let metrics = vec![
+        let mut metrics = vec![
             Metric::with(
                 "efficiency",
                 "-",
@@ -162,6 +191,7 @@ impl Model for SystemModel {
                 ratio(residual, energy_in).abs(),
             ),
         ];
+        metrics.extend(cycle_metrics);
         checked(
             Run {
                 rows,

@@ -229,6 +229,7 @@ pub const BLOCK_TYPES: &[&BlockType] = &[
     &library::mechanics::LINEAR_SPRING,
     &library::mechanics::REVOLUTE_JOINT,
     &library::mechanics::PULLEY,
+    &library::tracking::TRACKED_LOAD,
     &library::signals::CONSTANT,
     &library::signals::SINE_REFERENCE,
     &library::signals::PD_CONTROLLER,

@@ -4,13 +4,14 @@
 //! Order of checks: blocks (type, name, parameters, initial states), wires (both ends, the
 //! target an input, units), components (type, the input each drives, inputs driven twice),
 //! inputs left undriven (a type's default, or an error), then the assembly (algebraic loops)
-//! and the scenario, then `[outputs]` and `[ledger]`.
+//! and the scenario, then `[outputs]`, `[cycle]` and `[ledger]`.
 
 use coupled_sim::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use coupled_sim::{Assembly, AssemblyBuilder, BuildError, ExternalId};
-use sim_core::{EnergyAccounting, Signal};
+use sim_core::{EnergyAccounting, PowerChannel, Signal};
 
 use crate::components::{self, AddContext, BlockInfo};
+use crate::cycle::{BlockTerms, Cycle};
 use crate::definition::{SystemDefinition, split_signal};
 use crate::error::SystemError;
 use crate::intern;
@@ -23,6 +24,7 @@ struct Entry {
     states: &'static [Signal],
     inputs: &'static [Signal],
     outputs: &'static [Signal],
+    channels: &'static [PowerChannel],
     initial: Vec<f64>,
     scales: Vec<f64>,
     state_offset: usize,
@@ -80,6 +82,8 @@ pub struct SystemModel {
     pub(crate) gains: Vec<&'static [&'static str]>,
     /// The accumulator-limits slots (a limit ends the run with its name as the outcome).
     pub(crate) limits: Vec<ModeSlot>,
+    /// The cycle metrics asked for (`[cycle]`).
+    pub(crate) cycle: Option<Cycle>,
 }
 
 impl SystemModel {
@@ -94,6 +98,19 @@ impl SystemModel {
         let (scenario, limits) = compose(def, &entries, &drivers, &externals, &assembly)?;
         let (columns, sources) = recorded(def, &entries, &drivers)?;
         let main = main_traces(def, columns)?;
+        let cycle = match &def.cycle {
+            None => None,
+            Some(c) => {
+                let terms: Vec<BlockTerms<'_>> = entries
+                    .iter()
+                    .map(|e| BlockTerms {
+                        name: &e.name,
+                        channels: e.channels,
+                    })
+                    .collect();
+                Some(Cycle::new(c, &terms)?)
+            }
+        };
         let boundary = |field: &'static str, given: &Option<Vec<String>>, role: Role| {
             ledger_blocks(&entries, field, given, role)
         };
@@ -116,6 +133,7 @@ impl SystemModel {
             sources,
             main,
             limits,
+            cycle,
         })
     }
 
@@ -188,6 +206,7 @@ fn build_blocks(def: &SystemDefinition) -> Result<Blocks, SystemError> {
             states,
             inputs: block.inputs(),
             outputs: block.outputs(),
+            channels: block.power_channels(),
             initial,
             scales: built.scales,
             state_offset: nx,

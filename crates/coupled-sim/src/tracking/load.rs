@@ -182,6 +182,15 @@ pub struct Operating {
     pub flow_m3_per_s: f64,
 }
 
+/// How a tracking run starts ([`TrackedLoad::plan`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartPlan {
+    /// Peak feedforward pressure of each ladder level along the whole path \[Pa\].
+    pub peak_pressure_pa: Vec<f64>,
+    /// The starting ladder level.
+    pub level: usize,
+}
+
 /// The Chapter IV actuator block (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackedLoad {
@@ -461,6 +470,47 @@ impl TrackedLoad {
             force_n: area * (pressure - p_eng).max(0.0),
             flow_m3_per_s: if resting { 0.0 } else { area * vel },
         })
+    }
+
+    /// The start of a run at supply pressure `supply_gauge_pressure_pa` (module docs of
+    /// [`crate::tracking`]): the peak feedforward pressure of every level along the path
+    /// ([`analytic::peak_required_pressure_pa`](super::analytic::peak_required_pressure_pa))
+    /// and the smallest level whose peak is at most `ρ_up` of that pressure (the top level if
+    /// none is).
+    ///
+    /// # Errors
+    /// [`EvalError::OutOfDomain`] if the path leaves the strain domain.
+    pub fn plan(&self, supply_gauge_pressure_pa: f64) -> Result<StartPlan, EvalError> {
+        let path = self.params.path;
+        let peak_pressure_pa = (0..self.ladder.len())
+            .map(|k| super::analytic::peak_required_pressure_pa(self, &path, k))
+            .collect::<Result<Vec<f64>, EvalError>>()?;
+        let up = self.params.controller.recruit_up_fraction * supply_gauge_pressure_pa;
+        let level = peak_pressure_pa
+            .iter()
+            .position(|&p| p <= up)
+            .unwrap_or(peak_pressure_pa.len() - 1);
+        Ok(StartPlan {
+            peak_pressure_pa,
+            level,
+        })
+    }
+
+    /// Whether the load at block state `x` rests on the stop at supply pressure
+    /// `supply_gauge_pressure_pa` and time `t_s`: the bundle pulls at most its weight.
+    ///
+    /// # Errors
+    /// As [`TrackedLoad::operate`].
+    pub fn rests(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        supply_gauge_pressure_pa: f64,
+    ) -> Result<bool, EvalError> {
+        Ok(self
+            .operate(t_s, x, supply_gauge_pressure_pa, false)?
+            .force_n
+            <= self.weight_n())
     }
 
     /// Fluid volume held by recruitment level `level` at `position_m`, above rest \[m³\].

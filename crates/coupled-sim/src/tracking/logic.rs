@@ -1,5 +1,7 @@
 //! The Chapter IV scenario's own components: the rest stop under the hanging load and the
 //! recruitment ladder of the bundle (module docs of [`crate::tracking`], "Modes and events").
+//! Public so that a system file (the `systems` crate) composes the very logic of the built-in
+//! kind.
 
 use hybrid_ode::{Crossing, EventAction};
 use hydraulics::Accumulator;
@@ -14,7 +16,7 @@ use crate::scenario::{
 
 /// Where the load's logic finds the accumulator and the load's states.
 #[derive(Debug, Clone)]
-pub(crate) struct LoadState {
+pub struct LoadState {
     pub(crate) load: TrackedLoad,
     pub(crate) accumulator: Accumulator,
     /// Global index of the accumulator's gas volume.
@@ -24,6 +26,27 @@ pub(crate) struct LoadState {
 }
 
 impl LoadState {
+    /// The load block.
+    pub fn load(&self) -> &TrackedLoad {
+        &self.load
+    }
+
+    /// The load block `load` whose first state is at global index `load_index`, fed by
+    /// `accumulator` whose gas volume is at global index `gas_index`.
+    pub fn new(
+        load: TrackedLoad,
+        accumulator: Accumulator,
+        gas_index: usize,
+        load_index: usize,
+    ) -> LoadState {
+        LoadState {
+            load,
+            accumulator,
+            gas_index,
+            load_index,
+        }
+    }
+
     fn pressure_pa(&self, x: &[f64]) -> Result<f64, EvalError> {
         self.accumulator.gauge_pressure_pa(x[self.gas_index])
     }
@@ -37,7 +60,7 @@ impl LoadState {
 /// load's `resting` input; guards `land` (moving and `x` reaches 0) and `liftoff` (resting and
 /// the bundle pulls more than `m g`), both falling.
 #[derive(Debug, Clone)]
-pub(crate) struct RestStop {
+pub struct RestStop {
     at: LoadState,
     slot: ModeSlot,
     land: GuardId,
@@ -46,14 +69,19 @@ pub(crate) struct RestStop {
 }
 
 impl RestStop {
-    /// Adds the rest stop as component `rest_stop`, starting `resting` or not; returns its slot.
-    pub(crate) fn add(
+    /// Adds the rest stop as component `name` (`rest_stop` in the built-in kind), driving the
+    /// load's `resting` input `resting_input`, starting `resting` or not; returns its slot.
+    ///
+    /// # Errors
+    /// A [`ScenarioError`] from the builder (a name taken, the input driven twice).
+    pub fn add(
         builder: &mut ScenarioBuilder,
+        name: &str,
         at: LoadState,
         resting_input: ExternalId,
         resting: bool,
     ) -> Result<ModeSlot, ScenarioError> {
-        let mut d = builder.component("rest_stop")?;
+        let mut d = builder.component(name)?;
         let slot = d.mode_slot("resting", i32::from(resting))?;
         let land = d.guard("land", Crossing::Falling)?;
         let liftoff = d.guard("liftoff", Crossing::Falling)?;
@@ -117,31 +145,34 @@ impl Component for RestStop {
 
 /// The recruitment ladder: guards `recruit` (`P_req,k > ρ_up P_acc`) and `release`
 /// (`P̂_k−1 < ρ_down P_acc`), both falling; a recruited unit is filled from the accumulator by
-/// the reset, a released one vented.
+/// the reset, a released one vented. (The required pressure does not depend on the rest stop:
+/// resting only stops the flow.)
 #[derive(Debug, Clone)]
-pub(crate) struct RecruitmentLadder {
+pub struct RecruitmentLadder {
     at: LoadState,
-    resting: ModeSlot,
     peak_pressure_pa: Vec<f64>,
     recruit: GuardId,
     release: GuardId,
 }
 
 impl RecruitmentLadder {
-    /// Adds the ladder as component `recruitment`; `resting` is the rest stop's slot and
-    /// `peak_pressure_pa[k]` the peak feedforward pressure of level `k` along the path.
-    pub(crate) fn add(
+    /// Adds the ladder as component `name` (`recruitment` in the built-in kind);
+    /// `peak_pressure_pa[k]` is the peak feedforward pressure of level `k` along the path
+    /// ([`TrackedLoad::plan`]).
+    ///
+    /// # Errors
+    /// A [`ScenarioError`] from the builder (a name taken).
+    pub fn add(
         builder: &mut ScenarioBuilder,
+        name: &str,
         at: LoadState,
-        resting: ModeSlot,
         peak_pressure_pa: Vec<f64>,
     ) -> Result<(), ScenarioError> {
-        let mut d = builder.component("recruitment")?;
+        let mut d = builder.component(name)?;
         let recruit = d.guard("recruit", Crossing::Falling)?;
         let release = d.guard("release", Crossing::Falling)?;
         d.finish(RecruitmentLadder {
             at,
-            resting,
             peak_pressure_pa,
             recruit,
             release,
@@ -178,8 +209,7 @@ impl Component for RecruitmentLadder {
         let load = &self.at.load;
         let p_acc = self.at.pressure_pa(cx.x)?;
         let s = self.at.of(cx.x);
-        let resting = self.resting.get(cx.mode) == 1;
-        let op = load.operate(cx.t_s, s, p_acc, resting)?;
+        let op = load.operate(cx.t_s, s, p_acc, false)?;
         let c = &load.params().controller;
         let level = s[STATE_LEVEL].round();
         let top = (load.ladder().len() - 1) as f64;

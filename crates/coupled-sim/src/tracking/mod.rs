@@ -90,8 +90,9 @@ pub mod metrics;
 pub use crate::supply::PumpOperation;
 pub use load::{
     ControllerParams, LOAD_CHANNELS, LoadParams, MAX_UNITS, Operating, PathParams,
-    STOP_TOLERANCE_M, TrackedLoad, ValveRegime,
+    STOP_TOLERANCE_M, StartPlan, TrackedLoad, ValveRegime,
 };
+pub use logic::{LoadState, RecruitmentLadder, RestStop};
 
 use dc_motor::{DcMotor, DcMotorParams};
 use hybrid_ode::{InitialState, IntegratorConfig, Trajectory};
@@ -114,7 +115,6 @@ use crate::{
     Assembly, AssemblyBuilder, BlockId, Coupled, ExternalId, LedgerEntry, Scenario, SimError,
 };
 use load::{STATE_LEVEL, STATE_POSITION, STATE_VELOCITY};
-use logic::{LoadState, RecruitmentLadder, RestStop};
 
 /// Everything a tracking run needs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -355,21 +355,13 @@ impl TrackingModel {
         let gas_index = assembly.state_index(blocks.accumulator, 0);
         let load_index = assembly.state_index(blocks.load, 0);
         let p_source = acc.gauge_pressure_pa(acc.params().precharge_gas_volume_m3)?;
-        let path = load.params().path;
-        let peak_pressure_pa = (0..load.ladder().len())
-            .map(|k| analytic::peak_required_pressure_pa(&load, &path, k))
-            .collect::<Result<Vec<f64>, EvalError>>()?;
-        let up = load.params().controller.recruit_up_fraction * p_source;
-        let level = peak_pressure_pa
-            .iter()
-            .position(|&p| p <= up)
-            .unwrap_or(peak_pressure_pa.len() - 1);
-        let force0 = {
+        let plan = load.plan(p_source)?;
+        let level = plan.level;
+        let initial_resting = {
             let mut s = [0.0; load::N_STATES];
             s[STATE_LEVEL] = level as f64;
-            load.operate(0.0, &s, p_source, false)?.force_n
+            load.rests(0.0, &s, p_source)?
         };
-        let initial_resting = force0 <= load.weight_n();
         let continuous = !matches!(params.operation, PumpOperation::Intermittent);
         let mut sb = ScenarioBuilder::new(&assembly);
         let slots = SupplyLogic {
@@ -380,14 +372,15 @@ impl TrackingModel {
             initial_gauge_pressure_pa: p_source,
         }
         .add(&mut sb, params.operation)?;
-        let at = LoadState {
-            load: load.clone(),
-            accumulator: acc.clone(),
-            gas_index,
-            load_index,
-        };
-        let resting = RestStop::add(&mut sb, at.clone(), resting_input, initial_resting)?;
-        RecruitmentLadder::add(&mut sb, at, resting, peak_pressure_pa)?;
+        let at = LoadState::new(load.clone(), acc.clone(), gas_index, load_index);
+        let resting = RestStop::add(
+            &mut sb,
+            "rest_stop",
+            at.clone(),
+            resting_input,
+            initial_resting,
+        )?;
+        RecruitmentLadder::add(&mut sb, "recruitment", at, plan.peak_pressure_pa)?;
         let scenario = sb.build()?;
         let mut start = Coupled::new(&assembly, &scenario).initial_state();
         start.x[gas_index] = acc.params().precharge_gas_volume_m3;

@@ -1,12 +1,14 @@
 //! The block types of the library, by domain: the supply's blocks wrapped from the domain
 //! crates ([`supply`]), further hydraulic blocks ([`hydraulic`]), the muscle ([`muscle`]),
-//! loads and linkages ([`mechanics`]) and signal blocks ([`signals`]).
+//! loads and linkages ([`mechanics`]), signal blocks ([`signals`]) and the Ch. IV actuator
+//! ([`tracking`]).
 
 pub(crate) mod hydraulic;
 pub(crate) mod mechanics;
 pub(crate) mod muscle;
 pub(crate) mod signals;
 pub(crate) mod supply;
+pub(crate) mod tracking;
 
 use sim_core::{EvalError, Signal};
 

@@ -51,6 +51,12 @@ pub(crate) const DC_MOTOR: BlockType = BlockType {
             "(0, inf)",
             "w_s of the tanh sign",
         ),
+        ParamDoc::new(
+            "initial_steady_state",
+            "-",
+            "table: voltage_v 0.1 to 1000 V, load_torque_n_m 0 to 1e4 N*m, below stall",
+            "optional, with the parameters above then in a table `motor`: start at the steady state at this voltage against this load torque (else at rest)",
+        ),
     ],
     example: MOTOR_EXAMPLE,
     operating_point: &[8.0, 2.5e-3],
@@ -60,12 +66,62 @@ pub(crate) const DC_MOTOR: BlockType = BlockType {
     build: build_motor,
 };
 
+/// The optional steady start of a motor: at the steady state it reaches at `voltage_v`
+/// against `load_torque_n_m` (the built-in kinds' start of continuous pumping, against the
+/// ideal pump torque `D p / 2 pi` at the charge pressure).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SteadyStart {
+    voltage_v: f64,
+    load_torque_n_m: f64,
+}
+
+/// A motor's `params` with a steady start: `{ motor = DcMotorParams, initial_steady_state }`
+/// (without one, `params` is the `DcMotorParams` themselves, the parameter file's).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MotorWithStart {
+    motor: DcMotorParams,
+    initial_steady_state: SteadyStart,
+}
+
 fn build_motor(params: &Value) -> Result<Built, ParamError> {
-    let motor = DcMotor::new(parse::<DcMotorParams>(params)?)?;
-    let mut built = Built::plain(motor);
-    // Current ~1 A, shaft speed ~500 rad/s (the supply kind's scales).
-    built.scales = vec![1.0, 500.0];
-    Ok(built)
+    let (motor, steady) = if params.get("motor").is_some() {
+        let p: MotorWithStart = parse(params)?;
+        (p.motor, Some(p.initial_steady_state))
+    } else {
+        (parse::<DcMotorParams>(params)?, None)
+    };
+    let motor = DcMotor::new(motor)?;
+    let initial = match steady {
+        None => None,
+        Some(s) => {
+            let v = sim_core::validate::within(
+                "initial_steady_state.voltage_v",
+                s.voltage_v,
+                sim_core::limits::VOLTAGE_V,
+            )?;
+            let tau = sim_core::validate::within(
+                "initial_steady_state.load_torque_n_m",
+                s.load_torque_n_m,
+                sim_core::limits::TORQUE_N_M,
+            )?;
+            let op = motor
+                .steady_state(v, tau)
+                .map_err(|e| ParamError::Inconsistent {
+                    name: "initial_steady_state.load_torque_n_m",
+                    value: tau,
+                    reason: e.to_string(),
+                })?;
+            Some(vec![op.armature_current_a, op.shaft_speed_rad_per_s])
+        }
+    };
+    Ok(Built {
+        block: Box::new(motor),
+        initial,
+        // Current ~1 A, shaft speed ~500 rad/s (the supply kind's scales).
+        scales: vec![1.0, 500.0],
+    })
 }
 
 const PUMP_EXAMPLE: &str = r#"{"displacement_m3_per_rev": 2.3e-8}"#;

@@ -9,3 +9,4 @@ mod errors;
 mod files;
 mod joint;
 mod supply;
+mod tracking;

@@ -1,0 +1,145 @@
+//! data/scenarios/systems/tracking_semu_continuous.toml, the Ch. IV case (SEMU, continuous
+//! pump, 0.25 Hz, 18 mm, mg/F_bl = 0.24) as a system file, against the built-in `tracking`
+//! kind's cycle metrics of the same case (`coupled_sim::tracking::metrics::cycle_metrics` with
+//! the settings of data/params/ch4_tracking.json): the file assembles the kind's blocks,
+//! wires and components, so the cycle efficiency agrees to 1e-6 relative (the issue's
+//! criterion); the whole assembly agrees too.
+
+use coupled_sim::tracking::metrics::cycle_metrics;
+use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase, TrackingModel};
+use coupled_sim::{Model, Run, RunSettings};
+use dc_motor::DcMotorParams;
+use hydraulics::SupplyParams;
+use recruitment::BundleParams;
+use serde_json::Value;
+use sim_core::ParamFile;
+use systems::SystemModel;
+
+use crate::files::{data_dir, scenario};
+
+fn params<T: serde::de::DeserializeOwned>(file: &str) -> T {
+    let text = std::fs::read_to_string(data_dir().join("params").join(file)).unwrap();
+    ParamFile::<T>::from_json(&text).unwrap().params
+}
+
+/// The case's parameters of the built-in kind and the system file's tree.
+fn both() -> (
+    coupled_sim::tracking::TrackingParams,
+    TrackingCase,
+    Value,
+    Value,
+) {
+    let case_text = std::fs::read_to_string(data_dir().join("params/ch4_tracking.json")).unwrap();
+    let case = TrackingCase::from_json(&case_text).unwrap();
+    let builtin = case
+        .params(
+            &params::<DcMotorParams>("table3_motor.json"),
+            &params::<SupplyParams>("ch4_supply.json"),
+            &params::<BundleParams>("ch4_avr_bundle.json"),
+            Actuator::Semu,
+            PumpOperation::Continuous,
+            case.nominal_load_ratio,
+        )
+        .unwrap();
+    let (kind, run, system) =
+        scenario(&data_dir().join("scenarios/systems/tracking_semu_continuous.toml"));
+    assert_eq!(kind, "system");
+    (builtin, case, run, system)
+}
+
+fn settings(run: &Value) -> RunSettings {
+    let t_end_s = run["t_end_s"].as_f64().unwrap();
+    let dt = run["sample_interval_s"].as_f64().unwrap();
+    let n = (t_end_s / dt).round() as usize;
+    RunSettings {
+        t_end_s,
+        output_times_s: (0..=n).map(|k| (k as f64 * dt).min(t_end_s)).collect(),
+        rtol: run["rtol"].as_f64().unwrap(),
+    }
+}
+
+fn metric(run: &Run, name: &str) -> Option<f64> {
+    run.metrics
+        .iter()
+        .find(|m| m.name == name)
+        .and_then(|m| m.value.defined())
+}
+
+/// `|a − b| / |b|`.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn the_ch4_system_file_is_the_nominal_case() {
+    let (builtin, case, run, system) = both();
+    let load = &system["block"][5]["params"]["load"];
+    // The file spells the mass 0.24 F_bl,SEMU / g with 17 digits; the path and controller
+    // are included from the case file.
+    let mass = load["mass_kg"].as_f64().unwrap();
+    assert!(
+        rel(mass, builtin.load.mass_kg) < 1e-15,
+        "{mass} kg, the case: {:?} kg",
+        builtin.load.mass_kg
+    );
+    assert_eq!(load["path"]["frequency_hz"], 0.25);
+    assert_eq!(load["path"]["amplitude_m"], 0.018);
+    assert_eq!(system["block"][5]["params"]["actuator"], "semu");
+    // The run and the cycle window are the case's measurement.
+    let c = &case.cycles;
+    let period = 1.0 / builtin.load.path.frequency_hz;
+    assert_eq!(system["cycle"]["period_s"].as_f64().unwrap(), period);
+    assert_eq!(system["cycle"]["settle_cycles"], c.settle_cycles);
+    assert_eq!(system["cycle"]["measure_cycles"], c.measure_cycles);
+    assert_eq!(run["rtol"].as_f64().unwrap(), c.rtol);
+    assert_eq!(
+        run["t_end_s"].as_f64().unwrap(),
+        period * (c.settle_cycles + c.measure_cycles) as f64
+    );
+}
+
+#[test]
+fn the_ch4_system_file_has_the_builtin_kinds_cycle_efficiency() {
+    let (builtin, case, run, system) = both();
+    let model = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
+    // The same system: state and external-input sizes and the initial state agree.
+    let kind = TrackingModel::new(&builtin).unwrap();
+    assert_eq!(model.assembly().n_states(), kind.assembly().n_states());
+    assert_eq!(model.assembly().n_external(), kind.assembly().n_external());
+    let sys = model.simulate(&settings(&run)).unwrap();
+    assert_eq!(sys.outcome, "completed");
+    let reference = cycle_metrics(&builtin, &case.cycles, &case.criterion).unwrap();
+    assert!(reference.sustained && reference.tracked, "{reference:?}");
+    let expected = reference.efficiency.defined().unwrap();
+    let got = metric(&sys, "cycle_efficiency").expect("defined at periodic steady state");
+    println!(
+        "cycle efficiency: built-in kind {expected:.12e}, system file {got:.12e}, relative difference {:e}",
+        rel(got, expected)
+    );
+    // The criterion.
+    assert!(rel(got, expected) <= 1e-6);
+    // Per cycle, the same energies.
+    let per_cycle_in = metric(&sys, "cycle_energy_in").unwrap();
+    let per_cycle_useful = metric(&sys, "cycle_useful_work").unwrap();
+    assert!(rel(per_cycle_in, reference.electrical_energy_per_cycle_j) <= 1e-6);
+    assert!(rel(per_cycle_useful, reference.useful_work_per_cycle_j) <= 1e-6);
+    // A tracked cycle lifts m g x_max (the reference test of the lift-work meter), to the
+    // tracking error's share: the peak error is under 5 % of the stroke.
+    let mgx = builtin.load.mass_kg * builtin.load.gravity_m_per_s2 * builtin.load.path.amplitude_m;
+    assert!(
+        rel(per_cycle_useful, mgx) < 0.05,
+        "{per_cycle_useful} J vs {mgx} J"
+    );
+    // Net of storage agrees with the cycle efficiency to the 1 % periodicity bound.
+    let net = metric(&sys, "net_cycle_efficiency").unwrap();
+    assert!(rel(net, got) < 0.02, "net {net}, cycle {got}");
+}
+
+#[test]
+fn a_cycle_window_past_the_run_is_refused() {
+    let (_, _, run, mut system) = both();
+    system["cycle"]["measure_cycles"] = Value::from(10);
+    let model = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
+    let err = model.simulate(&settings(&run)).err().unwrap();
+    assert!(err.to_string().contains("cycle.measure_cycles"), "{err}");
+}
