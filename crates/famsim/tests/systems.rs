@@ -193,3 +193,55 @@ fn a_bad_system_file_exits_2_naming_the_file_and_the_wire_and_writes_nothing() {
     }
     assert!(!out_dir.exists(), "nothing is written");
 }
+
+/// The `params` of a parameter file in data/params/.
+fn param_file(name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(repo().join("data/params").join(name)).unwrap();
+    serde_json::from_str::<serde_json::Value>(&text).unwrap()["params"].clone()
+}
+
+#[test]
+fn the_ch4_system_file_writes_the_builtin_kinds_cycle_efficiency() {
+    use coupled_sim::tracking::metrics::cycle_metrics;
+    use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase};
+    let dir = fresh_dir("ch4");
+    let out = dir.join("out");
+    let result = run_famsim(&[
+        "run",
+        "data/scenarios/systems/tracking_semu_continuous.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let written = summary["metrics"]["cycle_efficiency"]["value"]
+        .as_f64()
+        .expect("defined at periodic steady state");
+    // The built-in kind's measurement of the same case (data/params/ch4_tracking.json).
+    let case: TrackingCase = serde_json::from_value(param_file("ch4_tracking.json")).unwrap();
+    let params = case
+        .params(
+            &serde_json::from_value(param_file("table3_motor.json")).unwrap(),
+            &serde_json::from_value(param_file("ch4_supply.json")).unwrap(),
+            &serde_json::from_value(param_file("ch4_avr_bundle.json")).unwrap(),
+            Actuator::Semu,
+            PumpOperation::Continuous,
+            case.nominal_load_ratio,
+        )
+        .unwrap();
+    let builtin = cycle_metrics(&params, &case.cycles, &case.criterion)
+        .unwrap()
+        .efficiency
+        .defined()
+        .unwrap();
+    // The criterion, 1e-6 relative; the summary prints 17 significant digits.
+    assert!(
+        (written - builtin).abs() <= 1e-6 * builtin,
+        "written {written}, built-in {builtin}"
+    );
+}

@@ -20,6 +20,9 @@
 //!   its output, so every stored energy counts, the load's potential energy too);
 //! - `cycle_energy_in` and `cycle_useful_work`, per cycle \[J\].
 //!
+//! The useful terms are also the output of the whole run's `efficiency` (net of storage), in
+//! place of the delivered energy of the sink blocks.
+//!
 //! For the Ch. IV case this is the built-in kind's cycle efficiency
 //! (`coupled_sim::tracking::metrics`: lift work over electrical input after the settling
 //! cycles), with its own test of periodicity: the built-in kind asks that the accumulator
@@ -106,6 +109,18 @@ impl Cycle {
         (t_a, t_a + self.period_s * f64::from(self.measure))
     }
 
+    /// The useful work in a per-block ledger \[J\].
+    pub(crate) fn useful_j(&self, entries: &[LedgerEntry]) -> f64 {
+        self.useful
+            .iter()
+            .map(|t| match *t {
+                Term::Channel(b, c) => entries[b].channels[c].energy_j,
+                Term::Input(b) => entries[b].input_j,
+                Term::Output(b) => entries[b].output_j,
+            })
+            .sum()
+    }
+
     /// The cycle metrics from the per-block ledger over the window (`None`: the run did not
     /// reach its end), `energy_in` the blocks whose input is the energy in.
     pub(crate) fn metrics(
@@ -121,15 +136,7 @@ impl Cycle {
             ];
         };
         let e_in: f64 = energy_in.iter().map(|&b| entries[b].input_j).sum();
-        let useful: f64 = self
-            .useful
-            .iter()
-            .map(|t| match *t {
-                Term::Channel(b, c) => entries[b].channels[c].energy_j,
-                Term::Input(b) => entries[b].input_j,
-                Term::Output(b) => entries[b].output_j,
-            })
-            .sum();
+        let useful = self.useful_j(entries);
         let stored: f64 = entries.iter().map(|e| e.stored_change_j).sum();
         let moved: f64 = entries.iter().map(|e| e.stored_change_j.abs()).sum();
         let efficiency = if e_in <= 0.0 {

@@ -100,8 +100,9 @@ impl SystemModel {
 }
 
 /// The system as a [`Model`]: it runs for the time given; its metrics are the energy in, the
-/// energy delivered, the efficiency net of storage (`delivered / (energy in − Σ stored
-/// change)`, undefined when nothing was drawn; docs/DECISIONS.md), the end time and the
+/// energy delivered, the efficiency net of storage (`useful / (energy in − Σ stored
+/// change)`, the useful work being the `[cycle]` useful terms if given, else the energy
+/// delivered; undefined when nothing was drawn; docs/DECISIONS.md), the end time and the
 /// ledger's relative residual, and with `[cycle]` the cycle metrics of module `cycle`. The run is checked as every model's is
 /// ([`coupled_sim::model::checked`]: the ledger closes, efficiencies lie in [0, 1]).
 impl Model for SystemModel {
@@ -176,11 +177,15 @@ impl Model for SystemModel {
         let residual = ledger.last().map_or(0.0, |r| r.1);
         let ratio = |a: f64, b: f64| if b != 0.0 { a / b } else { 0.0 };
         let stored_change: f64 = entries.iter().map(|e| e.stored_change_j).sum();
+        let useful = self
+            .cycle
+            .as_ref()
+            .map_or(delivered, |c| c.useful_j(&entries));
         let mut metrics = vec![
             Metric::with(
                 "efficiency",
                 "-",
-                net_efficiency(delivered, energy_in, stored_change),
+                net_efficiency(useful, energy_in, stored_change),
             ),
             Metric::new("energy_in", "J", energy_in),
             Metric::new("delivered", "J", delivered),

@@ -8,5 +8,6 @@ mod compliance;
 mod errors;
 mod files;
 mod joint;
+mod reference;
 mod supply;
 mod tracking;

@@ -7,7 +7,7 @@
 
 use coupled_sim::tracking::metrics::cycle_metrics;
 use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase, TrackingModel};
-use coupled_sim::{Model, Run, RunSettings};
+use coupled_sim::{MetricValue, Model, Run, RunSettings, Undefined};
 use dc_motor::DcMotorParams;
 use hydraulics::SupplyParams;
 use recruitment::BundleParams;
@@ -142,4 +142,21 @@ fn a_cycle_window_past_the_run_is_refused() {
     let model = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
     let err = model.simulate(&settings(&run)).err().unwrap();
     assert!(err.to_string().contains("cycle.measure_cycles"), "{err}");
+}
+
+#[test]
+fn a_window_whose_stores_move_has_no_cycle_efficiency() {
+    // Any real run moves its stores a little over two cycles; asking that they move by at most
+    // 1e-12 of the energy in leaves the cycle efficiency undefined, saying why, while the
+    // efficiency net of storage stays defined.
+    let (_, _, run, mut system) = both();
+    system["cycle"]["max_stored_change_fraction"] = Value::from(1e-12);
+    let model = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
+    let sys = model.simulate(&settings(&run)).unwrap();
+    let value = |name: &str| sys.metrics.iter().find(|m| m.name == name).unwrap().value;
+    assert_eq!(
+        value("cycle_efficiency"),
+        MetricValue::Undefined(Undefined::NoPeriodicSteadyState)
+    );
+    assert!(value("net_cycle_efficiency").defined().is_some());
 }
