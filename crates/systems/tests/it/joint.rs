@@ -3,7 +3,8 @@
 //! from one Table 3 supply, PD control around a co-contraction pressure, ±20° at 0.5 Hz.
 //! Reported: the tracking error over the second cycle, the ledger closure at rtol 1e-8 and
 //! the cycle efficiency (mechanical work the muscles do on the joint over a cycle, over the
-//! electrical energy of that cycle).
+//! electrical energy of that cycle), computed here from the ledger and by the file's
+//! `[cycle]`.
 
 use coupled_sim::{Coupled, Model, RunSettings};
 use systems::SystemModel;
@@ -74,4 +75,11 @@ fn the_antagonistic_joint_tracks_and_closes_its_ledger() {
         "cycle: electrical {electrical:.4} J, work on the joint {joint:.4} J, efficiency {efficiency:.4e}"
     );
     assert!(electrical > 0.0 && joint > 0.0 && efficiency < 1.0);
+    // The file's `[cycle]` measures the same window: its cycle efficiency is this ratio (to
+    // rounding: the same two states, the same ledger), defined at periodic steady state.
+    let cycle_efficiency = metric("cycle_efficiency");
+    assert!(
+        (cycle_efficiency - efficiency).abs() <= 1e-12 * efficiency,
+        "{cycle_efficiency} vs {efficiency}"
+    );
 }
