@@ -334,6 +334,12 @@ struct LoadLogicParams {
 fn add_rest_stop(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
     let p: LoadLogicParams = cx.params()?;
     let input = cx.driven()?;
+    let resting = format!("{}.resting", p.load);
+    if cx.def.drives.as_deref() != Some(resting.as_str()) {
+        return Err(cx.error(format!(
+            "drives the load's rest input: `drives = \"{resting}\"`"
+        )));
+    }
     let (at, x0, p0) = cx.load_state(&p)?;
     // On the stop at the start unless the bundle already lifts the load there.
     let resting = at

@@ -160,3 +160,18 @@ fn a_window_whose_stores_move_has_no_cycle_efficiency() {
     );
     assert!(value("net_cycle_efficiency").defined().is_some());
 }
+
+#[test]
+fn a_rest_stop_drives_its_loads_rest_input_only() {
+    let (_, _, _, mut system) = both();
+    system["component"][2]["drives"] = Value::from("motor.voltage");
+    system["component"][1]["drives"] = Value::from("load.resting");
+    let err = SystemModel::new(&serde_json::from_value(system).unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("rest_stop") && err.contains("load.resting"),
+        "{err}"
+    );
+}
