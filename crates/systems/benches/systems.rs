@@ -7,7 +7,7 @@
 //! ratio in the report), never asserted.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-// The tests' file reader (its TOML-text helper is unused here).
+// The tests' file reader (some of its helpers are unused here).
 #[allow(dead_code)]
 #[path = "../tests/it/files.rs"]
 mod files;
@@ -15,73 +15,64 @@ mod files;
 use std::hint::black_box;
 
 use coupled_sim::supply::SupplyModel;
-use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase, TrackingModel};
+use coupled_sim::tracking::TrackingModel;
 use coupled_sim::{Model, RunSettings};
 use criterion::{Criterion, criterion_group, criterion_main};
 use systems::SystemModel;
 
-fn settings() -> RunSettings {
-    RunSettings {
-        t_end_s: 2.0,
-        output_times_s: (0..=1000).map(|k| f64::from(k) * 0.002).collect(),
-        rtol: 1e-6,
-    }
+/// Times `builtin` and `system` on `settings` in group `name`.
+fn compare(
+    c: &mut Criterion,
+    name: &str,
+    builtin: &impl Model,
+    system: &SystemModel,
+    s: &RunSettings,
+) {
+    let mut group = c.benchmark_group(name);
+    group.sample_size(20);
+    group.bench_function("builtin_kind", |b| {
+        b.iter(|| black_box(builtin.simulate(black_box(s)).unwrap()))
+    });
+    group.bench_function("system_file", |b| {
+        b.iter(|| black_box(system.simulate(black_box(s)).unwrap()))
+    });
+    group.finish();
+}
+
+fn system(file: &str) -> SystemModel {
+    let path = files::data_dir().join("scenarios/systems").join(file);
+    let (_, _, system) = files::scenario(&path);
+    SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap()
 }
 
 fn bench_supply(c: &mut Criterion) {
     let dir = files::data_dir().join("scenarios");
     let (_, _, builtin) = files::scenario(&dir.join("supply_continuous.toml"));
-    let (_, _, system) = files::scenario(&dir.join("systems/supply_continuous.toml"));
     let builtin = SupplyModel::build(&serde_json::from_value(builtin).unwrap()).unwrap();
-    let system = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
-    let s = settings();
-    let mut group = c.benchmark_group("supply_run");
-    group.sample_size(20);
-    group.bench_function("builtin_kind", |b| {
-        b.iter(|| black_box(builtin.simulate(black_box(&s)).unwrap()))
-    });
-    group.bench_function("system_file", |b| {
-        b.iter(|| black_box(system.simulate(black_box(&s)).unwrap()))
-    });
-    group.finish();
-}
-
-/// The `params` of a parameter file in data/params/.
-fn param_file(name: &str) -> serde_json::Value {
-    let text = std::fs::read_to_string(files::data_dir().join("params").join(name)).unwrap();
-    serde_json::from_str::<serde_json::Value>(&text).unwrap()["params"].clone()
+    let s = RunSettings {
+        t_end_s: 2.0,
+        output_times_s: (0..=1000).map(|k| f64::from(k) * 0.002).collect(),
+        rtol: 1e-6,
+    };
+    compare(
+        c,
+        "supply_run",
+        &builtin,
+        &system("supply_continuous.toml"),
+        &s,
+    );
 }
 
 fn bench_tracking(c: &mut Criterion) {
-    let case: TrackingCase = serde_json::from_value(param_file("ch4_tracking.json")).unwrap();
-    let params = case
-        .params(
-            &serde_json::from_value(param_file("table3_motor.json")).unwrap(),
-            &serde_json::from_value(param_file("ch4_supply.json")).unwrap(),
-            &serde_json::from_value(param_file("ch4_avr_bundle.json")).unwrap(),
-            Actuator::Semu,
-            PumpOperation::Continuous,
-            case.nominal_load_ratio,
-        )
-        .unwrap();
+    let (_, params) = files::ch4_case();
     let builtin = TrackingModel::build(&params).unwrap();
-    let dir = files::data_dir().join("scenarios/systems");
-    let (_, _, system) = files::scenario(&dir.join("tracking_semu_continuous.toml"));
-    let system = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
     let s = RunSettings {
         t_end_s: 20.0,
         output_times_s: (0..=2000).map(|k| f64::from(k) * 0.01).collect(),
         rtol: 1e-6,
     };
-    let mut group = c.benchmark_group("ch4_semu_continuous_run");
-    group.sample_size(20);
-    group.bench_function("builtin_kind", |b| {
-        b.iter(|| black_box(builtin.simulate(black_box(&s)).unwrap()))
-    });
-    group.bench_function("system_file", |b| {
-        b.iter(|| black_box(system.simulate(black_box(&s)).unwrap()))
-    });
-    group.finish();
+    let system = system("tracking_semu_continuous.toml");
+    compare(c, "ch4_semu_continuous_run", &builtin, &system, &s);
 }
 
 criterion_group!(benches, bench_supply, bench_tracking);

@@ -1,5 +1,7 @@
-//! Reading example files for the tests: TOML into a JSON tree with `{ include = "file#a.b" }`
-//! resolved the way famsim resolves it (the library itself opens no files).
+//! Reading example files for the tests (and the benchmark): TOML into a JSON tree with
+//! `{ include = "file#a.b" }` resolved the way famsim resolves it (the library itself opens no
+//! files), a file's `[run]` as run settings, and the built-in kind's parameters of the Ch. IV
+//! case.
 
 use std::path::{Path, PathBuf};
 
@@ -21,6 +23,49 @@ pub(crate) fn scenario(path: &Path) -> (String, Value, Value) {
     let kind = map.remove("kind").unwrap().as_str().unwrap().to_owned();
     let run = map.remove("run").unwrap();
     (kind, run, tree)
+}
+
+/// A scenario file's `[run]` table as settings: samples every `sample_interval_s` from 0 to
+/// `t_end_s`, as famsim samples them.
+pub(crate) fn settings(run: &Value) -> coupled_sim::RunSettings {
+    let t_end_s = run["t_end_s"].as_f64().unwrap();
+    let dt = run["sample_interval_s"].as_f64().unwrap();
+    let n = (t_end_s / dt).round() as usize;
+    coupled_sim::RunSettings {
+        t_end_s,
+        output_times_s: (0..=n).map(|k| (k as f64 * dt).min(t_end_s)).collect(),
+        rtol: run["rtol"].as_f64().unwrap(),
+    }
+}
+
+/// The `params` of a parameter file in data/params/.
+pub(crate) fn param_file(name: &str) -> Value {
+    let text = std::fs::read_to_string(data_dir().join("params").join(name)).unwrap();
+    serde_json::from_str::<Value>(&text).unwrap()["params"].clone()
+}
+
+/// The case of data/params/ch4_tracking.json and the built-in `tracking` kind's parameters of
+/// its nominal load on the SEMU with continuous pumping.
+pub(crate) fn ch4_case() -> (
+    coupled_sim::tracking::TrackingCase,
+    coupled_sim::tracking::TrackingParams,
+) {
+    use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase};
+    let case = TrackingCase::from_json(
+        &std::fs::read_to_string(data_dir().join("params/ch4_tracking.json")).unwrap(),
+    )
+    .unwrap();
+    let params = case
+        .params(
+            &serde_json::from_value(param_file("table3_motor.json")).unwrap(),
+            &serde_json::from_value(param_file("ch4_supply.json")).unwrap(),
+            &serde_json::from_value(param_file("ch4_avr_bundle.json")).unwrap(),
+            Actuator::Semu,
+            PumpOperation::Continuous,
+            case.nominal_load_ratio,
+        )
+        .unwrap();
+    (case, params)
 }
 
 /// A system definition parsed from TOML text without includes.

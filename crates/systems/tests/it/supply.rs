@@ -4,22 +4,10 @@
 //! integrator sees the same system, so they agree to rounding).
 
 use coupled_sim::supply::SupplyModel;
-use coupled_sim::{Model, Run, RunSettings};
-use serde_json::Value;
+use coupled_sim::{Model, Run};
 use systems::SystemModel;
 
-use crate::files::{data_dir, scenario};
-
-fn settings(run: &Value) -> RunSettings {
-    let t_end_s = run["t_end_s"].as_f64().unwrap();
-    let dt = run["sample_interval_s"].as_f64().unwrap();
-    let n = (t_end_s / dt).round() as usize;
-    RunSettings {
-        t_end_s,
-        output_times_s: (0..=n).map(|k| (k as f64 * dt).min(t_end_s)).collect(),
-        rtol: run["rtol"].as_f64().unwrap(),
-    }
-}
+use crate::files::{data_dir, scenario, settings};
 
 fn runs() -> (Run, Run) {
     let (kind, run, params) = scenario(&data_dir().join("scenarios/supply_continuous.toml"));

@@ -6,56 +6,20 @@
 //! criterion); the whole assembly agrees too.
 
 use coupled_sim::tracking::metrics::cycle_metrics;
-use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase, TrackingModel};
-use coupled_sim::{MetricValue, Model, Run, RunSettings, Undefined};
-use dc_motor::DcMotorParams;
-use hydraulics::SupplyParams;
-use recruitment::BundleParams;
+use coupled_sim::tracking::{TrackingCase, TrackingModel, TrackingParams};
+use coupled_sim::{MetricValue, Model, Run, Undefined};
 use serde_json::Value;
-use sim_core::ParamFile;
 use systems::SystemModel;
 
-use crate::files::{data_dir, scenario};
-
-fn params<T: serde::de::DeserializeOwned>(file: &str) -> T {
-    let text = std::fs::read_to_string(data_dir().join("params").join(file)).unwrap();
-    ParamFile::<T>::from_json(&text).unwrap().params
-}
+use crate::files::{ch4_case, data_dir, scenario, settings};
 
 /// The case's parameters of the built-in kind and the system file's tree.
-fn both() -> (
-    coupled_sim::tracking::TrackingParams,
-    TrackingCase,
-    Value,
-    Value,
-) {
-    let case_text = std::fs::read_to_string(data_dir().join("params/ch4_tracking.json")).unwrap();
-    let case = TrackingCase::from_json(&case_text).unwrap();
-    let builtin = case
-        .params(
-            &params::<DcMotorParams>("table3_motor.json"),
-            &params::<SupplyParams>("ch4_supply.json"),
-            &params::<BundleParams>("ch4_avr_bundle.json"),
-            Actuator::Semu,
-            PumpOperation::Continuous,
-            case.nominal_load_ratio,
-        )
-        .unwrap();
+fn both() -> (TrackingParams, TrackingCase, Value, Value) {
+    let (case, builtin) = ch4_case();
     let (kind, run, system) =
         scenario(&data_dir().join("scenarios/systems/tracking_semu_continuous.toml"));
     assert_eq!(kind, "system");
     (builtin, case, run, system)
-}
-
-fn settings(run: &Value) -> RunSettings {
-    let t_end_s = run["t_end_s"].as_f64().unwrap();
-    let dt = run["sample_interval_s"].as_f64().unwrap();
-    let n = (t_end_s / dt).round() as usize;
-    RunSettings {
-        t_end_s,
-        output_times_s: (0..=n).map(|k| (k as f64 * dt).min(t_end_s)).collect(),
-        rtol: run["rtol"].as_f64().unwrap(),
-    }
 }
 
 fn metric(run: &Run, name: &str) -> Option<f64> {
