@@ -64,7 +64,7 @@ fn bench_supply(c: &mut Criterion) {
 }
 
 fn bench_tracking(c: &mut Criterion) {
-    let (_, params) = files::ch4_case();
+    let (_, params) = files::ch4_case(coupled_sim::tracking::Actuator::Semu);
     let builtin = TrackingModel::build(&params).unwrap();
     let s = RunSettings {
         t_end_s: 20.0,

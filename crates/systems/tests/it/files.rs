@@ -45,12 +45,14 @@ pub(crate) fn param_file(name: &str) -> Value {
 }
 
 /// The case of data/params/ch4_tracking.json and the built-in `tracking` kind's parameters of
-/// its nominal load on the SEMU with continuous pumping.
-pub(crate) fn ch4_case() -> (
+/// its nominal load on `actuator` with continuous pumping.
+pub(crate) fn ch4_case(
+    actuator: coupled_sim::tracking::Actuator,
+) -> (
     coupled_sim::tracking::TrackingCase,
     coupled_sim::tracking::TrackingParams,
 ) {
-    use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase};
+    use coupled_sim::tracking::{PumpOperation, TrackingCase};
     let case = TrackingCase::from_json(
         &std::fs::read_to_string(data_dir().join("params/ch4_tracking.json")).unwrap(),
     )
@@ -60,7 +62,7 @@ pub(crate) fn ch4_case() -> (
             &serde_json::from_value(param_file("table3_motor.json")).unwrap(),
             &serde_json::from_value(param_file("ch4_supply.json")).unwrap(),
             &serde_json::from_value(param_file("ch4_avr_bundle.json")).unwrap(),
-            Actuator::Semu,
+            actuator,
             PumpOperation::Continuous,
             case.nominal_load_ratio,
         )

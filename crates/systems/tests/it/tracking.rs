@@ -6,7 +6,7 @@
 //! criterion); the whole assembly agrees too.
 
 use coupled_sim::tracking::metrics::cycle_metrics;
-use coupled_sim::tracking::{TrackingCase, TrackingModel, TrackingParams};
+use coupled_sim::tracking::{Actuator, TrackingCase, TrackingModel, TrackingParams};
 use coupled_sim::{MetricValue, Model, Run, Undefined};
 use serde_json::Value;
 use systems::SystemModel;
@@ -15,7 +15,7 @@ use crate::files::{ch4_case, data_dir, scenario, settings};
 
 /// The case's parameters of the built-in kind and the system file's tree.
 fn both() -> (TrackingParams, TrackingCase, Value, Value) {
-    let (case, builtin) = ch4_case();
+    let (case, builtin) = ch4_case(Actuator::Semu);
     let (kind, run, system) =
         scenario(&data_dir().join("scenarios/systems/tracking_semu_continuous.toml"));
     assert_eq!(kind, "system");
@@ -138,4 +138,39 @@ fn a_rest_stop_drives_its_loads_rest_input_only() {
         err.contains("rest_stop") && err.contains("load.resting"),
         "{err}"
     );
+}
+
+#[test]
+fn the_avr_bundle_as_a_system_file_recruits_as_the_builtin_kind() {
+    // The same file on the AVR bundle (`actuator = "avr"`, the same mass): the block plans
+    // the starting level (`planning_gauge_pressure_pa`) and the `recruitment` component watches
+    // the ladder as the built-in kind's do (at this load the run starts at level 4, five of
+    // the seven muscles, and never switches).
+    let (_, _, run, mut system) = both();
+    system["block"][5]["params"]["actuator"] = Value::from("avr");
+    let (case, builtin) = ch4_case(Actuator::Avr);
+    let model = SystemModel::build(&serde_json::from_value(system).unwrap()).unwrap();
+    let sys = model.simulate(&settings(&run)).unwrap();
+    let reference = cycle_metrics(&builtin, &case.cycles, &case.criterion).unwrap();
+    let expected = reference.efficiency.defined().unwrap();
+    let got = metric(&sys, "cycle_efficiency").unwrap();
+    println!("AVR cycle efficiency: built-in kind {expected:.12e}, system file {got:.12e}");
+    assert!(rel(got, expected) <= 1e-6);
+    // The ladder is used: the run starts above level 0 or its guards fire.
+    let recruit = ["recruit", "release"].map(|g| {
+        model
+            .scenario()
+            .guard_index("recruitment", g)
+            .map(hybrid_ode::EventKind::Guard)
+    });
+    let switches = sys
+        .trajectory
+        .events
+        .iter()
+        .filter(|e| recruit.contains(&Some(e.event)))
+        .count();
+    let level = model.assembly().n_states() - 1;
+    let start = sys.trajectory.samples[0].x[level];
+    println!("AVR: starting level {start}, {switches} ladder switches");
+    assert!(start > 0.0 || switches > 0);
 }
