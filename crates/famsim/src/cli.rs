@@ -1,4 +1,4 @@
-//! The command line (`famsim run`, `muscle`, `sweep`, `merge`, `kinds`, `blocks`): argument
+//! The command line (`famsim run`, `muscle`, `sweep`, `merge`, `fmu`, `kinds`, `blocks`): argument
 //! parsing, dispatch to the commands, and the exit status of each failure (module `error`).
 //! The `famsim` binary is [`main`].
 
@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::error::CliError;
-use crate::{blocks, error, fit, muscle, optimize, output, run, scenario, sweep};
+use crate::{blocks, error, fit, fmu, muscle, optimize, output, run, scenario, sweep};
 
 /// famsim: fluidic artificial muscles, their electrohydraulic supply and the robots they drive.
 #[derive(Debug, Parser)]
@@ -95,6 +95,29 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Export an FMI 2.0 FMU: a co-simulation FMU of a system file, or (--muscle) a
+    /// model-exchange FMU of one muscle parameter file.
+    Fmu {
+        /// A `kind = "system"` file, e.g. data/scenarios/systems/supply_continuous.toml, or with
+        /// --muscle a muscle parameter file, e.g. data/params/table3_fam.json.
+        file: PathBuf,
+        /// The FMU to write, NAME.fmu (NAME, a C identifier, is its model identifier).
+        #[arg(long)]
+        out: PathBuf,
+        /// FILE is a muscle parameter file: a model-exchange FMU of the muscle.
+        #[arg(long)]
+        muscle: bool,
+        /// An externally driven input (`block.signal`, e.g. motor.voltage) the FMU takes as an
+        /// input; repeatable.
+        #[arg(long = "input")]
+        inputs: Vec<String>,
+        /// A recorded signal to output (default: every recorded signal); repeatable.
+        #[arg(long = "output")]
+        outputs: Vec<String>,
+        /// The FMU library to pack (default: libfamsim_fmu.so beside this executable).
+        #[arg(long)]
+        library: Option<PathBuf>,
+    },
     /// List the scenario kinds.
     Kinds,
     /// List the block types of `kind = "system"` files, or describe one (equation, signals
@@ -155,7 +178,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         | Command::Sweep { out, .. }
         | Command::Optimize { out, .. } => out.as_deref(),
         Command::Merge { out, .. } => Some(out.as_path()),
-        Command::Kinds | Command::Blocks { .. } => None,
+        Command::Kinds | Command::Blocks { .. } | Command::Fmu { .. } => None,
     };
     if let Some(out) = out {
         output::check_out(out)?;
@@ -178,6 +201,21 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
         Command::Optimize { spec, out } => optimize::main(&spec, out.as_deref()),
         Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
+        Command::Fmu {
+            file,
+            out,
+            muscle,
+            inputs,
+            outputs,
+            library,
+        } => fmu::main(&fmu::Request {
+            file,
+            out,
+            muscle,
+            inputs,
+            outputs,
+            library,
+        }),
         Command::Kinds => {
             for kind in scenario::KINDS {
                 println!("{:16} {}", kind.name, kind.about);

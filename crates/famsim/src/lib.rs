@@ -9,6 +9,7 @@
 //! famsim sweep SPEC [--shard K/N] [--out DIR]     a parameter grid, in parallel, sharded for clusters
 //! famsim merge --out DIR SHARD_DIR...             join the shards into the unsharded table
 //! famsim optimize SPEC [--out DIR]                the best design for a task (bounded, constrained)
+//! famsim fmu FILE --out NAME.fmu [--muscle]     an FMI 2.0 FMU of a system file or a muscle
 //! famsim kinds                                    the scenario kinds
 //! famsim blocks [TYPE]                            the block types of system files, or one in full
 //! ```
@@ -27,6 +28,7 @@ mod blocks;
 pub mod cli;
 mod error;
 mod fit;
+pub mod fmu;
 mod input;
 mod muscle;
 mod optimize;

@@ -1,0 +1,361 @@
+//! The co-simulation of a system file: `fmi2DoStep` from communication point to
+//! communication point with hybrid-ode's BDF and event layer.
+//!
+//! # Stepping (docs/DECISIONS.md, "FMU co-simulation steps")
+//!
+//! A *segment* is a stretch of time over which the FMU's inputs keep their values. Within a
+//! segment the system is integrated once, from the segment's start to the experiment's stop
+//! time (`fmi2SetupExperiment`; without one, to the end of the step asked for), with samples
+//! on the grid of the communication step (`t0 + k h`, as importers place their points), and
+//! each `fmi2DoStep` returns the sample at its end. So with constant inputs the FMU integrates
+//! exactly as `famsim run` does (one integration to the same end time, samples from the same
+//! dense output): the outputs equal the command line's to rounding. A step to a point off the
+//! grid integrates the segment again with that point added (the trajectory does not depend on
+//! where it is sampled). When an input changes at a communication point, a new segment starts
+//! there from the state sampled at that point, restarting BDF at order 1 as a scheduled time
+//! event does. Events (guards, time events) are handled inside the integration, so a step may
+//! end between events; a run that stops by an event (an accumulator limit) before the end of
+//! a step is an error naming the time.
+
+use coupled_sim::scenario::ComposedScenario;
+use coupled_sim::{Assembly, Coupled, Scenario};
+use hybrid_ode::{Crossing, EventAction, EventKind, InitialState, IntegratorConfig, TimeEvent};
+use sim_core::EvalError;
+use systems::SystemModel;
+
+/// The file's scenario with some external inputs held at the FMU's values.
+struct Held<'a> {
+    inner: &'a ComposedScenario,
+    /// `(external index, value)`.
+    inputs: &'a [(usize, f64)],
+}
+
+impl Scenario for Held<'_> {
+    fn initial_mode(&self) -> Vec<i32> {
+        self.inner.initial_mode()
+    }
+
+    fn external_inputs(&self, t_s: f64, mode: &[i32], external: &mut [f64]) {
+        self.inner.external_inputs(t_s, mode, external);
+        for &(k, value) in self.inputs {
+            external[k] = value;
+        }
+    }
+
+    fn n_guards(&self) -> usize {
+        self.inner.n_guards()
+    }
+
+    fn guards(
+        &self,
+        assembly: &Assembly,
+        t_s: f64,
+        x: &[f64],
+        mode: &[i32],
+        g: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.inner.guards(assembly, t_s, x, mode, g)
+    }
+
+    fn guard_direction(&self, guard_idx: usize, mode: &[i32]) -> Crossing {
+        self.inner.guard_direction(guard_idx, mode)
+    }
+
+    fn next_time_event(&self, t_s: f64, mode: &[i32]) -> Option<TimeEvent> {
+        self.inner.next_time_event(t_s, mode)
+    }
+
+    fn reset(
+        &self,
+        assembly: &Assembly,
+        event: EventKind,
+        t_s: f64,
+        x: &mut [f64],
+        mode: &mut [i32],
+    ) -> Result<EventAction, EvalError> {
+        self.inner.reset(assembly, event, t_s, x, mode)
+    }
+}
+
+/// Where an output's value comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Port {
+    State(usize),
+    Input(usize),
+    Output(usize),
+}
+
+/// A point of the trajectory: time, full state, mode.
+#[derive(Debug, Clone, PartialEq)]
+struct Point {
+    t_s: f64,
+    x: Vec<f64>,
+    mode: Vec<i32>,
+}
+
+/// Inputs held constant from a start point, and the samples integrated from it.
+#[derive(Debug, Clone)]
+struct Segment {
+    start: Point,
+    inputs: Vec<(usize, f64)>,
+    samples: Vec<Point>,
+}
+
+/// A running co-simulation.
+pub(crate) struct CoSim {
+    model: SystemModel,
+    config: IntegratorConfig,
+    outputs: Vec<Port>,
+    /// External index of each FMU input.
+    input_index: Vec<usize>,
+    stop_s: Option<f64>,
+    now: Point,
+    segment: Segment,
+}
+
+/// Two communication times are the same point if they differ by less than this fraction of
+/// the step (importers compute `t0 + k h` or add `h` repeatedly; both land within rounding).
+const SAME_TIME_REL: f64 = 1e-9;
+
+impl CoSim {
+    /// The system of `setup` from `t0_s`, with the FMU inputs `inputs` (`block.signal`) at
+    /// `values` and the `outputs` (recorded columns) to serve.
+    ///
+    /// # Errors
+    /// A message naming the block whose parameters fail or the signal that does not exist.
+    pub(crate) fn new(
+        setup: famsim::fmu::SystemSetup,
+        inputs: &[&str],
+        outputs: &[&str],
+        t0_s: f64,
+        stop_s: Option<f64>,
+    ) -> Result<CoSim, String> {
+        let model = setup.model;
+        let (x0, scales, ports) = blocks(&setup.definition)?;
+        let externals = famsim::fmu::external_inputs(&model);
+        let input_index = inputs
+            .iter()
+            .map(|name| {
+                externals
+                    .iter()
+                    .position(|(n, _)| n == name)
+                    .ok_or_else(|| format!("input `{name}` is not an external input"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let states = model.assembly().state_signals();
+        let outputs = outputs
+            .iter()
+            .map(|name| {
+                let state = states
+                    .iter()
+                    .position(|(b, s)| format!("{b}.{}", s.name) == *name);
+                let output = ports.1.iter().position(|n| n == name);
+                let input = ports.0.iter().position(|n| n == name);
+                state
+                    .map(Port::State)
+                    .or(output.map(Port::Output))
+                    .or(input.map(Port::Input))
+                    .ok_or_else(|| format!("output `{name}` is no signal of the system"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let rtol = setup.rtol;
+        let held = Held {
+            inner: model.scenario(),
+            inputs: &[],
+        };
+        let coupled = Coupled::new(model.assembly(), &held);
+        let mut start = coupled.initial_state();
+        start.x[..x0.len()].copy_from_slice(&x0);
+        let model_atol: Vec<f64> = scales.iter().map(|s| rtol * s).collect();
+        let config = IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol));
+        let now = Point {
+            t_s: t0_s,
+            x: start.x,
+            mode: start.mode,
+        };
+        Ok(CoSim {
+            segment: Segment {
+                start: now.clone(),
+                inputs: Vec::new(),
+                samples: vec![now.clone()],
+            },
+            model,
+            config,
+            outputs,
+            input_index,
+            stop_s,
+            now,
+        })
+    }
+
+    /// The current time \[s\].
+    pub(crate) fn time_s(&self) -> f64 {
+        self.now.t_s
+    }
+
+    /// The outputs at the current point, with the FMU inputs at `inputs`.
+    ///
+    /// # Errors
+    /// A block's evaluation error.
+    pub(crate) fn outputs(&self, inputs: &[f64]) -> Result<Vec<f64>, String> {
+        let held = self.held(inputs);
+        let scenario = Held {
+            inner: self.model.scenario(),
+            inputs: &held,
+        };
+        let assembly = self.model.assembly();
+        let mut external = vec![0.0; assembly.n_external()];
+        scenario.external_inputs(self.now.t_s, &self.now.mode, &mut external);
+        let n = assembly.n_states();
+        let (u, y) = assembly
+            .ports(self.now.t_s, &self.now.x[..n], &external)
+            .map_err(|e| format!("at t = {} s: {e}", self.now.t_s))?;
+        Ok(self
+            .outputs
+            .iter()
+            .map(|p| match *p {
+                Port::State(k) => self.now.x[k],
+                Port::Input(k) => u[k],
+                Port::Output(k) => y[k],
+            })
+            .collect())
+    }
+
+    fn held(&self, inputs: &[f64]) -> Vec<(usize, f64)> {
+        self.input_index
+            .iter()
+            .copied()
+            .zip(inputs.iter().copied())
+            .collect()
+    }
+
+    /// Integrates from the current point `t_s` by `h_s` with the FMU inputs at `inputs`.
+    ///
+    /// # Errors
+    /// A message naming the time: a `t_s` that is not the current time, a step that is not
+    /// positive, an integration failure, or a run stopped by an event before the step's end.
+    pub(crate) fn do_step(&mut self, t_s: f64, h_s: f64, inputs: &[f64]) -> Result<(), String> {
+        if !(h_s.is_finite() && h_s > 0.0) {
+            return Err(format!(
+                "communication step size = {h_s} s at t = {t_s} s must be positive"
+            ));
+        }
+        let same = |a: f64, b: f64| (a - b).abs() <= SAME_TIME_REL * h_s;
+        if !same(t_s, self.now.t_s) {
+            return Err(format!(
+                "doStep at t = {t_s} s, but the FMU is at t = {} s (no rollback)",
+                self.now.t_s
+            ));
+        }
+        let target = t_s + h_s;
+        let held = self.held(inputs);
+        if held != self.segment.inputs {
+            self.segment = Segment {
+                start: self.now.clone(),
+                inputs: held,
+                samples: Vec::new(),
+            };
+        }
+        let found = |seg: &Segment| seg.samples.iter().position(|p| same(p.t_s, target));
+        let k = match found(&self.segment) {
+            Some(k) => k,
+            None => {
+                let horizon = match self.stop_s {
+                    Some(stop) if stop >= target - SAME_TIME_REL * h_s => stop.max(target),
+                    _ => target,
+                };
+                self.integrate(target, h_s, horizon)?;
+                found(&self.segment).ok_or_else(|| {
+                    let end = self.segment.samples.last().map_or(t_s, |p| p.t_s);
+                    format!(
+                        "the run stopped at t = {end} s (an event of the file's logic, such as \
+                         an accumulator limit, ends it) before the end of the step, t = {target} s"
+                    )
+                })?
+            }
+        };
+        let mut point = self.segment.samples[k].clone();
+        point.t_s = target;
+        self.now = point;
+        Ok(())
+    }
+
+    /// Integrates the segment from its start to `horizon`, sampling at `target` and on the
+    /// grid of `h_s` after it.
+    fn integrate(&mut self, target: f64, h_s: f64, horizon: f64) -> Result<(), String> {
+        let start = &self.segment.start;
+        let mut times = vec![target];
+        let k0 = (target / h_s).round();
+        let mut k = 1.0;
+        loop {
+            let t = (k0 + k) * h_s;
+            if t > horizon - SAME_TIME_REL * h_s {
+                break;
+            }
+            times.push(t);
+            k += 1.0;
+        }
+        if horizon > target + SAME_TIME_REL * h_s {
+            times.push(horizon);
+        }
+        let held = Held {
+            inner: self.model.scenario(),
+            inputs: &self.segment.inputs,
+        };
+        let coupled = Coupled::new(self.model.assembly(), &held);
+        let initial = InitialState {
+            t_s: start.t_s,
+            x: start.x.clone(),
+            mode: start.mode.clone(),
+        };
+        let run = coupled_sim::simulate(&coupled, &initial, horizon, &times, &self.config)
+            .map_err(|e| e.to_string())?;
+        self.segment.samples = run
+            .samples
+            .into_iter()
+            .map(|s| Point {
+                t_s: s.t_s,
+                x: s.x,
+                mode: s.mode,
+            })
+            .collect();
+        Ok(())
+    }
+}
+
+/// Port names by global index: `(inputs, outputs)`.
+type PortNames = (Vec<String>, Vec<String>);
+
+/// The blocks of `definition` built once more for what the system model keeps to itself: the
+/// initial state (the type's own or the file's `initial`), each state's scale and the names of
+/// the ports in global order (blocks in order, each block's ports in its signal-table order,
+/// as [`Assembly::ports`] returns them).
+fn blocks(
+    definition: &systems::SystemDefinition,
+) -> Result<(Vec<f64>, Vec<f64>, PortNames), String> {
+    let (mut x0, mut scales) = (Vec::new(), Vec::new());
+    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
+    for (index, b) in definition.blocks.iter().enumerate() {
+        let kind = systems::registry::find(&b.kind)
+            .ok_or_else(|| format!("block {index} (`{}`): unknown type `{}`", b.name, b.kind))?;
+        let built =
+            (kind.build)(&b.params).map_err(|e| format!("block {index} (`{}`): {e}", b.name))?;
+        let states = built.block.states();
+        let mut initial = built.initial.unwrap_or_else(|| {
+            let mut x = vec![0.0; states.len()];
+            built.block.initial_state(&mut x);
+            x
+        });
+        for (state, &value) in &b.initial {
+            if let Some(k) = states.iter().position(|s| s.name == state) {
+                initial[k] = value;
+            }
+        }
+        x0.extend(initial);
+        scales.extend(built.scales);
+        let name = |s: &sim_core::Signal| format!("{}.{}", b.name, s.name);
+        inputs.extend(built.block.inputs().iter().map(name));
+        outputs.extend(built.block.outputs().iter().map(name));
+    }
+    Ok((x0, scales, (inputs, outputs)))
+}
