@@ -34,6 +34,8 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     ("famsim", 4),
     // The Python bindings wrap famsim's library (`famsim::api`), so they sit above it.
     ("famsim-py", 5),
+    // The FMU binary calls famsim's library (`famsim::fmu`: the spec, its variables, the model).
+    ("famsim-fmu", 5),
 ];
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.

@@ -83,6 +83,8 @@ enum Port {
     State(usize),
     Input(usize),
     Output(usize),
+    /// A term of [`famsim::fmu::ledger_terms`], by index.
+    Ledger(usize),
 }
 
 /// A point of the trajectory: time, full state, mode.
@@ -109,6 +111,8 @@ pub(crate) struct CoSim {
     /// External index of each FMU input.
     input_index: Vec<usize>,
     stop_s: Option<f64>,
+    /// The full state at the start, from which the ledger is counted.
+    x_start: Vec<f64>,
     now: Point,
     segment: Segment,
 }
@@ -143,6 +147,19 @@ impl CoSim {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let states = model.assembly().state_signals();
+        let ledger_names: Vec<String> = {
+            let held = Held {
+                inner: model.scenario(),
+                inputs: &[],
+            };
+            let coupled = Coupled::new(model.assembly(), &held);
+            let x = coupled.initial_state().x;
+            let entries = coupled.ledger(&x, &x).map_err(|e| e.to_string())?;
+            famsim::fmu::ledger_terms(&entries)
+                .into_iter()
+                .map(|(name, _)| name)
+                .collect()
+        };
         let outputs = outputs
             .iter()
             .map(|name| {
@@ -151,10 +168,12 @@ impl CoSim {
                     .position(|(b, s)| format!("{b}.{}", s.name) == *name);
                 let output = ports.1.iter().position(|n| n == name);
                 let input = ports.0.iter().position(|n| n == name);
+                let ledger = ledger_names.iter().position(|n| n == name);
                 state
                     .map(Port::State)
                     .or(output.map(Port::Output))
                     .or(input.map(Port::Input))
+                    .or(ledger.map(Port::Ledger))
                     .ok_or_else(|| format!("output `{name}` is no signal of the system"))
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -174,6 +193,7 @@ impl CoSim {
             mode: start.mode,
         };
         Ok(CoSim {
+            x_start: now.x.clone(),
             segment: Segment {
                 start: now.clone(),
                 inputs: Vec::new(),
@@ -210,15 +230,26 @@ impl CoSim {
         let (u, y) = assembly
             .ports(self.now.t_s, &self.now.x[..n], &external)
             .map_err(|e| format!("at t = {} s: {e}", self.now.t_s))?;
-        Ok(self
-            .outputs
+        let ledger = if self.outputs.iter().any(|p| matches!(p, Port::Ledger(_))) {
+            let entries = Coupled::new(assembly, &scenario)
+                .ledger(&self.x_start, &self.now.x)
+                .map_err(|e| format!("at t = {} s: {e}", self.now.t_s))?;
+            famsim::fmu::ledger_terms(&entries)
+        } else {
+            Vec::new()
+        };
+        self.outputs
             .iter()
             .map(|p| match *p {
-                Port::State(k) => self.now.x[k],
-                Port::Input(k) => u[k],
-                Port::Output(k) => y[k],
+                Port::State(k) => Ok(self.now.x[k]),
+                Port::Input(k) => Ok(u[k]),
+                Port::Output(k) => Ok(y[k]),
+                Port::Ledger(k) => ledger
+                    .get(k)
+                    .map(|t| t.1)
+                    .ok_or_else(|| format!("ledger term {k} is missing")),
             })
-            .collect())
+            .collect()
     }
 
     fn held(&self, inputs: &[f64]) -> Vec<(usize, f64)> {

@@ -114,7 +114,12 @@ pub(super) fn model_description(spec: &Spec, variables: &[Variable]) -> Result<S
             .start
             .map(|s| format!(r#" start="{}""#, number(s)))
             .unwrap_or_default();
-        let _ = writeln!(xml, "      <Real{start}{unit}/>");
+        let bound = |name: &str, b: Option<f64>| {
+            b.map(|x| format!(r#" {name}="{}""#, number(x)))
+                .unwrap_or_default()
+        };
+        let (min, max) = (bound("min", v.range.0), bound("max", v.range.1));
+        let _ = writeln!(xml, "      <Real{start}{unit}{min}{max}/>");
         let _ = writeln!(xml, "    </ScalarVariable>");
     }
     let _ = writeln!(xml, "  </ModelVariables>");

@@ -29,7 +29,9 @@ use crate::error::CliError;
 use crate::scenario::Scenario;
 use crate::{input, runner};
 
-pub use variables::{Causality, MUSCLE_INPUTS, MUSCLE_OUTPUTS, Variable, external_inputs};
+pub use variables::{
+    Causality, MUSCLE_INPUTS, MUSCLE_OUTPUTS, Variable, external_inputs, ledger_terms,
+};
 
 /// Version of the [`Spec`] layout in `resources/famsim_fmu.json`.
 pub const SPEC_FORMAT: u32 = 1;
@@ -64,7 +66,8 @@ pub struct Spec {
     pub tree: Value,
     /// Co-simulation inputs: externally driven inputs (`block.signal`) the FMU takes over.
     pub inputs: Vec<String>,
-    /// Co-simulation outputs: recorded columns (`block.signal`).
+    /// Co-simulation outputs: recorded columns (`block.signal`) and ledger terms
+    /// (`ledger.block.term`); empty for all of them.
     pub outputs: Vec<String>,
 }
 

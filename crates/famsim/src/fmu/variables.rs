@@ -5,7 +5,7 @@
 //! (a component such as `constant` or `schedule` drives them in the file; the FMU's value
 //! replaces the component's), starting at the component's value at t = 0; the outputs are the
 //! file's recorded columns (`[outputs] signals`), or the `--output` ones, less any that is
-//! also an input. The muscle: inputs gauge pressure, contraction (strain) and contraction rate;
+//! also an input, and the per-block energy ledger since the start ([`ledger_terms`]). The muscle: inputs gauge pressure, contraction (strain) and contraction rate;
 //! outputs force, volume, fluid demand rate and braid friction force ([`MUSCLE_INPUTS`],
 //! [`MUSCLE_OUTPUTS`]).
 //!
@@ -40,6 +40,9 @@ pub struct Variable {
     pub unit: Option<String>,
     /// Start value (parameters, inputs; outputs have none).
     pub start: Option<f64>,
+    /// Smallest and largest allowed value, where known (a block parameter's documented range,
+    /// its closure: an open bound's own value is refused when the model is built).
+    pub range: (Option<f64>, Option<f64>),
     /// One line about it.
     pub description: String,
 }
@@ -168,6 +171,7 @@ fn parameters(tree: &Value, skip: &[&str]) -> Vec<Variable> {
                 name: path.clone(),
                 causality: Causality::Parameter,
                 start: Some(value),
+                range: (None, None),
                 description: format!("field `{path}` of the file"),
             }
         })
@@ -188,6 +192,7 @@ pub(super) fn of(spec: &Spec) -> Result<Vec<Variable>, CliError> {
                         causality: Causality::Input,
                         unit: Some(unit.to_owned()),
                         start: Some(start),
+                        range: (None, None),
                         description: about.to_owned(),
                     }),
             );
@@ -196,6 +201,7 @@ pub(super) fn of(spec: &Spec) -> Result<Vec<Variable>, CliError> {
                 causality: Causality::Output,
                 unit: Some(unit.to_owned()),
                 start: None,
+                range: (None, None),
                 description: about.to_owned(),
             }));
             Ok(vars)
@@ -209,6 +215,12 @@ fn co_simulation(spec: &Spec) -> Result<Vec<Variable>, CliError> {
     let setup = spec.system(&spec.tree)?;
     let model = &setup.model;
     let mut vars = parameters(&spec.tree, &["kind", "run"]);
+    for v in &mut vars {
+        if let Some((about, range)) = block_param_doc(&spec.tree, &v.name) {
+            v.description = format!("{} ({about})", v.description);
+            v.range = range;
+        }
+    }
     let externals = external_inputs(model);
     let mut external = vec![0.0; model.assembly().n_external()];
     let mode = model.scenario().initial_mode();
@@ -236,26 +248,46 @@ fn co_simulation(spec: &Spec) -> Result<Vec<Variable>, CliError> {
             causality: Causality::Input,
             unit: Some(externals[k].1.to_owned()),
             start: Some(external[k]),
+            range: (None, None),
             description: format!(
                 "input `{name}`, in place of the component that drives it in the file"
             ),
         });
     }
     let columns = coupled_sim::Model::columns(model);
-    let recorded: Vec<_> = columns.iter().skip(1).collect();
+    let mut recorded: Vec<(String, &str, String)> = columns
+        .iter()
+        .skip(1)
+        .map(|s| {
+            (
+                s.name.to_owned(),
+                s.unit,
+                format!("recorded signal `{}`", s.name),
+            )
+        })
+        .collect();
+    let coupled = coupled_sim::Coupled::new(model.assembly(), model.scenario());
+    let x0 = coupled.initial_state().x;
+    let entries = coupled
+        .ledger(&x0, &x0)
+        .map_err(|e| CliError::run(&spec.file(), e))?;
+    recorded.extend(ledger_terms(&entries).into_iter().map(|(name, _)| {
+        let about = format!("energy ledger term `{name}` since the start");
+        (name, "J", about)
+    }));
     let chosen: Vec<&str> = if spec.outputs.is_empty() {
-        recorded.iter().map(|s| s.name).collect()
+        recorded.iter().map(|s| s.0.as_str()).collect()
     } else {
         spec.outputs.iter().map(String::as_str).collect()
     };
     for name in chosen {
-        let Some(signal) = recorded.iter().find(|s| s.name == name) else {
-            let known: Vec<&str> = recorded.iter().map(|s| s.name).collect();
+        let Some((_, unit, about)) = recorded.iter().find(|s| s.0 == name) else {
+            let known: Vec<&str> = recorded.iter().map(|s| s.0.as_str()).collect();
             return Err(CliError::input(
                 &spec.file(),
                 format!(
-                    "--output `{name}` is not a recorded signal of the system (add it to \
-                     `[outputs] signals`); recorded: {}",
+                    "--output `{name}` is neither a recorded signal of the system (add it to \
+                     `[outputs] signals`) nor a ledger term; those are: {}",
                     known.join(", ")
                 ),
             ));
@@ -272,12 +304,77 @@ fn co_simulation(spec: &Spec) -> Result<Vec<Variable>, CliError> {
         vars.push(Variable {
             name: name.to_owned(),
             causality: Causality::Output,
-            unit: Some(signal.unit.to_owned()),
+            unit: Some((*unit).to_owned()),
             start: None,
-            description: format!("recorded signal `{name}`"),
+            range: (None, None),
+            description: about.clone(),
         });
     }
     Ok(vars)
+}
+
+/// The documentation of the block parameter at `path` (`block.K.params.NAME`, a field the
+/// block type documents): what it is, and its range's bounds where it starts with an interval
+/// (`(0, inf)`, `[0, 1]`).
+fn block_param_doc(tree: &Value, path: &str) -> Option<(&'static str, (Option<f64>, Option<f64>))> {
+    let mut parts = path.split('.');
+    let (Some("block"), Some(k), Some("params"), Some(name), None) = (
+        parts.next(),
+        parts.next(),
+        parts.next(),
+        parts.next(),
+        parts.next(),
+    ) else {
+        return None;
+    };
+    let kind = tree
+        .get("block")?
+        .get(k.parse::<usize>().ok()?)?
+        .get("type")?
+        .as_str()?;
+    let doc = systems::registry::find(kind)?
+        .params
+        .iter()
+        .find(|d| d.name == name)?;
+    Some((doc.about, interval(doc.range)))
+}
+
+/// The bounds of a range text that starts with an interval (`(0, inf)`, `[0, 1], default 1`);
+/// infinite bounds and texts that are not intervals give `None`.
+fn interval(text: &str) -> (Option<f64>, Option<f64>) {
+    let text = text.trim_start();
+    if !(text.starts_with('(') || text.starts_with('[')) {
+        return (None, None);
+    }
+    let Some(close) = text.find([')', ']']) else {
+        return (None, None);
+    };
+    let mut bounds = text[1..close]
+        .split(',')
+        .map(|b| b.trim().parse::<f64>().ok());
+    let finite = |b: Option<Option<f64>>| b.flatten().filter(|x| x.is_finite());
+    let lo = finite(bounds.next());
+    let hi = finite(bounds.next());
+    (lo, hi)
+}
+
+/// The ledger terms of a co-simulation output, by name, from the per-block ledger: for each
+/// block `ledger.<block>.input`, `.output`, `.dissipated`, `.event_loss`, `.stored_change` and
+/// each power channel `ledger.<block>.<channel>` \[J\] (since the start of the run).
+pub fn ledger_terms(entries: &[coupled_sim::LedgerEntry]) -> Vec<(String, f64)> {
+    let mut terms = Vec::new();
+    for e in entries {
+        let name = |term: &str| format!("ledger.{}.{term}", e.block);
+        terms.extend([
+            (name("input"), e.input_j),
+            (name("output"), e.output_j),
+            (name("dissipated"), e.dissipated_j),
+            (name("event_loss"), e.event_loss_j),
+            (name("stored_change"), e.stored_change_j),
+        ]);
+        terms.extend(e.channels.iter().map(|c| (name(c.name), c.energy_j)));
+    }
+    terms
 }
 
 /// The externally driven inputs of a system as `(block.signal, unit)`, in external-index
@@ -301,6 +398,14 @@ mod tests {
         assert_eq!(unit_of_name("initial_gauge_pressure_pa"), Some("Pa"));
         assert_eq!(unit_of_name("flow_m3_per_s"), Some("m3/s"));
         assert_eq!(unit_of_name("gamma_f"), None);
+    }
+
+    #[test]
+    fn intervals_give_their_finite_bounds() {
+        assert_eq!(interval("(0, inf)"), (Some(0.0), None));
+        assert_eq!(interval("(0, 1], default 1"), (Some(0.0), Some(1.0)));
+        assert_eq!(interval("[-1, 2.5)"), (Some(-1.0), Some(2.5)));
+        assert_eq!(interval("finite"), (None, None));
     }
 
     #[test]

@@ -1,0 +1,273 @@
+"""The FMUs of `famsim fmu` in a real importer, FMPy (issue 17).
+
+Run by .ci/run in its virtual environment (FMPy and the famsim Python package installed):
+``FAMSIM_BIN=target/debug/famsim python -m pytest crates/famsim-fmu/tests``. The FMU binary
+is the ``libfamsim_fmu.so`` that cargo built beside the famsim binary.
+"""
+
+import csv
+import os
+import pathlib
+import subprocess
+from ctypes import byref
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Model,
+    FMU2Slave,
+    calloc,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    free,
+)
+from fmpy.validation import validate_fmu
+
+import famsim
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+FAMSIM = os.environ.get("FAMSIM_BIN", str(ROOT / "target" / "debug" / "famsim"))
+SUPPLY = ROOT / "data" / "scenarios" / "systems" / "supply_continuous.toml"
+MUSCLE = ROOT / "data" / "params" / "table3_fam.json"
+TRACES = ["motor.shaft_speed", "motor.armature_current", "accumulator.gauge_pressure"]
+
+
+def famsim_cli(*args):
+    subprocess.run([FAMSIM, *map(str, args)], check=True, capture_output=True, text=True)
+
+
+def trajectory(scenario, out):
+    """`famsim run` of `scenario`: times and columns by signal name (units dropped)."""
+    famsim_cli("run", scenario, "--out", out)
+    with open(out / "trajectory.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=float)
+    return {name.split("[")[0]: data[:, k] for k, name in enumerate(rows[0])}
+
+
+@pytest.fixture(scope="module")
+def supply_fmu(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fmu") / "supply.fmu"
+    famsim_cli("fmu", SUPPLY, "--out", path, "--input", "motor.voltage")
+    return path
+
+
+@pytest.fixture(scope="module")
+def muscle_fmu(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fmu") / "muscle.fmu"
+    famsim_cli("fmu", "--muscle", MUSCLE, "--out", path)
+    return path
+
+
+def test_model_descriptions_pass_fmpy_validation(supply_fmu, muscle_fmu):
+    for path in (supply_fmu, muscle_fmu):
+        assert validate_fmu(str(path)) == [], path
+    supply = read_model_description(str(supply_fmu))
+    assert supply.coSimulation is not None and supply.modelExchange is None
+    causality = {v.name: v.causality for v in supply.modelVariables}
+    assert causality["motor.voltage"] == "input"
+    assert all(causality[name] == "output" for name in TRACES)
+    units = {v.name: v.unit for v in supply.modelVariables}
+    assert units["block.0.params.armature_resistance_ohm"] == "Ohm"
+    muscle = read_model_description(str(muscle_fmu))
+    assert muscle.modelExchange is not None and muscle.coSimulation is None
+    names = [v.name for v in muscle.modelVariables if v.causality != "parameter"]
+    assert names == [
+        "gauge_pressure",
+        "contraction",
+        "contraction_rate",
+        "force",
+        "volume",
+        "fluid_demand_rate",
+        "friction_force",
+    ]
+
+
+def relative(a, b):
+    return np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))
+
+
+def at_run_times(result, run):
+    """Rows of FMPy's `result` at the sample times of a famsim run (every second point: the
+    file samples every 2 ms, the FMU communicates every 1 ms)."""
+    index = np.searchsorted(result["time"], run["time"] - 1e-12)
+    assert np.allclose(result["time"][index], run["time"], rtol=0, atol=1e-12)
+    return index
+
+
+def test_supply_co_simulation_matches_famsim_run(supply_fmu, tmp_path):
+    run = trajectory(SUPPLY, tmp_path / "run")
+    result = simulate_fmu(str(supply_fmu), stop_time=2.0, step_size=1e-3, output_interval=1e-3, output=TRACES)
+    assert len(result) == 2001
+    index = at_run_times(result, run)
+    for name in TRACES:
+        # The issue asks 1e-6 relative; with constant inputs the FMU integrates as the run
+        # does (one integration to the stop time, sampled on the same dense output), so the
+        # two agree bit for bit (measured: 0).
+        assert relative(result[name][index], run[name]) < 1e-6, name
+
+
+def test_ledger_terms_are_outputs_equal_to_famsim_runs(supply_fmu, tmp_path):
+    famsim_cli("run", SUPPLY, "--out", tmp_path / "run")
+    import json
+
+    ledger = json.loads((tmp_path / "run" / "summary.json").read_text())["ledger_j"]
+    terms = ["ledger.motor.input", "ledger.relief.dissipated", "ledger.accumulator.stored_change"]
+    result = simulate_fmu(str(supply_fmu), stop_time=2.0, step_size=1e-3, output=terms)
+    end = result[-1]
+    assert end["time"] == 2.0
+    # The system's energy in is the motor's electrical input; the relief's loss channel and the
+    # accumulator's stored change are named terms of the run's ledger. The same integration,
+    # so the same numbers (1e-9 relative: the ledger is summed in another order).
+    for term, named in [
+        ("ledger.motor.input", "energy_in"),
+        ("ledger.relief.dissipated", "relief.relief_loss"),
+        ("ledger.accumulator.stored_change", "accumulator.stored_change"),
+    ]:
+        assert abs(end[term] - ledger[named]) <= 1e-9 * abs(ledger[named]), (term, named)
+    assert result["ledger.motor.input"][0] == 0.0
+
+
+def stepped_supply(tmp_path):
+    """The supply file with its voltage stepped from 8 V to 10 V at 1 s by a schedule."""
+    text = SUPPLY.read_text()
+    constant = 'type = "constant"\ndrives = "motor.voltage"\nparams = { value = 8.0 }'
+    assert constant in text
+    text = text.replace(
+        constant,
+        'type = "schedule"\ndrives = "motor.voltage"\nparams = { initial = 8.0, edges = [[1.0, 10.0]] }',
+    )
+    text = text.replace('"../../params/', '"' + str(ROOT / "data" / "params") + "/")
+    path = tmp_path / "supply_step.toml"
+    path.write_text(text)
+    return path
+
+
+def test_voltage_step_input_matches_the_scheduled_step(supply_fmu, tmp_path):
+    run = trajectory(stepped_supply(tmp_path), tmp_path / "run")
+    signal = np.array(
+        [(0.0, 8.0), (1.0, 8.0), (1.0, 10.0), (2.0, 10.0)],
+        dtype=[("time", np.float64), ("motor.voltage", np.float64)],
+    )
+    result = simulate_fmu(
+        str(supply_fmu), stop_time=2.0, step_size=1e-3, output_interval=1e-3, input=signal, output=TRACES
+    )
+    index = at_run_times(result, run)
+    after = run["time"] > 1.0
+    for name in TRACES:
+        fmu, scheduled = result[name][index], run[name]
+        # Before the step both are the constant-voltage run. At 1 s the scheduled run stops
+        # its integration there (a time event) while the FMU starts a new segment from the
+        # state sampled at 1 s on the dense output; both restart BDF at order 1, so they differ
+        # by the integrator's local error, bounded by the run's rtol (1e-6), the issue's
+        # figure. Measured: 7e-11 (current), 5e-12 (speed), 2e-14 (pressure). A step applied
+        # one communication step late would differ by order 1 in the current.
+        assert relative(fmu, scheduled) < 1e-6, name
+    # The step is seen: 10 V drives the motor faster than 8 V would have.
+    constant = trajectory(SUPPLY, tmp_path / "constant")
+    assert np.min(run["motor.shaft_speed"][after][-100:] - constant["motor.shaft_speed"][after][-100:]) > 10.0
+
+
+class Log:
+    """An FMI logger that keeps the messages (formatted by FMPy's logger proxy)."""
+
+    def __init__(self):
+        self.messages = []
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self.log)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(self.callbacks))
+
+    def log(self, env, name, status, category, message):
+        self.messages.append((status, message.decode()))
+
+
+def muscle_instance(path, tmp_path, log):
+    description = read_model_description(str(path))
+    directory = extract(str(path), unzipdir=str(tmp_path / "unzipped"))
+    fmu = FMU2Model(
+        guid=description.guid,
+        unzipDirectory=directory,
+        modelIdentifier=description.modelExchange.modelIdentifier,
+        instanceName="muscle",
+    )
+    fmu.instantiate(callbacks=log.callbacks)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    return fmu, vr
+
+
+def test_muscle_force_and_volume_equal_famsims(muscle_fmu, tmp_path):
+    log = Log()
+    fmu, vr = muscle_instance(muscle_fmu, tmp_path, log)
+    reference = famsim.Muscle.from_file(MUSCLE)
+    lo, hi = reference.strain_domain
+    strains = np.linspace(max(lo, -0.05), 0.9 * hi, 13)
+    pressures = np.linspace(0.0, 600e3, 7)
+    inputs = [vr["gauge_pressure"], vr["contraction"], vr["contraction_rate"]]
+    outputs = [vr["force"], vr["volume"]]
+    for p in pressures:
+        for e in strains:
+            fmu.setReal(inputs, [p, e, 0.0])
+            force, volume = fmu.getReal(outputs)
+            # The same Rust functions compute both (fam-model's force law and geometry); 1e-12
+            # relative allows for nothing but rounding.
+            f_ref = reference.force(e, p)
+            assert abs(force - f_ref) <= 1e-12 * max(abs(f_ref), 1.0), (p, e)
+            v_ref = reference.volume(e)
+            assert abs(volume - v_ref) <= 1e-12 * abs(v_ref), (p, e)
+    fmu.terminate()
+    fmu.freeInstance()
+    assert log.messages == []
+
+
+def test_out_of_range_muscle_input_is_an_fmi_error_with_a_message(muscle_fmu, tmp_path):
+    log = Log()
+    fmu, vr = muscle_instance(muscle_fmu, tmp_path, log)
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.setReal([vr["contraction"]], [2.0])
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.setReal([vr["gauge_pressure"]], [-1.0])
+    statuses = [s for s, _ in log.messages]
+    assert statuses == [3, 3]
+    assert "input `contraction` = 2" in log.messages[0][1]
+    assert "strain domain" in log.messages[0][1]
+    assert "input `gauge_pressure` = -1" in log.messages[1][1]
+    # The instance is still usable, with the last good inputs.
+    fmu.setReal([vr["contraction"]], [0.1])
+    (force,) = fmu.getReal([vr["force"]])
+    assert np.isfinite(force)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_refused_parameter_names_the_field(supply_fmu, tmp_path):
+    log = Log()
+    description = read_model_description(str(supply_fmu))
+    directory = extract(str(supply_fmu), unzipdir=str(tmp_path / "unzipped"))
+    fmu = FMU2Slave(
+        guid=description.guid,
+        unzipDirectory=directory,
+        modelIdentifier=description.coSimulation.modelIdentifier,
+        instanceName="supply",
+    )
+    fmu.instantiate(callbacks=log.callbacks)
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    fmu.setupExperiment(startTime=0.0, stopTime=1.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr["block.0.params.armature_resistance_ohm"]], [-1.0])
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.exitInitializationMode()
+    (status, message), = log.messages
+    assert status == 3
+    assert "armature_resistance_ohm" in message and "-1" in message
+    fmu.freeInstance()
