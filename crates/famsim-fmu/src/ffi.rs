@@ -177,7 +177,7 @@ fn resource_dir(uri: &str) -> Result<PathBuf, String> {
     let mut out = Vec::with_capacity(bytes.len());
     let mut k = 0;
     while k < bytes.len() {
-        if bytes[k] == b'%' && k + 2 < bytes.len() + 0 && k + 2 <= bytes.len() - 1 {
+        if bytes[k] == b'%' && k + 2 < bytes.len() {
             let hex = std::str::from_utf8(&bytes[k + 1..k + 3]).unwrap_or("");
             if let Ok(b) = u8::from_str_radix(hex, 16) {
                 out.push(b);
@@ -204,8 +204,12 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 }
 
 /// `fmi2Instantiate`: reads the spec in the resources; null (and a logged message) on failure.
+///
+/// # Safety
+/// The standard's contract: the strings are NUL-terminated or null, `functions` points at a
+/// callback table that outlives the instance, or is null.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Instantiate(
+pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
     fmu_type: c_int,
     guid: *const c_char,

@@ -15,8 +15,8 @@ use crate::muscle;
 
 /// The model once initialised.
 enum Running {
-    CoSim(CoSim),
-    Muscle(Fam),
+    CoSim(Box<CoSim>),
+    Muscle(Box<Fam>),
 }
 
 /// Where the instance is in FMI's state machine.
@@ -24,7 +24,7 @@ enum Phase {
     /// Instantiated, or in initialisation mode: parameters and inputs may be set.
     Setup { initializing: bool },
     /// Initialised.
-    Running(Box<Running>),
+    Running(Running),
     /// `fmi2Terminate` was called.
     Terminated,
 }
@@ -161,13 +161,13 @@ impl Instance {
                     self.start_s,
                     self.stop_s,
                 )?;
-                Running::CoSim(cosim)
+                Running::CoSim(Box::new(cosim))
             }
-            FmuKind::Muscle => {
-                Running::Muscle(self.spec.muscle(&self.tree).map_err(|e| e.to_string())?)
-            }
+            FmuKind::Muscle => Running::Muscle(Box::new(
+                self.spec.muscle(&self.tree).map_err(|e| e.to_string())?,
+            )),
         };
-        self.phase = Phase::Running(Box::new(running));
+        self.phase = Phase::Running(running);
         self.update_outputs()
     }
 
@@ -245,12 +245,12 @@ impl Instance {
         }
         let old = self.values[vr as usize];
         self.values[vr as usize] = value;
-        if matches!(self.phase, Phase::Running(_)) {
-            if let Err(e) = self.update_outputs() {
-                self.values[vr as usize] = old;
-                let _ = self.update_outputs();
-                return Err(e);
-            }
+        if matches!(self.phase, Phase::Running(_))
+            && let Err(e) = self.update_outputs()
+        {
+            self.values[vr as usize] = old;
+            let _ = self.update_outputs();
+            return Err(e);
         }
         Ok(())
     }
@@ -268,7 +268,7 @@ impl Instance {
     fn update_outputs(&mut self) -> Result<(), String> {
         let inputs = self.inputs();
         let outputs: Vec<f64> = match &self.phase {
-            Phase::Running(running) => match running.as_ref() {
+            Phase::Running(running) => match running {
                 Running::CoSim(cosim) => cosim.outputs(&inputs)?,
                 Running::Muscle(fam) => {
                     let [p, e, r] = [inputs[0], inputs[1], inputs[2]];
@@ -298,7 +298,7 @@ impl Instance {
         let Phase::Running(running) = &mut self.phase else {
             return Err("fmi2DoStep before initialisation ends, or after fmi2Terminate".into());
         };
-        let Running::CoSim(cosim) = running.as_mut() else {
+        let Running::CoSim(cosim) = running else {
             return Err("fmi2DoStep on a model-exchange FMU".into());
         };
         cosim.do_step(t_s, h_s, &inputs)?;
@@ -308,7 +308,7 @@ impl Instance {
     /// The co-simulation's current time (for `fmi2GetRealStatus(fmi2LastSuccessfulTime)`).
     pub(crate) fn time_s(&self) -> f64 {
         match &self.phase {
-            Phase::Running(running) => match running.as_ref() {
+            Phase::Running(running) => match running {
                 Running::CoSim(cosim) => cosim.time_s(),
                 Running::Muscle(_) => self.start_s,
             },

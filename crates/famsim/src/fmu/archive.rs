@@ -83,7 +83,9 @@ mod tests {
         let resources = vec![("famsim_fmu.json".to_owned(), "{}".to_owned())];
         let bytes = zip_bytes("m", "<x/>", b"ELF", &resources).unwrap();
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
-        let mut names: Vec<String> = zip.file_names().map(str::to_owned).collect();
+        let mut names: Vec<String> = (0..zip.len())
+            .map(|k| zip.by_index(k).unwrap().name().unwrap().into_owned())
+            .collect();
         names.sort();
         assert_eq!(
             names,

@@ -42,7 +42,7 @@ pub struct Variable {
     pub start: Option<f64>,
     /// Smallest and largest allowed value, where known (a block parameter's documented range,
     /// its closure: an open bound's own value is refused when the model is built).
-    pub range: (Option<f64>, Option<f64>),
+    pub range: Bounds,
     /// One line about it.
     pub description: String,
 }
@@ -316,7 +316,7 @@ fn co_simulation(spec: &Spec) -> Result<Vec<Variable>, CliError> {
 /// The documentation of the block parameter at `path` (`block.K.params.NAME`, a field the
 /// block type documents): what it is, and its range's bounds where it starts with an interval
 /// (`(0, inf)`, `[0, 1]`).
-fn block_param_doc(tree: &Value, path: &str) -> Option<(&'static str, (Option<f64>, Option<f64>))> {
+fn block_param_doc(tree: &Value, path: &str) -> Option<(&'static str, Bounds)> {
     let mut parts = path.split('.');
     let (Some("block"), Some(k), Some("params"), Some(name), None) = (
         parts.next(),
@@ -339,9 +339,12 @@ fn block_param_doc(tree: &Value, path: &str) -> Option<(&'static str, (Option<f6
     Some((doc.about, interval(doc.range)))
 }
 
+/// Smallest and largest allowed value, where known.
+type Bounds = (Option<f64>, Option<f64>);
+
 /// The bounds of a range text that starts with an interval (`(0, inf)`, `[0, 1], default 1`);
 /// infinite bounds and texts that are not intervals give `None`.
-fn interval(text: &str) -> (Option<f64>, Option<f64>) {
+fn interval(text: &str) -> Bounds {
     let text = text.trim_start();
     if !(text.starts_with('(') || text.starts_with('[')) {
         return (None, None);
@@ -414,15 +417,17 @@ mod tests {
             "block": [{"params": {"r_ohm": 2.0, "edges": [[0.5, 1]]}}]});
         let vars = parameters(&tree, &["kind", "run"]);
         let names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+        // A table's keys in the tree's (sorted) order, arrays in index order.
         assert_eq!(
             names,
             [
-                "block.0.params.r_ohm",
                 "block.0.params.edges.0.0",
-                "block.0.params.edges.0.1"
+                "block.0.params.edges.0.1",
+                "block.0.params.r_ohm"
             ]
         );
-        assert_eq!(vars[0].unit.as_deref(), Some("Ohm"));
-        assert_eq!(vars[2].start, Some(1.0));
+        assert_eq!(vars[2].unit.as_deref(), Some("Ohm"));
+        assert_eq!(vars[1].unit, None);
+        assert_eq!(vars[1].start, Some(1.0));
     }
 }
