@@ -5,17 +5,21 @@
 //!
 //! A *segment* is a stretch of time over which the FMU's inputs keep their values. Within a
 //! segment the system is integrated once, from the segment's start to the experiment's stop
-//! time (`fmi2SetupExperiment`; without one, to the end of the step asked for), with samples
-//! on the grid of the communication step (`t0 + k h`, as importers place their points), and
-//! each `fmi2DoStep` returns the sample at its end. So with constant inputs the FMU integrates
-//! exactly as `famsim run` does (one integration to the same end time, samples from the same
-//! dense output): the outputs equal the command line's to rounding. A step to a point off the
-//! grid integrates the segment again with that point added (the trajectory does not depend on
-//! where it is sampled). When an input changes at a communication point, a new segment starts
+//! time (`fmi2SetupExperiment`), with samples on the grid of the communication step
+//! (`k h`, as importers place their points), and each `fmi2DoStep` returns the sample at its
+//! end. So with constant inputs the FMU integrates exactly as `famsim run` does (one
+//! integration to the same end time, samples from the same dense output): the outputs equal
+//! the command line's to rounding. A step to a point off the grid integrates the segment again
+//! on the finer grid with that point added (the trajectory does not depend on where it is
+//! sampled); after [`MAX_REGRIDS`] such steps in one segment the steps are irregular, and each
+//! later off-grid step is integrated on its own from the current point (a restart per step,
+//! linear in the number of steps). Without a stop time the segment is integrated ahead by
+//! twice its length so far (at least [`LOOKAHEAD_STEPS`] steps), again from its start when a
+//! step runs past that. When an input changes at a communication point, a new segment starts
 //! there from the state sampled at that point, restarting BDF at order 1 as a scheduled time
 //! event does. Events (guards, time events) are handled inside the integration, so a step may
-//! end between events; a run that stops by an event (an accumulator limit) before the end of
-//! a step is an error naming the time.
+//! end between events; a run that stops by an event (an accumulator limit) before the end of a
+//! step is an error naming the time.
 
 use coupled_sim::scenario::ComposedScenario;
 use coupled_sim::{Assembly, Coupled, Scenario};
@@ -101,7 +105,30 @@ struct Segment {
     start: Point,
     inputs: Vec<(usize, f64)>,
     samples: Vec<Point>,
+    /// Spacing of the sample grid \[s\].
+    grid_s: f64,
+    /// Steps that ended off the grid, within the integrated stretch.
+    off_grid: usize,
 }
+
+impl Segment {
+    fn new(start: Point, inputs: Vec<(usize, f64)>, grid_s: f64) -> Segment {
+        Segment {
+            start,
+            inputs,
+            samples: Vec::new(),
+            grid_s,
+            off_grid: 0,
+        }
+    }
+}
+
+/// Off-grid steps in one segment after which each further one is integrated on its own.
+const MAX_REGRIDS: usize = 3;
+/// Least look-ahead without a stop time, in communication steps.
+const LOOKAHEAD_STEPS: f64 = 100.0;
+/// Most samples of one integration (memory: each holds the full state).
+const MAX_SAMPLES: f64 = 1e6;
 
 /// A running co-simulation.
 pub(crate) struct CoSim {
@@ -194,11 +221,7 @@ impl CoSim {
         };
         Ok(CoSim {
             x_start: now.x.clone(),
-            segment: Segment {
-                start: now.clone(),
-                inputs: Vec::new(),
-                samples: vec![now.clone()],
-            },
+            segment: Segment::new(now.clone(), Vec::new(), f64::INFINITY),
             model,
             config,
             outputs,
@@ -280,22 +303,29 @@ impl CoSim {
         }
         let target = t_s + h_s;
         let held = self.held(inputs);
-        if held != self.segment.inputs {
-            self.segment = Segment {
-                start: self.now.clone(),
-                inputs: held,
-                samples: Vec::new(),
-            };
+        if held != self.segment.inputs || self.segment.samples.is_empty() {
+            self.segment = Segment::new(self.now.clone(), held, h_s);
         }
         let found = |seg: &Segment| seg.samples.iter().position(|p| same(p.t_s, target));
         let k = match found(&self.segment) {
             Some(k) => k,
             None => {
-                let horizon = match self.stop_s {
-                    Some(stop) if stop >= target - SAME_TIME_REL * h_s => stop.max(target),
-                    _ => target,
-                };
-                self.integrate(target, h_s, horizon)?;
+                let covered = self.segment.samples.last().is_some_and(|p| p.t_s > target);
+                if covered {
+                    self.segment.off_grid += 1;
+                }
+                if self.segment.off_grid > MAX_REGRIDS {
+                    // Irregular steps: this one on its own, from here.
+                    let mut segment =
+                        Segment::new(self.now.clone(), self.segment.inputs.clone(), h_s);
+                    segment.off_grid = self.segment.off_grid;
+                    self.segment = segment;
+                    self.integrate(target, h_s, target)?;
+                } else {
+                    self.segment.grid_s = self.segment.grid_s.min(h_s);
+                    let horizon = self.horizon(target, h_s);
+                    self.integrate(target, self.segment.grid_s, horizon)?;
+                }
                 found(&self.segment).ok_or_else(|| {
                     let end = self.segment.samples.last().map_or(t_s, |p| p.t_s);
                     format!(
@@ -309,6 +339,18 @@ impl CoSim {
         point.t_s = target;
         self.now = point;
         Ok(())
+    }
+
+    /// How far to integrate the segment for a step to `target`: the stop time, or without
+    /// one (or past it) twice the segment's length so far, at least [`LOOKAHEAD_STEPS`] steps.
+    fn horizon(&self, target: f64, h_s: f64) -> f64 {
+        let t0 = self.segment.start.t_s;
+        let grid = self.segment.grid_s;
+        let horizon = match self.stop_s {
+            Some(stop) if stop >= target - SAME_TIME_REL * h_s => stop,
+            _ => t0 + (2.0 * (target - t0)).max(LOOKAHEAD_STEPS * h_s),
+        };
+        horizon.min(target + MAX_SAMPLES * grid).max(target)
     }
 
     /// Integrates the segment from its start to `horizon`, sampling at `target` and on the

@@ -111,6 +111,48 @@ def test_supply_co_simulation_matches_famsim_run(supply_fmu, tmp_path):
         assert relative(result[name][index], run[name]) < 1e-6, name
 
 
+def slave(path, tmp_path, log=None):
+    """An instantiated co-simulation FMU and its value references by name."""
+    description = read_model_description(str(path))
+    directory = extract(str(path), unzipdir=str(tmp_path / "unzipped"))
+    fmu = FMU2Slave(
+        guid=description.guid,
+        unzipDirectory=directory,
+        modelIdentifier=description.coSimulation.modelIdentifier,
+        instanceName="supply",
+    )
+    fmu.instantiate(callbacks=None if log is None else log.callbacks)
+    return fmu, {v.name: v.valueReference for v in description.modelVariables}
+
+
+@pytest.mark.parametrize("stop_time", [2.0, None])
+def test_uneven_steps_without_or_with_a_stop_time(supply_fmu, tmp_path, stop_time):
+    run = trajectory(SUPPLY, tmp_path / "run")
+    fmu, vr = slave(supply_fmu, tmp_path)
+    fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    refs = [vr[name] for name in TRACES]
+    values, t = [fmu.getReal(refs)], 0.0
+    # Steps of 1.5 ms and 0.5 ms: every other point is off the first step's grid.
+    while t < 2.0 - 1e-9:
+        for h in (1.5e-3, 0.5e-3):
+            fmu.doStep(t, h)
+            t = round(t + h, 12)
+        values.append(fmu.getReal(refs))
+    values = np.array(values)
+    assert len(values) == len(run["time"])
+    # With a stop time the segment is integrated once more on the finer grid, to the same end
+    # time: `famsim run`'s numbers (measured: equal). Without one it is integrated ahead in
+    # stretches of twice its length, each ending at its own stop, so the steps near those ends
+    # differ at the tolerance's level (measured 2.6e-7 against rtol 1e-6).
+    bound = 1e-12 if stop_time else 1e-6
+    for j, name in enumerate(TRACES):
+        assert relative(values[:, j], run[name]) < bound, name
+    fmu.terminate()
+    fmu.freeInstance()
+
+
 def test_ledger_terms_are_outputs_equal_to_famsim_runs(supply_fmu, tmp_path):
     famsim_cli("run", SUPPLY, "--out", tmp_path / "run")
     import json
@@ -252,22 +294,29 @@ def test_out_of_range_muscle_input_is_an_fmi_error_with_a_message(muscle_fmu, tm
 
 def test_refused_parameter_names_the_field(supply_fmu, tmp_path):
     log = Log()
-    description = read_model_description(str(supply_fmu))
-    directory = extract(str(supply_fmu), unzipdir=str(tmp_path / "unzipped"))
-    fmu = FMU2Slave(
-        guid=description.guid,
-        unzipDirectory=directory,
-        modelIdentifier=description.coSimulation.modelIdentifier,
-        instanceName="supply",
-    )
-    fmu.instantiate(callbacks=log.callbacks)
-    vr = {v.name: v.valueReference for v in description.modelVariables}
+    fmu, vr = slave(supply_fmu, tmp_path, log)
     fmu.setupExperiment(startTime=0.0, stopTime=1.0)
     fmu.enterInitializationMode()
     fmu.setReal([vr["block.0.params.armature_resistance_ohm"]], [-1.0])
     with pytest.raises(FMICallException, match="status 3"):
         fmu.exitInitializationMode()
-    (status, message), = log.messages
+    ((status, message),) = log.messages
     assert status == 3
     assert "armature_resistance_ohm" in message and "-1" in message
+    fmu.freeInstance()
+
+
+def test_step_from_the_wrong_time_is_an_error_naming_it(supply_fmu, tmp_path):
+    log = Log()
+    fmu, vr = slave(supply_fmu, tmp_path, log)
+    fmu.setupExperiment(startTime=0.0, stopTime=1.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 1e-3)
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.doStep(0.5, 1e-3)
+    ((status, message),) = log.messages
+    assert status == 3
+    assert "t = 0.5 s" in message and "t = 0.001 s" in message
+    fmu.terminate()
     fmu.freeInstance()
