@@ -13,11 +13,12 @@
 //! on the finer grid with that point added (the trajectory does not depend on where it is
 //! sampled); after [`MAX_REGRIDS`] such steps in one segment the steps are irregular, and each
 //! later off-grid step is integrated on its own from the current point (a restart per step,
-//! linear in the number of steps). Without a stop time the segment is integrated ahead by
-//! twice its length so far (at least [`LOOKAHEAD_STEPS`] steps), again from its start when a
-//! step runs past that. When an input changes at a communication point, a new segment starts
-//! there from the state sampled at that point, restarting BDF at order 1 as a scheduled time
-//! event does. Events (guards, time events) are handled inside the integration, so a step may
+//! linear in the number of steps). When an input changes at a communication point, a new
+//! segment starts there from the state sampled at that point, restarting BDF at order 1 as a
+//! scheduled time event does; it is integrated ahead by twice the previous segment's length
+//! (so inputs that change at every step cost about a step each), and, as a first segment
+//! without a stop time (ahead [`LOOKAHEAD_STEPS`] steps), again from its start by twice its
+//! length so far whenever a step runs past that, never past the stop time. Events (guards, time events) are handled inside the integration, so a step may
 //! end between events; a run that stops by an event (an accumulator limit) before the end of a
 //! step is an error naming the time.
 
@@ -140,6 +141,8 @@ pub(crate) struct CoSim {
     stop_s: Option<f64>,
     /// The full state at the start, from which the ledger is counted.
     x_start: Vec<f64>,
+    /// How long the previous segment lasted \[s\] (`None` during the first).
+    last_segment_s: Option<f64>,
     now: Point,
     segment: Segment,
 }
@@ -221,6 +224,7 @@ impl CoSim {
         };
         Ok(CoSim {
             x_start: now.x.clone(),
+            last_segment_s: None,
             segment: Segment::new(now.clone(), Vec::new(), f64::INFINITY),
             model,
             config,
@@ -304,6 +308,9 @@ impl CoSim {
         let target = t_s + h_s;
         let held = self.held(inputs);
         if held != self.segment.inputs || self.segment.samples.is_empty() {
+            if !self.segment.samples.is_empty() {
+                self.last_segment_s = Some(self.now.t_s - self.segment.start.t_s);
+            }
             self.segment = Segment::new(self.now.clone(), held, h_s);
         }
         let found = |seg: &Segment| seg.samples.iter().position(|p| same(p.t_s, target));
@@ -341,14 +348,22 @@ impl CoSim {
         Ok(())
     }
 
-    /// How far to integrate the segment for a step to `target`: the stop time, or without
-    /// one (or past it) twice the segment's length so far, at least [`LOOKAHEAD_STEPS`] steps.
+    /// How far to integrate the segment for a step to `target`: twice the segment's length
+    /// so far, and at least the look-ahead (the first segment: to the stop time, or
+    /// [`LOOKAHEAD_STEPS`] steps without one; a later one: twice the previous segment's length,
+    /// so inputs that change at every step cost a step or two each), never past the stop time.
     fn horizon(&self, target: f64, h_s: f64) -> f64 {
         let t0 = self.segment.start.t_s;
         let grid = self.segment.grid_s;
+        let ahead = match (self.last_segment_s, self.stop_s) {
+            (Some(previous), _) => (2.0 * previous).max(h_s),
+            (None, Some(_)) => f64::INFINITY,
+            (None, None) => LOOKAHEAD_STEPS * h_s,
+        };
+        let end = t0 + (2.0 * (target - t0)).max(ahead);
         let horizon = match self.stop_s {
-            Some(stop) if stop >= target - SAME_TIME_REL * h_s => stop,
-            _ => t0 + (2.0 * (target - t0)).max(LOOKAHEAD_STEPS * h_s),
+            Some(stop) if stop >= target - SAME_TIME_REL * h_s => end.min(stop),
+            _ => end,
         };
         horizon.min(target + MAX_SAMPLES * grid).max(target)
     }

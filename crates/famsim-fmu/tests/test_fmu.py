@@ -174,27 +174,35 @@ def test_ledger_terms_are_outputs_equal_to_famsim_runs(supply_fmu, tmp_path):
     assert result["ledger.motor.input"][0] == 0.0
 
 
-def stepped_supply(tmp_path):
-    """The supply file with its voltage stepped from 8 V to 10 V at 1 s by a schedule."""
+def scheduled_supply(tmp_path, edges):
+    """The supply file with its voltage scheduled: 8 V, then `edges` [(time, volts)]."""
     text = SUPPLY.read_text()
     constant = 'type = "constant"\ndrives = "motor.voltage"\nparams = { value = 8.0 }'
     assert constant in text
+    listed = ", ".join(f"[{float(t)!r}, {float(v)!r}]" for t, v in edges)
     text = text.replace(
         constant,
-        'type = "schedule"\ndrives = "motor.voltage"\nparams = { initial = 8.0, edges = [[1.0, 10.0]] }',
+        f'type = "schedule"\ndrives = "motor.voltage"\nparams = {{ initial = 8.0, edges = [{listed}] }}',
     )
     text = text.replace('"../../params/', '"' + str(ROOT / "data" / "params") + "/")
-    path = tmp_path / "supply_step.toml"
+    path = tmp_path / "supply_scheduled.toml"
     path.write_text(text)
     return path
 
 
+def piecewise_constant(edges):
+    """An FMPy input signal for `motor.voltage`: 8 V, then each edge (time, volts)."""
+    points, value = [(0.0, 8.0)], 8.0
+    for t, v in edges:
+        points += [(t, value), (t, v)]
+        value = v
+    points.append((2.0, value))
+    return np.array(points, dtype=[("time", np.float64), ("motor.voltage", np.float64)])
+
+
 def test_voltage_step_input_matches_the_scheduled_step(supply_fmu, tmp_path):
-    run = trajectory(stepped_supply(tmp_path), tmp_path / "run")
-    signal = np.array(
-        [(0.0, 8.0), (1.0, 8.0), (1.0, 10.0), (2.0, 10.0)],
-        dtype=[("time", np.float64), ("motor.voltage", np.float64)],
-    )
+    run = trajectory(scheduled_supply(tmp_path, [(1.0, 10.0)]), tmp_path / "run")
+    signal = piecewise_constant([(1.0, 10.0)])
     result = simulate_fmu(
         str(supply_fmu), stop_time=2.0, step_size=1e-3, output_interval=1e-3, input=signal, output=TRACES
     )
@@ -212,6 +220,37 @@ def test_voltage_step_input_matches_the_scheduled_step(supply_fmu, tmp_path):
     # The step is seen: 10 V drives the motor faster than 8 V would have.
     constant = trajectory(SUPPLY, tmp_path / "constant")
     assert np.min(run["motor.shaft_speed"][after][-100:] - constant["motor.shaft_speed"][after][-100:]) > 10.0
+
+
+def test_an_input_changing_every_10_ms_is_as_accurate_as_the_scheduled_changes(supply_fmu, tmp_path):
+    # 8 V +- 2 V at 2 Hz, held for 10 ms at a time: 199 changes, each a new segment in the
+    # FMU (integrated 20 ms ahead, twice the previous one) and a time event in the run.
+    edges = [(round(0.01 * k, 2), 8.0 + 2.0 * np.sin(2 * np.pi * 2.0 * 0.01 * k)) for k in range(1, 200)]
+    scheduled = scheduled_supply(tmp_path, edges)
+    run = trajectory(scheduled, tmp_path / "run")
+    tight = tmp_path / "tight.toml"
+    tight.write_text(scheduled.read_text().replace("rtol = 1e-6", "rtol = 1e-10"))
+    reference = trajectory(tight, tmp_path / "reference")
+    result = simulate_fmu(
+        str(supply_fmu),
+        stop_time=2.0,
+        step_size=1e-3,
+        output_interval=1e-3,
+        input=piecewise_constant(edges),
+        output=TRACES,
+    )
+    index = at_run_times(result, run)
+    for name in TRACES:
+        fmu = result[name][index]
+        scale = np.max(np.abs(reference[name]))
+        error = lambda x: np.max(np.abs(x - reference[name])) / scale
+        # Each of the 199 segments ends at its look-ahead, not at the next change as the run's
+        # integration does, so the two differ by the integrator's error, not by rounding:
+        # against a run at rtol 1e-10 the FMU is as accurate as `famsim run` (measured: current
+        # 1.85e-6 both, speed 4.07e-7 against 4.05e-7, pressure 6.7e-8 against 2.7e-9 of the
+        # trace's largest value); 1.5 times the run's error plus 1e-7 bounds that.
+        assert error(fmu) <= 1.5 * error(run[name]) + 1e-7, name
+        assert np.max(np.abs(fmu - run[name])) / scale < 5e-6, name
 
 
 class Log:
