@@ -111,7 +111,8 @@ enum Command {
         /// input; repeatable.
         #[arg(long = "input")]
         inputs: Vec<String>,
-        /// A recorded signal to output (default: every recorded signal); repeatable.
+        /// A recorded signal or ledger term (`ledger.block.term`) to output (default: all of
+        /// them); repeatable.
         #[arg(long = "output")]
         outputs: Vec<String>,
         /// The FMU library to pack (default: libfamsim_fmu.so beside this executable).

@@ -318,6 +318,102 @@ fn guid(text: &str) -> String {
 mod tests {
     use super::*;
 
+    fn repo(path: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(path)
+    }
+
+    fn request(file: &str, inputs: &[&str], outputs: &[&str]) -> Request {
+        Request {
+            file: repo(file),
+            out: PathBuf::from("supply.fmu"),
+            inputs: inputs.iter().map(|s| (*s).to_owned()).collect(),
+            outputs: outputs.iter().map(|s| (*s).to_owned()).collect(),
+            ..Request::default()
+        }
+    }
+
+    const SUPPLY: &str = "data/scenarios/systems/supply_continuous.toml";
+
+    #[test]
+    fn supply_variables_are_parameters_then_inputs_then_outputs() {
+        let spec = spec_of(&request(SUPPLY, &["motor.voltage"], &[])).unwrap();
+        let vars = spec.variables().unwrap();
+        let first = |c: Causality| vars.iter().position(|v| v.causality == c).unwrap();
+        let last = |c: Causality| vars.iter().rposition(|v| v.causality == c).unwrap();
+        assert!(last(Causality::Parameter) < first(Causality::Input));
+        assert!(last(Causality::Input) < first(Causality::Output));
+        let voltage = vars.iter().find(|v| v.name == "motor.voltage").unwrap();
+        // The input starts at the value of the component that drives it in the file.
+        assert_eq!(
+            (voltage.causality, voltage.start, voltage.unit.as_deref()),
+            (Causality::Input, Some(8.0), Some("V"))
+        );
+        // A recorded signal that is also the input is not an output as well.
+        assert_eq!(vars.iter().filter(|v| v.name == "motor.voltage").count(), 1);
+        let r = vars
+            .iter()
+            .find(|v| v.name == "block.0.params.armature_resistance_ohm")
+            .unwrap();
+        assert_eq!(
+            (r.unit.as_deref(), r.range),
+            (Some("Ohm"), (Some(0.0), None))
+        );
+        assert!(vars.iter().any(|v| v.name == "ledger.motor.copper_loss"));
+        assert!(!vars.iter().any(|v| v.name.starts_with("run.")));
+        let xml = description::model_description(&spec, &vars).unwrap();
+        assert!(
+            xml.contains(r#"<DefaultExperiment startTime="0" stopTime="2e0" tolerance="1e-6"/>"#)
+        );
+        assert!(xml.contains(r#"name="motor.voltage" valueReference=""#));
+    }
+
+    #[test]
+    fn bad_inputs_and_outputs_are_named_with_the_choices() {
+        let message = |inputs: &[&str], outputs: &[&str]| {
+            let spec = spec_of(&request(SUPPLY, inputs, outputs)).unwrap();
+            spec.variables().unwrap_err().to_string()
+        };
+        let wired = message(&["pump.shaft_speed"], &[]);
+        assert!(
+            wired.contains("`pump.shaft_speed` is not an externally driven input"),
+            "{wired}"
+        );
+        assert!(wired.contains("motor.voltage"), "{wired}");
+        let unknown = message(&[], &["motor.torque"]);
+        assert!(unknown.contains("--output `motor.torque`"), "{unknown}");
+        assert!(unknown.contains("motor.shaft_speed"), "{unknown}");
+        let twice = message(&["motor.voltage", "motor.voltage"], &[]);
+        assert!(twice.contains("given twice"), "{twice}");
+    }
+
+    #[test]
+    fn built_in_kinds_are_refused_with_the_system_file_route() {
+        let spec = spec_of(&request("data/scenarios/supply_continuous.toml", &[], &[])).unwrap();
+        let message = spec.variables().unwrap_err().to_string();
+        assert!(message.contains("kind = \"system\""), "{message}");
+        assert!(
+            message.contains("data/scenarios/systems/supply_continuous.toml"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn parameters_keep_integers_whole() {
+        let mut tree = serde_json::json!({"a": {"n": 3, "x": 1.5}});
+        set_parameter(&mut tree, "a.x", 2.5).unwrap();
+        set_parameter(&mut tree, "a.n", 4.0).unwrap();
+        assert_eq!(tree, serde_json::json!({"a": {"n": 4, "x": 2.5}}));
+        assert!(
+            set_parameter(&mut tree, "a.n", 4.5)
+                .unwrap_err()
+                .contains("whole number")
+        );
+        assert!(set_parameter(&mut tree, "a.x", f64::NAN).is_err());
+        assert!(set_parameter(&mut tree, "a.y", 1.0).is_err());
+    }
+
     #[test]
     fn identifiers_are_c_identifiers() {
         assert_eq!(
