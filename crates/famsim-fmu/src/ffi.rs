@@ -1,5 +1,6 @@
 //! The FMI 2.0 C interface, the crate's only unsafe code: the `fmi2*` functions an importer
-//! loads from `binaries/linux64/<identifier>.so`, each a thin shell over [`Instance`].
+//! loads from `binaries/linux64/<identifier>.so`, each a thin shell over the safe `Instance`
+//! (module `instance`).
 //!
 //! Every exported function runs its body inside [`std::panic::catch_unwind`]: a panic (a bug)
 //! never unwinds into the importer's C frames (undefined behaviour); it becomes `fmi2Fatal`
