@@ -3,24 +3,23 @@
 //!
 //! # Stepping (docs/DECISIONS.md, "FMU co-simulation steps")
 //!
-//! A *segment* is a stretch of time over which the FMU's inputs keep their values. Within a
-//! segment the system is integrated once, from the segment's start to the experiment's stop
-//! time (`fmi2SetupExperiment`), with samples on the grid of the communication step
-//! (`k h`, as importers place their points), and each `fmi2DoStep` returns the sample at its
-//! end. So with constant inputs the FMU integrates exactly as `famsim run` does (one
-//! integration to the same end time, samples from the same dense output): the outputs equal
-//! the command line's to rounding. A step to a point off the grid integrates the segment again
-//! on the finer grid with that point added (the trajectory does not depend on where it is
-//! sampled); after [`MAX_REGRIDS`] such steps in one segment the steps are irregular, and each
-//! later off-grid step is integrated on its own from the current point (a restart per step,
-//! linear in the number of steps). When an input changes at a communication point, a new
-//! segment starts there from the state sampled at that point, restarting BDF at order 1 as a
-//! scheduled time event does; it is integrated ahead by twice the previous segment's length
-//! (so inputs that change at every step cost about a step each), and, as a first segment
-//! without a stop time (ahead [`LOOKAHEAD_STEPS`] steps), again from its start by twice its
-//! length so far whenever a step runs past that, never past the stop time. Events (guards, time events) are handled inside the integration, so a step may
-//! end between events; a run that stops by an event (an accumulator limit) before the end of a
-//! step is an error naming the time.
+//! A *segment* is a stretch of time over which the FMU's inputs keep their values. Within a segment
+//! the system is integrated once, from the segment's start to the experiment's stop time
+//! (`fmi2SetupExperiment`), with samples on the grid of the communication step (`k h`, as importers
+//! place their points), and each `fmi2DoStep` returns the sample at its end. So with constant
+//! inputs the FMU integrates exactly as `famsim run` does (one integration to the same end time,
+//! samples from the same dense output): the outputs equal the command line's to rounding. A step to
+//! a point off the grid integrates the segment again on the finer grid with that point added (the
+//! trajectory does not depend on where it is sampled); after [`MAX_REGRIDS`] such steps in one
+//! segment the steps are irregular, and each later off-grid step is integrated on its own from the
+//! current point (a restart per step, linear in the number of steps). When an input changes at a
+//! communication point, a new segment starts there from the state sampled at that point, restarting
+//! BDF at order 1 as a scheduled time event does; it is integrated ahead by twice the previous
+//! segment's length (so inputs that change at every step cost about a step each), and, as a first
+//! segment without a stop time (ahead [`LOOKAHEAD_STEPS`] steps), again from its start by twice its
+//! length so far whenever a step runs past that, never past the stop time. Events (guards, time
+//! events) are handled inside the integration, so a step may end between events; a run that stops
+//! by an event (an accumulator limit) before the end of a step is an error naming the time.
 
 use coupled_sim::scenario::ComposedScenario;
 use coupled_sim::{Assembly, Coupled, Scenario};

@@ -1,13 +1,13 @@
 //! An FMU's variables, in value-reference order: the file's numbers as parameters (by their
 //! field path, the path a sweep names), then the inputs, then the outputs.
 //!
-//! Co-simulation: the inputs are the `--input` signals, externally driven inputs of the system
-//! (a component such as `constant` or `schedule` drives them in the file; the FMU's value
-//! replaces the component's), starting at the component's value at t = 0; the outputs are the
-//! file's recorded columns (`[outputs] signals`), or the `--output` ones, less any that is
-//! also an input, and the per-block energy ledger since the start ([`ledger_terms`]). The muscle: inputs gauge pressure, contraction (strain) and contraction rate;
-//! outputs force, volume, fluid demand rate and braid friction force ([`MUSCLE_INPUTS`],
-//! [`MUSCLE_OUTPUTS`]).
+//! Co-simulation: the inputs are the `--input` signals, externally driven inputs of the system (a
+//! component such as `constant` or `schedule` drives them in the file; the FMU's value replaces the
+//! component's), starting at the component's value at t = 0; the outputs are the recorded columns
+//! (`[outputs] signals`) and the per-block energy ledger since the start ([`ledger_terms`]), or
+//! the `--output` ones among them, less any that is also an input. The muscle: inputs gauge
+//! pressure, contraction (strain) and contraction rate; outputs force, volume, fluid demand rate and braid
+//! friction force ([`MUSCLE_INPUTS`], [`MUSCLE_OUTPUTS`]).
 //!
 //! A parameter's unit is read from its name's suffix (`_pa`, `_m3_per_s`, ... [`SUFFIX_UNITS`]),
 //! the project's naming rule; a name without a known suffix has no unit.
