@@ -6,8 +6,8 @@
 //! component's), starting at the component's value at t = 0; the outputs are the recorded columns
 //! (`[outputs] signals`) and the per-block energy ledger since the start ([`ledger_terms`]), or
 //! the `--output` ones among them, less any that is also an input. The muscle: inputs gauge
-//! pressure, contraction (strain) and contraction rate; outputs force, volume, fluid demand rate and braid
-//! friction force ([`MUSCLE_INPUTS`], [`MUSCLE_OUTPUTS`]).
+//! pressure, contraction (strain) and contraction rate; outputs force, volume, fluid demand rate
+//! and braid friction force ([`MUSCLE_INPUTS`], [`MUSCLE_OUTPUTS`]).
 //!
 //! A parameter's unit is read from its name's suffix (`_pa`, `_m3_per_s`, ... [`SUFFIX_UNITS`]),
 //! the project's naming rule; a name without a known suffix has no unit.
