@@ -114,19 +114,22 @@ fn with(
     }
     // SAFETY: the module's argument (a live component).
     let component = unsafe { &mut *c.cast::<Component>() };
-    match catch_unwind(AssertUnwindSafe(|| body(component))) {
-        Ok(Ok(())) => OK,
-        Ok(Err(message)) => {
-            component.log(ERROR, &format!("{call}: {message}"));
-            ERROR
-        }
-        Err(payload) => {
-            component.log(
-                FATAL,
-                &format!("{call}: internal error: {}", panic_text(&*payload)),
-            );
-            FATAL
-        }
+    let (status, message) = outcome(call, catch_unwind(AssertUnwindSafe(|| body(component))));
+    if let Some(message) = message {
+        component.log(status, &message);
+    }
+    status
+}
+
+/// The status and the message to log of a call's result, a panic caught as `Err(payload)`.
+fn outcome(call: &str, result: std::thread::Result<Result<(), String>>) -> (c_int, Option<String>) {
+    match result {
+        Ok(Ok(())) => (OK, None),
+        Ok(Err(message)) => (ERROR, Some(format!("{call}: {message}"))),
+        Err(payload) => (
+            FATAL,
+            Some(format!("{call}: internal error: {}", panic_text(&*payload))),
+        ),
     }
 }
 
@@ -689,6 +692,56 @@ pub extern "C" fn fmi2GetNominalsOfContinuousStates(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panic_is_fatal_with_its_message_and_an_error_names_the_call() {
+        let panicked = catch_unwind(|| -> Result<(), String> { panic!("index 7 out of range") });
+        assert_eq!(
+            outcome("fmi2DoStep", panicked),
+            (
+                FATAL,
+                Some("fmi2DoStep: internal error: index 7 out of range".to_owned())
+            )
+        );
+        let failed = Ok(Err("input `contraction` = 2".to_owned()));
+        assert_eq!(
+            outcome("fmi2SetReal", failed),
+            (
+                ERROR,
+                Some("fmi2SetReal: input `contraction` = 2".to_owned())
+            )
+        );
+        assert_eq!(outcome("fmi2Reset", Ok(Ok(()))), (OK, None));
+    }
+
+    #[test]
+    fn calls_on_a_null_instance_are_fatal_not_a_crash() {
+        let null = std::ptr::null_mut();
+        assert_eq!(fmi2DoStep(null, 0.0, 1e-3, 1), FATAL);
+        assert_eq!(
+            fmi2GetReal(null, std::ptr::null(), 1, std::ptr::null_mut()),
+            FATAL
+        );
+        assert_eq!(fmi2ExitInitializationMode(null), FATAL);
+        fmi2FreeInstance(null);
+    }
+
+    #[test]
+    fn instantiation_without_resources_is_null_not_a_crash() {
+        // SAFETY: null or NUL-terminated strings, no callback table.
+        let c = unsafe {
+            fmi2Instantiate(
+                c"x".as_ptr(),
+                1,
+                c"{guid}".as_ptr(),
+                c"file:///nonexistent/resources".as_ptr(),
+                std::ptr::null(),
+                0,
+                0,
+            )
+        };
+        assert!(c.is_null());
+    }
 
     #[test]
     fn resource_uris_become_folders() {
