@@ -79,6 +79,32 @@ mod tests {
     use std::io::Read as _;
 
     #[test]
+    fn only_an_fmu_famsim_wrote_is_replaced() {
+        let dir = std::env::temp_dir().join(format!("famsim-fmu-archive-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let resources = vec![(SPEC_FILE.to_owned(), "{}".to_owned())];
+        let foreign = dir.join("foreign.fmu");
+        std::fs::write(&foreign, "not famsim's").unwrap();
+        let refused = write(&foreign, "m", "<x/>", b"ELF", &resources).unwrap_err();
+        assert!(
+            refused.to_string().contains("not an FMU famsim wrote"),
+            "{refused}"
+        );
+        assert_eq!(std::fs::read_to_string(&foreign).unwrap(), "not famsim's");
+        let ours = dir.join("ours.fmu");
+        write(&ours, "m", "<x/>", b"ELF", &resources).unwrap();
+        write(&ours, "m", "<y/>", b"ELF", &resources).unwrap();
+        assert!(written_by_famsim(&ours));
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+            .collect();
+        assert!(leftovers.is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn archive_holds_description_binary_and_resources() {
         let resources = vec![("famsim_fmu.json".to_owned(), "{}".to_owned())];
         let bytes = zip_bytes("m", "<x/>", b"ELF", &resources).unwrap();
