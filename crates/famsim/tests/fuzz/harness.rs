@@ -472,11 +472,13 @@ fn nonsense_in(out: &Path) -> Option<String> {
         let text = String::from_utf8_lossy(&bytes);
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         if name.ends_with(".csv") {
+            // A sweep's empty cell is a metric the point's run does not define (issue 18:
+            // a climb that stopped short has no efficiency); any other cell is a finite number.
+            let empty_allowed = name == "sweep.csv";
             for line in text.lines().skip(1) {
-                if line
-                    .split(',')
-                    .any(|c| !c.parse::<f64>().is_ok_and(f64::is_finite))
-                {
+                if line.split(',').any(|c| {
+                    !(c.parse::<f64>().is_ok_and(f64::is_finite) || (empty_allowed && c.is_empty()))
+                }) {
                     return Some(format!("{name}: row `{line}`"));
                 }
             }
