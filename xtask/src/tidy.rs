@@ -30,12 +30,14 @@ pub(crate) const LAYERS: &[(&str, u8)] = &[
     // Fits a fam-model muscle to measurements; nothing of layer 2 uses it (famsim does).
     ("muscle-fit", 2),
     ("systems", 3),
-    ("xtask", 4),
     ("famsim", 4),
     // The Python bindings wrap famsim's library (`famsim::api`), so they sit above it.
     ("famsim-py", 5),
     // The FMU binary calls famsim's library (`famsim::fmu`: the spec, its variables, the model).
     ("famsim-fmu", 5),
+    // The figures run the gallery's system-file examples through famsim's library
+    // (`famsim::api::run`), exactly as `famsim run` does.
+    ("xtask", 5),
 ];
 
 /// Allowed edges that the layer rule alone would forbid: `(dependent, dependency)`.

@@ -239,8 +239,12 @@ impl FigureCtx {
         rows: &[R],
     ) -> Result<(), XtaskError> {
         // "Fig. 10: efficiency" (the figure's number and the table's name in words).
-        let number = self.id.strip_prefix("fig").unwrap_or(self.id);
-        let title = format!("Fig. {number}: {}", super::reader::words(name));
+        let label = match (self.id.strip_prefix("fig"), self.id.strip_prefix("ex")) {
+            (Some(number), _) => format!("Fig. {number}"),
+            (None, Some(number)) => format!("Example {number}"),
+            (None, None) => self.id.to_owned(),
+        };
+        let title = format!("{label}: {}", super::reader::words(name));
         self.table_with_plot(name, columns, rows, |svg, entries| {
             plot::render(svg, &title, entries, rows)
         })

@@ -47,13 +47,28 @@ pub(crate) fn render(manifest: &Manifest, reproduction: &Reproduction) -> String
     {
         out.push_str("**Quick resolution**: not the committed data.\n\n");
     }
+    // Dissertation figures in order, then the examples beyond it (`exNN`, after every
+    // `figNN` in `check_id`'s order).
+    let mut figures: Vec<_> = manifest.figures.iter().collect();
+    figures.sort_by_key(|(id, _)| super::check_id(id).unwrap_or(u32::MAX));
+    let is_example = |id: &str| id.starts_with("ex");
     out.push_str("## Contents\n\n");
-    for (id, entry) in &manifest.figures {
+    for (id, entry) in &figures {
         let _ = writeln!(out, "- [{id}](#{id}): {}", inline(&entry.caption));
     }
     out.push_str("- [Reproduction of the dissertation's claims](#reproduction)\n\n");
 
-    for (id, entry) in &manifest.figures {
+    let mut examples_started = false;
+    for (id, entry) in figures {
+        if is_example(id) && !examples_started {
+            examples_started = true;
+            out.push_str(
+                "<a id=\"examples\"></a>\n\n## Examples beyond the dissertation\n\n\
+                 Systems composed from famsim's block library (`data/scenarios/systems/`, \
+                 docs/SYSTEMS.md), run as `famsim run` runs them; not figures of the \
+                 dissertation, and no claim is checked on them.\n\n",
+            );
+        }
         let _ = writeln!(out, "## {id}\n\n{}\n", inline(&entry.caption));
         if !entry.inputs.is_empty() {
             out.push_str("Parameter sets and settings:\n\n");

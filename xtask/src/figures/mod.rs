@@ -98,6 +98,7 @@ mod ch3;
 mod ch4;
 mod check;
 mod ctx;
+mod examples;
 mod gallery;
 mod heatmap;
 mod inputs;
@@ -136,7 +137,8 @@ pub(crate) struct Figure {
 }
 
 /// Every figure, in dissertation order (ids strictly increasing; checked by
-/// [`validate_registry`] and a test). Adding a figure is one line here plus one `fn`.
+/// [`validate_registry`] and a test), then the examples beyond the dissertation (`exNN`,
+/// module `examples`). Adding a figure is one line here plus one `fn`.
 pub(crate) const ALL: &[Figure] = &[
     Figure {
         id: "fig02",
@@ -393,10 +395,17 @@ pub(crate) const ALL: &[Figure] = &[
         caption: "Efficiency and bandwidth maps at mg/F_bl = 0.035: SEMU and AVR, continuous, intermittent and variable displacement",
         run: ch4::fig52,
     },
+    Figure {
+        id: "ex01",
+        caption: "Beyond the dissertation: an antagonistic pair of Table 3 muscles on a revolute joint, each behind its own proportional pressure-control valve from one Table 3 supply, PD control around a co-contraction pressure, tracking +-20 deg at 0.5 Hz (data/scenarios/systems/antagonistic_joint.toml)",
+        run: examples::ex01,
+    },
 ];
 
 /// Highest figure number in the dissertation.
 pub(crate) const LAST_FIGURE: u32 = 52;
+/// Where the examples beyond the dissertation (`exNN`) sort: after every figure.
+const EXAMPLES_FROM: u32 = 100;
 
 /// Parsed `cargo xtask figures` arguments.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -733,13 +742,20 @@ fn remove_stale_dirs(out_dir: &Path, registry: &[Figure]) -> Result<(), XtaskErr
 
 /// `Ok` if `id` is `figNN` with `01 <= NN <= LAST_FIGURE`, else the reason.
 pub(crate) fn check_id(id: &str) -> Result<u32, String> {
-    let digits = id
-        .strip_prefix("fig")
-        .filter(|d| d.len() == 2 && d.bytes().all(|b| b.is_ascii_digit()));
-    match digits.and_then(|d| d.parse::<u32>().ok()) {
-        Some(n) if (1..=LAST_FIGURE).contains(&n) => Ok(n),
-        Some(n) => Err(format!("figure number {n} outside 01..={LAST_FIGURE}")),
-        None => Err("ids are `figNN` with two digits, e.g. `fig08`".to_owned()),
+    let two_digits = |prefix: &str| {
+        id.strip_prefix(prefix)
+            .filter(|d| d.len() == 2 && d.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|d| d.parse::<u32>().ok())
+    };
+    match (two_digits("fig"), two_digits("ex")) {
+        (Some(n), _) if (1..=LAST_FIGURE).contains(&n) => Ok(n),
+        (Some(n), _) => Err(format!("figure number {n} outside 01..={LAST_FIGURE}")),
+        (None, Some(n)) if n >= 1 => Ok(EXAMPLES_FROM + n),
+        _ => Err(
+            "ids are `figNN` (a dissertation figure) or `exNN` (an example beyond it) with two \
+             digits, e.g. `fig08`, `ex01`"
+                .to_owned(),
+        ),
     }
 }
 

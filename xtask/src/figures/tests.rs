@@ -152,8 +152,10 @@ fn all_registered_figures_run_in_quick_mode_and_match_the_committed_structure() 
     };
     main(ALL, &opts).unwrap();
     let manifest = manifest::read_manifest(&root.join("figures-check/manifest.json")).unwrap();
-    let ids: Vec<&str> = manifest.figures.keys().map(String::as_str).collect();
-    let registered: Vec<&str> = ALL.iter().map(|f| f.id).collect();
+    // The manifest sorts by id; the registry is in dissertation order, examples last.
+    let ids: std::collections::BTreeSet<&str> =
+        manifest.figures.keys().map(String::as_str).collect();
+    let registered: std::collections::BTreeSet<&str> = ALL.iter().map(|f| f.id).collect();
     assert_eq!(ids, registered);
     for entry in manifest.figures.values() {
         assert!(!entry.tables.is_empty() || !entry.listings.is_empty());
@@ -166,6 +168,22 @@ fn all_registered_figures_run_in_quick_mode_and_match_the_committed_structure() 
 fn registry_checker_accepts_ordered_unique_ids() {
     validate_registry(SYNTHETIC).unwrap();
     validate_registry(&[]).unwrap();
+}
+
+/// An example beyond the dissertation (`exNN`) sorts after every figure, and may not come
+/// before one.
+#[test]
+fn examples_come_after_the_figures() {
+    assert_eq!(check_id("ex01").unwrap(), EXAMPLES_FROM + 1);
+    assert!(check_id("ex01").unwrap() > check_id(&format!("fig{LAST_FIGURE}")).unwrap());
+    assert!(check_id("ex1").is_err() && check_id("ex00").is_err());
+    let figure = |id| Figure {
+        id,
+        caption: "a",
+        run: noop,
+    };
+    validate_registry(&[figure("fig52"), figure("ex01"), figure("ex02")]).unwrap();
+    assert!(validate_registry(&[figure("ex01"), figure("fig52")]).is_err());
 }
 
 #[test]
