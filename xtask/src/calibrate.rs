@@ -97,7 +97,7 @@ impl From<&study::Trial> for Trial {
 }
 
 /// The targets of issue 5 (claims T9 and T8) and the search settings.
-fn targets() -> Result<CalibrationTargets, XtaskError> {
+pub(crate) fn targets() -> Result<CalibrationTargets, XtaskError> {
     Ok(CalibrationTargets {
         zero_efficiency_angle_deg: T9_ZERO_EFFICIENCY_DEG,
         zero_efficiency_mass_kg: T9_MASS_KG,

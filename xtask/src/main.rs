@@ -7,6 +7,8 @@
 //!   figures as data: `data/figures/<id>/<table>.csv`, an SVG plot next to each CSV, and
 //!   `data/figures/manifest.json`. See [`figures`] for the output contract and for what
 //!   `--only`, `--quick` and `--check` do, and `docs/FIGURES.md` for the user-facing summary.
+//! - `cargo xtask sensitivity [--only ID]...` recomputes every claim over the plausible range
+//!   of every assumption ([`sensitivity`]).
 //! - `cargo xtask soak [--cases N] [--seed S]` runs the energy-ledger property over random
 //!   valid systems of every scenario kind ([`soak`]).
 //! - `cargo xtask tidy` checks the crate layering table (style guide P2) and that every `.rs`
@@ -22,6 +24,7 @@ mod climb;
 mod error;
 mod figures;
 mod fuzz;
+mod sensitivity;
 mod soak;
 mod tidy;
 
@@ -45,6 +48,11 @@ cargo xtask bench-report [--quick] [--no-figures] [--case NAME]...
     Compare diffsol with CVODE at matched accuracy (work-precision, in one process; builds the
     coupled-sim harness with --features cvode, which needs cmake and libclang) and time a full
     `cargo xtask figures --check`; writes data/bench/bench_report.{md,json}.
+cargo xtask sensitivity [--only ASSUMPTION]...
+    For every assumed parameter and discrete reading, the change of every claim's model value
+    and verdict over its plausible range, with the two Ch. II calibrated numbers held and
+    re-fitted; writes data/sensitivity.json and data/figures/sensitivity.md (--only: only
+    those assumptions, into target/sensitivity/).
 cargo xtask fuzz [--cases N] [--seed S]
     Run famsim's structured mutation fuzzer (default 100000 cases, seed 2019) and report
     panics, hangs, undocumented exit codes, files touched outside --out and non-finite outputs.
@@ -80,6 +88,9 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
         }
         Some((cmd, rest)) if cmd == "bench-report" => {
             bench_report::main(&root, &bench_report::Cli::parse(rest)?)
+        }
+        Some((cmd, rest)) if cmd == "sensitivity" => {
+            sensitivity::main(&root, &target_dir(&root), &sensitivity::Cli::parse(rest)?)
         }
         Some((cmd, rest)) if cmd == "fuzz" => fuzz::main(&root, rest),
         Some((cmd, rest)) if cmd == "soak" => soak::main(&soak::Cli::parse(rest)?),

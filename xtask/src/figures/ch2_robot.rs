@@ -7,13 +7,15 @@
 //! the friction scale, from T9 and the 1 kg part of T8); everything else in these figures is
 //! validation.
 
+use coupled_sim::MetricValue;
 use coupled_sim::Scenario;
-use coupled_sim::robot::study::{Knob, Merit, PointMap, Study};
+use coupled_sim::robot::study::{Knob, Merit, PeriodicStep, PointMap, Study};
 use coupled_sim::robot::{ClimbRun, RobotParams};
 use sim_core::{Signal, units};
 
 use super::heatmap;
 use super::inputs::{column, linspace, load_params};
+use super::status::{self, STATUS_SUFFIX};
 use super::{Claim, FigureCtx, Verdict};
 use crate::XtaskError;
 use crate::climb::{
@@ -332,6 +334,48 @@ fn write(study: &Study, ctx: &mut FigureCtx, x: Signal) -> Result<(), XtaskError
     Ok(())
 }
 
+/// Writes a study's `periodic_efficiency` and `periodic_velocity` tables: the last complete
+/// step at periodic steady state (`coupled_sim::robot::study::periodic_step`), one value and
+/// one status column per series, beside eq. 33's whole-run `efficiency` and `velocity`.
+fn write_periodic(study: &Study, ctx: &mut FigureCtx, x: Signal) -> Result<(), XtaskError> {
+    type Pick = fn(&PeriodicStep) -> MetricValue;
+    let tables: [(&str, &'static str, Pick); 2] = [
+        ("periodic_efficiency", "-", |p| p.efficiency),
+        ("periodic_velocity", "m/s", |p| p.velocity_m_per_s),
+    ];
+    for (table, unit, pick) in tables {
+        let mut columns = vec![x];
+        for (tag, _) in study.series() {
+            columns.push(column(format!("{table}_{tag}"), unit));
+            columns.push(column(format!("{table}_{tag}{STATUS_SUFFIX}"), "-"));
+        }
+        let rows: Vec<Vec<f64>> = study
+            .xs()
+            .iter()
+            .enumerate()
+            .map(|(i, (xv, _))| {
+                let mut row = vec![*xv];
+                row.extend(
+                    study
+                        .points()
+                        .iter()
+                        .flat_map(|s| status::cells(pick(&s[i].periodic))),
+                );
+                row
+            })
+            .collect();
+        ctx.table(table, &columns, &rows)?;
+    }
+    ctx.note(
+        "periodic_efficiency and periodic_velocity: the last complete step of each run at the \
+         gait's periodic steady state (the accumulator pressure at the start of the next step \
+         within 1e-3 of that at its start; coupled_sim::robot::study::periodic_step), beside \
+         eq. 33's whole run from a charged accumulator at rest (efficiency, velocity), which the \
+         claims are checked against (docs/reproduction.md)",
+    );
+    Ok(())
+}
+
 /// The radius studies' robot: the line's inlet area follows r0 (`setup.overrides.inlet_area_m2`
 /// dropped, so [`RobotParams::resolve`] derives `π r0²`), as in Figs 13–15 and 19.
 fn inlet_follows_radius(mut params: RobotParams) -> RobotParams {
@@ -382,6 +426,7 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, angle_axis(ctx), masses())?;
     write(&study, ctx, ANGLE)?;
+    write_periodic(&study, ctx, ANGLE)?;
     let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
     let light = peak_braid_angle(&p, &[Knob::Mass(1.0)], scan, tol)?;
     let heavy = peak_braid_angle(&p, &[Knob::Mass(5.0)], scan, tol)?;
@@ -454,6 +499,7 @@ pub(crate) fn fig10(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, angle_axis(ctx), pressures())?;
     write(&study, ctx, ANGLE)?;
+    write_periodic(&study, ctx, ANGLE)?;
     let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
     let low = peak_braid_angle(&p, &[Knob::Pressure(500.0 * units::KPA)], scan, tol)?;
     let high = peak_braid_angle(&p, &[Knob::Pressure(1000.0 * units::KPA)], scan, tol)?;
@@ -487,6 +533,7 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, angle_axis(ctx), voltages())?;
     write(&study, ctx, ANGLE)?;
+    write_periodic(&study, ctx, ANGLE)?;
     let n_s = study.series().len();
     let eff_falls = (1..n_s).all(|s| study.peak_efficiency(s) < study.peak_efficiency(s - 1));
     let v_lo = study.points()[0][study.argmax(0, Merit::Velocity)].velocity_m_per_s;
@@ -595,6 +642,7 @@ pub(crate) fn fig16(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, displacement_axis(ctx), masses())?;
     write(&study, ctx, DISPLACEMENT)?;
+    write_periodic(&study, ctx, DISPLACEMENT)?;
     let last = study.xs().len() - 1;
     let interior = (0..study.series().len()).all(|s| {
         let i = study.argmax(s, Merit::Efficiency);
@@ -621,6 +669,7 @@ pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, displacement_axis(ctx), pressures())?;
     write(&study, ctx, DISPLACEMENT)?;
+    write_periodic(&study, ctx, DISPLACEMENT)?;
     let (up, pairs) = study.rises_across_series(Merit::Efficiency);
     ctx.claim(Claim {
         id: "T18",
@@ -643,6 +692,7 @@ pub(crate) fn fig18(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p = robot(ctx)?;
     let study = study(ctx, &p, displacement_axis(ctx), voltages())?;
     write(&study, ctx, DISPLACEMENT)?;
+    write_periodic(&study, ctx, DISPLACEMENT)?;
     let n_s = study.series().len();
     let (up, pairs) = study.rises_across_series(Merit::Efficiency);
     let spread = (0..study.xs().len())

@@ -34,6 +34,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::Signal;
 
+use super::inputs::Edit;
 use super::manifest::{
     self, ClaimEntry, ColumnEntry, DrawingEntry, FigureEntry, ListingEntry, Resolution, TableEntry,
     ValueEntry, Verdict,
@@ -70,6 +71,9 @@ pub(crate) struct FigureCtx {
     claims: Vec<ClaimEntry>,
     /// Where sweep progress bars are drawn (hidden unless stderr is a terminal).
     progress: MultiProgress,
+    /// Replacements applied to the parameter files it reads (`cargo xtask sensitivity`; none
+    /// for `cargo xtask figures`).
+    edits: Vec<Edit>,
 }
 
 /// What a finished figure run hands back to the runner.
@@ -137,7 +141,19 @@ impl FigureCtx {
             n_simulations: 0,
             claims: Vec::new(),
             progress: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()),
+            edits: Vec::new(),
         }
+    }
+
+    /// Applies `edits` to every parameter file the figure reads ([`super::inputs::load_params`]).
+    pub(super) fn with_edits(mut self, edits: Vec<Edit>) -> FigureCtx {
+        self.edits = edits;
+        self
+    }
+
+    /// The replacements applied to the parameter files (see [`FigureCtx::with_edits`]).
+    pub(super) fn edits(&self) -> &[Edit] {
+        &self.edits
     }
 
     /// Draws this figure's sweep progress bars in `progress` (the runner's, shared by every

@@ -51,7 +51,10 @@ pub(crate) fn render(manifest: &Manifest, reproduction: &Reproduction) -> String
     for (id, entry) in &manifest.figures {
         let _ = writeln!(out, "- [{id}](#{id}): {}", inline(&entry.caption));
     }
-    out.push_str("- [Reproduction of the dissertation's claims](#reproduction)\n\n");
+    out.push_str("- [Reproduction of the dissertation's claims](#reproduction)\n");
+    out.push_str(
+        "- [What each assumption decides](sensitivity.md) (`cargo xtask sensitivity`)\n\n",
+    );
 
     for (id, entry) in &manifest.figures {
         let _ = writeln!(out, "## {id}\n\n{}\n", inline(&entry.caption));

@@ -24,11 +24,7 @@ pub(crate) fn load_params<T: DeserializeOwned + Serialize>(
         source: &'a str,
         params: &'a T,
     }
-    let path = crate::workspace_root()
-        .join("data")
-        .join("params")
-        .join(file);
-    let text = std::fs::read_to_string(&path).map_err(XtaskError::io(&path))?;
+    let text = read_param_text(file, ctx.edits())?;
     let parsed = ParamFile::<T>::from_json(&text)?;
     ctx.input(
         name,
@@ -39,6 +35,50 @@ pub(crate) fn load_params<T: DeserializeOwned + Serialize>(
         },
     )?;
     Ok(parsed.params)
+}
+
+/// One replacement in a parameter file (`cargo xtask sensitivity`): the value at JSON pointer
+/// `pointer` (RFC 6901, `""` for the whole set) of the `params` of `data/params/<file>`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Edit {
+    /// File name under `data/params/`.
+    pub(crate) file: String,
+    /// JSON pointer inside the file's `params`.
+    pub(crate) pointer: String,
+    /// The value put there.
+    pub(crate) value: serde_json::Value,
+}
+
+/// The text of `data/params/<file>` with the `edits` naming that file applied (the committed
+/// text itself, byte for byte, if none does).
+///
+/// # Errors
+/// [`XtaskError::Io`] if the file cannot be read, [`XtaskError::Invalid`] if an edit's pointer
+/// names no value of the file, [`XtaskError::Json`] if it is not JSON.
+pub(crate) fn read_param_text(file: &str, edits: &[Edit]) -> Result<String, XtaskError> {
+    let path = crate::workspace_root()
+        .join("data")
+        .join("params")
+        .join(file);
+    let text = std::fs::read_to_string(&path).map_err(XtaskError::io(&path))?;
+    let mine: Vec<&Edit> = edits.iter().filter(|e| e.file == file).collect();
+    if mine.is_empty() {
+        return Ok(text);
+    }
+    let json = |source| XtaskError::Json {
+        what: file.to_owned(),
+        source,
+    };
+    let mut doc: serde_json::Value = serde_json::from_str(&text).map_err(json)?;
+    for edit in mine {
+        let slot = doc
+            .pointer_mut(&format!("/params{}", edit.pointer))
+            .ok_or_else(|| {
+                XtaskError::Invalid(format!("{file}: no parameter at `{}`", edit.pointer))
+            })?;
+        *slot = edit.value.clone();
+    }
+    serde_json::to_string(&doc).map_err(json)
 }
 
 /// The parameter file name of an input recorded by [`load_params`] (an object with exactly

@@ -118,8 +118,9 @@ use rayon::prelude::*;
 
 use ctx::FigureOutput;
 pub(crate) use ctx::{Claim, FigureCtx};
-pub(crate) use manifest::Verdict;
-use manifest::{ClaimEntry, Manifest, Reproduction};
+pub(crate) use inputs::{Edit, read_param_text};
+pub(crate) use manifest::{ClaimEntry, Verdict, claim_order, read_reproduction};
+use manifest::{Manifest, Reproduction};
 
 use crate::XtaskError;
 
@@ -519,7 +520,7 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
     let results: Vec<Result<FigureRun, XtaskError>> = selected
         .par_iter()
         .map(|fig| {
-            let result = run_one(fig, out_dir, opts.quick, &progress);
+            let result = run_one(fig, out_dir, opts.quick, &progress, &[]);
             figures_bar.inc(1);
             figures_bar.set_message(fig.id);
             result
@@ -678,12 +679,14 @@ fn progress_target() -> MultiProgress {
     MultiProgress::with_draw_target(target)
 }
 
-/// Runs one figure into `<out_dir>/<id>/` (cleared first); errors are prefixed with the id.
+/// Runs one figure into `<out_dir>/<id>/` (cleared first) with `edits` applied to the
+/// parameter files it reads; errors are prefixed with the id.
 fn run_one(
     fig: &Figure,
     out_dir: &Path,
     quick: bool,
     progress: &MultiProgress,
+    edits: &[Edit],
 ) -> Result<FigureRun, XtaskError> {
     let wrap = |e: XtaskError| XtaskError::Figure {
         id: fig.id,
@@ -699,12 +702,52 @@ fn run_one(
     std::fs::create_dir_all(&dir)
         .map_err(XtaskError::io(&dir))
         .map_err(wrap)?;
-    let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick).with_progress(progress.clone());
+    let mut ctx = FigureCtx::new(fig.id, fig.caption, dir, quick)
+        .with_progress(progress.clone())
+        .with_edits(edits.to_vec());
     (fig.run)(&mut ctx).map_err(wrap)?;
     let output = ctx.finish().map_err(wrap)?;
     Ok(FigureRun {
         output,
         seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// One figure's claims and the parameter files it read, for `cargo xtask sensitivity`.
+#[derive(Debug, Clone)]
+pub(crate) struct Evaluated {
+    /// The claims the figure recorded.
+    pub(crate) claims: Vec<ClaimEntry>,
+    /// The `data/params/` files it read (inputs recorded by [`inputs::load_params`]).
+    pub(crate) files: Vec<String>,
+}
+
+/// Runs figure `fig` into `<out_dir>/<id>/` at the quick or full resolution with `edits`
+/// applied to the parameter files it reads, without progress bars.
+///
+/// # Errors
+/// The figure's error, prefixed with its id.
+pub(crate) fn evaluate(
+    fig: &Figure,
+    out_dir: &Path,
+    quick: bool,
+    edits: &[Edit],
+) -> Result<Evaluated, XtaskError> {
+    let hidden = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
+    let run = run_one(fig, out_dir, quick, &hidden, edits)?;
+    let mut files: Vec<String> = run
+        .output
+        .entry
+        .inputs
+        .values()
+        .filter_map(inputs::param_file)
+        .map(str::to_owned)
+        .collect();
+    files.sort();
+    files.dedup();
+    Ok(Evaluated {
+        claims: run.output.claims,
+        files,
     })
 }
 

@@ -5,6 +5,7 @@ mod assembly;
 #[cfg(feature = "cvode")]
 mod backends;
 mod hybrid;
+mod periodic;
 mod robot;
 mod scenario;
 mod study;

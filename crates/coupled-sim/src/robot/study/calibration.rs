@@ -68,7 +68,8 @@ pub struct Calibration {
 
 /// `base` with friction scale `contact_ratio` and the standard leg whose crank length puts the
 /// breakaway of [`CalibrationTargets::zero_efficiency_mass_kg`] at
-/// [`CalibrationTargets::zero_efficiency_angle_deg`] (branch and moment arm kept).
+/// [`CalibrationTargets::zero_efficiency_angle_deg`] (branch, claw ratio, moment arm and stop
+/// angle kept).
 ///
 /// # Errors
 /// [`StudyError::Param`] for a non-positive `contact_ratio`; as [`breakaway_crank_m`].
@@ -90,6 +91,7 @@ pub fn calibrated(
     let mut leg =
         HoekenParams::standard(crank, base.leg.moment_arm_m, base.leg.max_crank_angle_rad);
     leg.branch = base.leg.branch;
+    leg.claw_ratio = base.leg.claw_ratio;
     p.leg = leg;
     Ok(p)
 }

@@ -3,7 +3,7 @@
 
 use sim_core::{ParamError, validate};
 
-use super::{StudyError, check_rtol};
+use super::{PeriodicStep, StudyError, check_rtol, periodic_step};
 use crate::robot::{ClimbRun, RobotModel, RobotParams};
 
 /// One parameter of the Ch. II sensitivity studies and its value. Each knob sets exactly one
@@ -85,10 +85,12 @@ pub fn with_knobs(params: &RobotParams, knobs: &[Knob]) -> Result<RobotParams, S
 /// A run reduced to what the sweeps plot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClimbPoint {
-    /// System efficiency (eq. 33) [-].
+    /// System efficiency (eq. 33, the whole run from a charged accumulator at rest) [-].
     pub efficiency: f64,
-    /// Average velocity \[m/s\].
+    /// Average velocity over the whole run \[m/s\].
     pub velocity_m_per_s: f64,
+    /// The last complete step at periodic steady state ([`periodic_step`]).
+    pub periodic: PeriodicStep,
 }
 
 /// Runs `params` with `knobs` applied, BDF at relative tolerance `rtol`
@@ -103,7 +105,7 @@ pub fn climb(params: &RobotParams, knobs: &[Knob], rtol: f64) -> Result<ClimbRun
     Ok(model.run(&[], &model.default_config(rtol))?)
 }
 
-/// [`climb`] reduced to a [`ClimbPoint`].
+/// [`climb`] reduced to a [`ClimbPoint`], with its step at periodic steady state.
 ///
 /// # Errors
 /// As [`climb`].
@@ -112,9 +114,13 @@ pub fn climb_point(
     knobs: &[Knob],
     rtol: f64,
 ) -> Result<ClimbPoint, StudyError> {
-    let run = climb(params, knobs, rtol)?;
+    let rtol = check_rtol(rtol)?;
+    let p = with_knobs(params, knobs)?;
+    let model = RobotModel::new(&p)?;
+    let run = model.run(&[], &model.default_config(rtol))?;
     Ok(ClimbPoint {
         efficiency: run.efficiency,
         velocity_m_per_s: run.average_velocity_m_per_s,
+        periodic: periodic_step(&model, &p, &run)?,
     })
 }

@@ -2,7 +2,8 @@
 //! ([`Knob`]), one run reduced to its figures of merit ([`climb_point`]), a grid of runs over
 //! one knob for several series of another ([`Study`], Figs 9–11, 13–19), the breakaway crank
 //! length ([`breakaway_crank_m`]), the peak-efficiency search ([`find_peak`],
-//! [`peak_braid_angle`]) and the two-number calibration ([`calibrate`]).
+//! [`peak_braid_angle`]), the two-number calibration ([`calibrate`]) and the gait at periodic
+//! steady state ([`periodic_step`]).
 //!
 //! Parallelism is the caller's choice: every function that evaluates independent runs takes a
 //! [`PointMap`] ([`Sequential`] is the plain loop; xtask passes a rayon map). Inputs are
@@ -14,12 +15,14 @@ mod calibration;
 mod grid;
 mod knob;
 mod peak;
+mod periodic;
 
 pub use breakaway::breakaway_crank_m;
 pub use calibration::{Calibration, CalibrationTargets, Trial, calibrate, calibrated};
 pub use grid::{Merit, Study};
 pub use knob::{ClimbPoint, Knob, climb, climb_point, with_knobs};
 pub use peak::{Peak, PeakSearch, find_peak, peak_braid_angle};
+pub use periodic::{PERIODIC_PRESSURE_TOLERANCE, PeriodicStep, periodic_step};
 
 use sim_core::{EvalError, ParamError};
 
