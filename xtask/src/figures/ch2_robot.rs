@@ -9,7 +9,9 @@
 
 use coupled_sim::MetricValue;
 use coupled_sim::Scenario;
-use coupled_sim::robot::study::{Knob, Merit, PeriodicStep, PointMap, Study};
+use coupled_sim::robot::study::{
+    Knob, Merit, PeriodicStep, PointMap, Study, step_timing, with_knobs,
+};
 use coupled_sim::robot::{ClimbRun, RobotParams};
 use sim_core::{Signal, units};
 
@@ -376,6 +378,82 @@ fn write_periodic(study: &Study, ctx: &mut FigureCtx, x: Signal) -> Result<(), X
     Ok(())
 }
 
+/// Writes one `step_times_<tag>` table per series: the last complete step of each run split
+/// into contraction and refill time (`coupled_sim::robot::study::step_timing`), its duration,
+/// electrical energy and rise, at every x where the run completes at least two steps (other
+/// rows left out), and the value `refill_limited_up_to_<tag>`: the largest x of the grid below
+/// which every step is refill-limited (refill time above contraction time plus the dwell).
+fn write_step_times(
+    ctx: &mut FigureCtx,
+    params: &RobotParams,
+    xs: &[(f64, Knob)],
+    series: &[(String, Knob)],
+    x: Signal,
+    x_unit_value: &str,
+) -> Result<(), XtaskError> {
+    let samples = ctx.resolution(200, 2000);
+    let grid: Vec<(Knob, f64, Knob)> = series
+        .iter()
+        .flat_map(|(_, s)| xs.iter().map(move |(xv, k)| (*s, *xv, *k)))
+        .collect();
+    let timings = ctx.sweep(&grid, |(s, _, k)| {
+        let p_op = with_knobs(params, &[*s, *k])
+            .map_err(XtaskError::model)?
+            .operating_pressure_pa();
+        let t = step_timing(params, &[*s, *k], ROBOT_RTOL, samples).map_err(XtaskError::model)?;
+        Ok(t.map(|t| (t, p_op)))
+    })?;
+    let dwell = params.setup.gait.dwell_s;
+    let columns = [
+        x,
+        Signal::new("contraction_time", "s"),
+        Signal::new("refill_time", "s"),
+        Signal::new("step_duration", "s"),
+        Signal::new("step_electrical_energy", "J"),
+        Signal::new("step_rise", "m"),
+        Signal::new("step_start_over_operating_pressure", "-"),
+    ];
+    for (chunk, (tag, _)) in timings.chunks(xs.len()).zip(series) {
+        let rows: Vec<[f64; 7]> = chunk
+            .iter()
+            .zip(xs)
+            .filter_map(|(t, (xv, _))| {
+                t.map(|(t, p_op)| {
+                    [
+                        *xv,
+                        t.contraction_s,
+                        t.refill_s,
+                        t.duration_s,
+                        t.electrical_input_j,
+                        t.rise_m,
+                        t.start_pressure_pa / p_op,
+                    ]
+                })
+            })
+            .collect();
+        let limited = chunk
+            .iter()
+            .zip(xs)
+            .take_while(|(t, _)| t.is_some_and(|(t, _)| t.refill_s > t.contraction_s + dwell))
+            .last()
+            .map(|(_, (xv, _))| *xv);
+        if let Some(limit) = limited {
+            ctx.value(&format!("refill_limited_up_to_{tag}"), x_unit_value, limit)?;
+        }
+        ctx.table(&format!("step_times_{tag}"), &columns, &rows)?;
+    }
+    ctx.note(
+        "step_times_*: the last complete step of each run (issue 20, the mechanism of the \
+         misses): contraction time (to the last sample where the active pair contracts faster \
+         than the gait's rest speed), refill time (to the last sample where the accumulator is \
+         below the refill ratio of the operating pressure), step duration (about the longer of \
+         contraction + dwell and refill), electrical energy and rise of the step, and the \
+         accumulator pressure at its start over the operating pressure (the series' own where \
+         the series sets it); rows where the run completes fewer than two steps are left out",
+    );
+    Ok(())
+}
+
 /// The radius studies' robot: the line's inlet area follows r0 (`setup.overrides.inlet_area_m2`
 /// dropped, so [`RobotParams::resolve`] derives `π r0²`), as in Figs 13–15 and 19.
 fn inlet_follows_radius(mut params: RobotParams) -> RobotParams {
@@ -427,6 +505,8 @@ pub(crate) fn fig09(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let study = study(ctx, &p, angle_axis(ctx), masses())?;
     write(&study, ctx, ANGLE)?;
     write_periodic(&study, ctx, ANGLE)?;
+    let ends: Vec<(String, Knob)> = masses().into_iter().step_by(4).collect();
+    write_step_times(ctx, &p, study.xs(), &ends, ANGLE, "deg")?;
     let (scan, tol) = ctx.resolution((1.5, 0.1), (0.5, 0.005));
     let light = peak_braid_angle(&p, &[Knob::Mass(1.0)], scan, tol)?;
     let heavy = peak_braid_angle(&p, &[Knob::Mass(5.0)], scan, tol)?;
@@ -534,6 +614,11 @@ pub(crate) fn fig11(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let study = study(ctx, &p, angle_axis(ctx), voltages())?;
     write(&study, ctx, ANGLE)?;
     write_periodic(&study, ctx, ANGLE)?;
+    let three: Vec<(String, Knob)> = voltages()
+        .into_iter()
+        .filter(|(_, k)| [5.0, 8.0, 10.0].contains(&k.value()))
+        .collect();
+    write_step_times(ctx, &p, study.xs(), &three, ANGLE, "deg")?;
     let n_s = study.series().len();
     let eff_falls = (1..n_s).all(|s| study.peak_efficiency(s) < study.peak_efficiency(s - 1));
     let v_lo = study.points()[0][study.argmax(0, Merit::Velocity)].velocity_m_per_s;
@@ -670,6 +755,8 @@ pub(crate) fn fig17(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let study = study(ctx, &p, displacement_axis(ctx), pressures())?;
     write(&study, ctx, DISPLACEMENT)?;
     write_periodic(&study, ctx, DISPLACEMENT)?;
+    let low: Vec<(String, Knob)> = pressures().into_iter().take(3).collect();
+    write_step_times(ctx, &p, study.xs(), &low, DISPLACEMENT, "m^3/rev")?;
     let (up, pairs) = study.rises_across_series(Merit::Efficiency);
     ctx.claim(Claim {
         id: "T18",

@@ -90,3 +90,46 @@ fn no_repeated_step_is_undefined() {
         periodic_step(&m3, &p3, &r3).unwrap()
     );
 }
+
+/// The gait rule in numbers: a step lasts the longer of its contraction plus the dwell and its
+/// refill (to the sampling resolution), and a lower voltage (a slower pump) lengthens the
+/// refill, not the contraction, at 28° (refill-limited at 5 V) while 38° stays
+/// contraction-limited at both voltages.
+#[test]
+fn a_step_lasts_the_longer_of_contraction_and_refill() {
+    use coupled_sim::robot::study::{Knob, step_timing};
+    use sim_core::units::DEG;
+    let p = with_steps(3);
+    let samples = 2000;
+    let dwell = p.setup.gait.dwell_s;
+    let at = |v: f64, deg: f64| {
+        step_timing(
+            &p,
+            &[Knob::Voltage(v), Knob::BraidAngle(deg * DEG)],
+            RTOL,
+            samples,
+        )
+        .unwrap()
+        .unwrap()
+    };
+    for (v, deg) in [(5.0, 28.0), (10.0, 28.0), (5.0, 38.0), (10.0, 38.0)] {
+        let t = at(v, deg);
+        let dt = t.duration_s / samples as f64;
+        let expected = (t.contraction_s + dwell).max(t.refill_s);
+        assert!(
+            (t.duration_s - expected).abs() < 3.0 * dt,
+            "{v} V {deg} deg: {t:?}"
+        );
+    }
+    let (slow, fast) = (at(5.0, 28.0), at(10.0, 28.0));
+    assert!(slow.refill_s > slow.contraction_s + dwell, "{slow:?}");
+    assert!(slow.refill_s > 1.5 * fast.refill_s, "{slow:?} {fast:?}");
+    let (slow, fast) = (at(5.0, 38.0), at(10.0, 38.0));
+    assert!(slow.contraction_s + dwell > slow.refill_s, "{slow:?}");
+    assert!(fast.contraction_s + dwell > fast.refill_s, "{fast:?}");
+    assert!(
+        step_timing(&with_steps(1), &[], RTOL, samples)
+            .unwrap()
+            .is_none()
+    );
+}

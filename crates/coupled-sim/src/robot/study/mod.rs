@@ -3,7 +3,8 @@
 //! one knob for several series of another ([`Study`], Figs 9–11, 13–19), the breakaway crank
 //! length ([`breakaway_crank_m`]), the peak-efficiency search ([`find_peak`],
 //! [`peak_braid_angle`]), the two-number calibration ([`calibrate`]) and the gait at periodic
-//! steady state ([`periodic_step`]).
+//! steady state ([`periodic_step`]) with its step split into contraction and refill time
+//! ([`step_timing`]).
 //!
 //! Parallelism is the caller's choice: every function that evaluates independent runs takes a
 //! [`PointMap`] ([`Sequential`] is the plain loop; xtask passes a rayon map). Inputs are
@@ -16,6 +17,7 @@ mod grid;
 mod knob;
 mod peak;
 mod periodic;
+mod timing;
 
 pub use breakaway::breakaway_crank_m;
 pub use calibration::{Calibration, CalibrationTargets, Trial, calibrate, calibrated};
@@ -23,6 +25,7 @@ pub use grid::{Merit, Study};
 pub use knob::{ClimbPoint, Knob, climb, climb_point, with_knobs};
 pub use peak::{Peak, PeakSearch, find_peak, peak_braid_angle};
 pub use periodic::{PERIODIC_PRESSURE_TOLERANCE, PeriodicStep, periodic_step};
+pub use timing::{StepTiming, step_timing};
 
 use sim_core::{EvalError, ParamError};
 

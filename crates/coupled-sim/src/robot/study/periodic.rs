@@ -52,6 +52,19 @@ impl PeriodicStep {
     }
 }
 
+/// Time and state just after every step change of `run` (a run of `model`), in order.
+pub(super) fn step_boundaries<'a>(model: &RobotModel, run: &'a ClimbRun) -> Vec<(f64, &'a [f64])> {
+    let step = model.gait().slots().step;
+    run.trajectory
+        .events
+        .iter()
+        .filter(|e| {
+            matches!(e.event, EventKind::Guard(_)) && step.get(&e.new_mode) > step.get(&e.old_mode)
+        })
+        .map(|e| (e.t_s, e.x_after.as_slice()))
+        .collect()
+}
+
 /// The last complete step of `run` (a run of `model`, built from `params`) at periodic steady
 /// state (module docs).
 ///
@@ -64,16 +77,7 @@ pub fn periodic_step(
     params: &RobotParams,
     run: &ClimbRun,
 ) -> Result<PeriodicStep, StudyError> {
-    let step = model.gait().slots().step;
-    let boundaries: Vec<(f64, &[f64])> = run
-        .trajectory
-        .events
-        .iter()
-        .filter(|e| {
-            matches!(e.event, EventKind::Guard(_)) && step.get(&e.new_mode) > step.get(&e.old_mode)
-        })
-        .map(|e| (e.t_s, e.x_after.as_slice()))
-        .collect();
+    let boundaries = step_boundaries(model, run);
     let [.., (t_start, start), (t_end, end)] = boundaries.as_slice() else {
         return Ok(PeriodicStep::undefined(Undefined::DidNotComplete, None));
     };
