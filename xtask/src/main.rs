@@ -48,11 +48,12 @@ cargo xtask bench-report [--quick] [--no-figures] [--case NAME]...
     Compare diffsol with CVODE at matched accuracy (work-precision, in one process; builds the
     coupled-sim harness with --features cvode, which needs cmake and libclang) and time a full
     `cargo xtask figures --check`; writes data/bench/bench_report.{md,json}.
-cargo xtask sensitivity [--only ASSUMPTION]...
+cargo xtask sensitivity [--only ASSUMPTION]... [--resume]
     For every assumed parameter and discrete reading, the change of every claim's model value
     and verdict over its plausible range, with the two Ch. II calibrated numbers held and
     re-fitted; writes data/sensitivity.json and data/figures/sensitivity.md (--only: only
-    those assumptions, into target/sensitivity/).
+    those assumptions, into target/sensitivity/; --resume: reuse the settings an interrupted
+    run finished, from target/sensitivity-cache/).
 cargo xtask fuzz [--cases N] [--seed S]
     Run famsim's structured mutation fuzzer (default 100000 cases, seed 2019) and report
     panics, hangs, undocumented exit codes, files touched outside --out and non-finite outputs.

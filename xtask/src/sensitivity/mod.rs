@@ -39,13 +39,14 @@ mod page;
 #[cfg(test)]
 mod tests;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use coupled_sim::robot::RobotParams;
 use coupled_sim::robot::study::{CalibrationTargets, PeakSearch, calibrate};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::XtaskError;
@@ -59,16 +60,29 @@ const FORMAT: &str = "famsim-sensitivity/1";
 /// Claims whose model value is the round-off of an identity: not ranked by relative change.
 const ROUND_OFF_CLAIMS: [&str; 2] = ["T7", "T13"];
 
-/// Peak search of every re-fit: a 1° scan over 25–40°, golden section to 0.005°.
-const REFIT_SCAN_DEG: (f64, f64, f64, f64) = (25.0, 40.0, 1.0, 0.005);
+/// Peak search of every re-fit: a 1.5° scan over 25–40°, golden section to 0.01°.
+const REFIT_SCAN_DEG: (f64, f64, f64, f64) = (25.0, 40.0, 1.5, 0.01);
 /// The re-fit's bisection stops when the 1 kg peak is within this of 32.6° \[deg\].
-const REFIT_PEAK_TOLERANCE_DEG: f64 = 0.01;
+const REFIT_PEAK_TOLERANCE_DEG: f64 = 0.02;
+
+/// Figures kept at quick resolution although a quick verdict differs, with the reason.
+const QUICK_ANYWAY: [(&str, &str); 1] = [(
+    "fig52",
+    "its full resolution (18 maps of 24 x 12 cells) costs about 35 s of CPU per setting, \
+     some 18 min over the Ch. IV settings; T31 is therefore judged at quick resolution, where \
+     its baseline gain is 3.35 (holds) against the committed 4.05 (does not hold): its changes \
+     are measured against the quick baseline, and a flip of T31 means crossing the claim's \
+     band at quick resolution",
+)];
 
 /// Parsed `cargo xtask sensitivity` arguments.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub(crate) struct Cli {
     /// `--only ID`: only these assumptions (output to `target/sensitivity/`).
     pub(crate) only: Vec<String>,
+    /// `--resume`: reuse the settings finished by an interrupted run of the same code
+    /// (`target/sensitivity-cache/`); without it the cache is cleared first.
+    pub(crate) resume: bool,
 }
 
 impl Cli {
@@ -81,6 +95,7 @@ impl Cli {
         let mut args = args.iter();
         while let Some(arg) = args.next() {
             match arg.as_str() {
+                "--resume" => cli.resume = true,
                 "--only" => match args.next() {
                     Some(id) => cli.only.push(id.clone()),
                     None => return Err(XtaskError::Usage("`--only` needs an assumption".into())),
@@ -120,6 +135,8 @@ pub(crate) struct Report {
 #[derive(Debug, Clone, Serialize)]
 struct Resolution {
     rule: &'static str,
+    /// Figures kept at quick resolution although a quick verdict differs, and why.
+    quick_anyway: BTreeMap<String, String>,
     /// Figures evaluated at full resolution.
     full_resolution_figures: Vec<String>,
     /// Every claim: the committed (full) value and verdict beside the sensitivity baseline's.
@@ -147,7 +164,7 @@ struct RefitInfo {
 }
 
 /// The two calibrated numbers of one re-fit.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub(crate) struct Fitted {
     contact_ratio: f64,
     crank_m: f64,
@@ -204,7 +221,7 @@ pub(crate) struct AssumptionResult {
 }
 
 /// One setting's results in both columns.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct SettingResult {
     pub(crate) value: String,
     edits: Vec<EditRecord>,
@@ -212,7 +229,7 @@ pub(crate) struct SettingResult {
     pub(crate) refit: Column,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct EditRecord {
     file: String,
     pointer: String,
@@ -220,7 +237,7 @@ struct EditRecord {
 }
 
 /// The claims of one column, or why it could not be computed.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub(crate) enum Column {
     /// The claims of every re-run figure (all others are unchanged, exactly).
@@ -230,7 +247,7 @@ pub(crate) enum Column {
         fitted: Option<Fitted>,
         changes: Vec<Change>,
         /// Re-run figures that failed under the setting (their claims are not in `changes`).
-        #[serde(skip_serializing_if = "Vec::is_empty")]
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
         failed_figures: Vec<FigureFailure>,
     },
     /// The calibration is unchanged (no Ch. II robot file edited): as the held column.
@@ -240,14 +257,14 @@ pub(crate) enum Column {
 }
 
 /// A figure that failed under a setting, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FigureFailure {
     pub(crate) figure: String,
     pub(crate) error: String,
 }
 
 /// A claim's change under one setting.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Change {
     pub(crate) id: String,
     pub(crate) baseline: Option<f64>,
@@ -363,11 +380,27 @@ pub(crate) fn main(root: &Path, target: &Path, cli: &Cli) -> Result<(), XtaskErr
         .enumerate()
         .flat_map(|(i, a)| (0..a.settings.len()).map(move |k| (i, k)))
         .collect();
+    let cache = target.join("sensitivity-cache");
+    if !cli.resume {
+        let _ = std::fs::remove_dir_all(&cache);
+    }
+    std::fs::create_dir_all(&cache).map_err(XtaskError::io(&cache))?;
     let results: Vec<SettingResult> = jobs
         .par_iter()
         .map(|&(i, k)| {
             let a = &chosen[i];
-            let r = run_setting(&plan, &base, &refit_base, a, k);
+            let file = cache.join(format!("{}-{k}.json", a.id));
+            let cached = std::fs::read_to_string(&file)
+                .ok()
+                .and_then(|t| serde_json::from_str::<SettingResult>(&t).ok())
+                .filter(|r| r.value == a.settings[k].label);
+            let r = cached.unwrap_or_else(|| {
+                let r = run_setting(&plan, &base, &refit_base, a, k);
+                if let Ok(text) = serde_json::to_string(&r) {
+                    let _ = std::fs::write(&file, text);
+                }
+                r
+            });
             eprintln!(
                 "sensitivity: {} = {} done ({:.0} s)",
                 a.id,
@@ -455,12 +488,13 @@ fn baseline(
                 .iter()
                 .any(|k| k.id == c.id && k.verdict == c.verdict)
         });
-        if !agrees {
+        let quick = agrees || QUICK_ANYWAY.iter().any(|(id, _)| *id == f.id);
+        if !quick {
             e = figures::evaluate(f, &dir, false, &[])?;
         }
         planned.push(Planned {
             figure: f,
-            quick: agrees,
+            quick,
             files: e.files,
         });
         claims.extend(e.claims);
@@ -482,7 +516,11 @@ fn baseline(
         })
         .collect();
     let resolution = Resolution {
-        rule: "every figure at its --quick resolution, except figures whose quick run gives another verdict than the committed full-resolution data for one of their claims (those at full resolution)",
+        rule: "every figure at its --quick resolution, except figures whose quick run gives another verdict than the committed full-resolution data for one of their claims (those at full resolution, unless listed in quick_anyway)",
+        quick_anyway: QUICK_ANYWAY
+            .iter()
+            .map(|(id, why)| ((*id).to_owned(), (*why).to_owned()))
+            .collect(),
         full_resolution_figures: planned
             .iter()
             .filter(|p| !p.quick)

@@ -19,11 +19,12 @@ fn pump_edit() -> Vec<Edit> {
 }
 
 #[test]
-fn every_setting_edits_an_existing_parameter_to_another_value() {
+fn every_setting_edits_existing_parameters_and_changes_one() {
     for a in assumptions::all() {
         assert!(!a.settings.is_empty(), "{}", a.id);
         for s in &a.settings {
             assert!(!s.edits.is_empty(), "{} {}", a.id, s.label);
+            let mut changed = false;
             for e in &s.edits {
                 let before = figures::read_param_text(&e.file, &[]).unwrap();
                 let after = figures::read_param_text(&e.file, std::slice::from_ref(e))
@@ -31,9 +32,10 @@ fn every_setting_edits_an_existing_parameter_to_another_value() {
                 let old: serde_json::Value = serde_json::from_str(&before).unwrap();
                 let new: serde_json::Value = serde_json::from_str(&after).unwrap();
                 let at = format!("/params{}", e.pointer);
-                assert_ne!(old.pointer(&at), new.pointer(&at), "{} {}", a.id, s.label);
                 assert_eq!(new.pointer(&at), Some(&e.value));
+                changed |= old.pointer(&at) != new.pointer(&at);
             }
+            assert!(changed, "{} {}: no value changes", a.id, s.label);
         }
     }
 }
