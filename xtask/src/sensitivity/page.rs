@@ -97,10 +97,16 @@ pub(crate) fn render(report: &Report) -> String {
     } else {
         out.push_str(&full.join(", "));
     }
+    out.push_str(" (full resolution: their quick verdicts differ from the committed ones)");
+    for (id, why) in &report.resolution.quick_anyway {
+        let _ = write!(
+            out,
+            "; {id} stays quick although its quick verdict differs: {why}"
+        );
+    }
     out.push_str(
-        " (full resolution: their quick verdicts differ from the committed ones); see \
-         `resolution` in the JSON for each claim's sensitivity baseline beside its committed \
-         value.\n\n",
+        ". See `resolution` in the JSON for each claim's sensitivity baseline beside its \
+         committed value.\n\n",
     );
     out.push_str(
         "Each column gives the largest relative change of a claim's model value (the claim and \
