@@ -56,7 +56,10 @@ pub(crate) fn render(manifest: &Manifest, reproduction: &Reproduction) -> String
     for (id, entry) in &figures {
         let _ = writeln!(out, "- [{id}](#{id}): {}", inline(&entry.caption));
     }
-    out.push_str("- [Reproduction of the dissertation's claims](#reproduction)\n\n");
+    out.push_str("- [Reproduction of the dissertation's claims](#reproduction)\n");
+    out.push_str(
+        "- [What each assumption decides](sensitivity.md) (`cargo xtask sensitivity`)\n\n",
+    );
 
     let mut examples_started = false;
     for (id, entry) in figures {
