@@ -130,16 +130,21 @@ fn the_two_variable_optimum_lies_within_one_cell_of_the_fig19_maximum() {
             .parse()
             .unwrap()
     };
+    // Each radius has its efficiency column and, beside it, its status column (issue 18).
+    let efficiency_columns: Vec<usize> = (1..header.len())
+        .filter(|&j| !header[j].ends_with("_status[-]"))
+        .collect();
     let (mut best, mut at) = (f64::NEG_INFINITY, (0.0, 0.0));
     for row in &rows {
-        for (j, h) in header.iter().enumerate().skip(1) {
+        for &j in &efficiency_columns {
             if row[j] > best {
-                (best, at) = (row[j], (row[0], radius_mm(h)));
+                (best, at) = (row[j], (row[0], radius_mm(&header[j])));
             }
         }
     }
     let cell_deg = rows[1][0] - rows[0][0];
-    let cell_mm = radius_mm(&header[2]) - radius_mm(&header[1]);
+    let cell_mm =
+        radius_mm(&header[efficiency_columns[1]]) - radius_mm(&header[efficiency_columns[0]]);
     let alpha = optimum_value(&result, ANGLE).to_degrees();
     let r0 = optimum_value(&result, RADIUS) * 1e3;
     assert!(

@@ -196,9 +196,12 @@ pub(crate) fn fig35(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     let p_s = s.source_pressure_pa();
     let f_bl = semu.blocked_force_n(&semu.all_recruited(), p_s)?;
     let eps_max = 0.35;
-    let mut columns = vec![Signal::new("strain", "-"), Signal::new("semu", "-")];
+    let mut columns = vec![
+        Signal::new("strain", "-"),
+        Signal::new("normalised_force_semu", "-"),
+    ];
     let names: Vec<String> = (1..=avr.ladder().len())
-        .map(|k| format!("avr_{k}_muscles"))
+        .map(|k| format!("normalised_force_avr_{k}_muscles"))
         .collect();
     let counts: Vec<u32> = avr
         .ladder()

@@ -71,9 +71,11 @@ pub(crate) fn render<R: AsRef<[f64]>>(
     })
 }
 
-/// The y columns (1..) grouped by unit, groups in order of first appearance; a group whose
-/// names share neither a first nor a last word (`efficiency_*` beside `tracked_*`) is split by
-/// first word, so a panel holds one quantity.
+/// The y columns (1..) grouped by unit, groups in order of first appearance; a dimensionless
+/// group whose names share neither a first nor a last word (`efficiency_*` beside `tracked_*`)
+/// is split by first word, so that an efficiency does not share its axis with a 0/1 flag or a
+/// count. A group with a physical unit stays together: its quantities compare on one axis
+/// (Fig. 9's contraction and refill times).
 fn panels(columns: &[ColumnEntry]) -> Vec<Panel<'_>> {
     let mut by_unit: Vec<Panel<'_>> = Vec::new();
     for (j, column) in columns.iter().enumerate().skip(1) {
@@ -92,7 +94,7 @@ fn panels(columns: &[ColumnEntry]) -> Vec<Panel<'_>> {
     let first_word = |j: usize| columns[j].name.split('_').next().unwrap_or("");
     let mut panels: Vec<Panel<'_>> = Vec::new();
     for group in by_unit {
-        if !panel_quantity(columns, &group).is_empty() {
+        if group.unit != "-" || !panel_quantity(columns, &group).is_empty() {
             panels.push(group);
             continue;
         }
@@ -176,9 +178,34 @@ fn series_name(columns: &[ColumnEntry], panel: &Panel<'_>, j: usize) -> String {
     }
 }
 
-/// The y-axis label of a panel: its quantity in words and `[unit]`.
+/// The y-axis label of a panel: its quantity in words and `[unit]`; for quantities that share
+/// only their unit, their names in words (`contraction time, refill time [s]`), or their first
+/// words if that is too long for the axis.
 fn axis_label(columns: &[ColumnEntry], panel: &Panel<'_>) -> String {
-    let what = reader::quantity_of(&panel_quantity(columns, panel));
+    const MAX_CHARS: usize = 60;
+    let quantity = panel_quantity(columns, panel);
+    let what = if quantity.is_empty() {
+        let names: Vec<String> = panel
+            .columns
+            .iter()
+            .map(|&j| reader::words(&columns[j].name))
+            .collect();
+        let all = names.join(", ");
+        if all.chars().count() <= MAX_CHARS {
+            all
+        } else {
+            let mut firsts: Vec<&str> = Vec::new();
+            for name in &names {
+                let first = name.split(' ').next().unwrap_or("");
+                if !firsts.contains(&first) {
+                    firsts.push(first);
+                }
+            }
+            firsts.join(", ")
+        }
+    } else {
+        reader::quantity_of(&quantity)
+    };
     format!("{what} [{}]", panel.unit)
 }
 
@@ -404,11 +431,15 @@ mod tests {
     }
 
     /// Fig. 44's efficiencies and tracked flags share a unit but not a quantity: two panels;
-    /// Fig. 45's bandwidths share their last word: one panel, named by it.
+    /// Fig. 45's bandwidths share their last word: one panel, named by it; Fig. 9's times share
+    /// a physical unit: one panel, named by both.
     #[test]
     fn a_panel_holds_one_quantity_named_by_a_shared_first_or_last_word() {
         let columns = [
             col("frequency", "Hz"),
+            col("contraction_time", "s"),
+            col("refill_time", "s"),
+            col("step_duration", "s"),
             col("efficiency_analytic", "-"),
             col("tracked_continuous", "-"),
             col("efficiency_dynamic", "-"),
@@ -433,6 +464,10 @@ mod tests {
         assert_eq!(
             shown,
             vec![
+                expect(
+                    "contraction time, refill time, step duration [s]",
+                    &["contraction time", "refill time", "step duration"],
+                ),
                 expect("efficiency [-]", &["analytic", "dynamic"]),
                 expect("tracked [-]", &["continuous", "intermittent"]),
                 expect("bandwidth [Hz]", &["SEMU", "AVR"]),
