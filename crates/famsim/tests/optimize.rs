@@ -7,25 +7,7 @@
 
 mod common;
 
-use std::path::Path;
-
-use common::{famsim, json, path, root, scenarios, scratch, stderr};
-
-/// A numeric CSV: header and rows.
-fn read_csv(file: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(file).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
+use common::{famsim, json, path, read_csv, root, scenarios, scratch, stderr};
 
 /// Runs the committed spec `name` into a scratch folder; returns `optimum.json` and the
 /// folder.

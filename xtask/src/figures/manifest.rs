@@ -10,6 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::status::{Status, is_status};
 use crate::XtaskError;
 
 /// Value of [`Manifest::format`]; bump it when the layout changes.
@@ -174,7 +175,8 @@ pub(crate) fn format_number(x: f64) -> String {
     }
 }
 
-/// Writes a CSV table: header `name[unit],...`, then one line per row, `\n` line ends.
+/// Writes a CSV table: header `name[unit],...`, then one line per row, `\n` line ends; a
+/// `_status` column holds the status's name ([`Status::name`]).
 pub(crate) fn write_csv<R: AsRef<[f64]>>(
     path: &Path,
     columns: &[ColumnEntry],
@@ -187,7 +189,15 @@ pub(crate) fn write_csv<R: AsRef<[f64]>>(
         .join(",");
     text.push('\n');
     for row in rows {
-        let cells: Vec<String> = row.as_ref().iter().map(|&x| format_number(x)).collect();
+        let cells: Vec<String> = row
+            .as_ref()
+            .iter()
+            .zip(columns)
+            .map(|(&x, column)| match Status::from_code(x) {
+                Some(status) if is_status(&column.name) => status.name().to_owned(),
+                _ => format_number(x),
+            })
+            .collect();
         text.push_str(&cells.join(","));
         text.push('\n');
     }
@@ -248,7 +258,7 @@ pub(crate) struct CsvTable {
 }
 
 /// Reads a CSV table written by [`write_csv`], checking that it is rectangular and finite; an
-/// empty cell (an undefined value) reads as NaN.
+/// empty cell (an undefined value) reads as NaN, a status name as its code.
 pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
     let text = std::fs::read_to_string(path).map_err(XtaskError::io(path))?;
     let mut lines = text.lines();
@@ -266,9 +276,23 @@ pub(crate) fn read_csv(path: &Path) -> Result<CsvTable, XtaskError> {
         let line_no = i + 2;
         let row = line
             .split(',')
-            .map(|cell| match cell.parse::<f64>() {
+            .zip(
+                // Past the header's end (a ragged row, refused below) no column is a status.
+                header
+                    .iter()
+                    .map(|h| is_status(h.split('[').next().unwrap_or(h)))
+                    .chain(std::iter::repeat(false)),
+            )
+            .map(|(cell, status_column)| match cell.parse::<f64>() {
                 _ if cell.is_empty() => Ok(f64::NAN),
-                Ok(x) if x.is_finite() => Ok(x),
+                Ok(x) if x.is_finite() && !status_column => Ok(x),
+                _ if status_column => Status::from_name(cell).map(Status::code).ok_or_else(|| {
+                    XtaskError::Invalid(format!(
+                        "{}:{line_no}: `{cell}` is not a status (defined, \
+                         no_periodic_steady_state, did_not_complete, no_energy_in)",
+                        path.display()
+                    ))
+                }),
                 _ => Err(XtaskError::Invalid(format!(
                     "{}:{line_no}: `{cell}` is not a finite number",
                     path.display()
@@ -400,4 +424,41 @@ pub(crate) fn write_reproduction(path: &Path, file: &Reproduction) -> Result<(),
     })?;
     text.push('\n');
     std::fs::write(path, text).map_err(XtaskError::io(path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A status is written as its word and read back as its code; a number in a status column
+    /// (a code a reader could take for an efficiency) and a word anywhere else are refused.
+    #[test]
+    fn status_cells_are_words() {
+        let dir = crate::figures::test_dir("status-words");
+        let path = dir.join("t.csv");
+        let columns = [
+            ColumnEntry {
+                name: "efficiency".into(),
+                unit: "-".into(),
+            },
+            ColumnEntry {
+                name: "efficiency_status".into(),
+                unit: "-".into(),
+            },
+        ];
+        write_csv(&path, &columns, &[[0.5, 0.0], [f64::NAN, 2.0]]).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            "efficiency[-],efficiency_status[-]\n5e-1,defined\n,did_not_complete\n"
+        );
+        let table = read_csv(&path).unwrap();
+        assert_eq!(table.rows[0], vec![0.5, 0.0]);
+        assert!(table.rows[1][0].is_nan() && table.rows[1][1] == 2.0);
+        for bad in ["5e-1,2e0\n", "defined,defined\n"] {
+            std::fs::write(&path, format!("efficiency[-],efficiency_status[-]\n{bad}")).unwrap();
+            assert!(read_csv(&path).is_err(), "{bad}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

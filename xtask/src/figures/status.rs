@@ -1,10 +1,12 @@
 //! The status code beside a value a run may leave undefined (an efficiency): column or value
 //! `<name>_status` says whether `<name>` is defined and, if not, why (docs/FIGURES.md).
 //!
-//! The codes are small non-negative integers, 0 meaning defined, so that no code can be read
-//! as an efficiency and the efficiency bound of `--check` ([`super::bounds`]) needs no
-//! exception for them: a `_status` name is a code, checked against this list, not an
-//! efficiency.
+//! In memory a status is a small non-negative code (0 defined, 1 no periodic steady state,
+//! 2 did not complete, 3 no energy in), so a table row stays numbers; in a CSV file the cell
+//! holds its name (`defined`, `no_periodic_steady_state`, `did_not_complete`,
+//! `no_energy_in`), so that no reader takes a code of 2 or 3 in a column named after an
+//! efficiency for an efficiency. `--check` ([`super::bounds`]) checks a `_status` column
+//! against this list, not against the efficiency bound.
 
 use coupled_sim::{MetricValue, Undefined};
 
@@ -51,6 +53,22 @@ impl Status {
         ALL.into_iter().find(|s| s.code() == x)
     }
 
+    /// The word a CSV cell holds (`defined`, `did_not_complete`, ...): a status is written as
+    /// its name, never as a number a reader could take for the efficiency beside it.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Status::Defined => "defined",
+            Status::NoPeriodicSteadyState => Undefined::NoPeriodicSteadyState.name(),
+            Status::DidNotComplete => Undefined::DidNotComplete.name(),
+            Status::NoEnergyIn => Undefined::NoEnergyIn.name(),
+        }
+    }
+
+    /// The status named `word`, if any.
+    pub(crate) fn from_name(word: &str) -> Option<Status> {
+        ALL.into_iter().find(|s| s.name() == word)
+    }
+
     /// The status of a library metric.
     pub(crate) fn of(v: MetricValue) -> Status {
         match v {
@@ -86,6 +104,10 @@ mod tests {
             assert_eq!(Status::from_code(s.code()), Some(s));
         }
         assert_eq!(Status::from_code(-1.0), None);
+        for s in ALL {
+            assert_eq!(Status::from_name(s.name()), Some(s));
+        }
+        assert_eq!(Status::from_name("2"), None);
         assert_eq!(Status::from_code(0.5), None);
         assert_eq!(cells(MetricValue::Defined(0.25)), [0.25, 0.0]);
         let [x, code] = cells(MetricValue::Undefined(Undefined::DidNotComplete));

@@ -473,7 +473,7 @@ fn check_fails_on_an_efficiency_above_one() {
     main(&figures, &options(&root, &[], false, false)).unwrap();
     let path = root.join("data/figures/fig47/map.csv");
     let csv = read(&path);
-    assert!(csv.contains("\n8e-1,,1e0\n"), "{csv}");
+    assert!(csv.contains("\n8e-1,,no_periodic_steady_state\n"), "{csv}");
     main(&figures, &options(&root, &[], false, true)).unwrap();
     std::fs::write(&path, csv.replace("\n1e-1,2.5e-1,", "\n1e-1,1.25e0,")).unwrap();
     for quick in [true, false] {

@@ -97,3 +97,31 @@ pub(crate) fn rejects(args: &[&str], out: &Path, needles: &[&str]) {
     }
     assert!(!out.exists(), "{} was written", out.display());
 }
+
+/// A committed figure CSV: header cells and rows of numbers (a status cell reads as 0 when
+/// it is `defined`; the tests read only tables whose runs are all defined).
+pub(crate) fn read_csv(file: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        // A status cell holds its name (`defined`, ...); it reads as 0 when defined.
+        .map(|l| {
+            l.split(',')
+                .map(|c| {
+                    if c == "defined" {
+                        0.0
+                    } else {
+                        c.parse().unwrap()
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
