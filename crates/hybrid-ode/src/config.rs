@@ -26,6 +26,63 @@ pub enum BackendKind {
     Cvode,
 }
 
+/// Newton states from which [`LinearSolver::Auto`] takes the sparse LU, by default.
+///
+/// Measured on N antagonistic joints on one Table 3 supply (docs/PERFORMANCE.md, "Scaling in
+/// the number of muscles"; `cargo bench -p systems --bench scaling`): with 2N + 3 Newton states
+/// the dense LU is the faster below PLACEHOLDER states and the sparse LU from there on. Every
+/// model of the dissertation (supply 3, robot 9, Ch. IV 6 Newton states) stays far below it, on
+/// the dense LU.
+pub const SPARSE_LU_MIN_STATES: usize = 28;
+
+/// The linear solver of diffsol's Newton iteration. It changes the cost of a run, not its
+/// result beyond the tolerance: the Newton iteration converges to the same step solution with
+/// either factorisation (they differ by rounding, about 1e-13 relative at these sizes), and
+/// the step sequences then agree to the error test's tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LinearSolver {
+    /// The dense LU below `sparse_from_states` Newton states (the states that are not
+    /// quadratures), the sparse LU at and above it, when the system declares its Jacobian's
+    /// pattern ([`HybridSystem::jacobian_pattern`](crate::HybridSystem::jacobian_pattern));
+    /// without a pattern always dense.
+    Auto {
+        /// The crossover \[Newton states\] (default [`SPARSE_LU_MIN_STATES`]).
+        sparse_from_states: usize,
+    },
+    /// nalgebra's dense LU (partial pivoting).
+    Dense,
+    /// faer's sparse LU (diffsol's `FaerSparseLU`) on the pattern the system declares, or on a
+    /// full pattern (correct, but slower than dense) if it declares none.
+    Sparse,
+}
+
+impl Default for LinearSolver {
+    fn default() -> Self {
+        LinearSolver::Auto {
+            sparse_from_states: SPARSE_LU_MIN_STATES,
+        }
+    }
+}
+
+impl LinearSolver {
+    /// Whether this is [`LinearSolver::default`].
+    pub fn is_default(&self) -> bool {
+        *self == LinearSolver::default()
+    }
+
+    /// Whether a run with `n_newton` Newton states and a declared pattern (`has_pattern`)
+    /// factorises sparse.
+    pub fn is_sparse(self, n_newton: usize, has_pattern: bool) -> bool {
+        match self {
+            LinearSolver::Auto { sparse_from_states } => {
+                has_pattern && n_newton >= sparse_from_states
+            }
+            LinearSolver::Dense => false,
+            LinearSolver::Sparse => true,
+        }
+    }
+}
+
 /// Settings of one integration run.
 ///
 /// Construct with [`IntegratorConfig::new`], which fills the numerical settings with the
@@ -38,6 +95,11 @@ pub struct IntegratorConfig {
     pub backend: BackendKind,
     /// Time-stepping method of the diffsol backend (default: [`Method::Bdf`]).
     pub method: Method,
+    /// The diffsol backend's linear solver (default: [`LinearSolver::Auto`] at
+    /// [`SPARSE_LU_MIN_STATES`]). CVODE always factorises dense. Serialised only when not
+    /// the default, so records written before the field existed read the same.
+    #[serde(default, skip_serializing_if = "LinearSolver::is_default")]
+    pub linear_solver: LinearSolver,
     /// Relative tolerance [-]. Must be finite and in (0, 1).
     pub rtol: f64,
     /// Absolute tolerance per state, in that state's unit; length `n_states`, each finite and
@@ -97,6 +159,7 @@ impl IntegratorConfig {
         Self {
             backend: BackendKind::Diffsol,
             method: Method::Bdf,
+            linear_solver: LinearSolver::default(),
             rtol,
             atol,
             max_steps: 1_000_000,

@@ -1,5 +1,7 @@
-//! The diffsol backend: diffsol 0.19's BDF or ESDIRK34 with nalgebra dense LU, as a
-//! [`Stepper`] for the event layer in [`crate::driver`].
+//! The diffsol backend: diffsol 0.19's BDF or ESDIRK34 with nalgebra's dense LU or, for a
+//! large Newton system whose pattern the system declares, faer's sparse LU
+//! ([`IntegratorConfig::linear_solver`]), as a [`Stepper`] for the event layer in
+//! [`crate::driver`].
 //!
 //! diffsol's closures are infallible `Fn`s: they call [`Shared`], which writes NaN on a model
 //! failure (diffsol's Newton iteration then fails and the step is retried smaller) and records
@@ -15,10 +17,12 @@
 use std::marker::PhantomData;
 
 use diffsol::error::OdeSolverError;
+use diffsol::matrix::MatrixRef;
+use diffsol::{DefaultDenseMatrix, VectorCommon, VectorRef};
 use diffsol::{
-    DiffsolError, NalgebraContext, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations,
-    OdeEquationsImplicit, OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
-    VectorCommon,
+    DiffsolError, FaerSparseLU, FaerSparseMat, FaerVec, LinearSolver, Matrix, NalgebraLU,
+    NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeEquationsImplicit, OdeSolverMethod,
+    OdeSolverProblem, OdeSolverStopReason, Vector,
 };
 
 use crate::config::{IntegratorConfig, Method};
@@ -28,11 +32,8 @@ use crate::system::HybridSystem;
 use crate::trajectory::Trajectory;
 use crate::{InitialState, Integrator};
 
-type Mat = NalgebraMat<f64>;
-type Vec64 = NalgebraVec<f64>;
-type Lu = NalgebraLU<f64>;
-
-/// The default backend: diffsol 0.19 (BDF or ESDIRK34, nalgebra dense LU).
+/// The default backend: diffsol 0.19 (BDF or ESDIRK34, nalgebra's dense LU or faer's sparse
+/// LU by [`IntegratorConfig::linear_solver`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Diffsol;
 
@@ -52,59 +53,90 @@ impl Integrator for Diffsol {
 impl Backend for Diffsol {
     fn run(&self, driver: &Driver<'_, '_>) -> Result<Trajectory, IntegrationError> {
         let shared = driver.shared;
-        let config = driver.config;
-        let start = driver.start;
-        let nd = shared.n_dynamic;
-        let builder = OdeBuilder::<Mat>::new()
-            .t0(start.t_s)
-            .rtol(config.rtol)
-            .atol(config.atol[..nd].iter().copied())
-            .rhs_implicit(
-                move |y: &[f64], _p: &[f64], t: f64, dydt: &mut [f64]| {
-                    shared.eval_dynamic(t, y, dydt);
-                },
-                move |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| {
-                    shared.jac_mul_dynamic(t, y, v, jv);
-                },
-            )
-            .root(
-                move |y: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
-                    shared.eval_guards_dynamic(t, y, g);
-                },
-                shared.n_guards.max(1),
-            )
-            .init(
-                |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x[..nd]),
-                nd,
-            );
-        if nd == shared.n_states {
-            return solve(driver, builder.build());
+        let sparse = driver
+            .config
+            .linear_solver
+            .is_sparse(shared.n_dynamic, shared.pattern.is_some());
+        shared.sparse.set(sparse);
+        if sparse {
+            run_with::<FaerSparseMat<f64>, FaerSparseLU<f64>>(driver)
+        } else {
+            run_with::<NalgebraMat<f64>, NalgebraLU<f64>>(driver)
         }
-        let with_quadratures = builder
-            .out_implicit(
-                move |y: &[f64], _p: &[f64], t: f64, dqdt: &mut [f64]| {
-                    shared.eval_quadratures(t, y, dqdt);
-                },
-                // diffsol differentiates the outputs only for sensitivities, which are never
-                // asked for here; NaN makes any other use fail loudly instead of silently.
-                |_y: &[f64], _p: &[f64], _t: f64, _v: &[f64], jv: &mut [f64]| jv.fill(f64::NAN),
-                shared.n_states - nd,
-            )
-            .integrate_out(true)
-            .out_rtol(config.rtol)
-            .out_atol(config.atol[nd..].iter().copied());
-        solve(driver, with_quadratures.build())
     }
 }
 
-/// Sets the step budget of a built problem, builds the configured method's solver, sets the
-/// quadratures' initial values and runs the event layer on it.
-fn solve<Eqn>(
+/// The run with matrix type `M` and its LU `LS`: nalgebra's dense matrices, or faer's sparse
+/// ones, whose pattern diffsol finds by probing `J v` with NaN ([`Shared::jac_mul_dynamic`]
+/// answers from the declared pattern) and fills by colouring (one `J v` per group of columns
+/// that share no row).
+///
+/// [`Shared::jac_mul_dynamic`]: crate::driver::Shared::jac_mul_dynamic
+fn run_with<M, LS>(driver: &Driver<'_, '_>) -> Result<Trajectory, IntegrationError>
+where
+    M: Matrix<T = f64>,
+    M::V: DefaultDenseMatrix<T = f64, C = M::C> + HostSlice,
+    for<'b> &'b M::V: VectorRef<M::V>,
+    for<'b> &'b M: MatrixRef<M>,
+    LS: LinearSolver<M>,
+{
+    let shared = driver.shared;
+    let config = driver.config;
+    let start = driver.start;
+    let nd = shared.n_dynamic;
+    let builder = OdeBuilder::<M>::new()
+        .t0(start.t_s)
+        .rtol(config.rtol)
+        .atol(config.atol[..nd].iter().copied())
+        .rhs_implicit(
+            move |y: &[f64], _p: &[f64], t: f64, dydt: &mut [f64]| {
+                shared.eval_dynamic(t, y, dydt);
+            },
+            move |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| {
+                shared.jac_mul_dynamic(t, y, v, jv);
+            },
+        )
+        .root(
+            move |y: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                shared.eval_guards_dynamic(t, y, g);
+            },
+            shared.n_guards.max(1),
+        )
+        .init(
+            |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&start.x[..nd]),
+            nd,
+        );
+    if nd == shared.n_states {
+        return solve::<_, LS>(driver, builder.build());
+    }
+    let with_quadratures = builder
+        .out_implicit(
+            move |y: &[f64], _p: &[f64], t: f64, dqdt: &mut [f64]| {
+                shared.eval_quadratures(t, y, dqdt);
+            },
+            // diffsol differentiates the outputs only for sensitivities, which are never
+            // asked for here; NaN makes any other use fail loudly instead of silently.
+            |_y: &[f64], _p: &[f64], _t: f64, _v: &[f64], jv: &mut [f64]| jv.fill(f64::NAN),
+            shared.n_states - nd,
+        )
+        .integrate_out(true)
+        .out_rtol(config.rtol)
+        .out_atol(config.atol[nd..].iter().copied());
+    solve::<_, LS>(driver, with_quadratures.build())
+}
+
+/// Sets the step budget of a built problem, builds the configured method's solver with the
+/// linear solver `LS`, sets the quadratures' initial values and runs the event layer on it.
+fn solve<Eqn, LS>(
     driver: &Driver<'_, '_>,
     built: Result<OdeSolverProblem<Eqn>, DiffsolError>,
 ) -> Result<Trajectory, IntegrationError>
 where
-    Eqn: OdeEquationsImplicit<T = f64, V = Vec64, M = Mat, C = NalgebraContext>,
+    Eqn: OdeEquationsImplicit<T = f64>,
+    Eqn::V: DefaultDenseMatrix<T = f64, C = Eqn::C> + HostSlice,
+    for<'b> &'b Eqn::V: VectorRef<Eqn::V>,
+    for<'b> &'b Eqn::M: MatrixRef<Eqn::M>,
+    LS: LinearSolver<Eqn::M>,
 {
     let config = driver.config;
     let start = driver.start;
@@ -118,16 +150,12 @@ where
     problem.ode_options.min_timestep = config.min_step_s;
     // diffsol starts its integrated outputs at zero. (Any `state_mut` makes it restart at
     // order 1 with its root finder re-armed, which is where a first step is anyway.)
-    let start_quadratures = |state: diffsol::StateRefMut<'_, Vec64>| {
-        state
-            .g
-            .inner_mut()
-            .as_mut_slice()
-            .copy_from_slice(&start.x[nd..]);
+    let start_quadratures = |state: diffsol::StateRefMut<'_, Eqn::V>| {
+        assign(state.g, &start.x[nd..]);
     };
     match config.method {
         Method::Bdf => {
-            let mut solver = problem.bdf::<Lu>().map_err(setup_error)?;
+            let mut solver = problem.bdf::<LS>().map_err(setup_error)?;
             solver.config_mut().maximum_number_timesteps = config.max_steps;
             solver.config_mut().minimum_timestep = config.min_step_s;
             if has_quadratures {
@@ -136,7 +164,7 @@ where
             driver.drive(&mut DiffsolStepper::new(solver, config, has_quadratures))
         }
         Method::Esdirk34 => {
-            let mut solver = problem.esdirk34::<Lu>().map_err(setup_error)?;
+            let mut solver = problem.esdirk34::<LS>().map_err(setup_error)?;
             solver.config_mut().maximum_number_timesteps = config.max_steps;
             solver.config_mut().minimum_timestep = config.min_step_s;
             if has_quadratures {
@@ -145,6 +173,30 @@ where
             driver.drive(&mut DiffsolStepper::new(solver, config, has_quadratures))
         }
     }
+}
+
+/// The host slice of a diffsol vector of one batch: read without diffsol's element-wise
+/// `clone_as_vec` (an iterator copy, about 1 % of a robot climb's instructions).
+trait HostSlice {
+    fn host_slice(&self) -> &[f64];
+}
+
+impl HostSlice for NalgebraVec<f64> {
+    fn host_slice(&self) -> &[f64] {
+        self.inner().as_slice()
+    }
+}
+
+impl HostSlice for FaerVec<f64> {
+    fn host_slice(&self) -> &[f64] {
+        self.inner().col_as_slice(0)
+    }
+}
+
+/// Writes `values` into a diffsol vector (dense or the sparse path's faer vector).
+fn assign<V: Vector<T = f64>>(target: &mut V, values: &[f64]) {
+    let source = V::from_slice(values, target.context().clone());
+    target.copy_from(&source);
 }
 
 /// A diffsol solver as a [`Stepper`].
@@ -159,7 +211,8 @@ struct DiffsolStepper<'a, Eqn, S> {
 
 impl<'a, Eqn, S> DiffsolStepper<'a, Eqn, S>
 where
-    Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+    Eqn: OdeEquations<T = f64> + 'a,
+    Eqn::V: HostSlice,
     S: OdeSolverMethod<'a, Eqn>,
 {
     /// Wraps `solver`, whose step budget and minimum step are already set from `config`.
@@ -192,7 +245,8 @@ where
 
 impl<'a, Eqn, S> Stepper for DiffsolStepper<'a, Eqn, S>
 where
-    Eqn: OdeEquations<T = f64, V = Vec64, C = NalgebraContext> + 'a,
+    Eqn: OdeEquations<T = f64> + 'a,
+    Eqn::V: HostSlice,
     S: OdeSolverMethod<'a, Eqn>,
 {
     fn t(&self) -> f64 {
@@ -201,9 +255,9 @@ where
 
     fn y(&self) -> Vec<f64> {
         let state = self.solver.state();
-        let mut y = state.y.inner().as_slice().to_vec();
+        let mut y = state.y.host_slice().to_vec();
         if self.has_quadratures {
-            y.extend_from_slice(state.g.inner().as_slice());
+            y.extend_from_slice(state.g.host_slice());
         }
         y
     }
@@ -211,9 +265,9 @@ where
     fn initial_derivative(&mut self) -> Vec<f64> {
         // Building the solver evaluated f at t0 into dy (and the quadratures' into dg).
         let state = self.solver.state();
-        let mut dy = state.dy.inner().as_slice().to_vec();
+        let mut dy = state.dy.host_slice().to_vec();
         if self.has_quadratures {
-            dy.extend_from_slice(state.dg.inner().as_slice());
+            dy.extend_from_slice(state.dg.host_slice());
         }
         dy
     }
@@ -231,14 +285,14 @@ where
         let mut x = self
             .solver
             .interpolate(t_s)
-            .map(|y| y.inner().as_slice().to_vec())
+            .map(|y| y.host_slice().to_vec())
             .map_err(|e| self.fail(&e))?;
         if self.has_quadratures {
             let g = self
                 .solver
                 .interpolate_out(t_s)
                 .map_err(|e| self.fail(&e))?;
-            x.extend_from_slice(g.inner().as_slice());
+            x.extend_from_slice(g.host_slice());
         }
         Ok(x)
     }
@@ -269,19 +323,11 @@ where
         let mut state = self.solver.state_mut();
         let nd = state.y.len();
         *state.t = t_s;
-        state.y.inner_mut().as_mut_slice().copy_from_slice(&x[..nd]);
-        state
-            .dy
-            .inner_mut()
-            .as_mut_slice()
-            .copy_from_slice(&dy[..nd]);
+        assign(state.y, &x[..nd]);
+        assign(state.dy, &dy[..nd]);
         if has_quadratures {
-            state.g.inner_mut().as_mut_slice().copy_from_slice(&x[nd..]);
-            state
-                .dg
-                .inner_mut()
-                .as_mut_slice()
-                .copy_from_slice(&dy[nd..]);
+            assign(state.g, &x[nd..]);
+            assign(state.dg, &dy[nd..]);
         }
         // Re-estimate the first step from the new derivative (Hairer–Nørsett–Wanner II.4, as
         // CVODE does on CVodeReInit) and never restart with more than the old step. A kept step

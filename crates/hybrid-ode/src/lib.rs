@@ -265,7 +265,9 @@ pub fn integrate(
     }
 }
 
-pub use config::{BackendKind, IntegratorConfig, Method, ZenoGuard};
+pub use config::{
+    BackendKind, IntegratorConfig, LinearSolver, Method, SPARSE_LU_MIN_STATES, ZenoGuard,
+};
 #[cfg(feature = "cvode")]
 pub use cvode::Cvode;
 pub use diffsol_backend::Diffsol;

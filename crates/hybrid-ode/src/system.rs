@@ -57,8 +57,9 @@ pub trait HybridSystem {
     /// if it persists; it is never passed on.
     fn rhs(&self, t_s: f64, x: &[f64], mode: &[i32], dxdt: &mut [f64]) -> Result<(), EvalError>;
 
-    /// Analytic Jacobian `∂f/∂x`, written row-major into `jac` (`jac[row * n + col]`), which is
-    /// zeroed before the call.
+    /// Analytic Jacobian `∂f/∂x`, written row-major into `jac` (`jac[row * n + col]`), whose
+    /// rows of the states that are not quadratures are zeroed before the call (the quadrature
+    /// rows are never read, and may hold what an earlier call wrote there).
     ///
     /// Return [`Jacobian::Analytic`] after writing it. The default returns
     /// [`Jacobian::NotProvided`] and writes nothing; the integrator then uses the directional
@@ -79,6 +80,20 @@ pub trait HybridSystem {
     ) -> Result<Jacobian, EvalError> {
         let _ = (t_s, x, mode, jac);
         Ok(Jacobian::NotProvided)
+    }
+
+    /// The structural pattern of the analytic Jacobian among the states that are not
+    /// quadratures: every `(row, col)` with `row, col < n_states − n_quadratures` at which
+    /// [`HybridSystem::jacobian`] can ever write a non-zero, in any mode (a superset is allowed
+    /// and costs only fill). Default `None`: no pattern, and the dense LU is used.
+    ///
+    /// With a pattern, a run whose Newton system is large enough factorises it with a sparse LU
+    /// ([`LinearSolver`](crate::LinearSolver)). The integrator checks at the start that the
+    /// Jacobian there has no non-zero outside the pattern, and reports
+    /// [`IntegrationError::InvalidSetting`](crate::IntegrationError::InvalidSetting) for
+    /// `jacobian_pattern` otherwise. Asked once per run.
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        None
     }
 
     /// Number of guard functions (default 0).

@@ -43,23 +43,31 @@ impl Shared<'_> {
     /// `f(t, x)`, at `(t, x)` in the current mode. Returns success (a failure is recorded).
     fn refresh_jacobian(&self, cache: &mut JacCache, t_s: f64, x: &[f64]) -> bool {
         let generation = self.generation.get();
-        if first_non_finite(x).is_some() {
+        // A trial point's dynamic states (the quadratures are accepted values).
+        if first_non_finite(&x[..self.n_dynamic]).is_some() {
             return false;
         }
         let hit = cache.valid
             && cache.t_s.to_bits() == t_s.to_bits()
             && cache.generation == generation
-            && cache.x.as_slice() == x;
+            // The quadratures (the padding) are not part of the key: nothing in the Jacobian's
+            // dynamic rows or in f's depends on them (checked at the start), and comparing
+            // them made every `J v` of a large ledger cost the ledger's length.
+            && cache.x[..self.n_dynamic] == x[..self.n_dynamic];
         if hit {
             return true;
         }
         cache.valid = false;
         self.n_jacobian_evals.set(self.n_jacobian_evals.get() + 1);
         let ok = if self.analytic {
-            cache.jac.fill(0.0);
+            // Only the dynamic rows are ever read (module docs of `HybridSystem::jacobian`), so
+            // only they are cleared and checked: with a large ledger (thousands of quadratures
+            // beside a hundred dynamic states) the whole square is a hundred times larger.
+            let dynamic_rows = self.n_dynamic * self.n_states;
+            cache.jac[..dynamic_rows].fill(0.0);
             let mode = self.mode.borrow();
             match self.system.jacobian(t_s, x, &mode, &mut cache.jac) {
-                Ok(_) => match first_non_finite(&cache.jac) {
+                Ok(_) => match first_non_finite(&cache.jac[..dynamic_rows]) {
                     None => {
                         drop(mode);
                         self.decouple_frozen(cache, t_s, x)
@@ -112,7 +120,7 @@ impl Shared<'_> {
             let frozen =
                 cache.f0[j] == 0.0 && cache.jac[j * n..(j + 1) * n].iter().all(|&a| a == 0.0);
             if frozen {
-                for row in cache.jac.chunks_exact_mut(n) {
+                for row in cache.jac[..nd * n].chunks_exact_mut(n) {
                     row[j] = 0.0;
                 }
             }
@@ -166,7 +174,23 @@ impl Shared<'_> {
 
     /// `J(t, y) v` on the dynamic states `y` into `out`, from the cached analytic Jacobian or
     /// a directional difference (diffsol's matrix-free interface). NaN-filled on failure.
+    ///
+    /// On the sparse path ([`Shared::sparse`]) a `v` with NaN entries is diffsol's sparsity
+    /// probe (a sparse matrix type finds its pattern as the entries a NaN in column j
+    /// reaches): it is answered from the declared pattern ([`Shared::pattern`], or every row
+    /// without one) without calling the model, NaN in the rows of each NaN column and 0
+    /// elsewhere.
     pub(crate) fn jac_mul_dynamic(&self, t_s: f64, y: &[f64], v: &[f64], out: &mut [f64]) {
+        if self.sparse.get() && v.iter().any(|vj| vj.is_nan()) {
+            out.fill(0.0);
+            for (col, _) in v.iter().enumerate().filter(|(_, vj)| vj.is_nan()) {
+                match &self.pattern {
+                    Some(columns) => columns[col].iter().for_each(|&row| out[row] = f64::NAN),
+                    None => out.fill(f64::NAN),
+                }
+            }
+            return;
+        }
         self.with_padded(y, |x, _| {
             let mut cache = self.jac.borrow_mut();
             if !self.refresh_jacobian(&mut cache, t_s, x) {

@@ -71,9 +71,11 @@ pub(crate) fn integrate_with(
             });
         }
     };
-    validate::check_quadratures(system, start, analytic.then_some(probe.as_slice()))?;
+    let probe = analytic.then_some(probe.as_slice());
+    validate::check_quadratures(system, start, probe)?;
+    let pattern = validate::check_pattern(system, n_states - system.n_quadratures(), probe)?;
     let guard_tolerances = validate::guard_tolerances(system)?;
-    let shared = Shared::new(system, analytic, start, config);
+    let shared = Shared::new(system, analytic, pattern, start, config);
     let driver = Driver {
         shared: &shared,
         config,

@@ -77,6 +77,10 @@ pub(crate) struct Shared<'s> {
     pub(crate) n_dynamic: usize,
     pub(crate) n_guards: usize,
     pub(super) analytic: bool,
+    /// [`HybridSystem::jacobian_pattern`], checked, by column (each column's rows), if any.
+    pub(crate) pattern: Option<Vec<Vec<usize>>>,
+    /// Set by a backend that factorises sparse: its `J v` calls may be sparsity probes.
+    pub(crate) sparse: Cell<bool>,
     pub(super) mode: RefCell<Vec<i32>>,
     /// Bumped at every event, so the Jacobian cache never outlives a mode.
     pub(super) generation: Cell<u64>,
@@ -109,6 +113,7 @@ impl<'s> Shared<'s> {
     pub(super) fn new(
         system: &'s dyn HybridSystem,
         analytic: bool,
+        pattern: Option<Vec<Vec<usize>>>,
         start: &InitialState,
         config: &IntegratorConfig,
     ) -> Self {
@@ -121,6 +126,8 @@ impl<'s> Shared<'s> {
             n_dynamic,
             n_guards: system.n_guards(),
             analytic,
+            pattern,
+            sparse: Cell::new(false),
             mode: RefCell::new(start.mode.clone()),
             generation: Cell::new(0),
             pending: RefCell::new(None),

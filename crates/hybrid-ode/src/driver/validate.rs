@@ -211,3 +211,49 @@ pub(super) fn guard_tolerances(
         })
         .collect()
 }
+
+/// [`HybridSystem::jacobian_pattern`] by column (each column's rows, sorted, the diagonal
+/// included, since the Newton matrix `I − hγJ` has it), or `None` without one; checked: every
+/// entry within the `nd` states that are not quadratures, and every non-zero of the analytic
+/// Jacobian at the start (`jacobian`, row-major over all `n` states, if given) among them.
+pub(super) fn check_pattern(
+    system: &dyn HybridSystem,
+    nd: usize,
+    jacobian: Option<&[f64]>,
+) -> Result<Option<Vec<Vec<usize>>>, IntegrationError> {
+    let Some(entries) = system.jacobian_pattern() else {
+        return Ok(None);
+    };
+    let mut columns: Vec<Vec<usize>> = (0..nd).map(|j| vec![j]).collect();
+    for (k, &(row, col)) in entries.iter().enumerate() {
+        if row >= nd || col >= nd {
+            return Err(invalid(
+                "jacobian_pattern",
+                Some(k),
+                row.max(col) as f64,
+                "entries (row, col) among the states that are not quadratures (index: the entry)",
+            ));
+        }
+        columns[col].push(row);
+    }
+    for rows in &mut columns {
+        rows.sort_unstable();
+        rows.dedup();
+    }
+    if let Some(jac) = jacobian {
+        let n = system.n_states();
+        for (col, rows) in columns.iter().enumerate() {
+            let outside = (0..nd).find(|&row| jac[row * n + col] != 0.0 && !rows.contains(&row));
+            if let Some(row) = outside {
+                return Err(invalid(
+                    "jacobian_pattern",
+                    Some(row * nd + col),
+                    jac[row * n + col],
+                    "every non-zero of the Jacobian at the start (index: row * n_dynamic + col \
+                     of the first one outside the pattern; value: the entry)",
+                ));
+            }
+        }
+    }
+    Ok(Some(columns))
+}

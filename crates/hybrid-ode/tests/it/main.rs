@@ -9,6 +9,7 @@
 //! - `api`: finite-difference Jacobian fallback, serde of results, statistics.
 //! - `quadratures`: states integrated outside the Newton system, against the closed form and
 //!   against the same integrals as ordinary states; false declarations refused.
+//! - `sparse`: the sparse LU against the dense one, the declared pattern checked.
 //!
 //! Every behavioural test runs for each entry of [`SOLVERS`]: diffsol BDF and ESDIRK34, and, with
 //! `--features cvode`, SUNDIALS CVODE through the same event layer.
@@ -23,6 +24,7 @@ mod events;
 mod problems;
 mod quadratures;
 mod reference;
+mod sparse;
 
 use hybrid_ode::{
     Diffsol, HybridSystem, InitialState, IntegrationError, Integrator, IntegratorConfig, Method,
