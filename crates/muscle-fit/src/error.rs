@@ -160,8 +160,8 @@ pub enum FitError {
     /// The Jacobian at the optimum is rank-deficient: the data do not determine some
     /// combination of the parameters.
     #[error(
-        "the data cannot separate {}: the fitted model depends on them only in a combination \
-         (rank-deficient Jacobian); fit fewer of them or add data that tell them apart",
+        "the data do not determine {} (rank-deficient Jacobian); fit fewer parameters or add \
+         data that pin them down",
         groups_text(groups)
     )]
     NotIdentifiable {
@@ -170,12 +170,21 @@ pub enum FitError {
     },
 }
 
+/// Each group named with what the data miss: a lone parameter the model does not change with,
+/// or parameters it depends on only in a combination.
 fn groups_text(groups: &[Vec<&'static str>]) -> String {
     groups
         .iter()
         .map(|g| {
             let names: Vec<String> = g.iter().map(|n| format!("`{n}`")).collect();
-            names.join(" and ")
+            if let [name] = names.as_slice() {
+                format!("{name}: the fitted model does not change with it over these rows")
+            } else {
+                format!(
+                    "{}: the fitted model depends on them only in a combination",
+                    names.join(" and ")
+                )
+            }
         })
         .collect::<Vec<_>>()
         .join("; nor ")

@@ -38,9 +38,11 @@
 //! the reconstruction note (`model-reconstruction.md` §§1.5, 1.9) reads the lag regime as a
 //! muscle that *resists* (`F < 0` for `P_th ≤ P < P_lag(ε)`). This crate departs from that
 //! reading, for the reason below, and keeps the note's rule as
-//! [`LagModel::ContactAtThreshold`]. The choice decides claims T24 and T25 (see
-//! `data/reproduction.json`): with the slack braid the PVR's efficiency dip lies above
-//! `P_lag`, not between `P_th,HTPMU` and `P_lag`. fam-model's rule
+//! [`LagModel::ContactAtThreshold`]. The choice decides claims T24–T26, so
+//! `data/reproduction.json` reports T24–T27 under both readings: with the slack braid the
+//! PVR's efficiency dip lies above `P_lag`, not between `P_th,HTPMU` and `P_lag`, and the
+//! PVR − SEMU difference does not change sign across the HTPMU threshold; with contact at
+//! threshold it jumps there from positive to negative. fam-model's rule
 //! (`F = 0` below `P_th`, `F_c` at and above it) makes a unit held at `ε > 0` jump from 0 to
 //! `F_c(ε, P_th) < 0` at its threshold, because `P_lag(ε) > P_th`: the bundle force would be
 //! discontinuous in pressure, and a unit would push on its neighbours from the instant its
@@ -82,7 +84,9 @@
 //!   valve pressure, the others vented (0 Pa). PVR is the all-recruited state.
 //! - **SEMU** ([`size_semu`], [`Bundle::single_equivalent`]): one muscle with the bundle's
 //!   blocked force and free strain at the source pressure, with the lowest-threshold unit's
-//!   bladder, material and length, solving `(r0, α0)`. It fails with
+//!   bladder, material and length, solving `(r0, α0)`; of the two solutions the equations
+//!   usually have, the one with the larger braid angle (reasons at [`size_semu`]), sized to
+//!   the bundle under its own lag model. It fails with
 //!   [`RecruitmentError::NoEquivalentMuscle`] when no such muscle exists.
 //! - **Efficiency** of an operating point (load `F` lifted through stroke `x`), both named
 //!   ([`OperatingEfficiency`]): [`throttled_efficiency`] `η_thr = F x / (P_source ΔV)`, where

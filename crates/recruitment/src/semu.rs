@@ -54,10 +54,23 @@ impl Bundle {
 /// Method: for the elastic-bladder law the blocked force is `F_bl = c₁ r0² − c₂ r0` at fixed
 /// `α0` (the fluid term scales with the cross-section, the bladder term with its wall volume
 /// `2π r0 l0 t`), so `r0(α0)` is the positive root of a quadratic. The free-strain mismatch
-/// `ε_free(r0(α0), α0) − ε_target` is scanned over `α0` in steps of about 0.25° up to 54°; the sign
-/// change nearest the template's angle is bisected to adjacent floating-point numbers (free
-/// strain against `α0` rises then falls, so two roots may exist; the one nearest the
-/// template's design is taken).
+/// `ε_free(r0(α0), α0) − ε_target` is scanned over `α0` in steps of about 0.25° up to 54°, and
+/// the chosen sign change is bisected to adjacent floating-point numbers.
+///
+/// **Which solution.** At matched blocked force the free strain rises with `α0` and then
+/// falls (small angles need a small radius, where the fixed bladder wall takes a large share of
+/// the work; large angles approach the braid's 54.7° limit, where no muscle contracts), so the
+/// two equations usually have two exact solutions: for the Chapter III slack-braid bundle
+/// `r0` 10.19 mm at `α0` 30.93° and about 5.57 mm at 19.0°; for the same bundle under
+/// [`LagModel::ContactAtThreshold`](crate::LagModel::ContactAtThreshold) (free strain 0.144,
+/// not 0.296) 25.5 mm at 47.2° and 2.88 mm at 10.0°. The rule takes the solution with the
+/// **larger braid angle**, on the falling branch, for two physical reasons: there the braid
+/// kinematics, not the bladder's elasticity, limit the free strain, as for the bundle's own
+/// muscles (model E1 at 0.5 mm puts the free-strain peak near 15–20°, below their 25°); and
+/// there the wall is thinnest relative to the radius (`t/r0` 0.049 against 0.090 for the slack
+/// bundle, 0.020 against 0.17 for the contact one), which is where the thin-walled bladder of
+/// model E1 is valid. (An earlier rule, the root nearest the template's angle, took the same
+/// slack solution by 5.9° against 6.0°, and the 10° one for the contact bundle.)
 ///
 /// # Errors
 /// [`RecruitmentError::NoEquivalentMuscle`] when no braid angle gives the target free strain
@@ -108,19 +121,12 @@ pub fn size_semu(
             .map(|c| c.free_strain - target_strain);
         samples.push((alpha, mismatch));
     }
-    let template_angle = template.geometry.initial_braid_angle_rad;
-    let mut best: Option<(f64, f64, f64, f64)> = None;
-    for w in samples.windows(2) {
-        if let ((a, Some(ga)), (b, Some(gb))) = (w[0], w[1])
-            && ga.signum() != gb.signum()
-        {
-            let distance = (0.5 * (a + b) - template_angle).abs();
-            if best.is_none_or(|(.., d)| distance < d) {
-                best = Some((a, b, ga, distance));
-            }
-        }
-    }
-    let Some((a, b, ga, _)) = best else {
+    // The sign change with the largest braid angle (see "Which solution" above).
+    let best = samples.windows(2).rev().find_map(|w| match (w[0], w[1]) {
+        ((a, Some(ga)), (b, Some(gb))) if ga.signum() != gb.signum() => Some((a, b, ga)),
+        _ => None,
+    });
+    let Some((a, b, ga)) = best else {
         let found: Vec<f64> = samples.iter().filter_map(|s| s.1).collect();
         let reason = if found.is_empty() {
             "no braid angle gives a valid muscle with that blocked force (bladder too thick for \

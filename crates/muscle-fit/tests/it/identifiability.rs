@@ -32,7 +32,12 @@ fn bladder_modulus_and_thickness_enter_only_as_a_product() {
             groups: vec![vec!["modulus", "thickness"]]
         }
     );
-    assert!(e.to_string().contains("`modulus` and `thickness`"), "{e}");
+    assert!(
+        e.to_string().contains(
+            "`modulus` and `thickness`: the fitted model depends on them only in a combination"
+        ),
+        "{e}"
+    );
 }
 
 #[test]
@@ -45,6 +50,13 @@ fn blocked_force_data_alone_cannot_give_the_strain_correction() {
         FitError::NotIdentifiable {
             groups: vec![vec!["k_eps"]]
         }
+    );
+    // One parameter alone is not "separated" from anything: the model does not see it.
+    let text = e.to_string();
+    assert!(
+        text.contains("`k_eps`: the fitted model does not change with it over these rows")
+            && !text.contains("combination"),
+        "{text}"
     );
 }
 

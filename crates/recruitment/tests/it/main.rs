@@ -6,6 +6,7 @@ mod errors;
 mod maps;
 mod properties;
 mod reference;
+mod semu_sizing;
 
 use fam_model::{BladderParams, FamParams, ForceLawParams, GeometryParams, StrainEnergyKind};
 use recruitment::{Bundle, BundleParams, LagModel, UnitParams};
