@@ -287,6 +287,7 @@ impl AssemblyBuilder {
             blocks,
             drivers,
             order,
+            feedthrough: pattern,
             n_states: n_x,
             n_channels: n_c,
             n_external: self.externals.len(),
@@ -437,6 +438,8 @@ pub struct Assembly {
     blocks: Vec<Block>,
     drivers: Vec<Driver>,
     order: Vec<(usize, usize)>,
+    /// Per block, the local inputs each local output depends on (structural `∂g/∂u`).
+    feedthrough: Vec<Vec<Vec<usize>>>,
     n_states: usize,
     n_channels: usize,
     n_external: usize,
@@ -741,6 +744,55 @@ impl Assembly {
             )?);
         }
         Ok(flows)
+    }
+
+    /// The structural pattern of [`Assembly::jacobian`]: every `(row, col)` it can ever write
+    /// a non-zero at. Conservative within a block (each derivative and output taken to depend
+    /// on all of its block's states and inputs), exact between blocks: an output depends on the
+    /// states its block's structural `∂g/∂u` reaches through the wires (the pattern the
+    /// evaluation order is built from), and a block's derivatives on its own states and on
+    /// everything its inputs depend on. Sorted by row, then column.
+    pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        let n = self.n_states;
+        let n_y = self.order.len();
+        // deps[o * n + j]: output o depends on state j.
+        let mut deps = vec![false; n_y * n];
+        let mut input_deps = vec![false; n];
+        let gather = |g: usize, deps: &[bool], into: &mut [bool]| {
+            if let Driver::Wires(sources) = &self.drivers[g] {
+                for &o in sources {
+                    for (d, &s) in into.iter_mut().zip(&deps[o * n..(o + 1) * n]) {
+                        *d |= s;
+                    }
+                }
+            }
+        };
+        for &(bi, m) in &self.order {
+            let b = &self.blocks[bi];
+            let o = b.output_offset + m;
+            input_deps.fill(false);
+            input_deps[b.state_offset..b.state_offset + b.model.states().len()].fill(true);
+            for &k in &self.feedthrough[bi][m] {
+                gather(b.input_offset + k, &deps, &mut input_deps);
+            }
+            deps[o * n..(o + 1) * n].copy_from_slice(&input_deps);
+        }
+        let mut entries = Vec::new();
+        for b in &self.blocks {
+            let nx = b.model.states().len();
+            if nx == 0 {
+                continue;
+            }
+            input_deps.fill(false);
+            input_deps[b.state_offset..b.state_offset + nx].fill(true);
+            for k in 0..b.model.inputs().len() {
+                gather(b.input_offset + k, &deps, &mut input_deps);
+            }
+            for row in b.state_offset..b.state_offset + nx {
+                entries.extend((0..n).filter(|&j| input_deps[j]).map(|col| (row, col)));
+            }
+        }
+        entries
     }
 
     /// Exact Jacobian `∂f/∂x` of the assembled model, row-major (`jac[row * n + col]`), with the

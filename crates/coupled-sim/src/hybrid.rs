@@ -401,6 +401,12 @@ impl<S: Scenario> HybridSystem for Coupled<'_, S> {
         Ok(Jacobian::Analytic)
     }
 
+    /// The assembly's structural pattern ([`Assembly::jacobian_pattern`]): its states are the
+    /// ones that are not quadratures.
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        Some(self.assembly.jacobian_pattern())
+    }
+
     fn n_guards(&self) -> usize {
         self.scenario.n_guards()
     }

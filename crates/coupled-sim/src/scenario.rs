@@ -231,6 +231,16 @@ pub trait Component: Send + Sync {
         None
     }
 
+    /// Sets up its part of the state and mode at the start of a run, after the blocks' initial
+    /// states (the climbing robot's gait decides the first step's motion from the pressure).
+    ///
+    /// # Errors
+    /// An [`EvalError`] from the assembly.
+    fn start(&self, cx: &mut ResetContext<'_>) -> Result<(), EvalError> {
+        let _ = cx;
+        Ok(())
+    }
+
     /// Applies one of its events.
     ///
     /// # Errors
@@ -242,6 +252,19 @@ pub trait Component: Send + Sync {
     ) -> Result<EventAction, EvalError> {
         let _ = (event, cx);
         Ok(EventAction::Continue)
+    }
+
+    /// Runs after every event's reset, whichever component owned it (in the order the
+    /// components were added): a component whose mode depends on what another one's reset
+    /// may change at once (an input that a schedule steps) updates its mode here, since a
+    /// guard that jumps across zero at an event is no crossing the integrator can see (an
+    /// end stop lets go of a load whose net force a stepped input turned away).
+    ///
+    /// # Errors
+    /// An [`EvalError`] from the assembly.
+    fn after_event(&self, cx: &mut ResetContext<'_>) -> Result<(), EvalError> {
+        let _ = cx;
+        Ok(())
     }
 }
 
@@ -520,9 +543,27 @@ impl ComposedScenario {
         }
     }
 
-    /// A reset context over this scenario, for logic that runs outside an event (the start of a
-    /// run).
-    pub(crate) fn reset_context<'r>(
+    /// Runs every component's [`Component::start`], in order, on the assembly state `x` and the
+    /// mode `mode` at time `t_s` (the start of a run).
+    ///
+    /// # Errors
+    /// The first component's [`EvalError`].
+    pub fn start(
+        &self,
+        assembly: &Assembly,
+        t_s: f64,
+        x: &mut [f64],
+        mode: &mut [i32],
+    ) -> Result<(), EvalError> {
+        let mut cx = self.reset_context(assembly, t_s, x, mode);
+        for e in &self.entries {
+            e.logic.start(&mut cx)?;
+        }
+        Ok(())
+    }
+
+    /// A reset context over this scenario.
+    fn reset_context<'r>(
         &'r self,
         assembly: &'r Assembly,
         t_s: f64,
@@ -642,8 +683,13 @@ impl Scenario for ComposedScenario {
         let Some(entry) = self.entries.get(c) else {
             return Ok(EventAction::Continue);
         };
-        entry
+        let action = entry
             .logic
-            .reset(local, &mut self.reset_context(assembly, t_s, x, mode))
+            .reset(local, &mut self.reset_context(assembly, t_s, x, mode))?;
+        for e in &self.entries {
+            e.logic
+                .after_event(&mut self.reset_context(assembly, t_s, x, mode))?;
+        }
+        Ok(action)
     }
 }

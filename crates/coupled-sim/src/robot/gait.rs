@@ -192,17 +192,25 @@ impl GaitParams {
     }
 }
 
-/// Where the gait finds its states in the assembly's state vector, and the block whose output
-/// is the muscle pressure.
+/// Where the gait finds its states in the assembly's state vector (global indices), and the
+/// block whose output 1 is the muscle inlet pressure.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct GaitIndices {
+pub struct GaitIndices {
+    /// The climber's crank angle θ3.
     pub theta: usize,
+    /// The climber's body velocity.
     pub velocity: usize,
+    /// The climber's step base height.
     pub base: usize,
+    /// The climb meter's quiet clock.
     pub clock: usize,
+    /// The accumulator's gas volume.
     pub gas: usize,
+    /// The climb meter's vent loss.
     pub vent_loss: usize,
+    /// The climb meter's impact loss.
     pub impact_loss: usize,
+    /// The supply line (its output 1 is the muscle inlet gauge pressure).
     pub demand: BlockId,
 }
 
@@ -254,13 +262,16 @@ pub struct Gait {
 type Pressure<'p> = &'p dyn Fn(&[f64], &[i32]) -> Result<f64, EvalError>;
 
 impl Gait {
-    /// Adds the gait as component `gait`; returns a copy of it (for
-    /// [`Gait::start_step`] at the start of a run and its [`Gait::slots`]).
+    /// Adds the gait as component `name`; returns a copy of it (for its [`Gait::slots`]).
+    /// `operating_pressure_pa` is `P_op` of the refill rule, `slip` the climber's input it
+    /// drives.
     ///
     /// # Errors
     /// A [`ScenarioError`] from the builder.
-    pub(crate) fn add(
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(
         builder: &mut ScenarioBuilder,
+        name: &str,
         climber: Climber,
         accumulator: Accumulator,
         gait: GaitParams,
@@ -268,7 +279,7 @@ impl Gait {
         at: GaitIndices,
         slip: ExternalId,
     ) -> Result<Gait, ScenarioError> {
-        let mut d = builder.component("gait")?;
+        let mut d = builder.component(name)?;
         let slots = GaitSlots {
             motion: d.mode_slot("motion", Motion::AtLowerStop.code())?,
             quiet: d.mode_slot("quiet", Quiet::Moving as i32)?,
@@ -419,6 +430,12 @@ impl Gait {
 }
 
 impl Component for Gait {
+    /// The first step starts as every later one does (from θ3 = 0 at rest, in the motion the
+    /// pressure allows).
+    fn start(&self, cx: &mut ResetContext<'_>) -> Result<(), EvalError> {
+        self.start_step(cx)
+    }
+
     fn inputs(&self, _t_s: f64, mode: &[i32], inputs: &mut Inputs<'_>) {
         inputs.set(self.slip, self.motion(mode).slip_input());
     }

@@ -10,11 +10,11 @@
 use sim_core::{EnergyAccounting, EvalError, JacobianSink, PowerFlows, Signal, Subsystem};
 
 /// State index: spring energy vented at step changes (changed by resets only).
-pub(crate) const VENT_LOSS: usize = 0;
+pub const VENT_LOSS: usize = 0;
 /// State index: kinetic energy removed at stops and claw changes (changed by resets only).
-pub(crate) const IMPACT_LOSS: usize = 1;
+pub const IMPACT_LOSS: usize = 1;
 /// State index: the gait's quiet clock, `dτ/dt = 1`, reset by the gait.
-pub(crate) const CLOCK: usize = 2;
+pub const CLOCK: usize = 2;
 
 const STATES: &[Signal] = &[
     Signal::new("vent_loss", "J"),

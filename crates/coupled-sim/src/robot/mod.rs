@@ -46,14 +46,14 @@
 pub mod climber;
 mod derived;
 pub mod gait;
-mod meter;
+pub mod meter;
 pub mod study;
 
 pub use climber::{
     BodyParams, CLIMBER_CHANNELS, CLIMBER_INPUTS, CLIMBER_OUTPUTS, CLIMBER_STATES, Climber, Drive,
 };
 pub use derived::SupplyOverrides;
-pub use gait::{ClimbOutcome, Gait, GaitParams, GaitSlots, Motion, Quiet};
+pub use gait::{ClimbOutcome, Gait, GaitIndices, GaitParams, GaitSlots, Motion, Quiet};
 pub use meter::ClimbMeter;
 
 use dc_motor::{DcMotor, DcMotorParams};
@@ -73,7 +73,6 @@ use crate::model::{
 use crate::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
 use crate::supply::{SupplyBlocks, SupplyLedger};
 use crate::{Assembly, AssemblyBuilder, BlockId, Coupled, SimError};
-use gait::GaitIndices;
 
 /// Body, gait and voltage of a robot: the `params` of `data/params/climbing_robot.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -304,6 +303,7 @@ impl RobotModel {
         let mut sb = ScenarioBuilder::new(&assembly);
         let gait = Gait::add(
             &mut sb,
+            "gait",
             climber,
             supply.accumulator().clone(),
             params.setup.gait,
@@ -385,10 +385,8 @@ impl RobotModel {
         let n = self.assembly.n_states();
         start.x[self.gait.indices().gas] =
             self.supply.accumulator().params().precharge_gas_volume_m3;
-        let mut cx =
-            self.scenario
-                .reset_context(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode);
-        self.gait.start_step(&mut cx)?;
+        self.scenario
+            .start(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode)?;
         Ok(start)
     }
 

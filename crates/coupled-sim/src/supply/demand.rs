@@ -87,7 +87,7 @@ impl DemandProfile {
     }
 
     /// Step edges `(time, flow from then on)`, in order.
-    pub(super) fn edges(&self) -> Vec<(f64, f64)> {
+    pub fn edges(&self) -> Vec<(f64, f64)> {
         let mut edges: Vec<(f64, f64)> = Vec::with_capacity(2 * self.steps.len());
         for s in &self.steps {
             match edges.last_mut() {

@@ -42,7 +42,8 @@
 //! events; the level is a state of this block with zero derivative (so the block's stored
 //! energy sees it), `resting` is an external input.
 
-use recruitment::{Bundle, LagModel, RecruitmentState};
+use super::controller::{InverseDynamics, check_identical_units, linear_force};
+use recruitment::{Bundle, RecruitmentState};
 use serde::{Deserialize, Serialize};
 use sim_core::limits;
 use sim_core::{
@@ -197,8 +198,7 @@ pub struct TrackedLoad {
     bundle: Bundle,
     params: LoadParams,
     ladder: Vec<RecruitmentState>,
-    kp: f64,
-    kd: f64,
+    controller: InverseDynamics,
 }
 
 fn bad(name: &'static str, value: f64, reason: &str) -> ParamError {
@@ -220,21 +220,15 @@ impl TrackedLoad {
     /// contact-at-threshold lag model, or whose stroke `amplitude_m / l0` reaches the muscles'
     /// ideal free strain.
     pub fn new(bundle: Bundle, params: LoadParams) -> Result<TrackedLoad, ParamError> {
-        validate::within("mass_kg", params.mass_kg, limits::MASS_KG)?;
-        validate::within(
-            "gravity_m_per_s2",
+        let c = &params.controller;
+        let controller = InverseDynamics::new(
+            params.mass_kg,
             params.gravity_m_per_s2,
-            limits::GRAVITY_M_PER_S2,
+            c.natural_frequency_rad_per_s,
+            c.damping_ratio,
         )?;
         validate::within("amplitude_m", params.path.amplitude_m, limits::LENGTH_M)?;
         validate::within("frequency_hz", params.path.frequency_hz, limits::FREQUENCY)?;
-        let c = &params.controller;
-        let wc = validate::within(
-            "natural_frequency_rad_per_s",
-            c.natural_frequency_rad_per_s,
-            limits::FREQUENCY,
-        )?;
-        let zeta = validate::within("damping_ratio", c.damping_ratio, limits::DAMPING_RATIO)?;
         validate::in_open(
             "recruit_up_fraction",
             c.recruit_up_fraction,
@@ -255,21 +249,7 @@ impl TrackedLoad {
                 "at most 8 motor units (255 recruitment levels)",
             ));
         }
-        if units.iter().any(|u| u.muscle != units[0].muscle) {
-            return Err(bad(
-                "muscle",
-                0.0,
-                "the tracking controller drives every recruited unit at one pressure, so all \
-                 units need the same muscle",
-            ));
-        }
-        if bundle.lag_model() != LagModel::SlackBraid {
-            return Err(bad(
-                "lag_model",
-                0.0,
-                "the tracking actuator needs the slack-braid lag model (force continuous in P)",
-            ));
-        }
+        check_identical_units(&bundle)?;
         let l0 = bundle.initial_length_m();
         let free = bundle.units()[0].geometry().ideal_free_strain();
         if params.path.amplitude_m / l0 >= free {
@@ -298,8 +278,7 @@ impl TrackedLoad {
             bundle,
             params,
             ladder: ladder.into_iter().map(|(_, _, s)| s).collect(),
-            kp: wc * wc,
-            kd: 2.0 * zeta * wc,
+            controller,
         })
     }
 
@@ -346,44 +325,17 @@ impl TrackedLoad {
 
     /// `(α, ∂α/∂x, P_eng)` of recruitment level `level` at `position_m`.
     fn linear_force(&self, position_m: f64, level: usize) -> Result<(f64, f64, f64), EvalError> {
-        let eps = self.strain(position_m)?;
-        let l0 = self.bundle.initial_length_m();
-        let units = self.bundle.units();
-        let v = units[0].geometry().volume(eps)?;
-        let count: f64 = units
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| self.ladder[level].is_recruited(*i))
-            .map(|(_, u)| f64::from(u.muscle_count()))
-            .sum();
-        let p_eng = units[0].engagement_pressure_pa(eps, LagModel::SlackBraid)?;
-        if !p_eng.is_finite() {
-            return Err(EvalError::OutOfDomain {
-                subsystem: NAME,
-                quantity: "strain",
-                value: eps,
-                range: Range {
-                    min: Bound::Inclusive(0.0),
-                    max: Bound::Exclusive(units[0].geometry().ideal_free_strain()),
-                },
-            });
-        }
-        Ok((
-            count * v.dvolume_dstrain_m3 / l0,
-            count * v.d2volume_dstrain2_m3 / (l0 * l0),
-            p_eng,
-        ))
+        let f = linear_force(&self.bundle, &self.ladder[level], self.strain(position_m)?)?;
+        Ok((f.area_m2, f.darea_dposition_m, f.engagement_pressure_pa))
     }
 
     /// The controller's force target at `(t, x, ẋ)` \[N\].
     fn target_force_n(&self, t_s: f64, position_m: f64, velocity_m_per_s: f64) -> f64 {
-        let (xr, vr, ar) = self.params.path.reference(t_s);
-        let p = &self.params;
-        p.mass_kg
-            * (p.gravity_m_per_s2
-                + ar
-                + self.kp * (xr - position_m)
-                + self.kd * (vr - velocity_m_per_s))
+        self.controller.target_force_n(
+            self.params.path.reference(t_s),
+            position_m,
+            velocity_m_per_s,
+        )
     }
 
     /// Valve pressure that recruitment level `level` needs at `(t, x, ẋ)`, before the clamp
@@ -598,8 +550,9 @@ impl Subsystem for TrackedLoad {
         if !resting {
             match op.regime {
                 ValveRegime::Tracking => {
-                    f_x = -self.kp;
-                    f_v = -self.kd;
+                    let (kp, kd) = self.controller.gains();
+                    f_x = -kp;
+                    f_v = -kd;
                 }
                 ValveRegime::Saturated => {
                     let k = self.level_index(x[STATE_LEVEL])?;

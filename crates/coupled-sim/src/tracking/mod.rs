@@ -83,11 +83,13 @@
 //! work is the load's meter channel.
 
 pub mod analytic;
+mod controller;
 mod load;
 mod logic;
 pub mod metrics;
 
 pub use crate::supply::PumpOperation;
+pub use controller::{InverseDynamics, LinearForce, check_identical_units, linear_force};
 pub use load::{
     ControllerParams, LOAD_CHANNELS, LoadParams, MAX_UNITS, Operating, PathParams,
     STOP_TOLERANCE_M, StartPlan, TrackedLoad, ValveRegime,
