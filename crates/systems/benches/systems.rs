@@ -4,13 +4,19 @@
 //! continuous pump, 0.25 Hz, 18 mm, mg/F_bl = 0.24: 20 s, 2001 samples, rtol 1e-6; the
 //! `tracking` kind with the case's parameters and
 //! data/scenarios/systems/tracking_semu_continuous.toml). Timings are recorded by hand (the
-//! ratio in the report), never asserted.
+//! ratio in the report), never asserted. And the scaling case of issue 22: N antagonistic
+//! joints on one supply (`tests/it/joints.rs`), one 2 s period at rtol 1e-6 with the default
+//! linear solver, N = 1, 4, 16, 64 (the counts and the fitted exponent: `benches/scaling.rs`).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 // The tests' file reader (some of its helpers are unused here).
 #[allow(dead_code)]
 #[path = "../tests/it/files.rs"]
 mod files;
+// The tests of the module are not run here.
+#[allow(dead_code)]
+#[path = "../tests/it/joints.rs"]
+mod joints;
 
 use std::hint::black_box;
 
@@ -75,5 +81,22 @@ fn bench_tracking(c: &mut Criterion) {
     compare(c, "ch4_semu_continuous_run", &builtin, &system, &s);
 }
 
-criterion_group!(benches, bench_supply, bench_tracking);
+fn bench_joints(c: &mut Criterion) {
+    let mut group = c.benchmark_group("n_joints_2s");
+    group.sample_size(10);
+    let s = RunSettings {
+        t_end_s: 2.0,
+        output_times_s: (0..=400).map(|k| f64::from(k) * 0.005).collect(),
+        rtol: 1e-6,
+    };
+    for n in [1, 4, 16, 64] {
+        let model = SystemModel::new(&joints::n_joints(n)).unwrap();
+        group.bench_function(format!("{n}"), |b| {
+            b.iter(|| black_box(model.simulate(black_box(&s)).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_supply, bench_tracking, bench_joints);
 criterion_main!(benches);

@@ -10,19 +10,22 @@
 //! | `schedule` | any input | `initial`, `edges = [[t_s, value], ...]` (times increasing) |
 //! | `rest_stop` | a `tracked_load`'s `resting` | `load` (block), `accumulator` (block): the inelastic end stop at `x = 0`, landing and lift-off |
 //! | `recruitment` | – | `load` (block), `accumulator` (block): the AVR recruitment ladder, planned by inverse dynamics, with hysteresis |
+//! | `end_stop` | a `hanging_mass`'s or `revolute_joint`'s `held` | `block`, `bound` (`lower` / `upper`), `position`, `restitution`, `rest_velocity`: a position or angle bound (module `end_stop`: hybrid-ode's contact rule) |
 //!
 //! They are [`coupled_sim::components`] (`AccumulatorLimits`, `PressureSwitchControl`,
 //! `Schedule`) and the Ch. IV components of [`coupled_sim::tracking`] (`RestStop`,
 //! `RecruitmentLadder`), so a system file runs the very logic of the built-in kinds.
 
-use coupled_sim::ExternalId;
 use coupled_sim::components::{AccumulatorLimits, PressureSwitchControl, Schedule};
+use coupled_sim::robot::{Gait, GaitIndices, GaitParams};
 use coupled_sim::scenario::{ModeSlot, ScenarioBuilder};
 use coupled_sim::tracking::{LoadState, RecruitmentLadder, RestStop, TrackedLoad};
+use coupled_sim::{BlockId, ExternalId};
 use hydraulics::{Accumulator, PressureSwitch, PressureSwitchParams};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
+use sim_core::Signal;
 
 use crate::definition::ComponentDef;
 use crate::error::SystemError;
@@ -38,7 +41,15 @@ pub(crate) struct BlockInfo<'a> {
     pub(crate) state_offset: usize,
     /// Its initial state (after the file's overrides).
     pub(crate) initial: &'a [f64],
+    /// Its id in the assembly.
+    pub(crate) id: BlockId,
+    /// Its outputs.
+    pub(crate) outputs: &'static [Signal],
 }
+
+/// Output `k` of a block at the start of the run (`t = 0`, initial state, the inputs of a
+/// first composition of the scenario).
+pub(crate) type Probe<'a> = &'a dyn Fn(BlockId, usize) -> Option<f64>;
 
 /// The context of one component being added.
 pub(crate) struct AddContext<'a, 'b> {
@@ -48,10 +59,17 @@ pub(crate) struct AddContext<'a, 'b> {
     /// The external input `drives` names, resolved.
     pub(crate) driven: Option<ExternalId>,
     pub(crate) blocks: &'b dyn Fn(&str) -> Option<BlockInfo<'a>>,
+    /// Block outputs at the start, on the second composition only (`None` on the first).
+    pub(crate) probe: Option<Probe<'b>>,
 }
 
-impl AddContext<'_, '_> {
-    fn error(&self, message: impl Into<String>) -> SystemError {
+impl<'a> AddContext<'a, '_> {
+    /// Output `k` of `block` at the start of the run, if known ([`Probe`]).
+    pub(crate) fn probe(&self, block: BlockId, k: usize) -> Option<f64> {
+        self.probe.and_then(|p| p(block, k))
+    }
+
+    pub(crate) fn error(&self, message: impl Into<String>) -> SystemError {
         SystemError::ComponentParams {
             index: self.index,
             name: self.def.name.clone(),
@@ -60,40 +78,44 @@ impl AddContext<'_, '_> {
         }
     }
 
-    fn params<T: DeserializeOwned>(&self) -> Result<T, SystemError> {
+    pub(crate) fn params<T: DeserializeOwned>(&self) -> Result<T, SystemError> {
         serde_json::from_value(self.def.params.clone()).map_err(|e| self.error(e.to_string()))
     }
 
-    fn driven(&self) -> Result<ExternalId, SystemError> {
+    pub(crate) fn driven(&self) -> Result<ExternalId, SystemError> {
         self.driven
             .ok_or_else(|| self.error("needs `drives = \"block.input\"`, the input it drives"))
     }
 
     /// The accumulator block named `name`, its state index and initial gas volume.
     fn accumulator(&self, name: &str) -> Result<(Accumulator, usize, f64), SystemError> {
-        let info = (self.blocks)(name)
-            .ok_or_else(|| self.error(format!("field `accumulator` = `{name}` names no block")))?;
-        if info.kind != "accumulator" {
-            return Err(self.error(format!(
-                "field `accumulator` = `{name}` is a `{}` block, expected an `accumulator`",
-                info.kind
-            )));
-        }
+        let info = self.block("accumulator", name, "accumulator")?;
         let acc = crate::library::supply::accumulator(info.params)
             .map_err(|e| self.error(e.to_string()))?;
         Ok((acc, info.state_offset, info.initial[0]))
     }
 
-    /// The `tracked_load` block named `name`, its first state's index and initial state.
-    fn tracked_load(&self, name: &str) -> Result<(TrackedLoad, usize, Vec<f64>), SystemError> {
+    /// The block named `name` in field `field`, which must be of type `kind`.
+    fn block(&self, field: &str, name: &str, kind: &str) -> Result<BlockInfo<'a>, SystemError> {
         let info = (self.blocks)(name)
-            .ok_or_else(|| self.error(format!("field `load` = `{name}` names no block")))?;
-        if info.kind != "tracked_load" {
+            .ok_or_else(|| self.error(format!("field `{field}` = `{name}` names no block")))?;
+        if info.kind != kind {
+            let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                "an"
+            } else {
+                "a"
+            };
             return Err(self.error(format!(
-                "field `load` = `{name}` is a `{}` block, expected a `tracked_load`",
+                "field `{field}` = `{name}` is a `{}` block, expected {article} `{kind}`",
                 info.kind
             )));
         }
+        Ok(info)
+    }
+
+    /// The `tracked_load` block named `name`, its first state's index and initial state.
+    fn tracked_load(&self, name: &str) -> Result<(TrackedLoad, usize, Vec<f64>), SystemError> {
+        let info = self.block("load", name, "tracked_load")?;
         let load = crate::library::tracking::tracked_load(info.params)
             .map_err(|e| self.error(e.to_string()))?;
         Ok((load, info.state_offset, info.initial.to_vec()))
@@ -110,7 +132,7 @@ impl AddContext<'_, '_> {
         Ok((LoadState::new(load, acc, gas_index, load_index), x0, p0))
     }
 
-    fn scenario<T>(
+    pub(crate) fn scenario<T>(
         &self,
         r: Result<T, coupled_sim::scenario::ScenarioError>,
     ) -> Result<T, SystemError> {
@@ -217,6 +239,57 @@ pub const COMPONENT_TYPES: &[ComponentType] = &[
         drives: false,
         params: LOAD_LOGIC_PARAMS,
         add: add_recruitment,
+    },
+    ComponentType {
+        name: "end_stop",
+        about: "a position or angle bound of a hanging_mass or revolute_joint: contact puts the load on the stop and sends it back at e |v|, or holds it (its `held` input) until the net force pulls it away; the kinetic energy removed is the block's event loss",
+        drives: true,
+        params: crate::end_stop::PARAMS,
+        add: crate::end_stop::add,
+    },
+    ComponentType {
+        name: "gait",
+        about: "the climbing robot's gait: stick-slip of the active legs, the stops, and the rule that ends a step when the leg has settled and the accumulator refilled (coupled_sim::robot::Gait)",
+        drives: true,
+        params: &[
+            ParamDoc::new(
+                "climber",
+                "-",
+                "a climber block",
+                "the legs and body it moves; drives its `slip`",
+            ),
+            ParamDoc::new(
+                "meter",
+                "-",
+                "a climb_meter block",
+                "where it books vent and impact losses and runs its quiet clock",
+            ),
+            ParamDoc::new(
+                "accumulator",
+                "-",
+                "an accumulator block",
+                "whose pressure the refill rule reads",
+            ),
+            ParamDoc::new(
+                "line",
+                "-",
+                "a supply_line block",
+                "whose inlet pressure the muscles see",
+            ),
+            ParamDoc::new(
+                "gait",
+                "-",
+                "table",
+                "coupled_sim::robot::GaitParams: steps, rest_speed_m_per_s, dwell_s, refill_pressure_ratio, max_duration_s, stick_band",
+            ),
+            ParamDoc::new(
+                "operating_pressure_pa",
+                "Pa",
+                "1 Pa to 100 MPa",
+                "P_op: a step ends once the accumulator is back at refill_pressure_ratio P_op",
+            ),
+        ],
+        add: add_gait,
     },
 ];
 
@@ -357,5 +430,54 @@ fn add_recruitment(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, Syst
     let plan = at.load().plan(p0).map_err(|e| cx.error(e.to_string()))?;
     let name = cx.def.name.clone();
     let added = RecruitmentLadder::add(cx.builder, &name, at, plan.peak_pressure_pa);
+    cx.scenario(added).map(|_| None)
+}
+
+/// Parameters of the climbing robot's gait.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaitComponentParams {
+    climber: String,
+    meter: String,
+    accumulator: String,
+    line: String,
+    gait: GaitParams,
+    operating_pressure_pa: f64,
+}
+
+fn add_gait(cx: &mut AddContext<'_, '_>) -> Result<Option<ModeSlot>, SystemError> {
+    let p: GaitComponentParams = cx.params()?;
+    let slip = cx.driven()?;
+    let expected = format!("{}.slip", p.climber);
+    if cx.def.drives.as_deref() != Some(expected.as_str()) {
+        return Err(cx.error(format!(
+            "drives the climber's stick-slip input: `drives = \"{expected}\"`"
+        )));
+    }
+    let climber_block = cx.block("climber", &p.climber, "climber")?;
+    let climber = crate::library::climbing::climber(climber_block.params)
+        .map_err(|e| cx.error(e.to_string()))?;
+    let meter = cx.block("meter", &p.meter, "climb_meter")?.state_offset;
+    let line = cx.block("line", &p.line, "supply_line")?.id;
+    let (acc, gas, _) = cx.accumulator(&p.accumulator)?;
+    p.gait.validate().map_err(|e| cx.error(e.to_string()))?;
+    let operating = sim_core::validate::within(
+        "operating_pressure_pa",
+        p.operating_pressure_pa,
+        sim_core::limits::PRESSURE_PA,
+    )
+    .map_err(|e| cx.error(e.to_string()))?;
+    let at = GaitIndices {
+        theta: climber_block.state_offset,
+        velocity: climber_block.state_offset + 1,
+        base: climber_block.state_offset + 2,
+        clock: meter + coupled_sim::robot::meter::CLOCK,
+        gas,
+        vent_loss: meter + coupled_sim::robot::meter::VENT_LOSS,
+        impact_loss: meter + coupled_sim::robot::meter::IMPACT_LOSS,
+        demand: line,
+    };
+    let name = cx.def.name.clone();
+    let added = Gait::add(cx.builder, &name, climber, acc, p.gait, operating, at, slip);
     cx.scenario(added).map(|_| None)
 }

@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 /// A whole system file (without famsim's `kind` and `[run]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SystemDefinition {
     /// The blocks, in the order their states appear in the state vector.
@@ -65,7 +65,7 @@ pub struct BlockDef {
     #[serde(default = "empty_table")]
     pub params: Value,
     /// Initial values of states by name, overriding the type's own initial state.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub initial: BTreeMap<String, f64>,
 }
 

@@ -92,9 +92,11 @@
 //! ```
 #![warn(rustdoc::broken_intra_doc_links)]
 
+pub mod builtin;
 pub mod components;
 mod cycle;
 pub mod definition;
+mod end_stop;
 mod error;
 mod intern;
 mod library;

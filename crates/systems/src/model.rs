@@ -27,6 +27,17 @@ use crate::intern;
 use crate::system::{Source, SystemModel};
 
 impl SystemModel {
+    /// The integrator settings of a run of `coupled` (this model's [`Coupled`], under any
+    /// scenario) at `rtol`, exactly as [`Model::simulate`] integrates it: the blocks' absolute
+    /// tolerances (`rtol` times each state's typical magnitude) and the ledger's (`rtol` J). With
+    /// [`SystemModel::initial_state`], for running the system through [`coupled_sim::simulate`]
+    /// with other settings (another backend or linear solver) or another scenario (an FMU's
+    /// inputs).
+    pub fn config<S: Scenario>(&self, coupled: &Coupled<'_, S>, rtol: f64) -> IntegratorConfig {
+        let model_atol: Vec<f64> = self.scales.iter().map(|s| rtol * s).collect();
+        IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol))
+    }
+
     /// One recorded row at `(t, x, mode)` (`x` the full coupled state).
     fn row(&self, t_s: f64, x: &[f64], mode: &[i32]) -> Result<Vec<f64>, EvalError> {
         let n = self.assembly.n_states();
@@ -102,7 +113,8 @@ impl SystemModel {
 /// The system as a [`Model`]: it runs for the time given; its metrics are the energy in, the
 /// energy delivered, the efficiency net of storage (`useful / (energy in − Σ stored
 /// change)`, the useful work being the `[cycle]` useful terms if given, else the energy
-/// delivered; undefined when nothing was drawn; docs/DECISIONS.md), the end time and the
+/// delivered; undefined when nothing was drawn; absent when the system has neither a
+/// `[cycle]` nor a block that delivers; docs/DECISIONS.md), the end time and the
 /// ledger's relative residual, and with `[cycle]` the cycle metrics of module `cycle`. The run is checked as every model's is
 /// ([`coupled_sim::model::checked`]: the ledger closes, efficiencies lie in [0, 1]).
 impl Model for SystemModel {
@@ -126,11 +138,9 @@ impl Model for SystemModel {
 
     fn simulate(&self, settings: &RunSettings) -> Result<Run, SimError> {
         let coupled = Coupled::new(&self.assembly, &self.scenario);
-        let mut start = coupled.initial_state();
-        start.x[..self.x0.len()].copy_from_slice(&self.x0);
+        let start = self.initial_state()?;
         let rtol = settings.rtol;
-        let model_atol: Vec<f64> = self.scales.iter().map(|s| rtol * s).collect();
-        let config = IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol));
+        let config = self.config(&coupled, rtol);
         // The cycle window's ends are sampled exactly (module `cycle`).
         let window = self.cycle.as_ref().map(|c| c.window());
         let mut times = settings.output_times_s.clone();
@@ -181,12 +191,18 @@ impl Model for SystemModel {
             .cycle
             .as_ref()
             .map_or(delivered, |c| c.useful_j(&entries));
-        let mut metrics = vec![
-            Metric::with(
+        // An efficiency needs a useful output: what leaves through a sink, or the `[cycle]`'s
+        // useful terms. A system with neither (the climbing robot, whose work stays as the
+        // body's potential energy) reports none rather than a 0 that would mean nothing.
+        let mut metrics = Vec::new();
+        if self.cycle.is_some() || !self.delivered.is_empty() {
+            metrics.push(Metric::with(
                 "efficiency",
                 "-",
                 net_efficiency(useful, energy_in, stored_change),
-            ),
+            ));
+        }
+        metrics.extend([
             Metric::new("energy_in", "J", energy_in),
             Metric::new("delivered", "J", delivered),
             Metric::new("end_time", "s", trajectory.final_t_s),
@@ -195,7 +211,7 @@ impl Model for SystemModel {
                 "-",
                 ratio(residual, energy_in).abs(),
             ),
-        ];
+        ]);
         metrics.extend(cycle_metrics);
         checked(
             Run {
@@ -206,7 +222,7 @@ impl Model for SystemModel {
                 outcome: self.outcome(&trajectory.final_mode),
                 trajectory,
             },
-            rtol,
+            settings.rtol,
         )
     }
 }

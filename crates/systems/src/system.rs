@@ -7,10 +7,11 @@
 //! and the scenario, then `[outputs]`, `[cycle]` and `[ledger]`.
 
 use coupled_sim::scenario::{ComposedScenario, ModeSlot, ScenarioBuilder};
-use coupled_sim::{Assembly, AssemblyBuilder, BuildError, ExternalId};
-use sim_core::{EnergyAccounting, PowerChannel, Signal};
+use coupled_sim::{Assembly, AssemblyBuilder, BlockId, BuildError, Coupled, ExternalId, Scenario};
+use hybrid_ode::InitialState;
+use sim_core::{EnergyAccounting, EvalError, PowerChannel, Signal};
 
-use crate::components::{self, AddContext, BlockInfo};
+use crate::components::{self, AddContext, BlockInfo, Probe};
 use crate::cycle::{BlockTerms, Cycle};
 use crate::definition::{SystemDefinition, split_signal};
 use crate::error::SystemError;
@@ -84,6 +85,8 @@ pub struct SystemModel {
     pub(crate) limits: Vec<ModeSlot>,
     /// The cycle metrics asked for (`[cycle]`).
     pub(crate) cycle: Option<Cycle>,
+    /// `block.signal` of every input and output, in global port order.
+    port_names: (Vec<String>, Vec<String>),
 }
 
 impl SystemModel {
@@ -94,8 +97,26 @@ impl SystemModel {
     pub fn new(def: &SystemDefinition) -> Result<SystemModel, SystemError> {
         let (entries, blocks) = build_blocks(def)?;
         let drivers = drivers(def, &entries)?;
-        let (assembly, externals) = assemble(def, &entries, blocks, &drivers)?;
-        let (scenario, limits) = compose(def, &entries, &drivers, &externals, &assembly)?;
+        let (assembly, externals, ids) = assemble(def, &entries, blocks, &drivers)?;
+        let x0: Vec<f64> = entries
+            .iter()
+            .flat_map(|e| e.initial.iter().copied())
+            .collect();
+        let at = Composition {
+            def,
+            entries: &entries,
+            drivers: &drivers,
+            externals: &externals,
+            ids: &ids,
+            assembly: &assembly,
+        };
+        // Composed twice: the second time a component may read the blocks' outputs at the
+        // start under the first composition's inputs (an end stop's load starting held).
+        let (first, _) = compose(&at, None)?;
+        let mut external = vec![0.0; assembly.n_external()];
+        first.external_inputs(0.0, &first.initial_mode(), &mut external);
+        let probe = |block: BlockId, k: usize| assembly.output(0.0, &x0, &external, block, k).ok();
+        let (scenario, limits) = compose(&at, Some(&probe))?;
         let (columns, sources) = recorded(def, &entries, &drivers)?;
         let main = main_traces(def, columns)?;
         let cycle = match &def.cycle {
@@ -114,11 +135,17 @@ impl SystemModel {
         let boundary = |field: &'static str, given: &Option<Vec<String>>, role: Role| {
             ledger_blocks(&entries, field, given, role)
         };
+        let port_names = entries
+            .iter()
+            .flat_map(|e| e.inputs.iter().map(|s| format!("{}.{}", e.name, s.name)))
+            .collect();
+        let output_names = entries
+            .iter()
+            .flat_map(|e| e.outputs.iter().map(|s| format!("{}.{}", e.name, s.name)))
+            .collect();
         Ok(SystemModel {
-            x0: entries
-                .iter()
-                .flat_map(|e| e.initial.iter().copied())
-                .collect(),
+            port_names: (port_names, output_names),
+            x0,
             scales: entries
                 .iter()
                 .flat_map(|e| e.scales.iter().copied())
@@ -145,6 +172,27 @@ impl SystemModel {
     /// The scenario (discrete part).
     pub fn scenario(&self) -> &ComposedScenario {
         &self.scenario
+    }
+
+    /// The state and mode a run starts from: the blocks' initial states (the file's `initial`
+    /// applied), the components' initial modes, then each component's start
+    /// ([`coupled_sim::scenario::Component::start`]: the gait's first step).
+    ///
+    /// # Errors
+    /// An [`EvalError`] from a component's start.
+    pub fn initial_state(&self) -> Result<InitialState, EvalError> {
+        let mut start = Coupled::new(&self.assembly, &self.scenario).initial_state();
+        let n = self.x0.len();
+        start.x[..n].copy_from_slice(&self.x0);
+        self.scenario
+            .start(&self.assembly, 0.0, &mut start.x[..n], &mut start.mode)?;
+        Ok(start)
+    }
+
+    /// The names `block.signal` of every input and output, in global port order (as
+    /// [`Assembly::ports`] returns their values).
+    pub fn port_names(&self) -> &(Vec<String>, Vec<String>) {
+        &self.port_names
     }
 }
 
@@ -404,14 +452,17 @@ fn drivers(def: &SystemDefinition, entries: &[Entry]) -> Result<Vec<Driver>, Sys
     Ok(drivers)
 }
 
+/// The assembly, the external id of every input that has one, and the blocks' ids.
+type Assembled = (Assembly, Vec<Option<ExternalId>>, Vec<BlockId>);
+
 /// The assembly: blocks in order, externals (component-driven and defaulted inputs) in block
-/// and input order, wires in file order. Returns the external id of every input that has one.
+/// and input order, wires in file order.
 fn assemble(
     def: &SystemDefinition,
     entries: &[Entry],
     blocks: Vec<Box<dyn EnergyAccounting>>,
     drivers: &[Driver],
-) -> Result<(Assembly, Vec<Option<ExternalId>>), SystemError> {
+) -> Result<Assembled, SystemError> {
     let mut b = AssemblyBuilder::new();
     let ids: Vec<_> = entries
         .iter()
@@ -440,17 +491,33 @@ fn assemble(
         BuildError::AlgebraicLoop { cycle } => SystemError::AlgebraicLoop { cycle },
         other => SystemError::Composition(other.to_string()),
     })?;
-    Ok((assembly, externals))
+    Ok((assembly, externals, ids))
 }
 
-/// The scenario: the file's components in order, then a constant for every defaulted input.
+/// What the scenario is composed over.
+struct Composition<'a> {
+    def: &'a SystemDefinition,
+    entries: &'a [Entry],
+    drivers: &'a [Driver],
+    externals: &'a [Option<ExternalId>],
+    ids: &'a [BlockId],
+    assembly: &'a Assembly,
+}
+
+/// The scenario: the file's components in order, then a constant for every defaulted input;
+/// `probe` gives block outputs at the start (the second composition).
 fn compose(
-    def: &SystemDefinition,
-    entries: &[Entry],
-    drivers: &[Driver],
-    externals: &[Option<ExternalId>],
-    assembly: &Assembly,
+    at: &Composition<'_>,
+    probe: Option<Probe<'_>>,
 ) -> Result<(ComposedScenario, Vec<ModeSlot>), SystemError> {
+    let Composition {
+        def,
+        entries,
+        drivers,
+        externals,
+        ids,
+        assembly,
+    } = *at;
     let mut sb = ScenarioBuilder::new(assembly);
     let lookup = |name: &str| {
         let i = entries.iter().position(|e| e.name == name)?;
@@ -459,6 +526,8 @@ fn compose(
             params: &def.blocks[i].params,
             state_offset: entries[i].state_offset,
             initial: &entries[i].initial,
+            id: ids[i],
+            outputs: entries[i].outputs,
         })
     };
     let mut limits = Vec::new();
@@ -476,6 +545,7 @@ fn compose(
             index,
             driven,
             blocks: &lookup,
+            probe,
         };
         if let Some(slot) = (kind.add)(&mut cx)? {
             limits.push(slot);

@@ -1,11 +1,16 @@
 //! Loads and linkages: a hanging mass (the Ch. IV load), a linear spring, a revolute joint with
-//! inertia, gravity and damping, and a pulley (moment arm) through which a muscle acts on a
-//! joint.
+//! inertia, gravity and damping, a pulley (moment arm) through which a muscle acts on a joint,
+//! and a force applied to a load from outside (`load_force`, an FMU's external load).
 //!
 //! Sign conventions (wires carry no sign): a muscle's `contraction` and `force` are positive
 //! when it shortens and pulls; the hanging mass's `position` is its rise, so a muscle above it
 //! reads `contraction = position` and its force lifts; a pulley's `direction` (+1 or −1) says
 //! whether the muscle's contraction turns the joint to positive or negative angles.
+//!
+//! The mass and the joint have a `held` input (default 0) and a `net_force` / `net_torque`
+//! output (everything acting on them but a stop): the `end_stop` component drives `held` to 1
+//! while the load rests on its stop (derivatives exactly 0, so the frozen states stay bit for
+//! bit, hybrid-ode's contact rule) and reads the net force to let it go.
 
 use serde::Deserialize;
 use serde_json::Value;
@@ -20,7 +25,7 @@ use crate::registry::{BlockType, Built, ParamDoc, Role, parse};
 /// Standard gravity \[m/s²\].
 const STANDARD_GRAVITY: f64 = 9.81;
 
-fn standard_gravity() -> f64 {
+pub(crate) fn standard_gravity() -> f64 {
     STANDARD_GRAVITY
 }
 
@@ -36,15 +41,15 @@ struct MassParams {
 /// Hanging mass.
 pub(crate) const HANGING_MASS: BlockType = BlockType {
     name: "hanging_mass",
-    about: "a mass hanging from the force acting on it, moving vertically (the Ch. IV load)",
-    equation: "dy/dt = v; m dv/dt = F - m g; stored energy m v^2 / 2 + m g y",
+    about: "a mass hanging from the force acting on it, moving vertically (the Ch. IV load); `held` = 1 holds it still (an end_stop's rest)",
+    equation: "dy/dt = v; m dv/dt = F - m g (both 0 while held); net_force = F - m g; stored energy m v^2 / 2 + m g y",
     params: &[
         ParamDoc::new("mass_kg", "kg", "(0, inf)", "m"),
         ParamDoc::new("gravity_m_per_s2", "m/s^2", "[0, inf), default 9.81", "g"),
     ],
     example: r#"{"mass_kg": 10.0}"#,
-    operating_point: &[120.0],
-    defaults: &[("force", 0.0)],
+    operating_point: &[120.0, 0.0],
+    defaults: &[("force", 0.0), ("held", 0.0)],
     role: Role::Internal,
     gains: &[],
     build: build_mass,
@@ -61,7 +66,17 @@ fn build_mass(params: &Value) -> Result<Built, ParamError> {
 }
 
 const MASS_STATES: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
-const MASS_INPUTS: &[Signal] = &[Signal::new("force", "N")];
+const MASS_INPUTS: &[Signal] = &[Signal::new("force", "N"), Signal::new("held", "-")];
+const MASS_OUTPUTS: &[Signal] = &[
+    Signal::new("position", "m"),
+    Signal::new("velocity", "m/s"),
+    Signal::new("net_force", "N"),
+];
+
+/// Whether a load's `held` input (its second) holds it: an end stop's rest.
+fn is_held(u: &[f64]) -> bool {
+    u[1] > 0.5
+}
 
 /// The hanging-mass block.
 #[derive(Debug, Clone, Copy)]
@@ -78,15 +93,19 @@ impl Subsystem for HangingMass {
         MASS_INPUTS
     }
     fn outputs(&self) -> &'static [Signal] {
-        MASS_STATES
+        MASS_OUTPUTS
     }
     fn initial_state(&self, x0: &mut [f64]) {
         x0.fill(0.0);
     }
-    fn eval_outputs(&self, _t: f64, x: &[f64], _u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y.copy_from_slice(x);
+    fn eval_outputs(&self, _t: f64, x: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        finite_inputs("hanging_mass", MASS_INPUTS, u)?;
+        y[0] = x[0];
+        y[1] = x[1];
+        y[2] = u[0] - self.0.mass_kg * self.0.gravity_m_per_s2;
         Ok(())
     }
+    /// Exactly 0 while held (the contact rule of hybrid-ode: frozen states stay bit for bit).
     fn eval_derivatives(
         &self,
         _t: f64,
@@ -95,21 +114,28 @@ impl Subsystem for HangingMass {
         d: &mut [f64],
     ) -> Result<(), EvalError> {
         finite_inputs("hanging_mass", MASS_INPUTS, u)?;
-        d[0] = x[1];
-        d[1] = u[0] / self.0.mass_kg - self.0.gravity_m_per_s2;
+        if is_held(u) {
+            d.fill(0.0);
+        } else {
+            d[0] = x[1];
+            d[1] = u[0] / self.0.mass_kg - self.0.gravity_m_per_s2;
+        }
         Ok(())
     }
     fn jacobian(
         &self,
         _t: f64,
         _x: &[f64],
-        _u: &[f64],
+        u: &[f64],
         j: &mut dyn JacobianSink,
     ) -> Result<(), EvalError> {
-        j.df_dx(0, 1, 1.0);
-        j.df_du(1, 0, 1.0 / self.0.mass_kg);
+        let free = if is_held(u) { 0.0 } else { 1.0 };
+        j.df_dx(0, 1, free);
+        j.df_du(1, 0, free / self.0.mass_kg);
+        j.df_du(1, 1, 0.0);
         j.dg_dx(0, 0, 1.0);
         j.dg_dx(1, 1, 1.0);
+        j.dg_du(2, 0, 1.0);
         Ok(())
     }
 }
@@ -119,7 +145,7 @@ impl EnergyAccounting for HangingMass {
         let m = self.0.mass_kg;
         0.5 * m * x[1] * x[1] + m * self.0.gravity_m_per_s2 * x[0]
     }
-    /// Input: the power of the force, `F v`.
+    /// Input: the power of the force, `F v` (0 while held: the stop does no work).
     fn power_flows(
         &self,
         _t: f64,
@@ -128,7 +154,7 @@ impl EnergyAccounting for HangingMass {
         _c: &mut [f64],
     ) -> Result<PowerFlows, EvalError> {
         Ok(PowerFlows {
-            input_w: u[0] * x[1],
+            input_w: if is_held(u) { 0.0 } else { u[0] * x[1] },
             output_w: 0.0,
             dissipated_w: 0.0,
         })
@@ -262,8 +288,8 @@ struct JointParams {
 /// Revolute joint.
 pub(crate) const REVOLUTE_JOINT: BlockType = BlockType {
     name: "revolute_joint",
-    about: "a link on a revolute joint with inertia, viscous damping and gravity (angle 0 hanging straight down)",
-    equation: "J dw/dt = tau - b w - m g l_c sin(theta); stored energy J w^2 / 2 + m g l_c (1 - cos theta)",
+    about: "a link on a revolute joint with inertia, viscous damping and gravity (angle 0 hanging straight down); `held` = 1 holds it still (an end_stop's rest)",
+    equation: "J dw/dt = tau - b w - m g l_c sin(theta) (both derivatives 0 while held); net_torque = tau - b w - m g l_c sin(theta); stored energy J w^2 / 2 + m g l_c (1 - cos theta)",
     params: &[
         ParamDoc::new(
             "inertia_kg_m2",
@@ -282,8 +308,8 @@ pub(crate) const REVOLUTE_JOINT: BlockType = BlockType {
         ParamDoc::new("gravity_m_per_s2", "m/s^2", "[0, inf), default 9.81", "g"),
     ],
     example: r#"{"inertia_kg_m2": 0.02, "damping_n_m_s_per_rad": 0.05, "mass_kg": 0.5, "com_distance_m": 0.15}"#,
-    operating_point: &[0.4],
-    defaults: &[("torque", 0.0)],
+    operating_point: &[0.4, 0.0],
+    defaults: &[("torque", 0.0), ("held", 0.0)],
     role: Role::Internal,
     gains: &[],
     build: |p| {
@@ -303,7 +329,12 @@ const JOINT_STATES: &[Signal] = &[
     Signal::new("angle", "rad"),
     Signal::new("angular_speed", "rad/s"),
 ];
-const JOINT_INPUTS: &[Signal] = &[Signal::new("torque", "N*m")];
+const JOINT_INPUTS: &[Signal] = &[Signal::new("torque", "N*m"), Signal::new("held", "-")];
+const JOINT_OUTPUTS: &[Signal] = &[
+    Signal::new("angle", "rad"),
+    Signal::new("angular_speed", "rad/s"),
+    Signal::new("net_torque", "N*m"),
+];
 const DAMPING: &[PowerChannel] = &[PowerChannel::loss("damping_loss")];
 
 /// The revolute-joint block.
@@ -314,6 +345,11 @@ impl Joint {
     /// `m g l_c` \[N·m\].
     fn gravity_moment(&self) -> f64 {
         self.0.mass_kg * self.0.gravity_m_per_s2 * self.0.com_distance_m
+    }
+
+    /// `τ − b ω − m g l_c sin θ` \[N·m\].
+    fn net_torque(&self, x: &[f64], u: &[f64]) -> f64 {
+        u[0] - self.0.damping_n_m_s_per_rad * x[1] - self.gravity_moment() * x[0].sin()
     }
 }
 
@@ -328,15 +364,19 @@ impl Subsystem for Joint {
         JOINT_INPUTS
     }
     fn outputs(&self) -> &'static [Signal] {
-        JOINT_STATES
+        JOINT_OUTPUTS
     }
     fn initial_state(&self, x0: &mut [f64]) {
         x0.fill(0.0);
     }
-    fn eval_outputs(&self, _t: f64, x: &[f64], _u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
-        y.copy_from_slice(x);
+    fn eval_outputs(&self, _t: f64, x: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        finite_inputs("revolute_joint", JOINT_INPUTS, u)?;
+        y[0] = x[0];
+        y[1] = x[1];
+        y[2] = self.net_torque(x, u);
         Ok(())
     }
+    /// Exactly 0 while held (the contact rule of hybrid-ode: frozen states stay bit for bit).
     fn eval_derivatives(
         &self,
         _t: f64,
@@ -345,26 +385,38 @@ impl Subsystem for Joint {
         d: &mut [f64],
     ) -> Result<(), EvalError> {
         finite_inputs("revolute_joint", JOINT_INPUTS, u)?;
-        let p = &self.0;
-        d[0] = x[1];
-        d[1] = (u[0] - p.damping_n_m_s_per_rad * x[1] - self.gravity_moment() * x[0].sin())
-            / p.inertia_kg_m2;
+        if is_held(u) {
+            d.fill(0.0);
+        } else {
+            d[0] = x[1];
+            d[1] = self.net_torque(x, u) / self.0.inertia_kg_m2;
+        }
         Ok(())
     }
     fn jacobian(
         &self,
         _t: f64,
         x: &[f64],
-        _u: &[f64],
+        u: &[f64],
         j: &mut dyn JacobianSink,
     ) -> Result<(), EvalError> {
         let p = &self.0;
-        j.df_dx(0, 1, 1.0);
-        j.df_dx(1, 0, -self.gravity_moment() * x[0].cos() / p.inertia_kg_m2);
-        j.df_dx(1, 1, -p.damping_n_m_s_per_rad / p.inertia_kg_m2);
-        j.df_du(1, 0, 1.0 / p.inertia_kg_m2);
+        let dtorque_dangle = -self.gravity_moment() * x[0].cos();
+        let free = if is_held(u) {
+            0.0
+        } else {
+            1.0 / p.inertia_kg_m2
+        };
+        j.df_dx(0, 1, if is_held(u) { 0.0 } else { 1.0 });
+        j.df_dx(1, 0, free * dtorque_dangle);
+        j.df_dx(1, 1, -free * p.damping_n_m_s_per_rad);
+        j.df_du(1, 0, free);
+        j.df_du(1, 1, 0.0);
         j.dg_dx(0, 0, 1.0);
         j.dg_dx(1, 1, 1.0);
+        j.dg_dx(2, 0, dtorque_dangle);
+        j.dg_dx(2, 1, -p.damping_n_m_s_per_rad);
+        j.dg_du(2, 0, 1.0);
         Ok(())
     }
 }
@@ -376,7 +428,7 @@ impl EnergyAccounting for Joint {
     fn power_channels(&self) -> &'static [PowerChannel] {
         DAMPING
     }
-    /// Input `τ ω`, dissipated `b ω²`.
+    /// Input `τ ω`, dissipated `b ω²` (both 0 while held: the stop does no work).
     fn power_flows(
         &self,
         _t: f64,
@@ -384,9 +436,14 @@ impl EnergyAccounting for Joint {
         u: &[f64],
         c: &mut [f64],
     ) -> Result<PowerFlows, EvalError> {
-        c[0] = self.0.damping_n_m_s_per_rad * x[1] * x[1];
+        let held = is_held(u);
+        c[0] = if held {
+            0.0
+        } else {
+            self.0.damping_n_m_s_per_rad * x[1] * x[1]
+        };
         Ok(PowerFlows {
-            input_w: u[0] * x[1],
+            input_w: if held { 0.0 } else { u[0] * x[1] },
             output_w: 0.0,
             dissipated_w: c[0],
         })
@@ -527,6 +584,90 @@ impl EnergyAccounting for Pulley {
         Ok(PowerFlows {
             input_w: p,
             output_w: p,
+            dissipated_w: 0.0,
+        })
+    }
+}
+
+/// A force applied to a load from outside.
+pub(crate) const LOAD_FORCE: BlockType = BlockType {
+    name: "load_force",
+    about: "a force applied to a load from outside (a constant, a schedule or an FMU input drives `applied`): wire `force` into the load's `force` beside the muscles' and the load's velocity into `velocity`; the work done against it leaves the system, delivered",
+    equation: "force = F_applied; delivered power -F v (positive while the load moves against the force; negative while the force drives it)",
+    params: &[],
+    example: "{}",
+    // 50 N pulling down on a load rising at 0.1 m/s: 5 W delivered.
+    operating_point: &[-50.0, 0.1],
+    defaults: &[("applied", 0.0)],
+    role: Role::Sink,
+    gains: &[],
+    build: |_| Ok(Built::plain(LoadForce)),
+};
+
+const LOAD_FORCE_INPUTS: &[Signal] = &[Signal::new("applied", "N"), Signal::new("velocity", "m/s")];
+const LOAD_FORCE_OUTPUTS: &[Signal] = &[Signal::new("force", "N")];
+
+/// The load-force block: passes the applied force on and books its work as delivered.
+#[derive(Debug, Clone, Copy)]
+struct LoadForce;
+
+impl Subsystem for LoadForce {
+    fn name(&self) -> &'static str {
+        "load_force"
+    }
+    fn states(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        LOAD_FORCE_INPUTS
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        LOAD_FORCE_OUTPUTS
+    }
+    fn initial_state(&self, _x0: &mut [f64]) {}
+    fn eval_outputs(&self, _t: f64, _x: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        finite_inputs("load_force", LOAD_FORCE_INPUTS, u)?;
+        y[0] = u[0];
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        u: &[f64],
+        _d: &mut [f64],
+    ) -> Result<(), EvalError> {
+        finite_inputs("load_force", LOAD_FORCE_INPUTS, u)
+    }
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _u: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        j.dg_du(0, 0, 1.0);
+        Ok(())
+    }
+}
+
+impl EnergyAccounting for LoadForce {
+    fn stored_energy_j(&self, _x: &[f64]) -> f64 {
+        0.0
+    }
+    /// In and out: `-F v`, the work the load does against the force, taken from the load
+    /// (whose input counts `F v`) and delivered out of the system.
+    fn power_flows(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        u: &[f64],
+        _c: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        let delivered = -u[0] * u[1];
+        Ok(PowerFlows {
+            input_w: delivered,
+            output_w: delivered,
             dissipated_w: 0.0,
         })
     }

@@ -1,8 +1,8 @@
-//! The block types of the library, by domain: the supply's blocks wrapped from the domain
-//! crates ([`supply`]), further hydraulic blocks ([`hydraulic`]), the muscle ([`muscle`]),
-//! loads and linkages ([`mechanics`]), signal blocks ([`signals`]) and the Ch. IV actuator
-//! ([`tracking`]).
+//! PVR bundle ([`bundle`]), loads and linkages ([`mechanics`]), signal blocks ([`signals`]),
+//! the Ch. IV actuator ([`tracking`]) and the Ch. II climbing robot ([`climbing`]).
 
+pub(crate) mod bundle;
+pub(crate) mod climbing;
 pub(crate) mod hydraulic;
 pub(crate) mod mechanics;
 pub(crate) mod muscle;

@@ -49,6 +49,7 @@ macro_rules! signal_block_energy {
         }
     };
 }
+pub(crate) use signal_block_energy;
 
 /// Parameters of a constant.
 #[derive(Debug, Clone, Deserialize)]

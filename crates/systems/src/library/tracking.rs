@@ -4,13 +4,26 @@
 //! [`coupled_sim::tracking::TrackedLoad`] built from the very parameter objects of the built-in
 //! `tracking` kind, so a system file of the Ch. IV case assembles the kind's system; its end
 //! stop and recruitment ladder are the components `rest_stop` and `recruitment`.
+//!
+//! Its controller alone is `inverse_dynamics`: the force target of exact inverse dynamics with
+//! PD feedback and the valve pressure the bundle's inverse force law gives for it
+//! ([`coupled_sim::tracking::InverseDynamics`], [`coupled_sim::tracking::linear_force`]), the
+//! very code the tracked load commands its valves with, between a reference and a measured
+//! load of a system file.
 
-use coupled_sim::tracking::{Actuator, LoadParams, TrackedLoad, semu_params};
-use recruitment::{Bundle, BundleParams};
+use coupled_sim::tracking::{
+    Actuator, InverseDynamics, LoadParams, TrackedLoad, check_identical_units, linear_force,
+    semu_params,
+};
+use recruitment::{Bundle, BundleParams, RecruitmentState};
 use serde::Deserialize;
 use serde_json::Value;
-use sim_core::ParamError;
+use sim_core::{
+    EnergyAccounting, EvalError, JacobianSink, ParamError, PowerFlows, Signal, Subsystem,
+};
 
+use super::finite_inputs;
+use super::mechanics::standard_gravity;
 use crate::registry::{BlockType, Built, ParamDoc, Role, parse};
 
 /// Parameters of the tracked-load type.
@@ -166,3 +179,178 @@ pub(crate) const TRACKED_LOAD: BlockType = BlockType {
     gains: &[],
     build,
 };
+
+/// Parameters of the inverse-dynamics controller type.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControllerBlockParams {
+    /// The bundle it commands, every unit at the one pressure (identical muscles).
+    bundle: BundleParams,
+    mass_kg: f64,
+    #[serde(default = "standard_gravity")]
+    gravity_m_per_s2: f64,
+    natural_frequency_rad_per_s: f64,
+    damping_ratio: f64,
+}
+
+/// The example: the Ch. IV controller of 10 kg on two units of 1 and 2 Ch. IV muscles.
+const CONTROLLER_EXAMPLE: &str = concat!(
+    r#"{"bundle": {"units": [{"name": "mu1", "muscle_count": 1, "muscle": "#,
+    ch4_muscle!(),
+    r#"}, {"name": "mu2", "muscle_count": 2, "muscle": "#,
+    ch4_muscle!(),
+    r#"}], "lag_model": "slack_braid"}, "mass_kg": 10.0, "gravity_m_per_s2": 9.81, "natural_frequency_rad_per_s": 30.0, "damping_ratio": 1.0}"#
+);
+
+/// The inverse-dynamics controller.
+pub(crate) const INVERSE_DYNAMICS: BlockType = BlockType {
+    name: "inverse_dynamics",
+    about: "the Ch. IV tracking controller alone: exact inverse-dynamics feedforward with PD feedback, and the valve pressure of a bundle's inverse force law (coupled_sim::tracking::InverseDynamics)",
+    equation: "force = m (g + a_ref + w_c^2 (x_ref - x) + 2 zeta w_c (v_ref - v)); pressure = P_eng(eps) + force / alpha(eps), alpha = sum n_i V'(eps)/l0, eps = x/l0 (every unit recruited; reconstruction 1.11, Chapman 2018 Ch. IV; the valve clamps it)",
+    params: &[
+        ParamDoc::new(
+            "bundle",
+            "-",
+            "table, units of one muscle, slack-braid lag model",
+            "recruitment::BundleParams of the bundle commanded, e.g. data/params/ch4_avr_bundle.json",
+        ),
+        ParamDoc::new("mass_kg", "kg", "1e-6 to 1e4", "m, the load"),
+        ParamDoc::new(
+            "gravity_m_per_s2",
+            "m/s^2",
+            "0.01 to 100, default 9.81",
+            "g",
+        ),
+        ParamDoc::new(
+            "natural_frequency_rad_per_s",
+            "rad/s",
+            "1e-6 to 1e5",
+            "w_c, closed-loop natural frequency of the position error",
+        ),
+        ParamDoc::new("damping_ratio", "-", "1e-3 to 100", "zeta"),
+    ],
+    example: CONTROLLER_EXAMPLE,
+    operating_point: &[0.009, 0.02, 0.1, 0.008, 0.015],
+    defaults: &[("reference_acceleration", 0.0)],
+    role: Role::Internal,
+    gains: &[],
+    build: build_controller,
+};
+
+fn build_controller(params: &Value) -> Result<Built, ParamError> {
+    let p: ControllerBlockParams = parse(params)?;
+    let bundle = Bundle::new(p.bundle)?;
+    check_identical_units(&bundle)?;
+    let law = InverseDynamics::new(
+        p.mass_kg,
+        p.gravity_m_per_s2,
+        p.natural_frequency_rad_per_s,
+        p.damping_ratio,
+    )?;
+    Ok(Built::plain(Controller {
+        all: bundle.all_recruited(),
+        bundle,
+        law,
+    }))
+}
+
+const CONTROLLER_INPUTS: &[Signal] = &[
+    Signal::new("reference_position", "m"),
+    Signal::new("reference_velocity", "m/s"),
+    Signal::new("reference_acceleration", "m/s/s"),
+    Signal::new("position", "m"),
+    Signal::new("velocity", "m/s"),
+];
+const CONTROLLER_OUTPUTS: &[Signal] = &[Signal::new("force", "N"), Signal::new("pressure", "Pa")];
+
+/// The inverse-dynamics controller block.
+#[derive(Debug, Clone)]
+struct Controller {
+    bundle: Bundle,
+    all: RecruitmentState,
+    law: InverseDynamics,
+}
+
+impl Controller {
+    /// `(force, pressure, α, ∂α/∂x, ∂P_eng/∂x)`.
+    fn command(&self, u: &[f64]) -> Result<(f64, f64, f64, f64, f64), EvalError> {
+        finite_inputs("inverse_dynamics", CONTROLLER_INPUTS, u)?;
+        let force = self.law.target_force_n((u[0], u[1], u[2]), u[3], u[4]);
+        let l0 = self.bundle.initial_length_m();
+        let strain = u[3] / l0;
+        let f = linear_force(&self.bundle, &self.all, strain)?;
+        let p_eng = f.engagement_pressure_pa;
+        // P_eng = P_lag(eps) above the threshold, where the engaged force vanishes:
+        // dP_eng/deps = -(dF/deps)/(dF/dP) at P_eng; constant at the threshold.
+        let dpeng_dx = if p_eng > self.bundle.units()[0].threshold_pressure_pa() {
+            let e = self.bundle.evaluate_state(strain, &self.all, p_eng)?;
+            -e.dforce_dstrain_n / (l0 * e.dforce_dpressure_m2)
+        } else {
+            0.0
+        };
+        Ok((
+            force,
+            p_eng + force / f.area_m2,
+            f.area_m2,
+            f.darea_dposition_m,
+            dpeng_dx,
+        ))
+    }
+}
+
+impl Subsystem for Controller {
+    fn name(&self) -> &'static str {
+        "inverse_dynamics"
+    }
+    fn states(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        CONTROLLER_INPUTS
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        CONTROLLER_OUTPUTS
+    }
+    fn initial_state(&self, _x0: &mut [f64]) {}
+    fn eval_outputs(&self, _t: f64, _x: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        let (force, pressure, ..) = self.command(u)?;
+        y[0] = force;
+        y[1] = pressure;
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        u: &[f64],
+        _d: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.command(u).map(|_| ())
+    }
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        u: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        let (force, _, area, darea, dpeng) = self.command(u)?;
+        let m = self.law.mass_kg();
+        let (kp, kd) = self.law.gains();
+        // dF/du: reference position, velocity, acceleration, measured position, velocity.
+        let df = [m * kp, m * kd, m, -m * kp, -m * kd];
+        for (k, &d) in df.iter().enumerate() {
+            j.dg_du(0, k, d);
+            // The pressure also moves with the position through P_eng and alpha.
+            let through_law = if k == 3 {
+                dpeng - force * darea / (area * area)
+            } else {
+                0.0
+            };
+            j.dg_du(1, k, d / area + through_law);
+        }
+        Ok(())
+    }
+}
+
+super::signals::signal_block_energy!(Controller);

@@ -4,10 +4,17 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod blocks;
+mod builtin;
+mod bundle;
+mod bundle_lift;
 mod compliance;
+mod controller;
+mod end_stop;
 mod errors;
 mod files;
 mod joint;
+mod joints;
+mod load_force;
 mod reference;
 mod supply;
 mod tracking;
