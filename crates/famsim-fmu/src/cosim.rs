@@ -164,7 +164,7 @@ impl CoSim {
         stop_s: Option<f64>,
     ) -> Result<CoSim, String> {
         let model = setup.model;
-        let (x0, scales, ports) = blocks(&setup.definition)?;
+        let ports = model.port_names().clone();
         let externals = famsim::fmu::external_inputs(&model);
         let input_index = inputs
             .iter()
@@ -212,10 +212,8 @@ impl CoSim {
             inputs: &[],
         };
         let coupled = Coupled::new(model.assembly(), &held);
-        let mut start = coupled.initial_state();
-        start.x[..x0.len()].copy_from_slice(&x0);
-        let model_atol: Vec<f64> = scales.iter().map(|s| rtol * s).collect();
-        let config = IntegratorConfig::new(rtol, coupled.atol(&model_atol, rtol));
+        let start = model.initial_state().map_err(|e| e.to_string())?;
+        let config = model.config(&coupled, rtol);
         let now = Point {
             t_s: t0_s,
             x: start.x,
@@ -408,41 +406,4 @@ impl CoSim {
             .collect();
         Ok(())
     }
-}
-
-/// Port names by global index: `(inputs, outputs)`.
-type PortNames = (Vec<String>, Vec<String>);
-
-/// The blocks of `definition` built once more for what the system model keeps to itself: the
-/// initial state (the type's own or the file's `initial`), each state's scale and the names of
-/// the ports in global order (blocks in order, each block's ports in its signal-table order,
-/// as [`Assembly::ports`] returns them).
-fn blocks(
-    definition: &systems::SystemDefinition,
-) -> Result<(Vec<f64>, Vec<f64>, PortNames), String> {
-    let (mut x0, mut scales) = (Vec::new(), Vec::new());
-    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
-    for (index, b) in definition.blocks.iter().enumerate() {
-        let kind = systems::registry::find(&b.kind)
-            .ok_or_else(|| format!("block {index} (`{}`): unknown type `{}`", b.name, b.kind))?;
-        let built =
-            (kind.build)(&b.params).map_err(|e| format!("block {index} (`{}`): {e}", b.name))?;
-        let states = built.block.states();
-        let mut initial = built.initial.unwrap_or_else(|| {
-            let mut x = vec![0.0; states.len()];
-            built.block.initial_state(&mut x);
-            x
-        });
-        for (state, &value) in &b.initial {
-            if let Some(k) = states.iter().position(|s| s.name == state) {
-                initial[k] = value;
-            }
-        }
-        x0.extend(initial);
-        scales.extend(built.scales);
-        let name = |s: &sim_core::Signal| format!("{}.{}", b.name, s.name);
-        inputs.extend(built.block.inputs().iter().map(name));
-        outputs.extend(built.block.outputs().iter().map(name));
-    }
-    Ok((x0, scales, (inputs, outputs)))
 }

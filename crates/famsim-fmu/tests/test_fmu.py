@@ -32,6 +32,8 @@ import famsim
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 FAMSIM = os.environ.get("FAMSIM_BIN", str(ROOT / "target" / "debug" / "famsim"))
 SUPPLY = ROOT / "data" / "scenarios" / "systems" / "supply_continuous.toml"
+BUILT_IN_SUPPLY = ROOT / "data" / "scenarios" / "supply_continuous.toml"
+ROBOT = ROOT / "data" / "scenarios" / "climbing_robot.toml"
 MUSCLE = ROOT / "data" / "params" / "table3_fam.json"
 TRACES = ["motor.shaft_speed", "motor.armature_current", "accumulator.gauge_pressure"]
 
@@ -359,3 +361,130 @@ def test_step_from_the_wrong_time_is_an_error_naming_it(supply_fmu, tmp_path):
     assert "t = 0.5 s" in message and "t = 0.001 s" in message
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_built_in_supply_kind_fmu_matches_its_famsim_run(tmp_path):
+    # The built-in `supply` kind's file, not its system-file twin: the FMU runs the kind's
+    # system definition (systems::builtin), whose signals are named block.signal; the run
+    # of the kind names its columns without the block.
+    path = tmp_path / "supply_kind.fmu"
+    famsim_cli("fmu", BUILT_IN_SUPPLY, "--out", path)
+    assert validate_fmu(str(path)) == []
+    names = {v.name for v in read_model_description(str(path)).modelVariables}
+    assert "voltage_v" in names and "supply.pump.displacement_m3_per_rev" in names
+    run = trajectory(BUILT_IN_SUPPLY, tmp_path / "run")
+    result = simulate_fmu(str(path), stop_time=2.0, step_size=1e-3, output_interval=1e-3, output=TRACES)
+    index = at_run_times(result, run)
+    for name in TRACES:
+        column = {"accumulator.gauge_pressure": "accumulator_gauge_pressure"}.get(name, name.split(".")[1])
+        # The same system integrated the same way: equal to rounding (the issue asks 1e-6).
+        assert relative(result[name][index], run[column]) < 1e-6, name
+
+
+ROBOT_TRACES = ["climber.crank_angle", "climber.body_velocity", "motor.armature_current", "accumulator.gas_volume"]
+
+
+def test_climbing_robot_fmu_matches_its_famsim_run_and_takes_its_parameters(tmp_path):
+    # The first 3 s of the robot's climb (its time limit), on the run's 5 ms grid; both
+    # integrate to the same end, so their steps (whose first size after each of the gait's
+    # events depends on the time left) are the same.
+    scenario = tmp_path / "robot_3s.toml"
+    scenario.write_text(
+        ROBOT.read_text()
+        .replace("max_duration_s = 30.0", "max_duration_s = 3.0")
+        .replace('"../params/', f'"{ROOT}/data/params/')
+    )
+    path = tmp_path / "robot.fmu"
+    famsim_cli("fmu", scenario, "--out", path)
+    assert validate_fmu(str(path)) == []
+    run = trajectory(scenario, tmp_path / "run")
+    result = simulate_fmu(str(path), stop_time=3.0, step_size=5e-3, output_interval=5e-3, output=ROBOT_TRACES)
+    index = at_run_times(result, run)
+    for name in ROBOT_TRACES:
+        fmu, ran = result[name][index], run[name.split(".")[1]]
+        # Against the trace's own scale (the velocity passes through 0 at every stop): the
+        # same system integrated the same way, equal to rounding (the issue asks 1e-6;
+        # measured: 0 for all four).
+        assert np.max(np.abs(fmu - ran)) <= 1e-6 * np.max(np.abs(ran)), name
+    # A parameter of the scenario, by its path: a heavier robot climbs more slowly.
+    heavy = simulate_fmu(
+        str(path),
+        stop_time=3.0,
+        step_size=5e-3,
+        output_interval=5e-3,
+        start_values={"setup.body.mass_kg": 2.0},
+        output=ROBOT_TRACES,
+    )
+    assert np.max(heavy["climber.crank_angle"][:200]) < np.max(result["climber.crank_angle"][:200])
+
+
+def test_climbing_robot_fmu_stepped_past_the_gaits_end_is_an_error_naming_the_time(tmp_path):
+    path = tmp_path / "robot.fmu"
+    famsim_cli("fmu", ROBOT, "--out", path)
+    log = Log()
+    fmu, _ = slave(path, tmp_path, log)
+    fmu.setupExperiment(startTime=0.0, stopTime=10.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(FMICallException, match="status 3"):
+        for k in range(100):
+            fmu.doStep(0.1 * k, 0.1)
+    ((status, message),) = log.messages
+    assert status == 3 and "the run stopped at t = 5.9" in message, message
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+PUSHED_MASS = """kind = "system"
+
+[[block]]
+name = "mass"
+type = "hanging_mass"
+params = { mass_kg = 2.0, gravity_m_per_s2 = 9.81 }
+
+[[block]]
+name = "push"
+type = "load_force"
+
+[[wire]]
+from = "push.force"
+to = "mass.force"
+
+[[wire]]
+from = "mass.velocity"
+to = "push.velocity"
+
+[[component]]
+name = "applied"
+type = "constant"
+drives = "push.applied"
+params = { value = 30.0 }
+
+[run]
+t_end_s = 0.5
+rtol = 1e-10
+"""
+
+
+def test_an_external_load_force_is_an_fmu_input(tmp_path):
+    # A load_force block's applied force as the FMU input: 30 N lifting a 2 kg mass, then
+    # 10 N from 0.25 s, against the closed form of the two constant-acceleration stretches.
+    scenario = tmp_path / "pushed_mass.toml"
+    scenario.write_text(PUSHED_MASS)
+    path = tmp_path / "pushed.fmu"
+    famsim_cli("fmu", scenario, "--out", path, "--input", "push.applied")
+    assert validate_fmu(str(path)) == []
+    # Each value given at both ends of its stretch (FMPy interpolates between points).
+    signal = np.array(
+        [(0.0, 30.0), (0.25, 30.0), (0.25, 10.0), (0.5, 10.0)],
+        dtype=[("time", np.float64), ("push.applied", np.float64)],
+    )
+    result = simulate_fmu(
+        str(path), stop_time=0.5, step_size=1e-3, output_interval=1e-3, input=signal, output=["mass.position"]
+    )
+    a1, a2 = 30.0 / 2.0 - 9.81, 10.0 / 2.0 - 9.81
+    t = result["time"]
+    y1, v1 = a1 * 0.25**2 / 2.0, a1 * 0.25
+    expected = np.where(t <= 0.25, a1 * t**2 / 2.0, y1 + v1 * (t - 0.25) + a2 * (t - 0.25) ** 2 / 2.0)
+    # rtol 1e-10 on a polynomial trajectory: the integrator's error is far below 1e-9 m.
+    assert np.max(np.abs(result["mass.position"] - expected)) < 1e-9

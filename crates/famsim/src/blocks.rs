@@ -14,9 +14,9 @@ use crate::error::CliError;
 /// it has.
 pub(crate) fn main(block_type: Option<&str>) -> Result<(), CliError> {
     let Some(name) = block_type else {
-        println!("block types ({}):", systems::BLOCK_TYPES.len());
+        sayln!("block types ({}):", systems::BLOCK_TYPES.len());
         for t in systems::BLOCK_TYPES {
-            println!(
+            sayln!(
                 "  {:24} {}\n  {:24} {}",
                 t.name,
                 t.about,
@@ -24,16 +24,16 @@ pub(crate) fn main(block_type: Option<&str>) -> Result<(), CliError> {
                 t.signal_summary()
             );
         }
-        println!("\ncomponent types (event logic, [[component]]):");
+        sayln!("\ncomponent types (event logic, [[component]]):");
         for c in systems::COMPONENT_TYPES {
-            println!("  {:24} {}", c.name, c.about);
+            sayln!("  {:24} {}", c.name, c.about);
         }
-        println!("\n`famsim blocks TYPE` describes one block type in full.");
+        sayln!("\n`famsim blocks TYPE` describes one block type in full.");
         return Ok(());
     };
     match systems::registry::find(name) {
         Some(t) => {
-            print!("{}", t.describe());
+            say!("{}", t.describe());
             Ok(())
         }
         None => {

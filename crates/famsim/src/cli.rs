@@ -1,4 +1,4 @@
-//! The command line (`famsim run`, `muscle`, `sweep`, `merge`, `fmu`, `kinds`, `blocks`): argument
+//! The command line (`famsim run`, `muscle`, `sweep`, `merge`, `fmu`, `system`, `kinds`, `blocks`): argument
 //! parsing, dispatch to the commands, and the exit status of each failure (module `error`).
 //! The `famsim` binary is [`main`].
 
@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::error::CliError;
-use crate::{blocks, error, fit, fmu, muscle, optimize, output, run, scenario, sweep};
+use crate::{blocks, error, export, fit, fmu, muscle, optimize, output, run, scenario, sweep};
 
 /// famsim: fluidic artificial muscles, their electrohydraulic supply and the robots they drive.
 #[derive(Debug, Parser)]
@@ -119,6 +119,15 @@ enum Command {
         #[arg(long)]
         library: Option<PathBuf>,
     },
+    /// Write a scenario of a built-in kind (supply, climbing_robot, tracking) as the equivalent
+    /// `kind = "system"` file, to edit and extend block by block.
+    System {
+        /// The scenario file, e.g. data/scenarios/climbing_robot.toml.
+        scenario: PathBuf,
+        /// The system file to write, a new NAME.toml or NAME.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// List the scenario kinds.
     Kinds,
     /// List the block types of `kind = "system"` files, or describe one (equation, signals
@@ -179,7 +188,9 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         | Command::Sweep { out, .. }
         | Command::Optimize { out, .. } => out.as_deref(),
         Command::Merge { out, .. } => Some(out.as_path()),
-        Command::Kinds | Command::Blocks { .. } | Command::Fmu { .. } => None,
+        Command::Kinds | Command::Blocks { .. } | Command::Fmu { .. } | Command::System { .. } => {
+            None
+        }
     };
     if let Some(out) = out {
         output::check_out(out)?;
@@ -202,6 +213,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Merge { out, shards } => sweep::merge(&shards, &out),
         Command::Optimize { spec, out } => optimize::main(&spec, out.as_deref()),
         Command::Blocks { block_type } => blocks::main(block_type.as_deref()),
+        Command::System { scenario, out } => export::main(&scenario, &out),
         Command::Fmu {
             file,
             out,
@@ -219,7 +231,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         }),
         Command::Kinds => {
             for kind in scenario::KINDS {
-                println!("{:16} {}", kind.name, kind.about);
+                sayln!("{:16} {}", kind.name, kind.about);
             }
             Ok(())
         }

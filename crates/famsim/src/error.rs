@@ -216,9 +216,18 @@ impl CliError {
     }
 }
 
-/// A path as printed at the start of a message, cut if absurdly long.
+/// A path as printed at the start of a message: a control character in it (a line end, an
+/// escape) written as its escape, so the message stays one line; cut if absurdly long.
 fn shown(path: &Path) -> String {
-    clip(&path.display().to_string(), MAX_PATH_CHARS)
+    let mut text = String::new();
+    for c in path.display().to_string().chars() {
+        if c.is_control() {
+            text.extend(c.escape_debug());
+        } else {
+            text.push(c);
+        }
+    }
+    clip(&text, MAX_PATH_CHARS)
 }
 
 /// The parameter a [`ParamError`] names (empty for a parse error).
@@ -373,6 +382,23 @@ mod tests {
             CliError::run(Path::new("s.toml"), "m").failed_at(),
             (None, None)
         );
+    }
+
+    #[test]
+    fn a_path_with_a_line_end_or_an_escape_stays_on_one_line() {
+        let file = Path::new("/tmp/n\nexistent/\u{1b}[2Jfile.json");
+        let io = CliError::Io {
+            path: file.to_path_buf(),
+            source: std::io::Error::from(std::io::ErrorKind::NotFound),
+        };
+        for e in [io, CliError::input(file, "cannot read the file")] {
+            let text = e.to_string();
+            assert_eq!(text.lines().count(), 1, "{text}");
+            assert!(
+                text.starts_with("/tmp/n\\nexistent/\\u{1b}[2Jfile.json: "),
+                "{text}"
+            );
+        }
     }
 
     #[test]

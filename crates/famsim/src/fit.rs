@@ -58,8 +58,8 @@ pub(crate) fn main(
     let (outputs, text) = outputs(data_file, params_file, names, contact_surface)?;
     let out = out.map_or_else(|| output::default_out(data_file), Path::to_path_buf);
     outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
+    say!("{text}");
+    sayln!("written to {}", out.display());
     Ok(())
 }
 

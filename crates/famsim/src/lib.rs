@@ -23,10 +23,26 @@
 //! (module `output`); inputs are read within documented limits (modules `read`, `input`).
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+/// `print!` for the command line's reports on standard output (`output::say`): a reader
+/// that went away (`famsim blocks | head`) ends the report quietly instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::output::say(format_args!($($arg)*))
+    };
+}
+
+/// `println!` for the command line's reports on standard output (`output::say`).
+macro_rules! sayln {
+    ($($arg:tt)*) => {
+        $crate::output::say(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 pub mod api;
 mod blocks;
 pub mod cli;
 mod error;
+mod export;
 mod fit;
 pub mod fmu;
 mod input;

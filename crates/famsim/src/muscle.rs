@@ -147,8 +147,8 @@ pub(crate) fn main(
     outputs.add("force_strain.svg", svg);
     let out = out.map_or_else(|| output::default_out(params_file), Path::to_path_buf);
     outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
+    say!("{text}");
+    sayln!("written to {}", out.display());
     Ok(())
 }
 

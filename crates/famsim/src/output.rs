@@ -160,10 +160,7 @@ impl Outputs {
             files: self.files.iter().map(|(name, _)| name.clone()).collect(),
         };
         self.files.push((MARKER.to_owned(), json(&marker)));
-        let parent = parent_of(out);
-        if !parent.as_os_str().is_empty() && !parent.exists() {
-            std::fs::create_dir_all(&parent).map_err(|e| refused_or_io(out, e))?;
-        }
+        make_parent(out)?;
         let staging = make_sibling(out, "staging")?;
         let written = self.write_into(&staging, out);
         let moved = written.and_then(|()| move_into_place(&staging, out, &target));
@@ -178,6 +175,34 @@ impl Outputs {
             std::fs::write(staging.join(name), contents).map_err(CliError::io(out))?;
         }
         Ok(())
+    }
+}
+
+/// Creates the folder `out` goes in if it does not exist (as `mkdir -p`).
+///
+/// # Errors
+/// As [`Outputs::commit`]: a parent that cannot be made here is refused input, any other
+/// failure an I/O error, both naming `out`.
+pub(crate) fn make_parent(out: &Path) -> Result<(), CliError> {
+    let parent = parent_of(out);
+    if !parent.exists() {
+        std::fs::create_dir_all(&parent).map_err(|e| refused_or_io(out, e))?;
+    }
+    Ok(())
+}
+
+/// Writes a report line (or part of one) to standard output; the `say!`/`sayln!` macros call
+/// it. A closed pipe (`famsim blocks | head`, a reader that went away) is not an error of the
+/// command, whose outputs are already written when it reports: the rest of the report is
+/// dropped, as a shell tool's is, instead of `println!`'s panic. Any other write failure is
+/// noted on standard error.
+pub(crate) fn say(text: std::fmt::Arguments) {
+    use std::io::Write;
+    match std::io::stdout().lock().write_fmt(text) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            eprintln!("warning: cannot write to standard output: {e}");
+        }
+        _ => {}
     }
 }
 

@@ -54,8 +54,8 @@ pub(crate) fn main(scenario_file: &Path, out: Option<&Path>) -> Result<(), CliEr
     let mut outputs = Outputs::default();
     let text = add_run(&mut outputs, &scenario, &result)?;
     outputs.commit(&out)?;
-    print!("{text}");
-    println!("written to {}", out.display());
+    say!("{text}");
+    sayln!("written to {}", out.display());
     Ok(())
 }
 

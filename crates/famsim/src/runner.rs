@@ -194,6 +194,25 @@ pub(crate) fn run<M: Model>(
     })
 }
 
+/// Parses `params` into `M`'s parameters, builds `M` (so the same checks as [`run`] refuse bad
+/// input, with the same messages) and returns them as a system definition (`to`, one of
+/// [`systems::builtin`]).
+///
+/// # Errors
+/// As [`run`] for a bad field or parameter.
+pub(crate) fn as_system<M: Model>(
+    params: &Value,
+    file: &Path,
+    to: fn(&M::Params) -> Result<systems::SystemDefinition, sim_core::ParamError>,
+) -> Result<systems::SystemDefinition, CliError> {
+    let params: M::Params = input::parse(params.clone(), file, "")?;
+    M::build(&params).map_err(|e| model_error(file, e))?;
+    to(&params).map_err(|error| CliError::Param {
+        file: file.to_path_buf(),
+        error,
+    })
+}
+
 /// A model's error: a parameter error is bad input (exit 2; the caller locates the field);
 /// anything else (a composition error of a built-in model is a bug, not input) is a run the
 /// model cannot do (exit 3).

@@ -18,6 +18,7 @@ use serde_json::Value;
 use coupled_sim::robot::RobotModel;
 use coupled_sim::supply::SupplyModel;
 use coupled_sim::tracking::TrackingModel;
+use systems::{SystemDefinition, builtin};
 
 use crate::error::CliError;
 use crate::input::{self, Origins};
@@ -33,6 +34,9 @@ pub(crate) struct Kind {
     /// Parses the kind's parameters (the scenario without `kind` and `run`), builds the model
     /// and runs it.
     pub(crate) run: fn(&Value, &RunSettings, &Path) -> Result<RunOutput, CliError>,
+    /// Parses the kind's parameters and writes them as the equivalent system definition
+    /// ([`systems::builtin`]), after the checks `famsim run` makes.
+    pub(crate) system: fn(&Value, &Path) -> Result<SystemDefinition, CliError>,
 }
 
 /// Every kind, by tag.
@@ -41,21 +45,27 @@ pub(crate) const KINDS: &[Kind] = &[
         name: "supply",
         about: "the electrohydraulic supply alone (coupled_sim::supply): motor, pump, relief, accumulator, line, a muscle-flow demand",
         run: runner::run::<SupplyModel>,
+        system: |params, file| runner::as_system::<SupplyModel>(params, file, builtin::supply),
     },
     Kind {
         name: "climbing_robot",
         about: "the Chapter II climbing robot (coupled_sim::robot): supply, active muscle pair on Hoeken legs, gait",
         run: runner::run::<RobotModel>,
+        system: |params, file| {
+            runner::as_system::<RobotModel>(params, file, builtin::climbing_robot)
+        },
     },
     Kind {
         name: "tracking",
         about: "the Chapter IV actuator (coupled_sim::tracking): a hanging mass on a SEMU or AVR bundle tracking a path; continuous, intermittent or variable-displacement pump",
         run: runner::run::<TrackingModel>,
+        system: |params, file| runner::as_system::<TrackingModel>(params, file, builtin::tracking),
     },
     Kind {
         name: "system",
         about: "your own system from blocks, wires and components (systems::SystemModel; `famsim blocks` lists the block types)",
         run: runner::run::<systems::SystemModel>,
+        system: |params, file| input::parse(params.clone(), file, ""),
     },
 ];
 

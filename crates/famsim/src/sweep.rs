@@ -283,7 +283,7 @@ pub(crate) fn main(
     outputs.add(TABLE, output::csv(&columns, &rows));
     outputs.add(META, output::json(&meta));
     outputs.commit(&out)?;
-    println!(
+    sayln!(
         "{}: points {}..{} of {n_points} written to {}",
         file_name(spec_file),
         points[0],
@@ -428,9 +428,9 @@ struct Part {
 
 /// Reads the shard in `dir` and checks it against its own metadata: a shard (not a whole
 /// sweep) whose slice is the one `--shard K/N` gives, `n_points` the size of its axes, and a
-/// table whose header is its columns and whose rows are exactly its points, each with the
-/// point's index and axis values, every number finite (a metric the run does not define is an
-/// empty cell).
+/// table, whole (its last line ended), whose header is its columns and whose rows are exactly
+/// its points, each with the point's index and axis values, every number finite (a metric the
+/// run does not define is an empty cell).
 fn read_shard(dir: &Path) -> Result<Part, CliError> {
     let meta_path = dir.join(META);
     let meta: Meta = input::parse(input::read_tree(&meta_path)?.0, &meta_path, "")?;
@@ -442,6 +442,18 @@ fn read_shard(dir: &Path) -> Result<Part, CliError> {
     })?;
     let table_path = dir.join(TABLE);
     let text = crate::read::bounded_text(&table_path, MAX_SHARD_BYTES)?;
+    // famsim ends every line of a table with a line end: a table without one at its end was
+    // cut short, maybe inside its last number (which would still read as a number).
+    if !text.ends_with('\n') {
+        let line = text.lines().count();
+        return Err(CliError::input(
+            &table_path,
+            format!(
+                "line {line} has no line end: the table was cut short (famsim ends every line \
+                 of sweep.csv with one; refusing to merge)"
+            ),
+        ));
+    }
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default();
     let body: Vec<String> = lines.map(str::to_owned).collect();
@@ -616,7 +628,7 @@ pub(crate) fn merge(shards: &[PathBuf], out: &Path) -> Result<(), CliError> {
     outputs.add(TABLE, text);
     outputs.add(META, output::json(&meta));
     outputs.commit(out)?;
-    println!(
+    sayln!(
         "{n} shard(s), {} points merged into {}",
         meta.n_points,
         out.display()

@@ -326,3 +326,22 @@ fn bad_input_names_the_file_and_field_exits_2_and_writes_nothing() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A reader that went away (`famsim blocks | head`) ends the report quietly: no panic, the
+/// command's own exit status. The pipe's read end is closed before famsim starts, so every
+/// write to standard output fails with a broken pipe (Rust ignores SIGPIPE, so a `println!`
+/// panicked here).
+#[test]
+fn a_closed_standard_output_is_not_a_panic() {
+    for args in [&["blocks"][..], &["blocks", "muscle"], &["kinds"]] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let result = std::process::Command::new(env!("CARGO_BIN_EXE_famsim"))
+            .args(args)
+            .stdout(writer)
+            .output()
+            .unwrap();
+        assert!(result.status.success(), "{args:?}: {}", stderr(&result));
+        assert!(stderr(&result).is_empty(), "{args:?}: {}", stderr(&result));
+    }
+}

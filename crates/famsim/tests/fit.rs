@@ -182,7 +182,10 @@ fn data_that_cannot_separate_the_parameters_exit_3_naming_them() {
     ]);
     let message = stderr(&r);
     assert_eq!(r.status.code(), Some(3), "{message}");
-    assert!(message.contains("cannot separate `k_eps`"), "{message}");
+    assert!(
+        message.contains("do not determine `k_eps`: the fitted model does not change with it"),
+        "{message}"
+    );
     assert!(!out.exists());
 }
 

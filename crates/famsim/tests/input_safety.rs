@@ -404,6 +404,16 @@ fn merge_refuses_shards_that_contradict_their_metadata() {
             "does not hold that point",
         ),
         (
+            // Cut inside the last number, which still reads as a (wrong) number.
+            "cut",
+            Box::new(|d: &Path| {
+                let csv = std::fs::read_to_string(d.join("sweep.csv")).unwrap();
+                std::fs::write(d.join("sweep.csv"), &csv[..csv.len() - 5]).unwrap();
+            }),
+            // Shard 2/2 of the 3 x 2 grid: a header and three rows.
+            "line 4 has no line end: the table was cut short",
+        ),
+        (
             "spec",
             Box::new(|d: &Path| {
                 edit_json(&d.join("sweep.json"), |m| m["spec"] = "other.toml".into())

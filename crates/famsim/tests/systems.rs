@@ -4,33 +4,11 @@
 //! naming the file and the wire, and writes nothing.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-/// The repository root, where the README's commands run.
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::Path;
 
-/// Runs famsim from the repository root.
-fn run_famsim(args: &[&str]) -> Output {
-    let exe = env!("CARGO_BIN_EXE_famsim");
-    Command::new(exe)
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-/// An empty directory for this test, under the system's temporary directory.
-fn fresh_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("famsim-systems-{test}-{}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{famsim, json, root, scratch, stderr};
 
 /// The numbers of a trajectory CSV, header dropped.
 fn numbers(csv: &Path) -> Vec<Vec<f64>> {
@@ -44,20 +22,16 @@ fn numbers(csv: &Path) -> Vec<Vec<f64>> {
 
 #[test]
 fn the_supply_system_file_writes_the_builtin_kinds_trajectory() {
-    let dir = fresh_dir("supply");
+    let dir = scratch("supply");
     let (sys, builtin) = (dir.join("system"), dir.join("builtin"));
-    let out = run_famsim(&[
+    let out = famsim(&[
         "run",
         "data/scenarios/systems/supply_continuous.toml",
         "--out",
         sys.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let out = run_famsim(&[
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = famsim(&[
         "run",
         "data/scenarios/supply_continuous.toml",
         "--out",
@@ -89,13 +63,13 @@ fn the_supply_system_file_writes_the_builtin_kinds_trajectory() {
 
 #[test]
 fn every_system_example_runs_and_closes_its_ledger() {
-    let dir = fresh_dir("examples");
-    let examples = repo().join("data/scenarios/systems");
+    let dir = scratch("examples");
+    let examples = root().join("data/scenarios/systems");
     let mut ran = 0;
     for entry in std::fs::read_dir(&examples).unwrap() {
         let file = entry.unwrap().path();
         let out = dir.join(file.file_stem().unwrap());
-        let result = run_famsim(&[
+        let result = famsim(&[
             "run",
             file.to_str().unwrap(),
             "--out",
@@ -105,11 +79,9 @@ fn every_system_example_runs_and_closes_its_ledger() {
             result.status.success(),
             "{}: {}",
             file.display(),
-            String::from_utf8_lossy(&result.stderr)
+            stderr(&result)
         );
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let summary = json(&out.join("summary.json"));
         let text = summary.to_string();
         assert!(
             text.contains("ledger_relative_residual") && text.contains("energy_in"),
@@ -123,7 +95,7 @@ fn every_system_example_runs_and_closes_its_ledger() {
 
 #[test]
 fn blocks_lists_the_library_and_describes_a_type() {
-    let out = run_famsim(&["blocks"]);
+    let out = famsim(&["blocks"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     let first = text.lines().next().unwrap();
@@ -137,7 +109,7 @@ fn blocks_lists_the_library_and_describes_a_type() {
         text.contains("muscle") && text.contains("gauge_pressure [Pa]"),
         "{text}"
     );
-    let out = run_famsim(&["blocks", "revolute_joint"]);
+    let out = famsim(&["blocks", "revolute_joint"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     for needle in [
@@ -150,39 +122,39 @@ fn blocks_lists_the_library_and_describes_a_type() {
     ] {
         assert!(text.contains(needle), "{needle} missing:\n{text}");
     }
-    let out = run_famsim(&["blocks", "flux_capacitor"]);
+    let out = famsim(&["blocks", "flux_capacitor"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not a block type"));
+    assert!(stderr(&out).contains("not a block type"));
 }
 
 #[test]
 fn kinds_lists_the_system_kind() {
-    let out = run_famsim(&["kinds"]);
+    let out = famsim(&["kinds"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("system"));
 }
 
 #[test]
 fn a_bad_system_file_exits_2_naming_the_file_and_the_wire_and_writes_nothing() {
-    let dir = fresh_dir("bad");
+    let dir = scratch("bad");
     let text =
-        std::fs::read_to_string(repo().join("data/scenarios/systems/supply_continuous.toml"))
+        std::fs::read_to_string(root().join("data/scenarios/systems/supply_continuous.toml"))
             .unwrap()
             .replace(
                 "../../params/",
-                &format!("{}/data/params/", repo().display()),
+                &format!("{}/data/params/", root().display()),
             )
             .replace("to = \"pump.pressure_rise\"", "to = \"pump.shaft_torque\"");
     let file = dir.join("bad_system.toml");
     std::fs::write(&file, text).unwrap();
     let out_dir = dir.join("out");
-    let out = run_famsim(&[
+    let out = famsim(&[
         "run",
         file.to_str().unwrap(),
         "--out",
         out_dir.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     for needle in [
         "bad_system.toml",
         "wire 2",
@@ -196,29 +168,23 @@ fn a_bad_system_file_exits_2_naming_the_file_and_the_wire_and_writes_nothing() {
 
 /// The `params` of a parameter file in data/params/.
 fn param_file(name: &str) -> serde_json::Value {
-    let text = std::fs::read_to_string(repo().join("data/params").join(name)).unwrap();
-    serde_json::from_str::<serde_json::Value>(&text).unwrap()["params"].clone()
+    json(&root().join("data/params").join(name))["params"].clone()
 }
 
 #[test]
 fn the_ch4_system_file_writes_the_builtin_kinds_cycle_efficiency() {
     use coupled_sim::tracking::metrics::cycle_metrics;
     use coupled_sim::tracking::{Actuator, PumpOperation, TrackingCase};
-    let dir = fresh_dir("ch4");
+    let dir = scratch("ch4");
     let out = dir.join("out");
-    let result = run_famsim(&[
+    let result = famsim(&[
         "run",
         "data/scenarios/systems/tracking_semu_continuous.toml",
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(result.status.success(), "{}", stderr(&result));
+    let summary = json(&out.join("summary.json"));
     let written = summary["metrics"]["cycle_efficiency"]["value"]
         .as_f64()
         .expect("defined at periodic steady state");
@@ -243,5 +209,81 @@ fn the_ch4_system_file_writes_the_builtin_kinds_cycle_efficiency() {
     assert!(
         (written - builtin).abs() <= 1e-6 * builtin,
         "written {written}, built-in {builtin}"
+    );
+}
+
+#[test]
+fn a_built_in_scenario_written_as_a_system_file_runs_the_same_numbers() {
+    let dir = scratch("export");
+    // The kind's columns compared, and how many places earlier the system file has them.
+    for (scenario, columns, shift) in [
+        // The supply records every column of the kind, in its order.
+        ("supply_continuous", 1..10, 0),
+        // The robot's first column is the body height (not a port); its next five follow.
+        ("climbing_robot", 2..7, 1),
+    ] {
+        let file = dir.join(format!("{scenario}.toml"));
+        let out = famsim(&[
+            "system",
+            &format!("data/scenarios/{scenario}.toml"),
+            "--out",
+            file.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = std::fs::read_to_string(&file).unwrap();
+        assert!(text.contains("kind = \"system\""), "{text}");
+        let (sys, builtin) = (dir.join(format!("{scenario}-sys")), dir.join(scenario));
+        for (f, o) in [
+            (file.to_str().unwrap().to_owned(), &sys),
+            (format!("data/scenarios/{scenario}.toml"), &builtin),
+        ] {
+            let out = famsim(&["run", &f, "--out", o.to_str().unwrap()]);
+            assert!(out.status.success(), "{}", stderr(&out));
+        }
+        let (a, b) = (
+            numbers(&builtin.join("trajectory.csv")),
+            numbers(&sys.join("trajectory.csv")),
+        );
+        assert_eq!(a.len(), b.len(), "{scenario}: the same samples");
+        for (ra, rb) in a.iter().zip(&b) {
+            assert_eq!(ra[0], rb[0]);
+            for c in columns.clone() {
+                // The same system integrated the same way: the same numbers as written.
+                assert_eq!(
+                    ra[c],
+                    rb[c - shift],
+                    "{scenario}: column {c} at t = {}",
+                    ra[0]
+                );
+            }
+        }
+    }
+    // Nothing is overwritten, and the extension says the format.
+    let existing = dir.join("supply_continuous.toml");
+    let before = std::fs::read(&existing).unwrap();
+    for target in [existing.clone(), dir.join("supply.yaml")] {
+        let out = famsim(&[
+            "system",
+            "data/scenarios/supply_continuous.toml",
+            "--out",
+            target.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(!dir.join("supply.yaml").exists());
+    }
+    assert_eq!(std::fs::read(&existing).unwrap(), before);
+    // A folder that does not exist yet is made, as for every --out.
+    let nested = dir.join("new/folder/supply.toml");
+    let out = famsim(&[
+        "system",
+        "data/scenarios/supply_continuous.toml",
+        "--out",
+        nested.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        std::fs::read_to_string(&nested)
+            .unwrap()
+            .contains("kind = \"system\"")
     );
 }

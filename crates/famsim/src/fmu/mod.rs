@@ -1,6 +1,7 @@
-//! `famsim fmu FILE --out NAME.fmu`: an FMI 2.0 Functional Mock-up Unit of a system file
-//! (co-simulation) or of one muscle (`--muscle`, model exchange), for Simscape, OpenModelica,
-//! Dymola or FMPy (README, "FMU export").
+//! `famsim fmu FILE --out NAME.fmu`: an FMI 2.0 Functional Mock-up Unit of a scenario file
+//! (co-simulation: a system file, or a built-in kind through its system definition,
+//! [`systems::builtin`]) or of one muscle (`--muscle`, model exchange), for Simscape,
+//! OpenModelica, Dymola or FMPy (README, "FMU export").
 //!
 //! This module is the half of the FMU that is not binary code: the [`Spec`] an FMU is built
 //! from and carries in `resources/famsim_fmu.json` (the file's tree with its includes
@@ -73,10 +74,8 @@ pub struct Spec {
 
 /// A system built from a spec's tree, and the integrator tolerance its file asks for.
 pub struct SystemSetup {
-    /// The system.
+    /// The system (a built-in kind's as its system definition, [`systems::builtin`]).
     pub model: systems::SystemModel,
-    /// Its definition (blocks, wires, components), as parsed.
-    pub definition: systems::SystemDefinition,
     /// `run.rtol` of the file.
     pub rtol: f64,
     /// `run.t_end_s` of the file, if given (the default experiment's stop time).
@@ -93,31 +92,17 @@ impl Spec {
     /// importer's parameter values set).
     ///
     /// # Errors
-    /// [`CliError::Input`] naming the field's full path and the allowed range, or the wrong
-    /// kind of file.
+    /// [`CliError::Input`] naming the field's full path and the allowed range.
     pub fn system(&self, tree: &Value) -> Result<SystemSetup, CliError> {
         let scenario = Scenario::load_from(&self.file(), Some(&tree.to_string()))?;
         let (kind, settings, params) = scenario.split()?;
-        if kind.name != "system" {
-            return Err(CliError::field(
-                &self.file(),
-                "kind",
-                format!(
-                    "an FMU is built from a `kind = \"system\"` file, not `{}` (write the \
-                     scenario as a system file, as data/scenarios/systems/supply_continuous.toml \
-                     does for the supply)",
-                    kind.name
-                ),
-            ));
-        }
-        let definition: systems::SystemDefinition = input::parse(params.clone(), &self.file(), "")
+        let definition = (kind.system)(&params, &self.file())
             .map_err(|e| scenario.origins.relocate(e, &params))?;
         let model = systems::SystemModel::new(&definition)
             .map_err(|e| runner::model_error(&self.file(), e.into()))
             .map_err(|e| scenario.origins.relocate(e, &params))?;
         Ok(SystemSetup {
             model,
-            definition,
             rtol: settings.rtol,
             t_end_s: settings.t_end_s,
         })
@@ -206,7 +191,7 @@ pub(crate) fn main(request: &Request) -> Result<(), CliError> {
     resources.push((format!("source/{}", spec.source_file), original));
     archive::write(&request.out, &spec.identifier, &xml, &binary, &resources)?;
     let n = |c: Causality| variables.iter().filter(|v| v.causality == c).count();
-    println!(
+    sayln!(
         "{} FMU `{}`: {} parameters, {} inputs, {} outputs; written to {}",
         match spec.kind {
             FmuKind::CoSimulation => "co-simulation",
@@ -389,14 +374,29 @@ mod tests {
     }
 
     #[test]
-    fn built_in_kinds_are_refused_with_the_system_file_route() {
-        let spec = spec_of(&request("data/scenarios/supply_continuous.toml", &[], &[])).unwrap();
-        let message = spec.variables().unwrap_err().to_string();
-        assert!(message.contains("kind = \"system\""), "{message}");
-        assert!(
-            message.contains("data/scenarios/systems/supply_continuous.toml"),
-            "{message}"
+    fn a_built_in_kind_is_its_system_with_the_kinds_own_parameters() {
+        let spec = spec_of(&request(
+            "data/scenarios/climbing_robot.toml",
+            &["motor.voltage"],
+            &[],
+        ))
+        .unwrap();
+        let vars = spec.variables().unwrap();
+        let find = |name: &str| vars.iter().find(|v| v.name == name);
+        // Parameters are the scenario's own numbers, by the paths the file and sweeps use.
+        let mass = find("setup.body.mass_kg").unwrap();
+        assert_eq!(
+            (mass.causality, mass.start, mass.unit.as_deref()),
+            (Causality::Parameter, Some(1.264), Some("kg"))
         );
+        assert!(!vars.iter().any(|v| v.name.starts_with("block.")));
+        // Signals are the system definition's: the climber's states, the gait's input.
+        assert_eq!(find("motor.voltage").unwrap().causality, Causality::Input);
+        assert_eq!(
+            find("climber.crank_angle").unwrap().causality,
+            Causality::Output
+        );
+        assert!(find("ledger.climber.friction_loss").is_some());
     }
 
     #[test]

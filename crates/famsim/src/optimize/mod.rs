@@ -62,8 +62,8 @@ pub(crate) fn main(spec_file: &Path, out: Option<&Path>) -> Result<(), CliError>
     let (outputs, text, runs) = outputs(spec_file, ProgressDrawTarget::stderr())?;
     let out = out.map_or_else(|| output::default_out(spec_file), Path::to_path_buf);
     outputs.commit(&out)?;
-    print!("{text}");
-    println!(
+    say!("{text}");
+    sayln!(
         "{runs} runs in {:.1} s, written to {}",
         started.elapsed().as_secs_f64(),
         out.display()

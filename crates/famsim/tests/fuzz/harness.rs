@@ -1,7 +1,22 @@
 //! The structured mutation fuzzer of the famsim binary (issue 19): cases built from every
-//! example scenario, sweep spec and parameter file of `data/`, each mutated (wrong types,
-//! non-finite and extreme numbers, missing and unknown fields, truncation, repeated keys,
-//! include tricks, shard and merge misuse), run in a folder of their own, and checked:
+//! example input of `data/`, each mutated (wrong types, non-finite and extreme numbers, missing
+//! and unknown fields, truncation, repeated keys, include tricks, shard and merge misuse;
+//! rows, cells, headers and columns of a measurement table), run in a folder of their own:
+//!
+//! - `famsim run` of the example scenarios (`data/scenarios/*.{toml,json}`) and of the system
+//!   files (`data/scenarios/systems/*.toml`);
+//! - `famsim system` of the example scenarios of a built-in kind (`--out` a new `.toml` or
+//!   `.json` file, now and then a name famsim refuses);
+//! - `famsim sweep` of the sweep specs and `famsim optimize` of the optimisation specs
+//!   (`data/scenarios/optimize/*.toml`), each with its scenario written beside it (mutated one
+//!   time in three);
+//! - `famsim muscle` of the parameter files (`data/params/*`);
+//! - `famsim fit` of the measurement tables (`data/measurements/*.csv`) with each muscle
+//!   parameter file (`data/params/*_fam*.json`) as `--params` (each mutation of the table or
+//!   of the parameter file) and a `--fit` list, half the time one the file's force law takes;
+//! - `famsim merge` of the shards of a sweep, one case in ten.
+//!
+//! Each case is checked:
 //!
 //! - no panic, no signal, no hang (a case is killed after [`CASE_TIMEOUT`]);
 //! - the exit code is one of the documented ones (0, 2, 3; 1 is an I/O failure, never
@@ -10,12 +25,16 @@
 //! - nothing is written on error (`--out` absent after a non-zero exit);
 //! - an error is one line starting `error: `, at most a few thousand characters;
 //! - no NaN or infinity in any output (every CSV cell and every text number is finite);
-//! - a `merge` that succeeds writes exactly the reference merge of the unmutated shards.
+//! - a `merge` that succeeds writes exactly the reference merge of the unmutated shards when
+//!   no shard's table was edited, and otherwise exactly the rows of the shards given, in point
+//!   order (an edit that leaves a valid table, a metric cell made another number, cannot be
+//!   told from a real result: a shard's metadata carries no digest of its table).
 //!
-//! Simulated time is capped in every base (10 ms of supply or tracking, one robot step of at
-//! most 0.3 s) so that the mutations that still run finish fast. Used by `tests/fuzz.rs` (a
-//! short fixed-seed run) and `cargo xtask fuzz --cases N` (a long one, through the same test
-//! with `FAMSIM_FUZZ_CASES`).
+//! Cost is capped in every base so that the mutations that still run finish fast: 10 ms of
+//! simulated supply, tracking or system time, one robot step of at most 5 s, sweep axes cut
+//! to two values, an optimisation's start grid cut to two points a variable and its local
+//! search to four evaluations. Used by `tests/fuzz/main.rs` (a short fixed-seed run) and
+//! `cargo xtask fuzz --cases N` (a long one, through the same test with `FAMSIM_FUZZ_CASES`).
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -63,9 +82,18 @@ impl Rng {
 /// What a base input is given to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Use {
+    /// `famsim run`: a scenario of a built-in kind or a `kind = "system"` file.
     Run,
+    /// `famsim muscle`: a parameter file.
     Muscle,
+    /// `famsim sweep`: a sweep spec, its scenario written beside it.
     Sweep,
+    /// `famsim optimize`: an optimisation spec, its scenario written beside it.
+    Optimize,
+    /// `famsim fit`: a measurement CSV, the tree the `--params` file.
+    Fit,
+    /// `famsim system`: a scenario of a built-in kind exported as a system file.
+    System,
 }
 
 /// One unmutated input.
@@ -74,8 +102,22 @@ pub(crate) struct Base {
     pub(crate) name: String,
     pub(crate) tree: Value,
     pub(crate) use_: Use,
-    /// For a sweep: its scenario (capped, includes absolute).
+    /// For a sweep or an optimisation: its scenario (capped, includes absolute).
     pub(crate) scenario: Option<Value>,
+    /// For a fit: the measurement table.
+    pub(crate) csv: Option<String>,
+}
+
+impl Base {
+    fn new(name: &str, tree: Value, use_: Use) -> Base {
+        Base {
+            name: name.to_owned(),
+            tree,
+            use_,
+            scenario: None,
+            csv: None,
+        }
+    }
 }
 
 /// The text of `file` as a JSON tree (TOML or JSON by extension).
@@ -105,7 +147,32 @@ fn absolute_includes(tree: &mut Value, dir: &Path) {
     }
 }
 
-/// Caps the simulated time of a scenario tree so that a case that runs is quick.
+/// The value an absolute include `file#a.b` of a committed parameter file stands for (its
+/// `params`, then the fragment), its own includes made absolute; `None` for any other target
+/// (never a device an earlier mutation put there).
+fn resolve_include(target: &str) -> Option<Value> {
+    let (file, fragment) = target.split_once('#').unwrap_or((target, ""));
+    if !Path::new(file).starts_with(root().join("data")) {
+        return None;
+    }
+    let text = std::fs::read_to_string(file).ok()?;
+    let mut value: Value = serde_json::from_str(&text).ok()?;
+    if let Some(p) = value.get_mut("params") {
+        value = p.take();
+    }
+    for seg in fragment.split('.').filter(|s| !s.is_empty()) {
+        value = value.get_mut(seg)?.take();
+    }
+    absolute_includes(&mut value, Path::new(file).parent()?);
+    Some(value)
+}
+
+/// The cap of a robot's climb: one step takes 1.7 s (5 kg at 500 kPa) to 3.1 s (1 kg at
+/// 689 kPa) of the example robots, 10 to 30 ms of wall time.
+const ROBOT_MAX_S: f64 = 5.0;
+
+/// Caps the simulated time of a scenario or system tree so that a case that runs is quick
+/// (a robot's gait given as an include is inlined first, to cap it).
 fn cap(tree: &mut Value) {
     let Some(map) = tree.as_object_mut() else {
         return;
@@ -117,35 +184,75 @@ fn cap(tree: &mut Value) {
         }
         run.insert("sample_interval_s".into(), json!(0.002));
     }
-    if let Some(gait) = tree
-        .pointer_mut("/setup/gait")
-        .and_then(Value::as_object_mut)
-    {
-        gait.insert("steps".into(), json!(1));
-        gait.insert("max_duration_s".into(), json!(0.3));
+    if let Some(gait) = tree.pointer_mut("/setup/gait") {
+        if let Some(inlined) = gait
+            .get("include")
+            .and_then(Value::as_str)
+            .and_then(resolve_include)
+        {
+            *gait = inlined;
+        }
+        if let Some(gait) = gait.as_object_mut() {
+            gait.insert("steps".into(), json!(1));
+            gait.insert("max_duration_s".into(), json!(ROBOT_MAX_S));
+        }
     }
 }
 
-/// Every base input of `data/`: the example scenarios, the sweep specs (their scenario
-/// written beside them, axes cut to two values) and the parameter files (as `muscle` input).
+/// Caps the budget of an optimisation spec: a start grid of at most two points a variable,
+/// at most four local evaluations.
+fn cap_search(spec: &mut Value) {
+    let search = spec
+        .as_object_mut()
+        .unwrap()
+        .entry("search")
+        .or_insert_with(|| json!({}));
+    let grid = search
+        .get("start_grid")
+        .and_then(Value::as_u64)
+        .unwrap_or(0);
+    search["start_grid"] = json!(grid.min(2));
+    search["max_evaluations"] = json!(4);
+}
+
+/// The scenario a spec in `dir` names (read, includes absolute, capped); the spec is made to
+/// name `scenario.toml`, where each case writes it.
+fn companion_scenario(spec: &mut Value, dir: &Path) -> Value {
+    let file = dir.join(spec["scenario"].as_str().unwrap());
+    let mut scenario = read_tree(&file);
+    absolute_includes(&mut scenario, file.parent().unwrap());
+    cap(&mut scenario);
+    spec["scenario"] = json!("scenario.toml");
+    scenario
+}
+
+/// The files of `dir` with extension `ext` (any when empty), sorted.
+fn files_in(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && (ext.is_empty() || p.extension().is_some_and(|e| e == ext)))
+        .collect();
+    files.sort();
+    files
+}
+
+fn file_name(file: &Path) -> String {
+    file.file_name().unwrap().to_string_lossy().into_owned()
+}
+
+/// Every base input of `data/`: the example scenarios (run, and exported with `famsim
+/// system`), the system files, the sweep specs (axes cut to two values) and optimisation specs
+/// (budget capped), each with its scenario, the parameter files (as `muscle` input) and the
+/// measurement tables (as `fit` input, with each muscle parameter file as `--params`).
 pub(crate) fn bases() -> Vec<Base> {
     let mut bases = Vec::new();
     let scenarios = root().join("data/scenarios");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&scenarios)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
-        .collect();
-    files.sort();
-    for file in files {
-        let name = file.file_name().unwrap().to_string_lossy().into_owned();
+    for file in files_in(&scenarios, "") {
+        let name = file_name(&file);
         let mut tree = read_tree(&file);
         if name.starts_with("sweep_") {
-            let scenario_file = scenarios.join(tree["scenario"].as_str().unwrap());
-            let mut scenario = read_tree(&scenario_file);
-            absolute_includes(&mut scenario, scenario_file.parent().unwrap());
-            cap(&mut scenario);
-            tree["scenario"] = json!("scenario.toml");
+            let scenario = companion_scenario(&mut tree, &scenarios);
             for axis in tree["grid"].as_array_mut().unwrap() {
                 if let Some(values) = axis.get_mut("values").and_then(Value::as_array_mut) {
                     values.truncate(2);
@@ -155,37 +262,56 @@ pub(crate) fn bases() -> Vec<Base> {
                 }
             }
             bases.push(Base {
-                name,
-                tree,
-                use_: Use::Sweep,
                 scenario: Some(scenario),
+                ..Base::new(&name, tree, Use::Sweep)
             });
         } else {
             absolute_includes(&mut tree, &scenarios);
             cap(&mut tree);
-            bases.push(Base {
-                name,
-                tree,
-                use_: Use::Run,
-                scenario: None,
-            });
+            bases.push(Base::new(&name, tree.clone(), Use::Run));
+            bases.push(Base::new(&name, tree, Use::System));
         }
     }
+    let systems = scenarios.join("systems");
+    for file in files_in(&systems, "toml") {
+        let mut tree = read_tree(&file);
+        absolute_includes(&mut tree, &systems);
+        cap(&mut tree);
+        bases.push(Base::new(&file_name(&file), tree, Use::Run));
+    }
+    let optimize = scenarios.join("optimize");
+    for file in files_in(&optimize, "toml") {
+        let mut tree = read_tree(&file);
+        let scenario = companion_scenario(&mut tree, &optimize);
+        cap_search(&mut tree);
+        bases.push(Base {
+            scenario: Some(scenario),
+            ..Base::new(&file_name(&file), tree, Use::Optimize)
+        });
+    }
     let params = root().join("data/params");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&params)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    for file in files {
+    for file in files_in(&params, "") {
         let mut tree = read_tree(&file);
         absolute_includes(&mut tree, &params);
-        bases.push(Base {
-            name: file.file_name().unwrap().to_string_lossy().into_owned(),
-            tree,
-            use_: Use::Muscle,
-            scenario: None,
-        });
+        bases.push(Base::new(&file_name(&file), tree, Use::Muscle));
+    }
+    // Every muscle parameter file as the `--params` of every table.
+    let muscles: Vec<PathBuf> = files_in(&params, "json")
+        .into_iter()
+        .filter(|f| file_name(f).contains("_fam"))
+        .collect();
+    for file in files_in(&root().join("data/measurements"), "csv") {
+        let csv = std::fs::read_to_string(&file).unwrap();
+        for muscle in &muscles {
+            bases.push(Base {
+                csv: Some(csv.clone()),
+                ..Base::new(
+                    &format!("{} --params {}", file_name(&file), file_name(muscle)),
+                    read_tree(muscle),
+                    Use::Fit,
+                )
+            });
+        }
     }
     bases
 }
@@ -328,24 +454,7 @@ fn mutate_tree(rng: &mut Rng, tree: &mut Value, case_dir: &Path) -> &'static str
                 .pointer(&at)
                 .and_then(|node| node.get("include"))
                 .and_then(Value::as_str)
-                .and_then(|target| {
-                    let (file, fragment) = target.split_once('#').unwrap_or((target, ""));
-                    // Only the committed parameter files (never a device an earlier
-                    // mutation put there).
-                    if !Path::new(file).starts_with(root().join("data")) {
-                        return None;
-                    }
-                    let text = std::fs::read_to_string(file).ok()?;
-                    let mut value: Value = serde_json::from_str(&text).ok()?;
-                    if let Some(p) = value.get_mut("params") {
-                        value = p.take();
-                    }
-                    for seg in fragment.split('.').filter(|s| !s.is_empty()) {
-                        value = value.get_mut(seg)?.take();
-                    }
-                    absolute_includes(&mut value, Path::new(file).parent()?);
-                    Some(value)
-                });
+                .and_then(resolve_include);
             match (inlined, tree.pointer_mut(&at)) {
                 (Some(value), Some(slot)) => {
                     *slot = value;
@@ -434,6 +543,18 @@ pub(crate) struct Tally {
     pub(crate) panics: usize,
     pub(crate) nonsense: usize,
     pub(crate) slowest: Duration,
+    /// By command (`run`, `fit`, ...).
+    pub(crate) by_command: std::collections::BTreeMap<String, CommandTally>,
+}
+
+/// The cases of one command.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct CommandTally {
+    pub(crate) cases: usize,
+    /// Those that exited 0.
+    pub(crate) successes: usize,
+    /// Their total time.
+    pub(crate) time: Duration,
 }
 
 /// Runs `famsim args` in `cwd` with a timeout; `None` on a hang.
@@ -466,15 +587,22 @@ fn run_case(cwd: &Path, args: &[String]) -> Option<(Option<i32>, String, Duratio
     }
 }
 
-/// Whether every output file of `out` holds only finite numbers: the first bad one if not.
+/// Whether every output file of `out` (a folder, or one file) holds only finite numbers: the
+/// first bad one if not.
 fn nonsense_in(out: &Path) -> Option<String> {
-    for (file, bytes) in snapshot(out) {
+    let files = if out.is_file() {
+        vec![(out.to_path_buf(), std::fs::read(out).unwrap())]
+    } else {
+        snapshot(out)
+    };
+    for (file, bytes) in files {
         let text = String::from_utf8_lossy(&bytes);
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         if name.ends_with(".csv") {
-            // A sweep's empty cell is a metric the point's run does not define (issue 18:
-            // a climb that stopped short has no efficiency); any other cell is a finite number.
-            let empty_allowed = name == "sweep.csv";
+            // A sweep's or an optimisation history's empty cell is a metric the run does not
+            // define (issue 18: a climb that stopped short has no efficiency); any other cell
+            // is a finite number.
+            let empty_allowed = name == "sweep.csv" || name == "history.csv";
             for line in text.lines().skip(1) {
                 if line.split(',').any(|c| {
                     !(c.parse::<f64>().is_ok_and(f64::is_finite) || (empty_allowed && c.is_empty()))
@@ -482,7 +610,7 @@ fn nonsense_in(out: &Path) -> Option<String> {
                     return Some(format!("{name}: row `{line}`"));
                 }
             }
-        } else if name.ends_with(".txt") || name.ends_with(".json") {
+        } else if [".txt", ".json", ".toml"].iter().any(|e| name.ends_with(e)) {
             let bad = text
                 .split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '+'))
                 .find(|w| {
@@ -549,16 +677,24 @@ pub(crate) fn make_shards(dir: &Path, bases: &[Base]) -> Shards {
     }
 }
 
-/// Builds case `index` of `seed` in the fresh folder `case_dir`: the input files and the
-/// arguments; returns the mutations applied and, for a merge, whether it is one.
+/// A case: its arguments, the input text (for the report), for a merge the table it must
+/// write if it succeeds, and its `--out` (a folder, or the file `famsim system` writes).
+pub(crate) struct Case {
+    pub(crate) args: Vec<String>,
+    pub(crate) input: String,
+    pub(crate) merged: Option<Vec<u8>>,
+    pub(crate) out: PathBuf,
+}
+
+/// Builds one case in the fresh folder `case_dir`: the input files and the arguments.
 fn build_case(
     rng: &mut Rng,
     bases: &[Base],
     shards: &Shards,
     case_dir: &Path,
     tally: &mut Tally,
-) -> (Vec<String>, String, bool) {
-    let out = case_dir.join("out").to_string_lossy().into_owned();
+) -> Case {
+    let out = case_dir.join("out");
     std::fs::write(
         case_dir.join("params_array.json"),
         r#"{"source": "fuzz", "params": [1, 2]}"#,
@@ -566,14 +702,20 @@ fn build_case(
     .unwrap();
     // One case in ten misuses shards and merge.
     if rng.chance(0.1) {
-        return merge_case(rng, shards, case_dir, &out, tally);
+        return merge_case(rng, shards, case_dir, out, tally);
     }
     let base = rng.pick(bases);
     let mut tree = base.tree.clone();
     let mut scenario = base.scenario.clone();
+    let mut csv = base.csv.clone();
     let n = 1 + rng.below(3);
     for _ in 0..n {
-        // In a sweep, mutate the scenario one time in three.
+        // A fit's table takes half the mutations; a spec's scenario one in three.
+        if let Some(csv) = csv.as_mut().filter(|_| rng.chance(0.5)) {
+            let what = mutate_csv(rng, csv);
+            *tally.by_mutation.entry(what).or_default() += 1;
+            continue;
+        }
         let target = match scenario.as_mut() {
             Some(s) if rng.chance(0.33) => s,
             _ => &mut tree,
@@ -599,25 +741,188 @@ fn build_case(
         std::fs::write(case_dir.join("scenario.toml"), text).unwrap();
     }
     let input = input.to_string_lossy().into_owned();
-    let mut args: Vec<String> = match base.use_ {
-        Use::Run => vec!["run".into(), input],
-        Use::Muscle => vec!["muscle".into(), input],
-        Use::Sweep => vec!["sweep".into(), input],
+    let command = match base.use_ {
+        Use::Run => "run",
+        Use::Muscle => "muscle",
+        Use::Sweep => "sweep",
+        Use::Optimize => "optimize",
+        Use::Fit => "fit",
+        Use::System => "system",
     };
-    if base.use_ == Use::Muscle && rng.chance(0.3) {
-        let p = rng.pick(&[
-            "-5", "0", "1e300", "nan", "inf", "200,400", "689", "1e-300", "x", "",
-        ]);
-        args.push("--pressure-kpa".into());
-        args.push((*p).into());
+    let mut args: Vec<String> = vec![command.into()];
+    let mut out = out;
+    match base.use_ {
+        Use::Run | Use::Sweep | Use::Optimize => args.push(input),
+        Use::Muscle => {
+            args.push(input);
+            if rng.chance(0.3) {
+                let p = rng.pick(&[
+                    "-5", "0", "1e300", "nan", "inf", "200,400", "689", "1e-300", "x", "",
+                ]);
+                args.extend(["--pressure-kpa".into(), (*p).into()]);
+            }
+        }
+        Use::Fit => {
+            let data = case_dir.join("data.csv");
+            let csv = csv.unwrap();
+            std::fs::write(&data, &csv).unwrap();
+            text = format!("{csv}\n--params:\n{text}");
+            // Half the time a list the base's force law takes, else any.
+            let valid: &[&str] = match base.tree.pointer("/params/force_law/kind") {
+                Some(Value::String(law)) if law == "corrected" => {
+                    &["gamma_f,k_eps", "gamma_f", "k_eps"]
+                }
+                Some(Value::String(law)) if law == "elastic_bladder" => {
+                    &["prestrain", "modulus", "thickness", "modulus,prestrain"]
+                }
+                _ => &[],
+            };
+            let fit = if !valid.is_empty() && rng.chance(0.5) {
+                rng.pick(valid)
+            } else {
+                rng.pick(&[
+                    "gamma_f,k_eps",
+                    "modulus,thickness",
+                    "modulus,prestrain,gamma_f",
+                    "f_s,f_k",
+                    "f_s,f_k,x_dot_s",
+                    "gamma_f,gamma_f",
+                    "gamma_f,",
+                    "",
+                    "x",
+                    "initial_braid_angle_rad",
+                ])
+            };
+            args.extend([
+                data.to_string_lossy().into_owned(),
+                "--params".into(),
+                input,
+                "--fit".into(),
+                (*fit).into(),
+            ]);
+            if rng.chance(0.2) {
+                let s = rng.pick(&["fibre_crossing", "lateral", "x"]);
+                args.extend(["--contact-surface".into(), (*s).into()]);
+            }
+        }
+        Use::System => {
+            args.push(input);
+            // A new TOML or JSON file, or (one in ten) a name famsim refuses.
+            out = case_dir.join(rng.pick(&["out.toml", "out.toml", "out.json", "out.txt", "out"]));
+        }
     }
     if base.use_ == Use::Sweep && rng.chance(0.3) {
         args.push("--shard".into());
         args.push(shard_text(rng));
     }
     args.push("--out".into());
-    args.push(out);
-    (args, text, false)
+    args.push(out.to_string_lossy().into_owned());
+    Case {
+        args,
+        input: text,
+        merged: None,
+        out,
+    }
+}
+
+/// A mutation of a measurement table: rows dropped, cut or repeated; a cell made non-numeric,
+/// non-finite or extreme; a header renamed or its unit changed; a column duplicated or a rate
+/// column added; or a text mutation. Returns its name.
+fn mutate_csv(rng: &mut Rng, text: &mut String) -> &'static str {
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let Some(header) = lines.iter().position(|l| !l.starts_with('#')) else {
+        return mutate_text(rng, text, "csv");
+    };
+    let rows = header + 1..lines.len();
+    let cells = lines[header].split(',').count();
+    let row = if rows.is_empty() {
+        header
+    } else {
+        rows.start + rng.below(rows.len())
+    };
+    // `f` applied to column `col` of the header and every row.
+    let each_line = |lines: &mut Vec<String>, f: &dyn Fn(usize, &mut Vec<String>)| {
+        for (i, line) in lines.iter_mut().enumerate().skip(header) {
+            let mut items: Vec<String> = line.split(',').map(str::to_owned).collect();
+            f(i - header, &mut items);
+            *line = items.join(",");
+        }
+    };
+    let col = rng.below(cells);
+    let what = match rng.below(9) {
+        0 => {
+            lines.truncate(rows.start + rng.below(6));
+            "csv: drop rows"
+        }
+        1 => {
+            let line = &mut lines[row];
+            line.truncate(rng.below(line.len().max(1)));
+            "csv: cut a row"
+        }
+        2 | 3 => {
+            let cell = *rng.pick(&[
+                "x", "", "NaN", "nan", "inf", "-inf", "1e999", "1e300", "-1e300", "5e-324", "0",
+                "-0", "-1", "1e20", "0x10", "1e", "--1", "\"1\"", "1,2", " ",
+            ]);
+            let mut items: Vec<&str> = lines[row].split(',').collect();
+            let at = rng.below(items.len());
+            items[at] = cell;
+            lines[row] = items.join(",");
+            "csv: replace a cell"
+        }
+        4 => {
+            let name = *rng.pick(&[
+                "pressure",
+                "pressure_bar",
+                "pressure_kpa",
+                "force",
+                "force_kn",
+                "strain",
+                "length_mm",
+                "contraction_mm",
+                "contraction_rate_m_per_s",
+                "volume_ml",
+                "unknown",
+                "",
+            ]);
+            let mut items: Vec<&str> = lines[header].split(',').collect();
+            items[col] = name;
+            lines[header] = items.join(",");
+            "csv: rename a header"
+        }
+        5 => {
+            each_line(&mut lines, &|_, items| {
+                if let Some(c) = items.get(col).cloned() {
+                    items.push(c);
+                }
+            });
+            "csv: duplicate a column"
+        }
+        6 => {
+            let rate = *rng.pick(&["0.01", "-0.01", "0", "1e6"]);
+            each_line(&mut lines, &|i, items| {
+                items.push(if i == 0 {
+                    "contraction_rate_m_per_s".to_owned()
+                } else {
+                    format!("{rate}{}", i % 3)
+                });
+            });
+            "csv: add a rate column"
+        }
+        7 => {
+            let copy = lines[row].clone();
+            if rng.chance(0.5) {
+                lines.splice(rows.clone(), std::iter::repeat_n(copy, rows.len()));
+            } else {
+                lines.extend(std::iter::repeat_n(copy, 1 + rng.below(100)));
+            }
+            "csv: repeat a row"
+        }
+        _ => return mutate_text(rng, text, "csv"),
+    };
+    *text = lines.join("\n");
+    text.push('\n');
+    what
 }
 
 fn shard_text(rng: &mut Rng) -> String {
@@ -641,12 +946,18 @@ fn merge_case(
     rng: &mut Rng,
     shards: &Shards,
     case_dir: &Path,
-    out: &str,
+    out: PathBuf,
     tally: &mut Tally,
-) -> (Vec<String>, String, bool) {
-    let mut args: Vec<String> = vec!["merge".into(), "--out".into(), out.to_owned()];
+) -> Case {
+    let mut args: Vec<String> = vec![
+        "merge".into(),
+        "--out".into(),
+        out.to_string_lossy().into_owned(),
+    ];
     let n = rng.below(4);
     let mut described = String::new();
+    let mut table_edited = false;
+    let mut given = Vec::new();
     for i in 0..n.max(1) {
         let from = rng.pick(&shards.dirs);
         let to = case_dir.join(format!("shard{i}"));
@@ -675,11 +986,53 @@ fn merge_case(
             let what = mutate_text(rng, &mut text, "csv");
             *tally.by_mutation.entry(what).or_default() += 1;
             std::fs::write(&csv, text).unwrap();
+            table_edited = true;
         }
         args.push(to.to_string_lossy().into_owned());
+        given.push(to);
     }
     *tally.by_mutation.entry("merge").or_default() += 1;
-    (args, described, true)
+    // Untouched tables merge into the reference; an edited one that is still a valid table
+    // (a metric cell made another number: the shard's metadata has no digest of its table)
+    // merges into exactly the rows given.
+    let merged = if table_edited {
+        rows_in_point_order(&given)
+    } else {
+        shards.merged_csv.clone()
+    };
+    Case {
+        args,
+        input: described,
+        merged: Some(merged),
+        out,
+    }
+}
+
+/// The header of the first shard's `sweep.csv` and every shard's rows, ordered by point;
+/// nothing (which no merge writes) if a table was cut short, without a line end at its end,
+/// maybe inside its last number: such a shard must not merge.
+fn rows_in_point_order(dirs: &[PathBuf]) -> Vec<u8> {
+    let tables: Vec<String> = dirs
+        .iter()
+        .map(|d| std::fs::read_to_string(d.join("sweep.csv")).unwrap_or_default())
+        .collect();
+    if tables.iter().any(|t| !t.ends_with('\n')) {
+        return Vec::new();
+    }
+    let header = tables[0].lines().next().unwrap_or_default();
+    let mut rows: Vec<&str> = tables.iter().flat_map(|t| t.lines().skip(1)).collect();
+    let point = |row: &str| row.split(',').next().and_then(|c| c.parse::<f64>().ok());
+    rows.sort_by(|a, b| {
+        point(a)
+            .partial_cmp(&point(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut text = format!("{header}\n");
+    for row in rows {
+        text.push_str(row);
+        text.push('\n');
+    }
+    text.into_bytes()
 }
 
 /// Runs `cases` cases from `seed` in `dir` on `threads` threads and returns the tally.
@@ -718,6 +1071,12 @@ pub(crate) fn fuzz(seed: u64, cases: usize, dir: &Path, threads: usize) -> Tally
         for (k, v) in t.by_mutation {
             *total.by_mutation.entry(k).or_default() += v;
         }
+        for (k, v) in t.by_command {
+            let entry = total.by_command.entry(k).or_default();
+            entry.cases += v.cases;
+            entry.successes += v.successes;
+            entry.time += v.time;
+        }
         total.failures.extend(t.failures);
     }
     total.failures.sort_by_key(|f| f.case);
@@ -729,8 +1088,12 @@ fn one_case(seed: u64, i: usize, bases: &[Base], shards: &Shards, dir: &Path, ta
     let case_dir = dir.join(format!("case{i}"));
     let _ = std::fs::remove_dir_all(&case_dir);
     std::fs::create_dir_all(&case_dir).unwrap();
-    let (args, input, is_merge) = build_case(&mut rng, bases, shards, &case_dir, tally);
-    let out = case_dir.join("out");
+    let Case {
+        args,
+        input,
+        merged,
+        out,
+    } = build_case(&mut rng, bases, shards, &case_dir, tally);
     let before = snapshot(&case_dir);
     tally.cases += 1;
     let fail = |tally: &mut Tally, what: String| {
@@ -747,6 +1110,10 @@ fn one_case(seed: u64, i: usize, bases: &[Base], shards: &Shards, dir: &Path, ta
         return;
     };
     tally.slowest = tally.slowest.max(elapsed);
+    let by_command = tally.by_command.entry(args[0].clone()).or_default();
+    by_command.cases += 1;
+    by_command.successes += usize::from(code == Some(0));
+    by_command.time += elapsed;
     *tally.by_code.entry(code.unwrap_or(-1)).or_default() += 1;
     match code {
         Some(0 | 2 | 3) => {}
@@ -766,12 +1133,11 @@ fn one_case(seed: u64, i: usize, bases: &[Base], shards: &Shards, dir: &Path, ta
             tally.nonsense += 1;
             fail(tally, format!("non-finite output: {why}"));
         }
-        if is_merge && std::fs::read(out.join("sweep.csv")).ok() != Some(shards.merged_csv.clone())
-        {
+        if merged.is_some() && std::fs::read(out.join("sweep.csv")).ok() != merged {
             tally.nonsense += 1;
             fail(
                 tally,
-                "a merge succeeded with another table than the reference".to_owned(),
+                "a merge succeeded with another table than the shards' rows".to_owned(),
             );
         }
     } else {

@@ -1,6 +1,8 @@
 //! A fixed-seed run of the structured mutation fuzzer (module `harness`) over every example
 //! input of `data/`: no panic, no hang, documented exit codes only, nothing touched outside
-//! `--out`, nothing written on error, no NaN or infinity in any output.
+//! `--out`, nothing written on error, no NaN or infinity in any output; in a run of 1000
+//! cases or more, every command (`run`, `system`, `sweep`, `merge`, `optimize`, `muscle`,
+//! `fit`) runs and succeeds at least once.
 //!
 //! `FAMSIM_FUZZ_CASES` (default 2000) and `FAMSIM_FUZZ_SEED` (default 19) choose the run;
 //! `cargo xtask fuzz --cases N` runs this test with them.
@@ -36,6 +38,14 @@ fn mutated_inputs_never_panic_hang_touch_other_files_or_write_nonsense() {
         tally.slowest.as_secs_f64()
     );
     println!("mutations: {:?}", tally.by_mutation);
+    for (command, c) in &tally.by_command {
+        println!(
+            "{command}: {} cases, {} exit 0, {:.1} s in all",
+            c.cases,
+            c.successes,
+            c.time.as_secs_f64()
+        );
+    }
     for f in tally.failures.iter().take(10) {
         println!(
             "case {}: {}\n  args: {:?}\n  input: {}",
@@ -49,6 +59,28 @@ fn mutated_inputs_never_panic_hang_touch_other_files_or_write_nonsense() {
         "{:?}",
         tally.by_code
     );
+    // In a run long enough, every command ran and some of its cases succeeded: the caps
+    // leave the inputs runnable.
+    if cases >= 1000 {
+        let commands = [
+            "fit", "merge", "muscle", "optimize", "run", "sweep", "system",
+        ];
+        assert_eq!(
+            tally
+                .by_command
+                .keys()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            commands,
+            "{:?}",
+            tally.by_command
+        );
+        assert!(
+            tally.by_command.values().all(|c| c.successes > 0),
+            "{:?}",
+            tally.by_command
+        );
+    }
     assert!(
         tally.failures.is_empty(),
         "{} failing cases (first above)",
