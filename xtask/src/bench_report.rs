@@ -23,42 +23,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::XtaskError;
 
-/// Command-line options of `bench-report`.
-#[derive(Debug, Default, Clone, PartialEq, Eq)]
+/// The flags of `cargo xtask bench-report`.
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
 pub(crate) struct Cli {
     /// Three tolerances and a short timing budget (a smoke run).
+    #[arg(long)]
     quick: bool,
-    /// Skip timing `cargo xtask figures`.
+    /// Skip timing `cargo xtask figures --check`.
+    #[arg(long)]
     no_figures: bool,
-    /// Only these cases (all if empty).
+    /// Only this case of the harness (repeatable; all cases if none is given).
+    #[arg(long = "case", value_name = "NAME")]
     cases: Vec<String>,
-}
-
-impl Cli {
-    /// Parses `[--quick] [--no-figures] [--case NAME]...`.
-    ///
-    /// # Errors
-    /// [`XtaskError::Usage`] for anything else.
-    pub(crate) fn parse(args: &[String]) -> Result<Cli, XtaskError> {
-        let mut cli = Cli::default();
-        let mut args = args.iter();
-        while let Some(arg) = args.next() {
-            match arg.as_str() {
-                "--quick" => cli.quick = true,
-                "--no-figures" => cli.no_figures = true,
-                "--case" => match args.next() {
-                    Some(name) => cli.cases.push(name.clone()),
-                    None => return Err(XtaskError::Usage("--case needs a name".to_owned())),
-                },
-                other => {
-                    return Err(XtaskError::Usage(format!(
-                        "unexpected argument `{other}` for bench-report"
-                    )));
-                }
-            }
-        }
-        Ok(cli)
-    }
 }
 
 /// What the harness prints.
@@ -523,13 +499,27 @@ mod tests {
 
     #[test]
     fn cli_parses_its_flags_and_rejects_others() {
-        let args: Vec<String> = ["--quick", "--case", "supply_startup", "--no-figures"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        let cli = Cli::parse(&args).unwrap();
-        assert!(cli.quick && cli.no_figures);
-        assert_eq!(cli.cases, vec!["supply_startup".to_owned()]);
-        assert!(Cli::parse(&["--bogus".to_owned()]).is_err());
+        use clap::error::ErrorKind;
+        let parse = |line: &str| crate::parse_flags::<Cli>(&format!("bench-report {line}"));
+        assert_eq!(
+            parse("--quick --case supply_startup --no-figures --case=robot_gait"),
+            Ok(Cli {
+                quick: true,
+                no_figures: true,
+                cases: vec!["supply_startup".to_owned(), "robot_gait".to_owned()],
+            })
+        );
+        // The default: every case at every tolerance, and the figures timed.
+        assert_eq!(
+            parse(""),
+            Ok(Cli {
+                quick: false,
+                no_figures: false,
+                cases: Vec::new(),
+            })
+        );
+        assert_eq!(parse("--bogus"), Err(ErrorKind::UnknownArgument));
+        assert_eq!(parse("--case"), Err(ErrorKind::InvalidValue));
+        assert_eq!(parse("supply_startup"), Err(ErrorKind::UnknownArgument));
     }
 }

@@ -8,8 +8,9 @@ use std::path::PathBuf;
 /// so every message printed for `cargo xtask figures` starts with the figure id.
 #[derive(Debug, thiserror::Error)]
 pub(crate) enum XtaskError {
-    /// Bad command line.
-    #[error("usage: {0}\n\n{usage}", usage = crate::USAGE)]
+    /// A command line that clap accepted but the command cannot run (an `--only` id that no
+    /// figure of the registry has); `main` reports it as clap reports its own usage errors.
+    #[error("{0}")]
     Usage(String),
     /// A file or directory could not be read or written.
     #[error("{}: {source}", path.display())]

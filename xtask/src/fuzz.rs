@@ -17,26 +17,24 @@ const DEFAULT_CASES: u64 = 100_000;
 /// Seed when `--seed` is not given (the test's own default is 19: another stream).
 const DEFAULT_SEED: u64 = 2019;
 
-/// Parses `--cases N` and `--seed S`, runs the fuzz test and fails if it does.
+/// The flags of `cargo xtask fuzz`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::Args)]
+pub(crate) struct Cli {
+    /// Cases of the run.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_CASES)]
+    cases: u64,
+    /// Seed of the cases' generator.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SEED)]
+    seed: u64,
+}
+
+/// Runs the fuzz test with `cli`'s cases and seed, and fails if it does.
 ///
 /// # Errors
-/// [`XtaskError::Usage`] for a bad argument, [`XtaskError::Io`] if cargo cannot be started,
-/// [`XtaskError::Invalid`] if the run finds a failing case.
-pub(crate) fn main(root: &Path, args: &[String]) -> Result<(), XtaskError> {
-    let mut cases = DEFAULT_CASES;
-    let mut seed = DEFAULT_SEED;
-    let mut rest = args.iter();
-    while let Some(flag) = rest.next() {
-        let slot = match flag.as_str() {
-            "--cases" => &mut cases,
-            "--seed" => &mut seed,
-            other => return Err(XtaskError::Usage(format!("unexpected argument `{other}`"))),
-        };
-        *slot = rest
-            .next()
-            .and_then(|v| v.parse().ok())
-            .ok_or_else(|| XtaskError::Usage(format!("{flag} needs a whole number")))?;
-    }
+/// [`XtaskError::Io`] if cargo cannot be started, [`XtaskError::Invalid`] if the run finds a
+/// failing case.
+pub(crate) fn main(root: &Path, cli: &Cli) -> Result<(), XtaskError> {
+    let Cli { cases, seed } = *cli;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(root)
@@ -63,5 +61,28 @@ pub(crate) fn main(root: &Path, args: &[String]) -> Result<(), XtaskError> {
             "famsim fuzz, {cases} cases from seed {seed}, failed ({status}); the failing cases \
              are printed above"
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::error::ErrorKind;
+
+    #[test]
+    fn the_command_line_takes_cases_and_seed() {
+        let parse = |line: &str| crate::parse_flags::<Cli>(&format!("fuzz {line}"));
+        assert_eq!(parse("--seed 7 --cases 0"), Ok(Cli { cases: 0, seed: 7 }));
+        // The defaults the usage states: the issue's long run of 100000 cases from seed 2019.
+        assert_eq!(
+            parse(""),
+            Ok(Cli {
+                cases: 100_000,
+                seed: 2019
+            })
+        );
+        assert_eq!(parse("--cases many"), Err(ErrorKind::ValueValidation));
+        assert_eq!(parse("--cases"), Err(ErrorKind::InvalidValue));
+        assert_eq!(parse("--out x"), Err(ErrorKind::UnknownArgument));
     }
 }

@@ -56,37 +56,22 @@ const DEFAULT_CASES: usize = 256;
 /// Default seed.
 const DEFAULT_SEED: u64 = 0x0019_50a6;
 
-/// The parsed command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The flags of `cargo xtask soak`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::Args)]
 pub(crate) struct Cli {
-    /// Systems per kind.
+    /// Systems per scenario kind (at least 1).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_CASES, value_parser = at_least_one)]
     pub cases: usize,
-    /// Seed of the generator.
+    /// Seed of the random systems' generator.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SEED)]
     pub seed: u64,
 }
 
-impl Cli {
-    /// Parses `[--cases N] [--seed S]`.
-    pub(crate) fn parse(args: &[String]) -> Result<Cli, XtaskError> {
-        let mut cli = Cli {
-            cases: DEFAULT_CASES,
-            seed: DEFAULT_SEED,
-        };
-        let mut it = args.iter();
-        while let Some(flag) = it.next() {
-            let value = it
-                .next()
-                .ok_or_else(|| XtaskError::Usage(format!("`{flag}` needs a value")))?;
-            let number = value
-                .parse::<u64>()
-                .map_err(|_| XtaskError::Usage(format!("`{flag} {value}`: not a whole number")))?;
-            match flag.as_str() {
-                "--cases" if number > 0 => cli.cases = number as usize,
-                "--seed" => cli.seed = number,
-                _ => return Err(XtaskError::Usage(format!("unexpected argument `{flag}`"))),
-            }
-        }
-        Ok(cli)
+/// `--cases`'s value parser: a whole number of at least 1.
+fn at_least_one(value: &str) -> Result<usize, String> {
+    match value.parse() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err("needs a whole number of at least 1".to_owned()),
     }
 }
 
@@ -515,9 +500,21 @@ mod tests {
 
     #[test]
     fn the_command_line_takes_cases_and_seed() {
-        let args: Vec<String> = ["--cases", "8", "--seed", "42"].map(String::from).to_vec();
-        assert_eq!(Cli::parse(&args).unwrap(), Cli { cases: 8, seed: 42 });
-        assert!(Cli::parse(&["--cases".to_string(), "0".to_string()]).is_err());
-        assert!(Cli::parse(&["--bogus".to_string(), "1".to_string()]).is_err());
+        use clap::error::ErrorKind;
+        let parse = |line: &str| crate::parse_flags::<Cli>(&format!("soak {line}"));
+        assert_eq!(parse("--cases 8 --seed 42"), Ok(Cli { cases: 8, seed: 42 }));
+        // The defaults the module doc states: 256 systems per kind, seed 0x19_50a6.
+        assert_eq!(
+            parse(""),
+            Ok(Cli {
+                cases: 256,
+                seed: 0x0019_50a6
+            })
+        );
+        assert_eq!(parse("--cases 0"), Err(ErrorKind::ValueValidation));
+        assert_eq!(parse("--cases 8x"), Err(ErrorKind::ValueValidation));
+        assert_eq!(parse("--seed -1"), Err(ErrorKind::UnknownArgument));
+        assert_eq!(parse("--seed"), Err(ErrorKind::InvalidValue));
+        assert_eq!(parse("--bogus 1"), Err(ErrorKind::UnknownArgument));
     }
 }

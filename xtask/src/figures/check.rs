@@ -392,23 +392,26 @@ pub(crate) fn compare_claims(
             if all {
                 out.push(format!(
                     "{}: claim {} in data/reproduction.json but the figure is not registered",
-                    old.figure, old.id
+                    old.figure,
+                    old.key()
                 ));
             }
             continue;
         }
-        if !fresh.claims.iter().any(|c| c.id == old.id) {
+        if !fresh.claims.iter().any(|c| c.key() == old.key()) {
             out.push(format!(
                 "{}: claim {} is committed but no longer produced",
-                old.figure, old.id
+                old.figure,
+                old.key()
             ));
         }
     }
     for new in &fresh.claims {
-        let Some(old) = committed.claims.iter().find(|c| c.id == new.id) else {
+        let Some(old) = committed.claims.iter().find(|c| c.key() == new.key()) else {
             out.push(format!(
                 "{}: claim {} is not in data/reproduction.json; regenerate and commit it",
-                new.figure, new.id
+                new.figure,
+                new.key()
             ));
             continue;
         };
@@ -447,7 +450,7 @@ pub(crate) fn compare_claims(
             out.push(format!(
                 "{}: claim {} differs from data/reproduction.json in {}",
                 new.figure,
-                new.id,
+                new.key(),
                 differs.join(", ")
             ));
         }

@@ -11,6 +11,7 @@
 //! | [`FigureCtx::stats`]`(name, &stats)` | manifest `stats.<name>` (solver statistics) |
 //! | [`FigureCtx::note`]`(text)` | manifest `notes` |
 //! | [`FigureCtx::claim`]`(Claim { .. })` | `data/reproduction.json` (one entry per dissertation claim `T<n>`) |
+//! | [`FigureCtx::claim_under`]`(reading, Claim { .. })` | `data/reproduction.json` (one entry per claim and model reading) |
 //! | [`FigureCtx::drawing`]`(name, draw)` | `<id>/<name>.svg`, manifest `drawings.<name>` (a schematic drawn from the model) |
 //! | [`FigureCtx::listing`]`(name, &columns, rows)` | `<id>/<name>.csv` of text cells, manifest `listings.<name>` (a wire list) |
 //!
@@ -506,6 +507,33 @@ impl FigureCtx {
     /// [`XtaskError::Invalid`] for an id that is not `T<n>`, a claim recorded twice, a bad
     /// unit, a non-finite number or an empty text or criterion.
     pub(crate) fn claim(&mut self, claim: Claim<'_>) -> Result<(), XtaskError> {
+        self.record_claim(claim, None)
+    }
+
+    /// Records the verdict on claim `claim.id` under model reading `reading` (a claim reported
+    /// under several readings, one entry each; see `ClaimEntry::reading`).
+    ///
+    /// # Errors
+    /// As [`FigureCtx::claim`], and for an empty reading.
+    pub(crate) fn claim_under(
+        &mut self,
+        reading: &str,
+        claim: Claim<'_>,
+    ) -> Result<(), XtaskError> {
+        if reading.trim().is_empty() {
+            return Err(XtaskError::Invalid(format!(
+                "claim `{}`: empty reading",
+                claim.id
+            )));
+        }
+        self.record_claim(claim, Some(reading.to_owned()))
+    }
+
+    fn record_claim(
+        &mut self,
+        claim: Claim<'_>,
+        reading: Option<String>,
+    ) -> Result<(), XtaskError> {
         let digits = claim.id.strip_prefix('T').unwrap_or("");
         if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
             return Err(XtaskError::Invalid(format!(
@@ -513,7 +541,11 @@ impl FigureCtx {
                 claim.id
             )));
         }
-        if self.claims.iter().any(|c| c.id == claim.id) {
+        if self
+            .claims
+            .iter()
+            .any(|c| c.id == claim.id && c.reading == reading)
+        {
             return Err(XtaskError::Invalid(format!(
                 "claim `{}` recorded twice",
                 claim.id
@@ -539,6 +571,7 @@ impl FigureCtx {
         }
         self.claims.push(ClaimEntry {
             id: claim.id.to_owned(),
+            reading,
             figure: self.id.to_owned(),
             text: claim.text.to_owned(),
             dissertation_value: claim.dissertation_value,

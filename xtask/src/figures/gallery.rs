@@ -142,7 +142,7 @@ pub(crate) fn render(manifest: &Manifest, reproduction: &Reproduction) -> String
         let _ = writeln!(
             out,
             "| {} | [{}](#{}) | {} | {} | {} | {} | {} | {} |",
-            cell(&c.id),
+            cell(&c.key()),
             cell(&c.figure),
             c.figure,
             cell(&c.text),

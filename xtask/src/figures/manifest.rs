@@ -322,7 +322,8 @@ pub(crate) const REPRODUCTION_FORMAT: &str = "famsim-reproduction/1";
 pub(crate) struct Reproduction {
     /// Layout version, [`REPRODUCTION_FORMAT`].
     pub(crate) format: String,
-    /// Claims sorted by the number in their id (`T2` before `T10`).
+    /// Claims sorted by the number in their id (`T2` before `T10`); the readings of one claim
+    /// in the order their figure recorded them.
     pub(crate) claims: Vec<ClaimEntry>,
 }
 
@@ -364,6 +365,11 @@ impl Verdict {
 pub(crate) struct ClaimEntry {
     /// Claim id, `T<n>` (reconstruction §3).
     pub(crate) id: String,
+    /// The model reading the verdict is under, for a claim reported under more than one
+    /// (`"slack_braid"`, `"contact_at_threshold"`: the Ch. III lag readings); absent otherwise.
+    /// A claim is identified by its id and reading ([`ClaimEntry::key`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) reading: Option<String>,
     /// Figure that checks it (`"fig27"`).
     pub(crate) figure: String,
     /// The claim, paraphrased from the dissertation.
@@ -384,13 +390,28 @@ pub(crate) struct ClaimEntry {
     pub(crate) basis: String,
 }
 
-/// Sort key of a claim id: the number after `T`, then the id.
-pub(crate) fn claim_order(id: &str) -> (u64, String) {
-    let n = id
+impl ClaimEntry {
+    /// What identifies the claim: its id, and its reading in parentheses if it has one
+    /// (`"T24"`, `"T24 (contact_at_threshold)"`).
+    pub(crate) fn key(&self) -> String {
+        match &self.reading {
+            Some(reading) => format!("{} ({reading})", self.id),
+            None => self.id.clone(),
+        }
+    }
+}
+
+/// Sort key of a claim id or [`ClaimEntry::key`]: the number after `T`, then the whole text.
+/// Sorted by id (a stable sort), the readings of one claim keep the order their figure
+/// recorded them in.
+pub(crate) fn claim_order(key: &str) -> (u64, String) {
+    let digits: String = key
         .strip_prefix('T')
-        .and_then(|d| d.parse().ok())
-        .unwrap_or(u64::MAX);
-    (n, id.to_owned())
+        .unwrap_or("")
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    (digits.parse().unwrap_or(u64::MAX), key.to_owned())
 }
 
 /// Reads `reproduction.json`; a missing file has no claims.

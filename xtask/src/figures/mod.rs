@@ -268,7 +268,7 @@ pub(crate) const ALL: &[Figure] = &[
     },
     Figure {
         id: "fig27",
-        caption: "PVR - SEMU efficiency difference over force-stroke space",
+        caption: "PVR - SEMU efficiency difference over force-stroke space under (a) the slack-braid and (b) the contact-at-threshold reading of the lag regime, and across the HTPMU threshold line",
         run: ch3::fig27,
     },
     Figure {
@@ -408,47 +408,27 @@ pub(crate) const LAST_FIGURE: u32 = 52;
 /// Where the examples beyond the dissertation (`exNN`) sort: after every figure.
 const EXAMPLES_FROM: u32 = 100;
 
-/// Parsed `cargo xtask figures` arguments.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+/// The flags of `cargo xtask figures`.
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
 pub(crate) struct Cli {
-    /// `--only ID`, in the order given.
+    /// Only this figure (repeatable; ID is figNN or exNN, e.g. fig08).
+    #[arg(long, value_name = "ID", value_parser = figure_id)]
     pub(crate) only: Vec<String>,
-    /// `--quick`.
+    /// Cheap resolution, written to target/figures-quick/ (never to data/).
+    #[arg(long)]
     pub(crate) quick: bool,
-    /// `--check`.
+    /// Regenerate into target/figures-check/ and compare with data/figures/.
+    #[arg(long)]
     pub(crate) check: bool,
 }
 
-impl Cli {
-    /// Parses the arguments after `figures` (std only; accepts `--only ID` and `--only=ID`).
-    ///
-    /// # Errors
-    /// [`XtaskError::Usage`] for unknown flags, a missing id or a malformed id.
-    pub(crate) fn parse(args: &[String]) -> Result<Cli, XtaskError> {
-        let mut cli = Cli::default();
-        let mut args = args.iter();
-        while let Some(arg) = args.next() {
-            match arg.as_str() {
-                "--quick" => cli.quick = true,
-                "--check" => cli.check = true,
-                "--only" => match args.next() {
-                    Some(id) => cli.only.push(id.clone()),
-                    None => return Err(XtaskError::Usage("`--only` needs a figure id".into())),
-                },
-                other => match other.strip_prefix("--only=") {
-                    Some(id) => cli.only.push(id.to_owned()),
-                    None => return Err(XtaskError::Usage(format!("unknown argument `{other}`"))),
-                },
-            }
-        }
-        for id in &cli.only {
-            if let Err(why) = check_id(id) {
-                return Err(XtaskError::Usage(format!("--only {id}: {why}")));
-            }
-        }
-        Ok(cli)
-    }
+/// `--only`'s value parser: `id` if it is well formed ([`check_id`]); whether it is
+/// registered is checked by [`main`].
+fn figure_id(id: &str) -> Result<String, String> {
+    check_id(id).map(|_| id.to_owned())
+}
 
+impl Cli {
     /// The run options for a workspace at `root` whose cargo target directory is `target`.
     pub(crate) fn into_options(self, root: &Path, target: &Path) -> Options {
         Options {
@@ -560,10 +540,12 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
             }) => {
                 n_simulations_total += n_simulations;
                 for claim in fig_claims {
-                    if let Some(other) = claims.iter().find(|c| c.id == claim.id) {
+                    if let Some(other) = claims.iter().find(|c| c.key() == claim.key()) {
                         failures.push(format!(
                             "{}: claim {} is already recorded by {}",
-                            fig.id, claim.id, other.figure
+                            fig.id,
+                            claim.key(),
+                            other.figure
                         ));
                     } else {
                         claims.push(claim);
@@ -605,13 +587,13 @@ pub(crate) fn main(registry: &[Figure], opts: &Options) -> Result<(), XtaskError
         if reproduction
             .claims
             .iter()
-            .filter(|c| c.id == claim.id)
+            .filter(|c| c.key() == claim.key())
             .count()
             > 1
         {
             return Err(XtaskError::Invalid(format!(
                 "claim {} is recorded by more than one figure",
-                claim.id
+                claim.key()
             )));
         }
     }

@@ -253,29 +253,37 @@ fn registry_checker_rejects_bad_ids() {
 
 #[test]
 fn cli_parsing() {
-    let args = |s: &str| s.split_whitespace().map(str::to_owned).collect::<Vec<_>>();
-    let cli = Cli::parse(&args("--only fig08 --quick --only=fig12 --check")).unwrap();
+    use clap::error::ErrorKind;
+    let parse = |line: &str| crate::parse_flags::<Cli>(&format!("figures {line}"));
     assert_eq!(
-        cli,
-        Cli {
-            only: vec!["fig08".into(), "fig12".into()],
+        parse("--only fig08 --quick --only=fig12 --check --only ex01"),
+        Ok(Cli {
+            only: vec!["fig08".into(), "fig12".into(), "ex01".into()],
             quick: true,
             check: true
-        }
+        })
     );
-    assert_eq!(Cli::parse(&[]).unwrap(), Cli::default());
-    assert!(matches!(
-        Cli::parse(&args("--only")),
-        Err(XtaskError::Usage(_))
-    ));
-    assert!(matches!(
-        Cli::parse(&args("--only fig8")),
-        Err(XtaskError::Usage(_))
-    ));
-    assert!(matches!(
-        Cli::parse(&args("--fast")),
-        Err(XtaskError::Usage(_))
-    ));
+    // The default: every figure, full resolution, into data/figures/.
+    assert_eq!(
+        parse(""),
+        Ok(Cli {
+            only: Vec::new(),
+            quick: false,
+            check: false
+        })
+    );
+    assert_eq!(parse("--only"), Err(ErrorKind::InvalidValue));
+    assert_eq!(parse("--only fig8"), Err(ErrorKind::ValueValidation));
+    assert_eq!(parse("--only fig53"), Err(ErrorKind::ValueValidation));
+    assert_eq!(parse("--fast"), Err(ErrorKind::UnknownArgument));
+    assert_eq!(parse("--quick fig08"), Err(ErrorKind::UnknownArgument));
+}
+
+#[test]
+fn an_unregistered_only_id_is_a_usage_error() {
+    let root = test_dir("unregistered");
+    let opts = options(&root, &["fig09"], true, false);
+    assert!(matches!(main(SYNTHETIC, &opts), Err(XtaskError::Usage(m)) if m.contains("fig09")));
 }
 
 #[test]
@@ -726,6 +734,49 @@ fn claims_are_gathered_sorted_merged_by_only_and_checked() {
         err.to_string().contains("already recorded by fig04"),
         "{err}"
     );
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// A claim under two readings (recorded `second` before `first`), and one without a reading.
+fn claims_under_readings(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    line(ctx)?;
+    let claim = |id| Claim {
+        id,
+        text: "synthetic claim",
+        dissertation_value: None,
+        model_value: Some(1.0),
+        unit: "-",
+        criterion: "equal".to_owned(),
+        verdict: Verdict::Holds,
+        calibrated: false,
+        basis: "none",
+    };
+    ctx.claim_under("second", claim("T5"))?;
+    ctx.claim_under("first", claim("T5"))?;
+    ctx.claim(claim("T4"))?;
+    let again = ctx.claim_under("first", claim("T5")).unwrap_err();
+    assert!(again.to_string().contains("recorded twice"), "{again}");
+    assert!(ctx.claim_under(" ", claim("T6")).is_err());
+    Ok(())
+}
+
+#[test]
+fn a_claim_under_two_readings_is_two_entries_in_the_figures_order() {
+    let root = test_dir("claim-readings");
+    let registry = [Figure {
+        id: "fig04",
+        caption: "readings",
+        run: claims_under_readings,
+    }];
+    main(&registry, &options(&root, &[], false, false)).unwrap();
+    let file = manifest::read_reproduction(&root.join("data/reproduction.json")).unwrap();
+    let keys: Vec<String> = file.claims.iter().map(ClaimEntry::key).collect();
+    assert_eq!(keys, ["T4", "T5 (second)", "T5 (first)"]);
+    assert_eq!(file.claims[0].reading, None);
+    assert_eq!(file.claims[2].reading.as_deref(), Some("first"));
+    // The full check matches claims by id and reading.
+    main(&registry, &options(&root, &[], false, true)).unwrap();
+    assert!(manifest::claim_order("T5 (first)") < manifest::claim_order("T10"));
     std::fs::remove_dir_all(&root).unwrap();
 }
 

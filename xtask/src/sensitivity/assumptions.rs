@@ -489,7 +489,9 @@ pub(crate) fn all() -> Vec<Assumption> {
             "ch3_lag_reading",
             "III",
             Discrete,
-            "lag regime read as a slack braid",
+            "lag regime of the parameter file read as a slack braid (it sets the drawn curves of \
+             Figs 21, 25, 26, 28-33; claims T24-T27 are reported under both readings, each SEMU \
+             sized to its reading's bundle, so this setting can move no claim)",
             "the other reading: braid contact at the threshold pressure",
             vec![set(
                 "contact_at_threshold",

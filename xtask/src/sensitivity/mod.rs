@@ -75,45 +75,31 @@ const QUICK_ANYWAY: [(&str, &str); 1] = [(
      band at quick resolution",
 )];
 
-/// Parsed `cargo xtask sensitivity` arguments.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+/// The flags of `cargo xtask sensitivity`.
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
 pub(crate) struct Cli {
-    /// `--only ID`: only these assumptions (output to `target/sensitivity/`).
+    /// Only this assumption (repeatable); writes into target/sensitivity/, not data/.
+    #[arg(long, value_name = "ASSUMPTION", value_parser = assumption_id)]
     pub(crate) only: Vec<String>,
-    /// `--resume`: reuse the settings finished by an interrupted run of the same code
-    /// (`target/sensitivity-cache/`); without it the cache is cleared first.
+    /// Reuse the settings an interrupted run finished (target/sensitivity-cache/)
+    ///
+    /// The cache is keyed by assumption and setting only, so resume only a run of the same
+    /// code; without --resume the cache is cleared first.
+    #[arg(long, verbatim_doc_comment)]
     pub(crate) resume: bool,
 }
 
-impl Cli {
-    /// Parses the arguments after `sensitivity`.
-    ///
-    /// # Errors
-    /// [`XtaskError::Usage`] for an unknown argument or assumption id.
-    pub(crate) fn parse(args: &[String]) -> Result<Cli, XtaskError> {
-        let mut cli = Cli::default();
-        let mut args = args.iter();
-        while let Some(arg) = args.next() {
-            match arg.as_str() {
-                "--resume" => cli.resume = true,
-                "--only" => match args.next() {
-                    Some(id) => cli.only.push(id.clone()),
-                    None => return Err(XtaskError::Usage("`--only` needs an assumption".into())),
-                },
-                other => return Err(XtaskError::Usage(format!("unknown argument `{other}`"))),
-            }
-        }
-        let known = assumptions::all();
-        if let Some(id) = cli
-            .only
-            .iter()
-            .find(|id| !known.iter().any(|a| a.id == *id))
-        {
-            return Err(XtaskError::Usage(format!(
-                "--only {id}: no such assumption"
-            )));
-        }
-        Ok(cli)
+/// `--only`'s value parser: `id` if it names an assumption of [`assumptions::all`].
+fn assumption_id(id: &str) -> Result<String, String> {
+    let known = assumptions::all();
+    if known.iter().any(|a| a.id == id) {
+        Ok(id.to_owned())
+    } else {
+        let ids: Vec<&str> = known.iter().map(|a| a.id).collect();
+        Err(format!(
+            "no such assumption; the assumptions are {}",
+            ids.join(", ")
+        ))
     }
 }
 
@@ -486,7 +472,7 @@ fn baseline(
         let agrees = e.claims.iter().all(|c| {
             committed
                 .iter()
-                .any(|k| k.id == c.id && k.verdict == c.verdict)
+                .any(|k| k.key() == c.key() && k.verdict == c.verdict)
         });
         let quick = agrees || QUICK_ANYWAY.iter().any(|(id, _)| *id == f.id);
         if !quick {
@@ -503,9 +489,9 @@ fn baseline(
     let table = committed
         .iter()
         .filter_map(|k| {
-            let c = claims.iter().find(|c| c.id == k.id)?;
+            let c = claims.iter().find(|c| c.key() == k.key())?;
             Some(BaselineClaim {
-                id: k.id.clone(),
+                id: k.key(),
                 figure: k.figure.clone(),
                 full_model_value: k.model_value,
                 full_verdict: k.verdict,
@@ -615,13 +601,13 @@ pub(crate) fn changes(base: &[ClaimEntry], claims: &[ClaimEntry], rerun: &[Strin
     base.iter()
         .filter(|b| rerun.contains(&b.figure))
         .filter_map(|b| {
-            let c = claims.iter().find(|c| c.id == b.id)?;
+            let c = claims.iter().find(|c| c.key() == b.key())?;
             let change = match (b.model_value, c.model_value) {
                 (Some(x), Some(y)) => Some(y - x),
                 _ => None,
             };
             Some(Change {
-                id: b.id.clone(),
+                id: b.key(),
                 baseline: b.model_value,
                 value: c.model_value,
                 change,

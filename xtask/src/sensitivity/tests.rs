@@ -135,6 +135,34 @@ fn a_chapter_two_claim_does_not_depend_on_the_chapter_four_pump() {
     }
 }
 
+/// T24-T27 are reported under both lag readings (each with its SEMU), so the parameter file's
+/// `lag_model` (assumption `ch3_lag_reading`) moves none of them: bit-identical claims.
+#[test]
+fn the_chapter_three_claims_do_not_depend_on_the_files_lag_reading() {
+    let dir = test_dir("sensitivity-lag-reading");
+    let edit = vec![Edit {
+        file: "ch3_pvr_bundle.json".to_owned(),
+        pointer: "/lag_model".to_owned(),
+        value: json!("contact_at_threshold"),
+    }];
+    for id in ["fig26", "fig27", "fig29", "fig33"] {
+        let base = figures::evaluate(figure(id), &dir, true, &[]).unwrap();
+        assert!(
+            base.files.contains(&"ch3_pvr_bundle.json".to_owned()),
+            "{id}"
+        );
+        let readings: Vec<Option<&str>> =
+            base.claims.iter().map(|c| c.reading.as_deref()).collect();
+        assert_eq!(
+            readings,
+            [Some("slack_braid"), Some("contact_at_threshold")],
+            "{id}"
+        );
+        let edited = figures::evaluate(figure(id), &dir, true, &edit).unwrap();
+        assert_eq!(base.claims, edited.claims, "{id}");
+    }
+}
+
 fn change(id: &str, relative: f64, flips: bool) -> Change {
     Change {
         id: id.to_owned(),
@@ -191,11 +219,27 @@ fn flips_rank_before_relative_changes_and_round_off_claims_do_not_count() {
 
 #[test]
 fn cli_parses_only_and_refuses_unknown_assumptions() {
-    let args = |a: &[&str]| a.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
+    use clap::error::ErrorKind;
+    let parse = |line: &str| crate::parse_flags::<Cli>(&format!("sensitivity {line}"));
     assert_eq!(
-        Cli::parse(&args(&["--only", "gait_dwell"])).unwrap().only,
-        ["gait_dwell"]
+        parse("--only gait_dwell --resume --only=friction_static_coefficient"),
+        Ok(Cli {
+            only: vec![
+                "gait_dwell".to_owned(),
+                "friction_static_coefficient".to_owned()
+            ],
+            resume: true,
+        })
     );
-    assert!(Cli::parse(&args(&["--only", "nope"])).is_err());
-    assert!(Cli::parse(&args(&["--fast"])).is_err());
+    // The default: every assumption, the cache cleared first.
+    assert_eq!(
+        parse(""),
+        Ok(Cli {
+            only: Vec::new(),
+            resume: false,
+        })
+    );
+    assert_eq!(parse("--only nope"), Err(ErrorKind::ValueValidation));
+    assert_eq!(parse("--only"), Err(ErrorKind::InvalidValue));
+    assert_eq!(parse("--fast"), Err(ErrorKind::UnknownArgument));
 }

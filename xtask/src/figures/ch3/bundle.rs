@@ -1,12 +1,14 @@
 //! Chapter III figures of the PVR bundle and its SEMU: force against strain and pressure
 //! (Figs 21, 25, 28) and the efficiency maps (Figs 26–27, drawn as heatmaps).
 
-use recruitment::{Maps, OperatingEfficiency, OperatingPoint, UnitRegime, high_threshold_unit};
+use recruitment::{
+    BothReach, LagModel, Maps, OperatingEfficiency, OperatingPoint, high_threshold_unit,
+};
 use sim_core::{EvalError, Signal, units};
 
 use super::{
-    LAG_STRAIN, Pressures, RECRUITMENT_BASIS, SOURCE_PRESSURE_PA, pressures, pvr_bundle,
-    record_semu,
+    LAG_STRAIN, Pressures, READINGS, RECRUITMENT_BASIS, SOURCE_PRESSURE_PA, pressures, pvr_bundle,
+    reading_name, record_semu, under,
 };
 use crate::XtaskError;
 use crate::figures::heatmap;
@@ -120,16 +122,70 @@ pub(crate) fn fig25(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     Ok(())
 }
 
-/// The PVR bundle, its pressures and SEMU (recorded as inputs and values, in this order), and
-/// both actuators' efficiency maps over the (force, stroke) grid of Figs 26-27
-/// ([`recruitment::Maps`]).
-fn maps(ctx: &mut FigureCtx) -> Result<(Maps, Pressures), XtaskError> {
+/// The maps of Figs 26-27 under each reading, in the order of [`READINGS`].
+type PerReading = Vec<(LagModel, Maps)>;
+
+/// The PVR bundle's pressures (recorded as values) and, under each of [`READINGS`], the bundle,
+/// its SEMU (geometry recorded, suffixed by the reading) and both actuators' efficiency maps
+/// over the (force, stroke) grid of Figs 26-27 ([`recruitment::Maps`]); and the parameter
+/// file's reading.
+fn maps(ctx: &mut FigureCtx) -> Result<(PerReading, Pressures, LagModel), XtaskError> {
     let bundle = pvr_bundle(ctx)?;
     let pr = pressures(ctx, &bundle)?;
     let n = ctx.resolution(5, 40);
-    let maps = Maps::new(bundle, SOURCE_PRESSURE_PA, n).map_err(XtaskError::model)?;
-    record_semu(ctx, &maps.sizing)?;
-    Ok((maps, pr))
+    let mut out = Vec::new();
+    for reading in READINGS {
+        let maps = Maps::new(under(&bundle, reading)?, SOURCE_PRESSURE_PA, n)
+            .map_err(XtaskError::model)?;
+        record_semu(ctx, &maps.sizing, Some(reading))?;
+        out.push((reading, maps));
+    }
+    Ok((out, pr, bundle.lag_model()))
+}
+
+/// Where a PVR operating point lies against the HTPMU, by its required pressure: below the
+/// HTPMU threshold, in the lag region (from the threshold up to the HTPMU's lag pressure
+/// `P_lag(ε)` at the point's strain, the same pressures under either reading; the HTPMU is
+/// slack there under the slack-braid reading and resists under the contact reading), or
+/// above it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Region {
+    BelowThreshold,
+    Lag,
+    AboveLag,
+}
+
+impl Region {
+    fn of(m: &Maps, p: &BothReach) -> Result<Region, XtaskError> {
+        let htpmu = &m.bundle.units()[high_threshold_unit(&m.bundle)];
+        let strain = p.stroke_m / m.bundle.initial_length_m();
+        let pressure = p.pvr.required_pressure_pa;
+        Ok(if pressure < htpmu.threshold_pressure_pa() {
+            Region::BelowThreshold
+        } else if pressure < htpmu.engagement_pressure_pa(strain, LagModel::SlackBraid)? {
+            Region::Lag
+        } else {
+            Region::AboveLag
+        })
+    }
+
+    /// The code written in the tables' `htpmu_region` column.
+    fn code(self) -> f64 {
+        match self {
+            Region::BelowThreshold => 0.0,
+            Region::Lag => 1.0,
+            Region::AboveLag => 2.0,
+        }
+    }
+}
+
+/// The points both actuators of `m` reach, each with its [`Region`].
+fn regions(m: &Maps) -> Result<Vec<(BothReach, Region)>, XtaskError> {
+    m.both_reach()
+        .map_err(XtaskError::model)?
+        .into_iter()
+        .map(|p| Ok((p, Region::of(m, &p)?)))
+        .collect()
 }
 
 fn map_rows(forces: &[f64], strokes: &[f64], map: &[Option<OperatingEfficiency>]) -> Vec<[f64; 6]> {
@@ -202,9 +258,15 @@ const MAP_COLUMNS: [(&str, &str); 6] = [
 ];
 
 /// Fig. 26: actuator efficiency over force-stroke space for (a) the 2-MU PVR bundle and (b)
-/// its SEMU (same blocked force and free stroke at 450 kPa). Claim T24.
+/// its SEMU (same blocked force and free stroke at 450 kPa), drawn under the parameter file's
+/// lag reading. Claim T24 under both readings.
 pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let (m, pr) = maps(ctx)?;
+    let (all, pr, file_reading) = maps(ctx)?;
+    let Some((_, m)) = all.iter().find(|(r, _)| *r == file_reading) else {
+        return Err(XtaskError::Invalid(
+            "fig26: the parameter file's lag reading is not one of the readings".into(),
+        ));
+    };
     let (pvr, single) = (&m.pvr, &m.single);
     let columns: Vec<Signal> = MAP_COLUMNS
         .iter()
@@ -215,7 +277,7 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
         ("b_semu", single, "(b) its SEMU"),
     ] {
         let heat = force_stroke_map(
-            &m,
+            m,
             format!("{what}: throttled actuator efficiency F x / (P_source dV)"),
             "throttled efficiency [-]",
             "best efficiency",
@@ -229,22 +291,6 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             |path| heatmap::render(path, &heat),
         )?;
     }
-    // T24: compare where both reach, split by the HTPMU's regime at the PVR operating point.
-    let (mut below, mut below_better, mut lag, mut lag_worse) = (0, 0, 0, 0);
-    for p in m.both_reach().map_err(XtaskError::model)? {
-        let better = p.pvr.throttled_efficiency > p.semu.throttled_efficiency;
-        match p.htpmu {
-            UnitRegime::BelowThreshold => {
-                below += 1;
-                below_better += usize::from(better);
-            }
-            UnitRegime::Lag => {
-                lag += 1;
-                lag_worse += usize::from(!better);
-            }
-            UnitRegime::Engaged => {}
-        }
-    }
     let peak = |m: &[Option<OperatingEfficiency>]| {
         m.iter()
             .flatten()
@@ -253,166 +299,245 @@ pub(crate) fn fig26(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     };
     ctx.value("peak_efficiency_throttled_pvr", "-", peak(pvr))?;
     ctx.value("peak_efficiency_throttled_semu", "-", peak(single))?;
-    let holds = below > 0 && lag > 0 && below_better == below && lag_worse == lag;
-    ctx.claim(Claim {
-        id: "T24",
-        text: "PVR efficiency is reduced between P_th,HTPMU and P_lag and raised in the \
-               low-force/low-stroke region, compared with the SEMU (same blocked force and free \
-               stroke at 450 kPa)",
-        dissertation_value: None,
-        model_value: Some(if lag > 0 {
-            lag_worse as f64 / lag as f64
-        } else {
-            0.0
-        }),
-        unit: "-",
-        criterion: format!(
-            "throttled efficiency on the grid points both reach: PVR above SEMU at every point \
-             where the HTPMU is below threshold ({below_better} of {below}) and below SEMU at \
-             every point where it is in lag ({lag_worse} of {lag}; model_value is this \
-             share); HTPMU threshold {:.0} Pa",
-            pr.threshold_high_pa
-        ),
-        verdict: Verdict::of(holds),
-        calibrated: false,
-        basis: RECRUITMENT_BASIS,
-    })?;
-    ctx.note(
-        "rows list only operating points the actuator reaches at the 450 kPa source; \
+    for (reading, m) in &all {
+        t24(ctx, *reading, m, &pr)?;
+    }
+    ctx.note(format!(
+        "maps drawn under the parameter file's lag reading ({}); T24 is reported under both. \
+         Rows list only operating points the actuator reaches at the 450 kPa source; \
          efficiency_throttled = F x / (P_source dV), efficiency_integral = F x / int P dV",
+        reading_name(file_reading)
+    ));
+    Ok(())
+}
+
+/// Claim T24 under `reading`: on the grid points both reach, PVR better below the HTPMU
+/// threshold and worse in the lag region.
+fn t24(ctx: &mut FigureCtx, reading: LagModel, m: &Maps, pr: &Pressures) -> Result<(), XtaskError> {
+    let (mut below, mut below_better, mut lag, mut lag_worse) = (0, 0, 0, 0);
+    for (p, region) in regions(m)? {
+        let better = p.pvr.throttled_efficiency > p.semu.throttled_efficiency;
+        match region {
+            Region::BelowThreshold => {
+                below += 1;
+                below_better += usize::from(better);
+            }
+            Region::Lag => {
+                lag += 1;
+                lag_worse += usize::from(!better);
+            }
+            Region::AboveLag => {}
+        }
+    }
+    let holds = below > 0 && lag > 0 && below_better == below && lag_worse == lag;
+    ctx.claim_under(
+        reading_name(reading),
+        Claim {
+            id: "T24",
+            text: "PVR efficiency is reduced between P_th,HTPMU and P_lag and raised in the \
+                   low-force/low-stroke region, compared with the SEMU (same blocked force and \
+                   free stroke at 450 kPa)",
+            dissertation_value: None,
+            model_value: Some(if lag > 0 {
+                lag_worse as f64 / lag as f64
+            } else {
+                0.0
+            }),
+            unit: "-",
+            criterion: format!(
+                "throttled efficiency on the grid points both reach, by the PVR's required \
+                 pressure: PVR above SEMU at every point below the HTPMU threshold \
+                 ({below_better} of {below}) and below SEMU at every point from the threshold \
+                 up to the HTPMU's lag pressure at the point's strain ({lag_worse} of {lag}; \
+                 model_value is this share); HTPMU threshold {:.0} Pa; SEMU sized to this \
+                 reading's bundle",
+                pr.threshold_high_pa
+            ),
+            verdict: Verdict::of(holds),
+            calibrated: false,
+            basis: RECRUITMENT_BASIS,
+        },
+    )
+}
+
+/// Relative step of the load either side of the HTPMU threshold line at which T25 compares the
+/// two actuators: small enough that a continuous difference moves by about 1e-6 of its slope
+/// (the differences are of order 1e-2), large enough to be resolved by the required-pressure
+/// solver (adjacent floating-point numbers).
+const LINE_STEP: f64 = 1e-6;
+
+/// Fig. 27: PVR − SEMU efficiency difference over the same force-stroke space under (a) the
+/// slack-braid and (b) the contact-at-threshold reading of the lag regime, and across the line
+/// of operating points whose PVR pressure is the HTPMU threshold. Claim T25 under both.
+pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let (all, pr, _) = maps(ctx)?;
+    for (panel, (reading, m)) in ["a", "b"].iter().zip(&all) {
+        let name = reading_name(*reading);
+        let both = regions(m)?;
+        let (mut below, mut below_better) = (0, 0);
+        let n = m.strokes.len();
+        let mut rows = Vec::new();
+        let mut difference = vec![f64::NAN; m.forces.len() * n];
+        let mut below_threshold = vec![0.0; m.forces.len() * n];
+        for (p, region) in &both {
+            let (a, b) = (p.pvr, p.semu);
+            let diff = a.throttled_efficiency - b.throttled_efficiency;
+            if *region == Region::BelowThreshold {
+                below += 1;
+                below_better += usize::from(diff > 0.0);
+            }
+            rows.push([
+                p.stroke_m,
+                p.force_n,
+                diff,
+                a.integral_efficiency - b.integral_efficiency,
+                region.code(),
+            ]);
+            // The grid index of the point (the library keeps the grid's values).
+            let i = m.forces.iter().position(|&f| f == p.force_n);
+            let j = m.strokes.iter().position(|&x| x == p.stroke_m);
+            if let (Some(i), Some(j)) = (i, j) {
+                difference[i * n + j] = diff;
+                below_threshold[i * n + j] = f64::from(u8::from(*region == Region::BelowThreshold));
+            }
+        }
+        let heat = force_stroke_map(
+            m,
+            format!("({panel}) {name}: PVR bundle minus SEMU, throttled efficiency difference"),
+            "efficiency difference [-]",
+            "largest PVR advantage",
+            &|k| difference[k],
+            Some((
+                &|k| below_threshold[k],
+                "HTPMU threshold (the HTPMU draws no fluid on the low-force side)",
+            )),
+        );
+        ctx.table_drawn(
+            &format!("{panel}_difference_{name}"),
+            &[
+                Signal::new("stroke", "m"),
+                Signal::new("force", "N"),
+                Signal::new("pvr_minus_semu_throttled", "-"),
+                Signal::new("pvr_minus_semu_integral", "-"),
+                Signal::new("htpmu_region", "-"),
+            ],
+            &rows,
+            |path| heatmap::render(path, &heat),
+        )?;
+        let line = threshold_line(ctx, m, &pr)?;
+        ctx.table(
+            &format!("{panel}_at_htpmu_threshold_{name}"),
+            &[
+                Signal::new("stroke", "m"),
+                Signal::new("force", "N"),
+                Signal::new("pvr_minus_semu_throttled_below", "-"),
+                Signal::new("pvr_minus_semu_throttled_above", "-"),
+                Signal::new("pressure_pvr_above", "Pa"),
+            ],
+            &line,
+        )?;
+        t25(ctx, *reading, (below_better, below), &line, &pr)?;
+    }
+    ctx.note(
+        "htpmu_region (by the PVR's required pressure): 0 below the HTPMU threshold, 1 from the \
+         threshold up to the HTPMU's lag pressure at that strain (slack under slack_braid, \
+         resisting under contact_at_threshold), 2 above; at_htpmu_threshold: at each stroke \
+         the load the bundle holds at the HTPMU threshold with the HTPMU not yet recruited, \
+         and the difference at that load times 1 -/+ 1e-6 (below/above the line)",
     );
     Ok(())
 }
 
-/// Fig. 27: PVR − SEMU efficiency difference over the same force-stroke space, and along the
-/// operating points whose PVR pressure is exactly the HTPMU threshold. Claim T25.
-pub(crate) fn fig27(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let (m, pr) = maps(ctx)?;
-    let (bundle, pr, sizing) = (&m.bundle, &pr, &m.sizing);
+/// The threshold line of `m`: at each stroke both actuators reach, the load `F_line` the PVR
+/// bundle holds at the HTPMU threshold before the HTPMU is recruited (the LTPMU's force at
+/// `P_th,HTPMU`), the throttled difference at `F_line (1 − LINE_STEP)` and `(1 + LINE_STEP)`,
+/// and the PVR's required pressure above the line: rows `[x, F_line, below, above, P_above]`.
+fn threshold_line(ctx: &FigureCtx, m: &Maps, pr: &Pressures) -> Result<Vec<[f64; 5]>, XtaskError> {
+    let (bundle, semu) = (&m.bundle, &m.sizing.bundle);
     let l0 = bundle.initial_length_m();
-    let mut rows = Vec::new();
-    let (mut below, mut below_better) = (0, 0);
-    let both = m.both_reach().map_err(XtaskError::model)?;
-    for p in &both {
-        let (a, b) = (p.pvr, p.semu);
-        let code = match p.htpmu {
-            UnitRegime::BelowThreshold => {
-                below += 1;
-                below_better += usize::from(a.throttled_efficiency > b.throttled_efficiency);
-                0.0
-            }
-            UnitRegime::Lag => 1.0,
-            UnitRegime::Engaged => 2.0,
-        };
-        rows.push([
-            p.stroke_m,
-            p.force_n,
-            a.throttled_efficiency - b.throttled_efficiency,
-            a.integral_efficiency - b.integral_efficiency,
-            code,
-        ]);
-    }
-    // The grid index of each point both reach (the library keeps the grid's values).
-    let n = m.strokes.len();
-    let mut difference = vec![f64::NAN; m.forces.len() * n];
-    let mut below_threshold = vec![0.0; m.forces.len() * n];
-    for p in &both {
-        let i = m.forces.iter().position(|&f| f == p.force_n);
-        let j = m.strokes.iter().position(|&x| x == p.stroke_m);
-        if let (Some(i), Some(j)) = (i, j) {
-            difference[i * n + j] = p.pvr.throttled_efficiency - p.semu.throttled_efficiency;
-            below_threshold[i * n + j] = f64::from(u8::from(p.htpmu == UnitRegime::BelowThreshold));
-        }
-    }
-    let heat = force_stroke_map(
-        &m,
-        "PVR bundle minus SEMU: throttled efficiency difference".into(),
-        "efficiency difference [-]",
-        "largest PVR advantage",
-        &|k| difference[k],
-        Some((
-            &|k| below_threshold[k],
-            "HTPMU threshold (PVR better on the low-force side)",
-        )),
-    );
-    ctx.table_drawn(
-        "difference",
-        &[
-            Signal::new("stroke", "m"),
-            Signal::new("force", "N"),
-            Signal::new("pvr_minus_semu_throttled", "-"),
-            Signal::new("pvr_minus_semu_integral", "-"),
-            Signal::new("htpmu_regime", "-"),
-        ],
-        &rows,
-        |path| heatmap::render(path, &heat),
-    )?;
-    // Along P_req,PVR = P_th,HTPMU: the load the bundle holds at that pressure at each stroke.
+    let x_free = bundle.free_strain(&bundle.all_recruited(), SOURCE_PRESSURE_PA)? * l0;
     let mut line = Vec::new();
-    let all = bundle.all_recruited();
-    let x_free = bundle.free_strain(&all, SOURCE_PRESSURE_PA)? * l0;
-    for x in linspace(0.025 * x_free, 0.975 * x_free, ctx.resolution(5, 60)) {
-        let force_n = bundle.evaluate_pvr(x / l0, pr.threshold_high_pa)?.force_n;
+    'strokes: for x in linspace(0.025 * x_free, 0.975 * x_free, ctx.resolution(5, 60)) {
+        let force_n = bundle
+            .evaluate_pvr(x / l0, pr.threshold_high_pa.next_down())?
+            .force_n;
         if force_n <= 0.0 {
             continue;
         }
-        let point = OperatingPoint {
-            force_n,
-            stroke_m: x,
-        };
-        let a = bundle.operating_efficiency(&all, point, SOURCE_PRESSURE_PA)?;
-        let s_all = sizing.bundle.all_recruited();
-        match sizing
-            .bundle
-            .operating_efficiency(&s_all, point, SOURCE_PRESSURE_PA)
-        {
-            Ok(b) => line.push([
-                x,
-                force_n,
-                a.throttled_efficiency - b.throttled_efficiency,
-                a.integral_efficiency - b.integral_efficiency,
-            ]),
-            Err(EvalError::NoSolution { .. }) => {}
-            Err(e) => return Err(e.into()),
+        let mut row = [x, force_n, 0.0, 0.0, 0.0];
+        for (k, step) in [-LINE_STEP, LINE_STEP].into_iter().enumerate() {
+            let point = OperatingPoint {
+                force_n: force_n * (1.0 + step),
+                stroke_m: x,
+            };
+            let eff = |b: &recruitment::Bundle| match b.operating_efficiency(
+                &b.all_recruited(),
+                point,
+                SOURCE_PRESSURE_PA,
+            ) {
+                Ok(e) => Ok(Some(e)),
+                Err(EvalError::NoSolution { .. }) => Ok(None),
+                Err(e) => Err(e),
+            };
+            let (Some(a), Some(b)) = (eff(bundle)?, eff(semu)?) else {
+                continue 'strokes;
+            };
+            row[2 + k] = a.throttled_efficiency - b.throttled_efficiency;
+            row[4] = a.required_pressure_pa;
         }
+        line.push(row);
     }
-    ctx.table(
-        "at_htpmu_threshold",
-        &[
-            Signal::new("stroke", "m"),
-            Signal::new("force", "N"),
-            Signal::new("pvr_minus_semu_throttled", "-"),
-            Signal::new("pvr_minus_semu_integral", "-"),
-        ],
-        &line,
-    )?;
-    let worst = line.iter().map(|r| r[2].abs()).fold(0.0, f64::max);
-    let least = line
-        .iter()
-        .map(|r| r[2].abs())
-        .fold(f64::INFINITY, f64::min);
-    ctx.value("max_abs_difference_at_htpmu_threshold", "-", worst)?;
-    let holds = below > 0 && below_better == below && worst <= 0.01;
-    ctx.claim(Claim {
-        id: "T25",
-        text: "PVR - SEMU efficiency difference: PVR is better below P_th,HTPM (the HTPMU uses \
-               no volume) and the difference is zero at P_th,HTPM",
-        dissertation_value: Some(0.0),
-        model_value: Some(worst),
-        unit: "-",
-        criterion: format!(
-            "throttled efficiency: PVR better at every grid point below the HTPMU threshold \
-             ({below_better} of {below}) and |difference| <= 0.01 along the operating points \
-             whose PVR pressure is the HTPMU threshold ({:.0} Pa); there |difference| ranges \
-             over [{least:.4}, {worst:.4}] (model_value is the largest)",
-            pr.threshold_high_pa
-        ),
-        verdict: Verdict::of(holds),
-        calibrated: false,
-        basis: RECRUITMENT_BASIS,
-    })?;
-    ctx.note("htpmu_regime: 0 below threshold, 1 lag (pressurised, braid slack), 2 engaged");
-    Ok(())
+    Ok(line)
+}
+
+/// Claim T25 under `reading`: PVR better at every grid point below the HTPMU threshold, and
+/// the difference changing sign across the threshold line (PVR better just below, worse just
+/// above, in the lag region).
+fn t25(
+    ctx: &mut FigureCtx,
+    reading: LagModel,
+    (below_better, below): (usize, usize),
+    line: &[[f64; 5]],
+    pr: &Pressures,
+) -> Result<(), XtaskError> {
+    let flips = line.iter().filter(|r| r[2] > 0.0 && r[3] < 0.0).count();
+    let range = |k: usize| {
+        let lo = line.iter().map(|r| r[k]).fold(f64::INFINITY, f64::min);
+        let hi = line.iter().map(|r| r[k]).fold(f64::NEG_INFINITY, f64::max);
+        format!("[{lo:.4}, {hi:.4}]")
+    };
+    let holds = below > 0 && below_better == below && !line.is_empty() && flips == line.len();
+    ctx.claim_under(
+        reading_name(reading),
+        Claim {
+            id: "T25",
+            text: "PVR - SEMU efficiency difference: PVR is better below P_th,HTPM (the HTPMU \
+                   uses no volume) and the difference is zero at P_th,HTPM",
+            dissertation_value: None,
+            model_value: Some(if line.is_empty() {
+                0.0
+            } else {
+                flips as f64 / line.len() as f64
+            }),
+            unit: "-",
+            criterion: format!(
+                "read as a sign change of the throttled difference across the HTPMU threshold \
+                 line ({:.0} Pa; docs/DECISIONS.md): PVR better at every grid point below the \
+                 threshold ({below_better} of {below}), and at every stroke of the line that \
+                 both reach the difference positive just below it (load 1e-6 under the load \
+                 the bundle holds at the threshold) and negative just above it, in the lag \
+                 region ({flips} of {} strokes; model_value is this share); just below it \
+                 ranges over {}, just above over {}",
+                pr.threshold_high_pa,
+                line.len(),
+                range(2),
+                range(3)
+            ),
+            verdict: Verdict::of(holds),
+            calibrated: false,
+            basis: RECRUITMENT_BASIS,
+        },
+    )
 }
 
 /// Fig. 28: PVR bundle force against strain at the source pressure (with each unit's share),

@@ -1,10 +1,13 @@
 //! Chapter III case study (Table 5 assumed): missions of the PVR bundle against its SEMU
 //! (Figs 29–33).
 
-use recruitment::{Bundle, CaseStudy, MissionSettings, OperatingPoint};
-use sim_core::Signal;
+use recruitment::{Bundle, CaseStudy, LagModel, MissionSettings, OperatingPoint, SemuSizing};
+use sim_core::{EvalError, Signal};
 
-use super::{RECRUITMENT_BASIS, SOURCE_PRESSURE_PA, pvr_bundle, semu};
+use super::{
+    READINGS, RECRUITMENT_BASIS, SOURCE_PRESSURE_PA, pvr_bundle, reading_name, record_semu, semu,
+    under,
+};
 use crate::XtaskError;
 use crate::figures::inputs::{linspace, load_params};
 use crate::figures::{Claim, FigureCtx, Verdict};
@@ -19,12 +22,71 @@ fn case_study(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<(CaseStudy, [f64; 
     Ok((case, loads))
 }
 
+/// The case study under one lag reading: the parameter file's PVR bundle read that way, its
+/// SEMU sized to it, Table 5's loads on it, and whether this is the parameter file's own
+/// reading (the one the figure draws).
+struct UnderReading {
+    reading: LagModel,
+    bundle: Bundle,
+    sizing: SemuSizing,
+    loads: [f64; 3],
+    drawn: bool,
+}
+
+/// Table 5 (recorded as input `case_study`) and the case study under each of [`READINGS`],
+/// the drawn reading's SEMU recorded.
+fn under_readings(ctx: &mut FigureCtx) -> Result<(CaseStudy, Vec<UnderReading>), XtaskError> {
+    let file_bundle = pvr_bundle(ctx)?;
+    let (case, _) = case_study(ctx, &file_bundle)?;
+    let mut out = Vec::new();
+    for reading in READINGS {
+        let bundle = under(&file_bundle, reading)?;
+        let sizing = bundle
+            .single_equivalent(SOURCE_PRESSURE_PA)
+            .map_err(XtaskError::model)?;
+        let drawn = reading == file_bundle.lag_model();
+        if drawn {
+            record_semu(ctx, &sizing, None)?;
+        }
+        let loads = case
+            .loads_n(&bundle, SOURCE_PRESSURE_PA)
+            .map_err(XtaskError::model)?;
+        out.push(UnderReading {
+            reading,
+            bundle,
+            sizing,
+            loads,
+            drawn,
+        });
+    }
+    Ok((case, out))
+}
+
 /// Fig. 29: constant-force actuation at the three case-study loads: applied pressure and
-/// fluid volume against displacement for the PVR bundle and the SEMU. Claim T26.
+/// fluid volume against displacement for the PVR bundle and the SEMU, drawn under the
+/// parameter file's lag reading. Claim T26 under both readings.
 pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let bundle = pvr_bundle(ctx)?;
-    let sizing = semu(ctx, &bundle)?;
-    let (_, loads) = case_study(ctx, &bundle)?;
+    let (_, readings) = under_readings(ctx)?;
+    for r in &readings {
+        t26(ctx, r.reading, &r.bundle, &r.sizing, &r.loads, r.drawn)?;
+    }
+    ctx.note(
+        "tables under the parameter file's lag reading; each runs to the smaller of the two \
+         maximum displacements under that load",
+    );
+    Ok(())
+}
+
+/// Claim T26 under `reading` (`bundle` and its SEMU under that reading), with the tables and
+/// values of Fig. 29 when `drawn`.
+fn t26(
+    ctx: &mut FigureCtx,
+    reading: LagModel,
+    bundle: &Bundle,
+    sizing: &SemuSizing,
+    loads: &[f64; 3],
+    drawn: bool,
+) -> Result<(), XtaskError> {
     let (all, s_all) = (bundle.all_recruited(), sizing.bundle.all_recruited());
     let l0 = bundle.initial_length_m();
     let mut x_max = Vec::new();
@@ -37,12 +99,6 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             .bundle
             .max_strain_under_load(load, &s_all, SOURCE_PRESSURE_PA)?
             * l0;
-        ctx.value(&format!("max_displacement_pvr_load_{}", k + 1), "m", x_pvr)?;
-        ctx.value(
-            &format!("max_displacement_semu_load_{}", k + 1),
-            "m",
-            x_semu,
-        )?;
         x_max.push((x_pvr, x_semu));
         let mut rows = Vec::new();
         let n = ctx.resolution(6, 81);
@@ -69,44 +125,54 @@ pub(crate) fn fig29(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
             }
             rows.push([x, p_pvr, v_pvr, p_semu, v_semu]);
         }
-        ctx.table(
-            &format!("load_{}", k + 1),
-            &[
-                Signal::new("displacement", "m"),
-                Signal::new("pressure_pvr", "Pa"),
-                Signal::new("volume_pvr", "m^3"),
-                Signal::new("pressure_semu", "Pa"),
-                Signal::new("volume_semu", "m^3"),
-            ],
-            &rows,
-        )?;
-        ctx.value(&format!("load_{}", k + 1), "N", load)?;
+        if drawn {
+            ctx.value(&format!("max_displacement_pvr_load_{}", k + 1), "m", x_pvr)?;
+            ctx.value(
+                &format!("max_displacement_semu_load_{}", k + 1),
+                "m",
+                x_semu,
+            )?;
+            ctx.table(
+                &format!("load_{}", k + 1),
+                &[
+                    Signal::new("displacement", "m"),
+                    Signal::new("pressure_pvr", "Pa"),
+                    Signal::new("volume_pvr", "m^3"),
+                    Signal::new("pressure_semu", "Pa"),
+                    Signal::new("volume_semu", "m^3"),
+                ],
+                &rows,
+            )?;
+            ctx.value(&format!("load_{}", k + 1), "N", load)?;
+        }
     }
     let falls = x_max.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1);
     let holds = falls && semu_less_at_high && pvr_less_at_light_small && semu_less_at_light_large;
-    ctx.claim(Claim {
-        id: "T26",
-        text: "maximum displacement falls as load rises; at high loads the SEMU always uses \
-               less fluid; at light loads and small displacements the PVR always uses less",
-        dissertation_value: None,
-        model_value: Some(x_max[0].0),
-        unit: "m",
-        criterion: format!(
-            "max displacement falls with load for both ({falls}; PVR {:?} m, SEMU {:?} m; \
-             model_value is the PVR's at the light load); SEMU volume <= PVR volume at every \
-             displacement of the high load ({semu_less_at_high}); PVR volume < SEMU volume at \
-             the light load for displacements up to 2 % strain ({pvr_less_at_light_small}); \
-             and, since the claim limits the PVR's advantage to small displacements, SEMU volume \
-             <= PVR volume at the light load's largest displacement ({semu_less_at_light_large})",
-            x_max.iter().map(|x| x.0).collect::<Vec<_>>(),
-            x_max.iter().map(|x| x.1).collect::<Vec<_>>()
-        ),
-        verdict: Verdict::of(holds),
-        calibrated: false,
-        basis: RECRUITMENT_BASIS,
-    })?;
-    ctx.note("each table runs to the smaller of the two maximum displacements under that load");
-    Ok(())
+    ctx.claim_under(
+        reading_name(reading),
+        Claim {
+            id: "T26",
+            text: "maximum displacement falls as load rises; at high loads the SEMU always uses \
+                   less fluid; at light loads and small displacements the PVR always uses less",
+            dissertation_value: None,
+            model_value: Some(x_max[0].0),
+            unit: "m",
+            criterion: format!(
+                "max displacement falls with load for both ({falls}; PVR {:?} m, SEMU {:?} m; \
+                 model_value is the PVR's at the light load); SEMU volume <= PVR volume at \
+                 every displacement of the high load ({semu_less_at_high}); PVR volume < SEMU \
+                 volume at the light load for displacements up to 2 % strain \
+                 ({pvr_less_at_light_small}); and, since the claim limits the PVR's advantage \
+                 to small displacements, SEMU volume <= PVR volume at the light load's largest \
+                 displacement ({semu_less_at_light_large}); SEMU sized to this reading's bundle",
+                x_max.iter().map(|x| x.0).collect::<Vec<_>>(),
+                x_max.iter().map(|x| x.1).collect::<Vec<_>>()
+            ),
+            verdict: Verdict::of(holds),
+            calibrated: false,
+            basis: RECRUITMENT_BASIS,
+        },
+    )
 }
 
 /// The inverse dynamics of one five-cycle mission for the PVR bundle and the SEMU: a history
@@ -264,59 +330,148 @@ pub(crate) fn fig32(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     Ok(())
 }
 
-/// Fig. 33: mission efficiency against the percentage of cycles at the higher displacement
-/// (low load) or the higher load (low displacement), PVR vs SEMU. Claim T27.
-pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
-    let bundle = pvr_bundle(ctx)?;
-    let sizing = semu(ctx, &bundle)?;
-    let (case, loads) = case_study(ctx, &bundle)?;
+/// Mission pairs: `((work, source energy) of the low cycle, the same of the high cycle)` for
+/// the PVR's high-displacement and high-load sweeps, then the SEMU's.
+type Pairs = Vec<((f64, f64), (f64, f64))>;
+
+/// The efficiency of a mission with a share `share` of high cycles, `(low, high)` cycles.
+fn mix((lo, hi): ((f64, f64), (f64, f64)), share: f64) -> f64 {
+    ((1.0 - share) * lo.0 + share * hi.0) / ((1.0 - share) * lo.1 + share * hi.1)
+}
+
+/// The (low cycle, high cycle) (work, source energy) pairs of the PVR bundle (first two: the
+/// high-displacement, then the high-load sweep) and its SEMU (last two), or the cycle (load,
+/// strain) one of them cannot fly at the source pressure.
+fn mission_pairs(
+    bundle: &Bundle,
+    sizing: &SemuSizing,
+    case: &CaseStudy,
+    loads: &[f64; 3],
+) -> Result<Result<Pairs, (f64, f64)>, XtaskError> {
     let l0 = bundle.initial_length_m();
-    // (work, source energy) of one cycle at (load, strain) for each actuator.
-    let cycle = |b: &Bundle, load: f64, strain: f64| -> Result<(f64, f64), XtaskError> {
-        let e = b.operating_efficiency(
-            &b.all_recruited(),
-            OperatingPoint {
-                force_n: load,
-                stroke_m: strain * l0,
-            },
-            SOURCE_PRESSURE_PA,
-        )?;
-        Ok((e.output_work_j, SOURCE_PRESSURE_PA * e.volume_m3))
+    let cycle = |b: &Bundle, load: f64, strain: f64| -> Result<Option<(f64, f64)>, XtaskError> {
+        let point = OperatingPoint {
+            force_n: load,
+            stroke_m: strain * l0,
+        };
+        match b.operating_efficiency(&b.all_recruited(), point, SOURCE_PRESSURE_PA) {
+            Ok(e) => Ok(Some((e.output_work_j, SOURCE_PRESSURE_PA * e.volume_m3))),
+            Err(EvalError::NoSolution { .. }) => Ok(None),
+            Err(e) => Err(e.into()),
+        }
     };
     let low = (loads[0], case.strains[0]);
     let sweeps = [(loads[0], case.strains[2]), (loads[2], case.strains[0])];
     let mut pairs = Vec::new();
-    for b in [&bundle, &sizing.bundle] {
-        let base = cycle(b, low.0, low.1)?;
+    for b in [bundle, &sizing.bundle] {
+        let Some(base) = cycle(b, low.0, low.1)? else {
+            return Ok(Err(low));
+        };
         for &(load, strain) in &sweeps {
-            pairs.push((base, cycle(b, load, strain)?));
+            let Some(high) = cycle(b, load, strain)? else {
+                return Ok(Err((load, strain)));
+            };
+            pairs.push((base, high));
         }
     }
-    let mix = |(lo, hi): ((f64, f64), (f64, f64)), share: f64| {
-        ((1.0 - share) * lo.0 + share * hi.0) / ((1.0 - share) * lo.1 + share * hi.1)
-    };
-    let mut rows = Vec::new();
-    for percent in linspace(0.0, 100.0, ctx.resolution(6, 101)) {
-        let s = percent / 100.0;
-        rows.push([
-            percent,
-            mix(pairs[0], s),
-            mix(pairs[2], s),
-            mix(pairs[1], s),
-            mix(pairs[3], s),
-        ]);
+    Ok(Ok(pairs))
+}
+
+/// Fig. 33: mission efficiency against the percentage of cycles at the higher displacement
+/// (low load) or the higher load (low displacement), PVR vs SEMU, drawn under the parameter
+/// file's lag reading. Claim T27 under both readings.
+pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
+    let (case, readings) = under_readings(ctx)?;
+    for UnderReading {
+        reading,
+        bundle,
+        sizing,
+        loads,
+        drawn,
+    } in readings
+    {
+        match mission_pairs(&bundle, &sizing, &case, &loads)? {
+            Ok(pairs) => t27(ctx, reading, &pairs, drawn)?,
+            Err((load, strain)) => {
+                let reach =
+                    bundle.max_strain_under_load(load, &bundle.all_recruited(), SOURCE_PRESSURE_PA);
+                let semu_reach = sizing.bundle.max_strain_under_load(
+                    load,
+                    &sizing.bundle.all_recruited(),
+                    SOURCE_PRESSURE_PA,
+                );
+                let strain_of =
+                    |r: Result<f64, EvalError>| r.map_or("none".to_owned(), |e| format!("{e:.4}"));
+                if drawn {
+                    return Err(XtaskError::Invalid(format!(
+                        "the case-study cycle of {load} N at {strain} strain is beyond \
+                         the reach of the parameter file's bundle or its SEMU"
+                    )));
+                }
+                ctx.claim_under(
+                    reading_name(reading),
+                    Claim {
+                        id: "T27",
+                        text: T27_TEXT,
+                        dissertation_value: None,
+                        model_value: None,
+                        unit: "%",
+                        criterion: format!(
+                            "not checkable under this reading with Table 5 as assumed: the \
+                             case study's cycle of {load:.1} N at {strain} strain is beyond \
+                             the reach of the PVR bundle or its SEMU at the 450 kPa source \
+                             (the largest strain under that load is {} for the PVR bundle and \
+                             {} for the SEMU, sized to this reading's bundle), so the \
+                             missions cannot be flown",
+                            strain_of(reach),
+                            strain_of(semu_reach)
+                        ),
+                        verdict: Verdict::NotCheckable,
+                        calibrated: false,
+                        basis: RECRUITMENT_BASIS,
+                    },
+                )?;
+            }
+        }
     }
-    ctx.table(
-        "mission_efficiency",
-        &[
-            Signal::new("high_cycle_percentage", "%"),
-            Signal::new("efficiency_pvr_high_displacement", "-"),
-            Signal::new("efficiency_semu_high_displacement", "-"),
-            Signal::new("efficiency_pvr_high_load", "-"),
-            Signal::new("efficiency_semu_high_load", "-"),
-        ],
-        &rows,
-    )?;
+    Ok(())
+}
+
+const T27_TEXT: &str = "PVR is advantageous for systems mostly at low load and low stroke \
+    that occasionally need large stroke and/or force";
+
+/// Claim T27 under `reading` from the mission pairs, with Fig. 33's table and values when
+/// `drawn`.
+fn t27(
+    ctx: &mut FigureCtx,
+    reading: LagModel,
+    pairs: &Pairs,
+    drawn: bool,
+) -> Result<(), XtaskError> {
+    if drawn {
+        let mut rows = Vec::new();
+        for percent in linspace(0.0, 100.0, ctx.resolution(6, 101)) {
+            let s = percent / 100.0;
+            rows.push([
+                percent,
+                mix(pairs[0], s),
+                mix(pairs[2], s),
+                mix(pairs[1], s),
+                mix(pairs[3], s),
+            ]);
+        }
+        ctx.table(
+            "mission_efficiency",
+            &[
+                Signal::new("high_cycle_percentage", "%"),
+                Signal::new("efficiency_pvr_high_displacement", "-"),
+                Signal::new("efficiency_semu_high_displacement", "-"),
+                Signal::new("efficiency_pvr_high_load", "-"),
+                Signal::new("efficiency_semu_high_load", "-"),
+            ],
+            &rows,
+        )?;
+    }
     // Crossover share where the PVR stops being better, per sweep (100 if never).
     let crossover = |pvr: ((f64, f64), (f64, f64)), semu: ((f64, f64), (f64, f64))| {
         (0..=1000)
@@ -326,34 +481,37 @@ pub(crate) fn fig33(ctx: &mut FigureCtx) -> Result<(), XtaskError> {
     };
     let cross_disp = crossover(pairs[0], pairs[2]);
     let cross_load = crossover(pairs[1], pairs[3]);
-    ctx.value(
-        "pvr_advantage_ends_high_displacement_percent",
-        "%",
-        cross_disp,
-    )?;
-    ctx.value("pvr_advantage_ends_high_load_percent", "%", cross_load)?;
+    if drawn {
+        ctx.value(
+            "pvr_advantage_ends_high_displacement_percent",
+            "%",
+            cross_disp,
+        )?;
+        ctx.value("pvr_advantage_ends_high_load_percent", "%", cross_load)?;
+    }
     let pvr_better_at =
         |s: f64| mix(pairs[0], s) > mix(pairs[2], s) && mix(pairs[1], s) > mix(pairs[3], s);
     // "Mostly low, occasionally high": the PVR must win with few high cycles and lose its
     // advantage before high cycles are all there is, in each sweep.
     let holds =
         pvr_better_at(0.0) && pvr_better_at(0.2) && cross_disp < 100.0 && cross_load < 100.0;
-    ctx.claim(Claim {
-        id: "T27",
-        text: "PVR is advantageous for systems mostly at low load and low stroke that \
-               occasionally need large stroke and/or force",
-        dissertation_value: None,
-        model_value: Some(cross_disp.min(cross_load)),
-        unit: "%",
-        criterion: format!(
-            "throttled mission efficiency: PVR above SEMU with 0 % and 20 % (one cycle in five) \
-             high cycles in both sweeps, and its advantage ends before 100 % in each; it ends at \
-             {cross_disp} % high-displacement and {cross_load} % high-load cycles (model_value \
-             is the smaller; 100 = never)"
-        ),
-        verdict: Verdict::of(holds),
-        calibrated: false,
-        basis: RECRUITMENT_BASIS,
-    })?;
-    Ok(())
+    ctx.claim_under(
+        reading_name(reading),
+        Claim {
+            id: "T27",
+            text: T27_TEXT,
+            dissertation_value: None,
+            model_value: Some(cross_disp.min(cross_load)),
+            unit: "%",
+            criterion: format!(
+                "throttled mission efficiency: PVR above SEMU with 0 % and 20 % (one cycle in \
+                 five) high cycles in both sweeps, and its advantage ends before 100 % in each; \
+                 it ends at {cross_disp} % high-displacement and {cross_load} % high-load cycles \
+                 (model_value is the smaller; 100 = never); SEMU sized to this reading's bundle"
+            ),
+            verdict: Verdict::of(holds),
+            calibrated: false,
+            basis: RECRUITMENT_BASIS,
+        },
+    )
 }

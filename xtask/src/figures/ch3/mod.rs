@@ -3,7 +3,8 @@
 //!
 //! [`muscle`]: one muscle (Figs 22–24); [`bundle`]: the PVR bundle, its SEMU and the maps
 //! (Figs 21, 25–28); [`case_study`]: the missions (Figs 29–33). Shared here: the source
-//! pressure, the bundle and its SEMU as recorded inputs, and the staged pressures.
+//! pressure, the bundle and its SEMU as recorded inputs, the staged pressures, and the two
+//! readings of the lag regime under which claims T24–T27 are each reported (issue 20).
 
 mod bundle;
 mod case_study;
@@ -13,7 +14,7 @@ pub(crate) use bundle::{fig21, fig25, fig26, fig27, fig28};
 pub(crate) use case_study::{fig29, fig30, fig31, fig32, fig33};
 pub(crate) use muscle::{fig22, fig23, fig24};
 
-use recruitment::{Bundle, BundleParams, SemuSizing, high_threshold_unit};
+use recruitment::{Bundle, BundleParams, LagModel, SemuSizing, high_threshold_unit};
 
 use super::FigureCtx;
 use super::inputs::load_params;
@@ -28,10 +29,31 @@ const LAG_STRAIN: f64 = 0.05;
 
 /// Parameter basis of every recruitment claim.
 const RECRUITMENT_BASIS: &str = "assumed parameters (Tables 4 and 5 are missing): \
-    data/params/ch3_pvr_bundle.json, ch3_case_study.json; elastic-bladder model E1 with the \
-    slack-braid lag model of the recruitment crate, which departs from the reconstruction \
-    note's resisting (contact-at-threshold) lag and decides the T24/T25 verdicts; nothing \
-    calibrated";
+    data/params/ch3_pvr_bundle.json, ch3_case_study.json; elastic-bladder model E1; reported \
+    under both readings of the lag regime (the claim's reading): slack_braid, the recruitment \
+    crate's default, and contact_at_threshold, the reconstruction note's resisting lag; the \
+    SEMU is sized to the bundle under the same reading; nothing calibrated";
+
+/// The two readings of the lag regime, the recruitment crate's default first. Each Ch. III
+/// claim is reported under both, whatever the parameter file's `lag_model` (which sets only
+/// the drawn curves of the figures without claims and the maps drawn in Fig. 26).
+const READINGS: [LagModel; 2] = [LagModel::SlackBraid, LagModel::ContactAtThreshold];
+
+/// The name of a reading, as in the parameter files (`lag_model`).
+fn reading_name(reading: LagModel) -> &'static str {
+    match reading {
+        LagModel::SlackBraid => "slack_braid",
+        LagModel::ContactAtThreshold => "contact_at_threshold",
+    }
+}
+
+/// `bundle` under `reading`: its parameters with the lag model replaced.
+fn under(bundle: &Bundle, reading: LagModel) -> Result<Bundle, XtaskError> {
+    Ok(Bundle::new(BundleParams {
+        lag_model: reading,
+        ..bundle.params().clone()
+    })?)
+}
 
 /// The Chapter III PVR bundle, recorded as input `bundle`.
 fn pvr_bundle(ctx: &mut FigureCtx) -> Result<Bundle, XtaskError> {
@@ -44,19 +66,24 @@ fn semu(ctx: &mut FigureCtx, bundle: &Bundle) -> Result<SemuSizing, XtaskError> 
     let sizing = bundle
         .single_equivalent(SOURCE_PRESSURE_PA)
         .map_err(XtaskError::model)?;
-    record_semu(ctx, &sizing)?;
+    record_semu(ctx, &sizing, None)?;
     Ok(sizing)
 }
 
-/// Records the solved SEMU geometry.
-fn record_semu(ctx: &mut FigureCtx, sizing: &SemuSizing) -> Result<(), XtaskError> {
+/// Records the solved SEMU geometry (names suffixed `_<reading>` when `reading` is given).
+fn record_semu(
+    ctx: &mut FigureCtx,
+    sizing: &SemuSizing,
+    reading: Option<LagModel>,
+) -> Result<(), XtaskError> {
+    let suffix = reading.map_or(String::new(), |r| format!("_{}", reading_name(r)));
     ctx.value(
-        "semu_initial_braid_radius",
+        &format!("semu_initial_braid_radius{suffix}"),
         "m",
         sizing.muscle.geometry.initial_braid_radius_m,
     )?;
     ctx.value(
-        "semu_initial_braid_angle",
+        &format!("semu_initial_braid_angle{suffix}"),
         "rad",
         sizing.muscle.geometry.initial_braid_angle_rad,
     )
