@@ -168,4 +168,24 @@ pub trait EnergyAccounting: Subsystem {
         u: &[f64],
         channels: &mut [f64],
     ) -> Result<PowerFlows, EvalError>;
+    /// The derivatives ([`Subsystem::eval_derivatives`]) and the power flows
+    /// ([`EnergyAccounting::power_flows`]) at one `(t, x, u)`: what an integrator with an energy
+    /// ledger needs at every evaluation. The default calls the two; a block whose two share an
+    /// expensive evaluation (a linkage's kinematics, a force law) overrides it to evaluate once,
+    /// and must write exactly what the two write (`sim_core::testing::check_power_balance`
+    /// compares them bit for bit).
+    ///
+    /// # Errors
+    /// [`EvalError`] when `x` or `u` leaves the model's domain.
+    fn derivatives_and_power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        dxdt: &mut [f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        self.eval_derivatives(t_s, x, u, dxdt)?;
+        self.power_flows(t_s, x, u, channels)
+    }
 }

@@ -155,8 +155,10 @@ pub fn check_jacobian_fd(
 }
 
 /// Checks the instantaneous energy balance of `sub` at `(t, x, u)`:
-/// `∇E · ẋ = input_w − output_w − dissipated_w`, `dissipated_w ≥ 0`, and the named channels
-/// ([`check_power_channels`]).
+/// `∇E · ẋ = input_w − output_w − dissipated_w`, `dissipated_w ≥ 0`, the named channels
+/// ([`check_power_channels`]), and that
+/// [`EnergyAccounting::derivatives_and_power_flows`] writes bit for bit what
+/// `eval_derivatives` and `power_flows` write (a block that overrides it must not drift).
 ///
 /// `∇E · ẋ` is a central difference of `E(x + s ẋ)` in `s`. The balance is judged relative to
 /// the largest power flow, `|lhs − rhs| ≤ rtol · max(|input|, |output|, dissipated, |∇E·ẋ|)`.
@@ -174,6 +176,7 @@ pub fn check_power_balance<S: EnergyAccounting + ?Sized>(
     sub.eval_derivatives(t_s, x, u, &mut dxdt)
         .map_err(|e| format!("derivatives: {e}"))?;
     let flows = check_power_channels(sub, t_s, x, u, rtol)?;
+    check_combined_evaluation(sub, t_s, x, u, &dxdt, &flows)?;
     let energy_along = |s: f64| {
         let xs: Vec<f64> = x.iter().zip(&dxdt).map(|(xi, di)| xi + s * di).collect();
         sub.stored_energy_j(&xs)
@@ -192,6 +195,42 @@ pub fn check_power_balance<S: EnergyAccounting + ?Sized>(
     } else {
         Err(format!(
             "{}: dE/dt = {de_dt:e} W but input − output − dissipated = {rhs:e} W ({flows:?})",
+            sub.name()
+        ))
+    }
+}
+
+/// [`EnergyAccounting::derivatives_and_power_flows`] against the separate calls' `dxdt` and
+/// `flows` (and channels), compared bit for bit: both are to be the same arithmetic.
+fn check_combined_evaluation<S: EnergyAccounting + ?Sized>(
+    sub: &S,
+    t_s: f64,
+    x: &[f64],
+    u: &[f64],
+    dxdt: &[f64],
+    flows: &PowerFlows,
+) -> Result<(), String> {
+    let n_channels = sub.power_channels().len();
+    let mut channels = vec![0.0; n_channels];
+    sub.power_flows(t_s, x, u, &mut channels)
+        .map_err(|e| format!("power flows: {e}"))?;
+    let mut combined_dxdt = vec![0.0; x.len()];
+    let mut combined_channels = vec![0.0; n_channels];
+    let combined = sub
+        .derivatives_and_power_flows(t_s, x, u, &mut combined_dxdt, &mut combined_channels)
+        .map_err(|e| format!("derivatives and power flows: {e}"))?;
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+    let flows_bits = |f: &PowerFlows| [f.input_w, f.output_w, f.dissipated_w];
+    if same(&combined_dxdt, dxdt)
+        && same(&combined_channels, &channels)
+        && same(&flows_bits(&combined), &flows_bits(flows))
+    {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: derivatives_and_power_flows gives dxdt {combined_dxdt:?}, channels \
+             {combined_channels:?}, {combined:?}; the separate calls {dxdt:?}, {channels:?}, \
+             {flows:?}",
             sub.name()
         ))
     }
@@ -270,6 +309,9 @@ mod tests {
         k: f64,
         c: f64,
         wrong_jacobian: bool,
+        /// Its combined evaluation ([`EnergyAccounting::derivatives_and_power_flows`]) writes a
+        /// velocity derivative one part in 1e15 off the separate call's.
+        drifting_combined: bool,
     }
 
     const STATES: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
@@ -362,6 +404,20 @@ mod tests {
                 dissipated_w: damping,
             })
         }
+        fn derivatives_and_power_flows(
+            &self,
+            t_s: f64,
+            x: &[f64],
+            u: &[f64],
+            dxdt: &mut [f64],
+            channels: &mut [f64],
+        ) -> Result<PowerFlows, EvalError> {
+            self.eval_derivatives(t_s, x, u, dxdt)?;
+            if self.drifting_combined {
+                dxdt[1] *= 1.0 + 1e-15;
+            }
+            self.power_flows(t_s, x, u, channels)
+        }
     }
 
     #[test]
@@ -371,6 +427,7 @@ mod tests {
             k: 50.0,
             c: 0.3,
             wrong_jacobian: false,
+            drifting_combined: false,
         };
         assert_eq!(
             check_jacobian_fd(&good, 0.0, &[0.1, -0.4], &[3.0], 1e-6),
@@ -391,6 +448,7 @@ mod tests {
             k: 50.0,
             c: 0.3,
             wrong_jacobian: false,
+            drifting_combined: false,
         };
         assert_eq!(
             check_power_balance(&osc, 0.0, &[0.1, -0.4], &[3.0], 1e-6),
@@ -406,12 +464,27 @@ mod tests {
     }
 
     #[test]
+    fn a_combined_evaluation_that_drifts_from_the_separate_calls_fails() {
+        let drifting = Oscillator {
+            m: 2.0,
+            k: 50.0,
+            c: 0.3,
+            wrong_jacobian: false,
+            drifting_combined: true,
+        };
+        // The drift is far inside the balance's tolerance; only the bitwise comparison sees it.
+        let err = check_power_balance(&drifting, 0.0, &[0.1, -0.4], &[3.0], 1e-6).unwrap_err();
+        assert!(err.contains("derivatives_and_power_flows"), "{err}");
+    }
+
+    #[test]
     fn channels_that_miss_the_dissipation_or_go_negative_fail() {
         let osc = Oscillator {
             m: 2.0,
             k: 50.0,
             c: 0.3,
             wrong_jacobian: false,
+            drifting_combined: false,
         };
         let (x, u) = ([0.1, -0.4], [3.0]);
         let flows = check_power_channels(&osc, 0.0, &x, &u, 1e-12).unwrap();

@@ -320,15 +320,20 @@ impl Subsystem for Climber {
         x0.fill(0.0);
     }
 
+    /// The demand `Q_m = n V_x ẋ` depends on the state alone: the kinematics and the volume
+    /// slope, not the force law, friction or inputs (which may still be stale here: the
+    /// assembly's contract).
     fn eval_outputs(
         &self,
         _t_s: f64,
         x: &[f64],
-        u: &[f64],
+        _u: &[f64],
         y: &mut [f64],
     ) -> Result<(), EvalError> {
-        let e = self.evaluate(x, u)?;
-        y[0] = self.legs * e.dvdx * e.pt.xdot;
+        let pt = self.point(x[0], x[1])?;
+        let dvdx = self.geometry().volume(pt.strain)?.dvolume_dstrain_m3
+            / self.geometry().initial_length_m();
+        y[0] = self.legs * dvdx * pt.xdot;
         Ok(())
     }
 
@@ -340,18 +345,7 @@ impl Subsystem for Climber {
         dxdt: &mut [f64],
     ) -> Result<(), EvalError> {
         let e = self.evaluate(x, u)?;
-        let pt = &e.pt;
-        dxdt[0] = x[1] / pt.rise[1];
-        dxdt[1] = if e.sliding {
-            let net = e.law.force_n
-                - self.body.spring_rate_n_per_m * pt.x
-                - e.friction_n()
-                - self.body.leg_damping_n_s_per_m * pt.xdot;
-            self.legs * net * pt.ratio / self.body.mass_kg - STANDARD_GRAVITY
-        } else {
-            0.0
-        };
-        dxdt[2] = 0.0;
+        self.derivatives(&e, x, dxdt);
         Ok(())
     }
 
@@ -430,6 +424,44 @@ impl EnergyAccounting for Climber {
         channels: &mut [f64],
     ) -> Result<PowerFlows, EvalError> {
         let e = self.evaluate(x, u)?;
+        Ok(self.flows(&e, channels))
+    }
+
+    /// One evaluation of the kinematics, force law and friction for both (the ten-step
+    /// climb's profile had `Climber::evaluate` three times per state).
+    fn derivatives_and_power_flows(
+        &self,
+        _t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        dxdt: &mut [f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        let e = self.evaluate(x, u)?;
+        self.derivatives(&e, x, dxdt);
+        Ok(self.flows(&e, channels))
+    }
+}
+
+impl Climber {
+    /// `θ̇3 = v / Δy'`, `v̇ = n F_net (dx/dy) / m − g` while sliding (0 while stuck), `ẏ_b = 0`.
+    fn derivatives(&self, e: &Eval, x: &[f64], dxdt: &mut [f64]) {
+        let pt = &e.pt;
+        dxdt[0] = x[1] / pt.rise[1];
+        dxdt[1] = if e.sliding {
+            let net = e.law.force_n
+                - self.body.spring_rate_n_per_m * pt.x
+                - e.friction_n()
+                - self.body.leg_damping_n_s_per_m * pt.xdot;
+            self.legs * net * pt.ratio / self.body.mass_kg - STANDARD_GRAVITY
+        } else {
+            0.0
+        };
+        dxdt[2] = 0.0;
+    }
+
+    /// The power flows of [`CLIMBER_CHANNELS`] at one evaluation.
+    fn flows(&self, e: &Eval, channels: &mut [f64]) -> PowerFlows {
         let (n, xdot) = (self.legs, e.pt.xdot);
         let hydraulic = e.p * n * e.dvdx * xdot;
         let conversion = n * (e.p * e.dvdx - e.law.force_n) * xdot;
@@ -437,10 +469,10 @@ impl EnergyAccounting for Climber {
         let damping = n * self.body.leg_damping_n_s_per_m * xdot * xdot;
         let (loss, gain) = (conversion.max(0.0), (-conversion).max(0.0));
         channels.copy_from_slice(&[friction, damping, loss, gain]);
-        Ok(PowerFlows {
+        PowerFlows {
             input_w: hydraulic + gain,
             output_w: 0.0,
             dissipated_w: friction + damping + loss,
-        })
+        }
     }
 }

@@ -524,15 +524,7 @@ impl Subsystem for TrackedLoad {
     ) -> Result<(), EvalError> {
         let resting = Self::is_resting(u);
         let op = self.operate(t_s, x, u[0], resting)?;
-        let p = &self.params;
-        let v = if resting { 0.0 } else { x[STATE_VELOCITY] };
-        dxdt[STATE_POSITION] = v;
-        dxdt[STATE_VELOCITY] = if resting {
-            0.0
-        } else {
-            op.force_n / p.mass_kg - p.gravity_m_per_s2
-        };
-        dxdt[STATE_LEVEL] = 0.0;
+        self.derivatives(&op, x, resting, dxdt);
         Ok(())
     }
     /// Exact partials of position, velocity and the draw.
@@ -612,15 +604,56 @@ impl EnergyAccounting for TrackedLoad {
     ) -> Result<PowerFlows, EvalError> {
         let resting = Self::is_resting(u);
         let op = self.operate(t_s, x, u[0], resting)?;
+        Ok(self.flows(&op, x, u, resting, channels))
+    }
+    /// One operating point (controller, valve and bundle) for both.
+    fn derivatives_and_power_flows(
+        &self,
+        t_s: f64,
+        x: &[f64],
+        u: &[f64],
+        dxdt: &mut [f64],
+        channels: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        let resting = Self::is_resting(u);
+        let op = self.operate(t_s, x, u[0], resting)?;
+        self.derivatives(&op, x, resting, dxdt);
+        Ok(self.flows(&op, x, u, resting, channels))
+    }
+}
+
+impl TrackedLoad {
+    /// `ẋ = v`, `v̇ = F/m − g` (both 0 at rest on the stop), the level constant.
+    fn derivatives(&self, op: &Operating, x: &[f64], resting: bool, dxdt: &mut [f64]) {
+        let p = &self.params;
+        let v = if resting { 0.0 } else { x[STATE_VELOCITY] };
+        dxdt[STATE_POSITION] = v;
+        dxdt[STATE_VELOCITY] = if resting {
+            0.0
+        } else {
+            op.force_n / p.mass_kg - p.gravity_m_per_s2
+        };
+        dxdt[STATE_LEVEL] = 0.0;
+    }
+
+    /// The power flows of [`LOAD_CHANNELS`] at one operating point.
+    fn flows(
+        &self,
+        op: &Operating,
+        x: &[f64],
+        u: &[f64],
+        resting: bool,
+        channels: &mut [f64],
+    ) -> PowerFlows {
         let q = op.flow_m3_per_s;
         let fill = (u[0] - op.pressure_pa) * q.max(0.0);
         let vent = op.pressure_pa * (-q).max(0.0);
         let v = if resting { 0.0 } else { x[STATE_VELOCITY] };
         channels.copy_from_slice(&[fill, vent, self.weight_n() * v.max(0.0)]);
-        Ok(PowerFlows {
+        PowerFlows {
             input_w: u[0] * q.max(0.0),
             output_w: 0.0,
             dissipated_w: fill + vent,
-        })
+        }
     }
 }
