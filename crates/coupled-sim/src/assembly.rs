@@ -11,6 +11,9 @@
 //! graph between output *ports*; it is sorted topologically, and a cycle is an algebraic loop
 //! ([`BuildError::AlgebraicLoop`]). A port-level (not block-level) order lets a motor feed a pump
 //! whose torque feeds the motor back, because the motor's speed output depends on its state only.
+//! A block's outputs that follow one another in that order are one call of its `eval_outputs`
+//! (the sort keeps a block's outputs together where the wiring allows), so a block with
+//! several outputs and no loop through them is evaluated once per right-hand side.
 //!
 //! Contract for blocks (from this design): the `∂g/∂u` pattern written at the initial state
 //! must cover every feedthrough the block can ever have (write structural entries even when
@@ -110,6 +113,12 @@ struct Block {
     input_offset: usize,
     output_offset: usize,
     channel_offset: usize,
+    /// The lengths of the model's signal and channel tables, read once (the hot loops would
+    /// otherwise ask the boxed model for each at every evaluation).
+    n_states: usize,
+    n_inputs: usize,
+    n_outputs: usize,
+    n_channels: usize,
 }
 
 /// Collects blocks, wires and external inputs, then checks them once in [`AssemblyBuilder::build`].
@@ -227,6 +236,10 @@ impl AssemblyBuilder {
                 input_offset: n_u,
                 output_offset: n_y,
                 channel_offset: n_c,
+                n_states: sx,
+                n_inputs: su,
+                n_outputs: sy,
+                n_channels: sc,
             });
             n_x += sx;
             n_u += su;
@@ -270,14 +283,7 @@ impl AssemblyBuilder {
         let scratch = Scratch {
             y: vec![0.0; n_y],
             u: vec![0.0; n_u],
-            local_y: vec![
-                0.0;
-                blocks
-                    .iter()
-                    .map(|b| b.model.outputs().len())
-                    .max()
-                    .unwrap_or(0)
-            ],
+            local_y: vec![0.0; blocks.iter().map(|b| b.n_outputs).max().unwrap_or(0)],
             sens_y: vec![0.0; n_y * n_x],
             sens_u: vec![0.0; n_u * n_x],
             local: Vec::new(),
@@ -287,6 +293,7 @@ impl AssemblyBuilder {
             blocks,
             drivers,
             order,
+            n_outputs: n_y,
             feedthrough: pattern,
             n_states: n_x,
             n_channels: n_c,
@@ -321,13 +328,26 @@ fn feedthrough_pattern(blocks: &[Block]) -> Result<Vec<Vec<Vec<usize>>>, BuildEr
     Ok(pattern)
 }
 
-/// Topological order of all global outputs (Kahn's algorithm), or the cycle of an algebraic loop.
+/// Consecutive outputs of one block in the evaluation order: one call of the block's
+/// `eval_outputs` gives all of them, since no other output is evaluated in between (the block's
+/// inputs are the same for each).
+#[derive(Debug)]
+struct OutputRun {
+    block: usize,
+    /// Local output indices, in evaluation order.
+    outputs: Vec<usize>,
+}
+
+/// Topological order of all global outputs (Kahn's algorithm), or the cycle of an algebraic loop,
+/// grouped into runs of one block. Among the ready outputs the next is one of the block just
+/// evaluated when there is one, so a block's outputs come in as few runs as the wiring allows
+/// (one, unless an output of another block must come between).
 fn output_order(
     blocks: &[Block],
     drivers: &[Driver],
     pattern: &[Vec<Vec<usize>>],
     n_y: usize,
-) -> Result<Vec<(usize, usize)>, BuildError> {
+) -> Result<Vec<OutputRun>, BuildError> {
     // prerequisites[o] = global outputs that output o needs before it can be evaluated.
     let mut prerequisites: Vec<Vec<usize>> = vec![Vec::new(); n_y];
     let mut owner = vec![(0, 0); n_y];
@@ -350,17 +370,30 @@ fn output_order(
         }
     }
     let mut ready: Vec<usize> = (0..n_y).rev().filter(|&o| remaining[o] == 0).collect();
-    let mut order = Vec::with_capacity(n_y);
+    let mut order: Vec<OutputRun> = Vec::new();
+    let mut n_ordered = 0;
     while let Some(o) = ready.pop() {
-        order.push(owner[o]);
+        let (bi, m) = owner[o];
+        match order.last_mut() {
+            Some(run) if run.block == bi => run.outputs.push(m),
+            _ => order.push(OutputRun {
+                block: bi,
+                outputs: vec![m],
+            }),
+        }
+        n_ordered += 1;
         for &d in &dependents[o] {
             remaining[d] -= 1;
             if remaining[d] == 0 {
                 ready.push(d);
             }
         }
+        if let Some(same) = ready.iter().rposition(|&r| owner[r].0 == bi) {
+            let last = ready.len() - 1;
+            ready.swap(same, last);
+        }
     }
-    if order.len() < n_y {
+    if n_ordered < n_y {
         let name = |o: usize| {
             let (bi, m) = owner[o];
             format!("{}.{}", blocks[bi].name, blocks[bi].model.outputs()[m].name)
@@ -437,7 +470,9 @@ struct Scratch {
 pub struct Assembly {
     blocks: Vec<Block>,
     drivers: Vec<Driver>,
-    order: Vec<(usize, usize)>,
+    /// Every output once, in dependency order.
+    order: Vec<OutputRun>,
+    n_outputs: usize,
     /// Per block, the local inputs each local output depends on (structural `∂g/∂u`).
     feedthrough: Vec<Vec<Vec<usize>>>,
     n_states: usize,
@@ -554,7 +589,7 @@ impl Assembly {
     pub fn initial_state(&self, x0: &mut [f64]) {
         debug_assert_eq!(x0.len(), self.n_states);
         for b in &self.blocks {
-            let n = b.model.states().len();
+            let n = b.n_states;
             b.model
                 .initial_state(&mut x0[b.state_offset..b.state_offset + n]);
         }
@@ -568,27 +603,32 @@ impl Assembly {
         external: &[f64],
         s: &mut Scratch,
     ) -> Result<(), EvalError> {
-        for &(bi, m) in &self.order {
-            let b = &self.blocks[bi];
+        for run in &self.order {
+            let b = &self.blocks[run.block];
             self.gather_inputs(b, external, s);
-            let (nx, nu, ny) = (
-                b.model.states().len(),
-                b.model.inputs().len(),
-                b.model.outputs().len(),
-            );
+            let (nx, nu, ny) = (b.n_states, b.n_inputs, b.n_outputs);
             b.model.eval_outputs(
                 t_s,
                 &x[b.state_offset..b.state_offset + nx],
                 &s.u[b.input_offset..b.input_offset + nu],
                 &mut s.local_y[..ny],
             )?;
-            s.y[b.output_offset + m] = s.local_y[m];
+            for &m in &run.outputs {
+                s.y[b.output_offset + m] = s.local_y[m];
+            }
         }
         Ok(())
     }
 
+    /// Every output as `(block, local output)`, in dependency order.
+    fn outputs_in_order(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.order
+            .iter()
+            .flat_map(|run| run.outputs.iter().map(|&m| (run.block, m)))
+    }
+
     fn gather_inputs(&self, b: &Block, external: &[f64], s: &mut Scratch) {
-        for k in 0..b.model.inputs().len() {
+        for k in 0..b.n_inputs {
             let g = b.input_offset + k;
             s.u[g] = match &self.drivers[g] {
                 Driver::External(e) => external[*e],
@@ -614,7 +654,7 @@ impl Assembly {
         self.eval_outputs(t_s, x, external, s)?;
         for b in &self.blocks {
             self.gather_inputs(b, external, s);
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let (nx, nu) = (b.n_states, b.n_inputs);
             let range = b.state_offset..b.state_offset + nx;
             b.model.eval_derivatives(
                 t_s,
@@ -647,15 +687,17 @@ impl Assembly {
         self.eval_outputs(t_s, x, external, s)?;
         for (b, flow) in self.blocks.iter().zip(flows.iter_mut()) {
             self.gather_inputs(b, external, s);
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let (nx, nu) = (b.n_states, b.n_inputs);
             let states = b.state_offset..b.state_offset + nx;
             let u = &s.u[b.input_offset..b.input_offset + nu];
-            b.model
-                .eval_derivatives(t_s, &x[states.clone()], u, &mut dxdt[states.clone()])?;
-            let own = b.channel_offset..b.channel_offset + b.model.power_channels().len();
-            *flow = b
-                .model
-                .power_flows(t_s, &x[states], u, &mut channels[own])?;
+            let own = b.channel_offset..b.channel_offset + b.n_channels;
+            *flow = b.model.derivatives_and_power_flows(
+                t_s,
+                &x[states.clone()],
+                u,
+                &mut dxdt[states],
+                &mut channels[own],
+            )?;
         }
         Ok(())
     }
@@ -701,7 +743,7 @@ impl Assembly {
             "output_index",
             output as f64,
             0.0,
-            b.model.outputs().len() as f64 - 1.0,
+            b.n_outputs as f64 - 1.0,
         )?;
         Ok(s.y[b.output_offset + output])
     }
@@ -711,7 +753,7 @@ impl Assembly {
         self.blocks
             .iter()
             .map(|b| {
-                let n = b.model.states().len();
+                let n = b.n_states;
                 b.model
                     .stored_energy_j(&x[b.state_offset..b.state_offset + n])
             })
@@ -734,8 +776,8 @@ impl Assembly {
         let mut flows = Vec::with_capacity(self.blocks.len());
         for b in &self.blocks {
             self.gather_inputs(b, external, s);
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
-            let own = b.channel_offset..b.channel_offset + b.model.power_channels().len();
+            let (nx, nu) = (b.n_states, b.n_inputs);
+            let own = b.channel_offset..b.channel_offset + b.n_channels;
             flows.push(b.model.power_flows(
                 t_s,
                 &x[b.state_offset..b.state_offset + nx],
@@ -754,7 +796,7 @@ impl Assembly {
     /// everything its inputs depend on. Sorted by row, then column.
     pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         let n = self.n_states;
-        let n_y = self.order.len();
+        let n_y = self.n_outputs;
         // deps[o * n + j]: output o depends on state j.
         let mut deps = vec![false; n_y * n];
         let mut input_deps = vec![false; n];
@@ -767,11 +809,11 @@ impl Assembly {
                 }
             }
         };
-        for &(bi, m) in &self.order {
+        for (bi, m) in self.outputs_in_order() {
             let b = &self.blocks[bi];
             let o = b.output_offset + m;
             input_deps.fill(false);
-            input_deps[b.state_offset..b.state_offset + b.model.states().len()].fill(true);
+            input_deps[b.state_offset..b.state_offset + b.n_states].fill(true);
             for &k in &self.feedthrough[bi][m] {
                 gather(b.input_offset + k, &deps, &mut input_deps);
             }
@@ -779,13 +821,13 @@ impl Assembly {
         }
         let mut entries = Vec::new();
         for b in &self.blocks {
-            let nx = b.model.states().len();
+            let nx = b.n_states;
             if nx == 0 {
                 continue;
             }
             input_deps.fill(false);
             input_deps[b.state_offset..b.state_offset + nx].fill(true);
-            for k in 0..b.model.inputs().len() {
+            for k in 0..b.n_inputs {
                 gather(b.input_offset + k, &deps, &mut input_deps);
             }
             for row in b.state_offset..b.state_offset + nx {
@@ -815,18 +857,12 @@ impl Assembly {
             s.local = self
                 .blocks
                 .iter()
-                .map(|b| {
-                    LocalJacobian::new(
-                        b.model.states().len(),
-                        b.model.inputs().len(),
-                        b.model.outputs().len(),
-                    )
-                })
+                .map(|b| LocalJacobian::new(b.n_states, b.n_inputs, b.n_outputs))
                 .collect();
         }
         for (bi, b) in self.blocks.iter().enumerate() {
             self.gather_inputs(b, external, s);
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let (nx, nu) = (b.n_states, b.n_inputs);
             let local = &mut s.local[bi];
             local.clear();
             local.g_u_pattern.clear();
@@ -840,9 +876,9 @@ impl Assembly {
         // Total output sensitivities dy/dx, in dependency order.
         s.sens_y.fill(0.0);
         s.sens_u.fill(0.0);
-        for &(bi, m) in &self.order {
+        for (bi, m) in self.outputs_in_order() {
             let b = &self.blocks[bi];
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let (nx, nu) = (b.n_states, b.n_inputs);
             let o = b.output_offset + m;
             for k in 0..nu {
                 let g = b.input_offset + k;
@@ -864,7 +900,7 @@ impl Assembly {
         }
         jac.fill(0.0);
         for (bi, b) in self.blocks.iter().enumerate() {
-            let (nx, nu) = (b.model.states().len(), b.model.inputs().len());
+            let (nx, nu) = (b.n_states, b.n_inputs);
             for k in 0..nu {
                 let g = b.input_offset + k;
                 input_sensitivity(&self.drivers[g], g, n, &s.sens_y, &mut s.sens_u);

@@ -1,6 +1,9 @@
 //! The generic assembly on toy blocks whose composition has a closed form: a mass, a spring and
 //! a damper make the damped oscillator `m q̈ = −k q − c q̇ + F`.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use crate::toys::Mass;
 use coupled_sim::{AssemblyBuilder, BuildError};
 use sim_core::testing::{central_difference, close};
@@ -301,4 +304,100 @@ fn wiring_introspection_lists_blocks_wires_and_externals() {
         .map(|(block, signal)| (*block, signal.name))
         .collect();
     assert_eq!(externals, [("spring", "position"), ("mass", "force")]);
+}
+
+/// A source with a feedthrough beside it, counting its output evaluations: `source = c` (no
+/// inputs), `echo = 2 u`.
+struct CountingSplitter {
+    source: f64,
+    calls: Arc<AtomicUsize>,
+}
+
+const SPLITTER_OUT: &[Signal] = &[Signal::new("source", "m"), Signal::new("echo", "m/s")];
+
+impl Subsystem for CountingSplitter {
+    fn name(&self) -> &'static str {
+        "splitter"
+    }
+    fn states(&self) -> &'static [Signal] {
+        &[]
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        VELOCITY_IN
+    }
+    fn outputs(&self) -> &'static [Signal] {
+        SPLITTER_OUT
+    }
+    fn initial_state(&self, _: &mut [f64]) {}
+    fn eval_outputs(&self, _: f64, _: &[f64], u: &[f64], y: &mut [f64]) -> Result<(), EvalError> {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        y[0] = self.source;
+        y[1] = 2.0 * u[0];
+        Ok(())
+    }
+    fn eval_derivatives(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> Result<(), EvalError> {
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        j: &mut dyn JacobianSink,
+    ) -> Result<(), EvalError> {
+        j.dg_du(1, 0, 2.0);
+        Ok(())
+    }
+}
+impl EnergyAccounting for CountingSplitter {
+    fn stored_energy_j(&self, _: &[f64]) -> f64 {
+        0.0
+    }
+    fn power_flows(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> Result<PowerFlows, EvalError> {
+        Ok(PowerFlows::default())
+    }
+}
+
+/// A block's outputs are one call of its `eval_outputs` per evaluation of the assembly, unless
+/// the wiring puts another block's output between them: then two calls, and the later output
+/// sees the input the other block gave it.
+#[test]
+fn a_blocks_outputs_are_one_evaluation_unless_a_loop_splits_them() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    let splitter = |source| CountingSplitter {
+        source,
+        calls: Arc::clone(&calls),
+    };
+    // Driven from outside: both outputs are ready together, one call.
+    let mut b = AssemblyBuilder::new();
+    let s = b.add("splitter", splitter(1.5));
+    b.external(s, "velocity");
+    let sys = b.build().unwrap();
+    calls.store(0, Ordering::Relaxed);
+    assert_eq!(sys.output(0.0, &[], &[0.25], s, 1).unwrap(), 0.5);
+    assert_eq!(calls.load(Ordering::Relaxed), 1);
+
+    // source -> gain (-k) -> the splitter's own input: echo must wait for the gain.
+    let k = 3.0;
+    let mut b = AssemblyBuilder::new();
+    let s = b.add("splitter", splitter(1.5));
+    let g = b.add("gain", gain_block(k, POSITION_IN, FORCE_AS_VELOCITY_OUT));
+    b.connect(s, "source", g, "position");
+    b.connect(g, "force", s, "velocity");
+    let sys = b.build().unwrap();
+    calls.store(0, Ordering::Relaxed);
+    assert_eq!(sys.output(0.0, &[], &[], s, 1).unwrap(), 2.0 * -k * 1.5);
+    assert_eq!(calls.load(Ordering::Relaxed), 2);
 }
