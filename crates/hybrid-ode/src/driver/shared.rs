@@ -102,6 +102,11 @@ struct Padded {
 }
 
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
+    // Every state and derivative passes through here at every evaluation: a scan without an
+    // early exit first (it compiles to vector compares), the search only when it fails.
+    if values.iter().fold(true, |all, v| all & v.is_finite()) {
+        return None;
+    }
     values
         .iter()
         .copied()
