@@ -12,8 +12,8 @@
 //! ([`BuildError::AlgebraicLoop`]). A port-level (not block-level) order lets a motor feed a pump
 //! whose torque feeds the motor back, because the motor's speed output depends on its state only.
 //! A block's outputs that follow one another in that order are one call of its `eval_outputs`
-//! (the sort keeps a block's outputs together where the wiring allows), so a block with
-//! several outputs and no loop through them is evaluated once per right-hand side.
+//! (the sort takes a ready output of the block it has just placed before any other), so a block
+//! whose outputs are ready together is evaluated once per right-hand side.
 //!
 //! Contract for blocks (from this design): the `∂g/∂u` pattern written at the initial state
 //! must cover every feedthrough the block can ever have (write structural entries even when
@@ -340,8 +340,9 @@ struct OutputRun {
 
 /// Topological order of all global outputs (Kahn's algorithm), or the cycle of an algebraic loop,
 /// grouped into runs of one block. Among the ready outputs the next is one of the block just
-/// evaluated when there is one, so a block's outputs come in as few runs as the wiring allows
-/// (one, unless an output of another block must come between).
+/// placed when there is one: a greedy rule that keeps together the outputs that are ready
+/// together (all of a block's outputs that depend on states alone, for example), though it does
+/// not always find the fewest runs.
 fn output_order(
     blocks: &[Block],
     drivers: &[Driver],
