@@ -293,7 +293,6 @@ impl AssemblyBuilder {
             blocks,
             drivers,
             order,
-            n_outputs: n_y,
             feedthrough: pattern,
             n_states: n_x,
             n_channels: n_c,
@@ -329,8 +328,8 @@ fn feedthrough_pattern(blocks: &[Block]) -> Result<Vec<Vec<Vec<usize>>>, BuildEr
 }
 
 /// Consecutive outputs of one block in the evaluation order: one call of the block's
-/// `eval_outputs` gives all of them, since no other output is evaluated in between (the block's
-/// inputs are the same for each).
+/// `eval_outputs` gives all of them, since no other output is evaluated in between and none of
+/// them needs another of the run (the block's inputs are the same for each).
 #[derive(Debug)]
 struct OutputRun {
     block: usize,
@@ -375,8 +374,15 @@ fn output_order(
     let mut n_ordered = 0;
     while let Some(o) = ready.pop() {
         let (bi, m) = owner[o];
+        // An output that needs one of the current run's (its block's own output, wired back to
+        // its input) starts a new run: the run's inputs are gathered before its one call.
+        let fed_by_run = |run: &OutputRun| {
+            prerequisites[o]
+                .iter()
+                .any(|&p| owner[p].0 == run.block && run.outputs.contains(&owner[p].1))
+        };
         match order.last_mut() {
-            Some(run) if run.block == bi => run.outputs.push(m),
+            Some(run) if run.block == bi && !fed_by_run(run) => run.outputs.push(m),
             _ => order.push(OutputRun {
                 block: bi,
                 outputs: vec![m],
@@ -473,7 +479,6 @@ pub struct Assembly {
     drivers: Vec<Driver>,
     /// Every output once, in dependency order.
     order: Vec<OutputRun>,
-    n_outputs: usize,
     /// Per block, the local inputs each local output depends on (structural `∂g/∂u`).
     feedthrough: Vec<Vec<Vec<usize>>>,
     n_states: usize,
@@ -797,7 +802,7 @@ impl Assembly {
     /// everything its inputs depend on. Sorted by row, then column.
     pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         let n = self.n_states;
-        let n_y = self.n_outputs;
+        let n_y: usize = self.blocks.iter().map(|b| b.n_outputs).sum();
         // deps[o * n + j]: output o depends on state j.
         let mut deps = vec![false; n_y * n];
         let mut input_deps = vec![false; n];

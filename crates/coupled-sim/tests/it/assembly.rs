@@ -313,7 +313,7 @@ struct CountingSplitter {
     calls: Arc<AtomicUsize>,
 }
 
-const SPLITTER_OUT: &[Signal] = &[Signal::new("source", "m"), Signal::new("echo", "m/s")];
+const SPLITTER_OUT: &[Signal] = &[Signal::new("source", "m/s"), Signal::new("echo", "m/s")];
 
 impl Subsystem for CountingSplitter {
     fn name(&self) -> &'static str {
@@ -371,8 +371,8 @@ impl EnergyAccounting for CountingSplitter {
 }
 
 /// A block's outputs are one call of its `eval_outputs` per evaluation of the assembly, unless
-/// the wiring puts another block's output between them: then two calls, and the later output
-/// sees the input the other block gave it.
+/// the wiring puts another output between them (another block's, or its own fed back to its
+/// input): then two calls, and the later output sees the input the earlier one gave it.
 #[test]
 fn a_blocks_outputs_are_one_evaluation_unless_a_loop_splits_them() {
     let calls = Arc::new(AtomicUsize::new(0));
@@ -393,11 +393,20 @@ fn a_blocks_outputs_are_one_evaluation_unless_a_loop_splits_them() {
     let k = 3.0;
     let mut b = AssemblyBuilder::new();
     let s = b.add("splitter", splitter(1.5));
-    let g = b.add("gain", gain_block(k, POSITION_IN, FORCE_AS_VELOCITY_OUT));
-    b.connect(s, "source", g, "position");
+    let g = b.add("gain", gain_block(k, VELOCITY_IN, FORCE_AS_VELOCITY_OUT));
+    b.connect(s, "source", g, "velocity");
     b.connect(g, "force", s, "velocity");
     let sys = b.build().unwrap();
     calls.store(0, Ordering::Relaxed);
     assert_eq!(sys.output(0.0, &[], &[], s, 1).unwrap(), 2.0 * -k * 1.5);
+    assert_eq!(calls.load(Ordering::Relaxed), 2);
+
+    // source -> the splitter's own input: echo must wait for its own source.
+    let mut b = AssemblyBuilder::new();
+    let s = b.add("splitter", splitter(1.5));
+    b.connect(s, "source", s, "velocity");
+    let sys = b.build().unwrap();
+    calls.store(0, Ordering::Relaxed);
+    assert_eq!(sys.output(0.0, &[], &[], s, 1).unwrap(), 2.0 * 1.5);
     assert_eq!(calls.load(Ordering::Relaxed), 2);
 }
