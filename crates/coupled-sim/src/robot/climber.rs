@@ -260,14 +260,24 @@ impl Climber {
         })
     }
 
+    /// The muscle volume's slopes in contraction, `dV/dx` \[m²\] and `d²V/dx²` \[m\]
+    /// (`x = l0 ε`), at strain `strain`.
+    fn volume_slopes(&self, strain: f64) -> Result<(f64, f64), EvalError> {
+        let l0 = self.geometry().initial_length_m();
+        let vol = self.geometry().volume(strain)?;
+        Ok((
+            vol.dvolume_dstrain_m3 / l0,
+            vol.d2volume_dstrain2_m3 / (l0 * l0),
+        ))
+    }
+
     /// Everything the block's methods need at `(x, u)`, with partials.
     fn evaluate(&self, x: &[f64], u: &[f64]) -> Result<Eval, EvalError> {
         let p = fam_model::check_pressure(u[0])?;
         let slip = Self::slip(u)?;
         let pt = self.point(x[0], x[1])?;
         let law = self.fam.force_law().evaluate(pt.strain, p)?;
-        let l0 = self.geometry().initial_length_m();
-        let vol = self.geometry().volume(pt.strain)?;
+        let (dvdx, d2vdx2) = self.volume_slopes(pt.strain)?;
         let friction = match (slip, self.fam.friction()) {
             (Some(s), Some(f)) => {
                 Some(f.sliding_force(self.geometry(), pt.strain, p, pt.xdot, s)?)
@@ -279,8 +289,8 @@ impl Climber {
             sliding: slip.is_some(),
             law,
             friction,
-            dvdx: vol.dvolume_dstrain_m3 / l0,
-            d2vdx2: vol.d2volume_dstrain2_m3 / (l0 * l0),
+            dvdx,
+            d2vdx2,
             pt,
         })
     }
@@ -331,8 +341,7 @@ impl Subsystem for Climber {
         y: &mut [f64],
     ) -> Result<(), EvalError> {
         let pt = self.point(x[0], x[1])?;
-        let dvdx = self.geometry().volume(pt.strain)?.dvolume_dstrain_m3
-            / self.geometry().initial_length_m();
+        let (dvdx, _) = self.volume_slopes(pt.strain)?;
         y[0] = self.legs * dvdx * pt.xdot;
         Ok(())
     }
